@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(vkrot VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
+  message(FATAL_ERROR "vkrot builds out of source only: cmake -S . -B build")
+endif()
+
+option(VKROT_WERROR "Treat compiler warnings as errors" OFF)
+option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VKROT_BUILD_TESTS "Build the test suite" ON)
+
+add_library(vkrot_warnings INTERFACE)
+target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${VKROT_WERROR}>:-Werror>)
+if(VKROT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Vulkan 1.3 REQUIRED)
+find_package(glm REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_program(SPIRV_VAL spirv-val REQUIRED)
+include(cmake/Shaders.cmake)
+
+add_subdirectory(shaders)
+add_subdirectory(src/cpu)
+add_subdirectory(src/gpu)
+add_subdirectory(src/engine)
+add_subdirectory(src/cli)
+
+if(VKROT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

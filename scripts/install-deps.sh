@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs everything vkrot needs to build, test and run, from Debian 12 packages.
+# Idempotent: packages already present are left alone. Run as root (or with sudo).
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libvulkan-dev          # Vulkan loader and Vulkan-Hpp headers
+  mesa-vulkan-drivers    # lavapipe, the software Vulkan device used by the tests
+  vulkan-validationlayers
+  vulkan-tools           # vulkaninfo, handy for diagnosing devices
+  glslang-tools spirv-tools
+  libglm-dev libcli11-dev
+  googletest libgtest-dev libgmock-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if ((${#missing[@]})); then
+  if [[ $(id -u) -ne 0 ]]; then
+    if command -v sudo >/dev/null; then SUDO=sudo; else
+      echo "install-deps: need root to install: ${missing[*]}" >&2; exit 1
+    fi
+  else
+    SUDO=
+  fi
+  echo "install-deps: installing ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps: all packages present" >&2
+fi
