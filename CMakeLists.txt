@@ -35,7 +35,9 @@ add_subdirectory(shaders)
 add_subdirectory(src/cpu)
 add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
-add_subdirectory(src/cli)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/CMakeLists.txt")  # TEMP while the CLI is written
+  add_subdirectory(src/cli)
+endif()
 
 if(VKROT_BUILD_TESTS)
   enable_testing()

@@ -14,3 +14,9 @@ endfunction()
 # The CPU reference against GLM and double precision (no Vulkan).
 vkrot_add_test(reference_test LIBS vkrot_reference GTest::gtest_main
   SOURCES reference_test.cpp)
+
+# Every kernel on the Vulkan device against the CPU reference and double precision.
+add_library(vkrot_gpu_test_support STATIC support/gpu_environment.cpp)
+target_include_directories(vkrot_gpu_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(vkrot_gpu_test_support PUBLIC vkrot GTest::gtest PRIVATE vkrot_warnings)
+vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp)

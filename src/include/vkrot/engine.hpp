@@ -30,6 +30,7 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "vkrot/device.hpp"
 #include "vkrot/error.hpp"
 #include "vkrot/reference.hpp"
 
@@ -43,26 +44,6 @@ enum class Backend {
 };
 const char* toString(Backend backend);
 
-// A Vulkan physical device as vkrot sees it.
-struct DeviceInfo {
-  std::uint32_t index = 0;       // position in vkEnumeratePhysicalDevices order
-  std::string name;              // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-  std::string type;              // "discrete GPU", "integrated GPU", "virtual GPU", "CPU", "other"
-  std::string driver;            // driver name and info, e.g. "llvmpipe, Mesa 22.3.6 (LLVM 15.0.6)"
-  std::uint32_t apiVersion = 0;  // VK_MAKE_API_VERSION encoding
-  std::uint64_t maxStorageBufferRange = 0;   // bytes one storage-buffer binding may span
-  std::uint32_t maxWorkGroupCount = 0;       // per dispatch, x dimension
-  std::uint32_t maxWorkGroupInvocations = 0;
-  std::uint32_t subgroupSize = 0;
-  std::uint64_t deviceLocalBytes = 0;        // largest device-local heap
-  bool usable = false;           // meets vkrot's requirements (Vulkan 1.1, a compute queue)
-  std::string rejected;          // why not, when !usable
-  bool chosen = false;           // the device an Engine would pick with the same selector
-};
-
-// Version string of the Vulkan API, e.g. "1.3.230".
-std::string apiVersionString(std::uint32_t apiVersion);
-
 // Every Vulkan device, with `chosen` set on the one Engine(options) would use for
 // options.device == selector (empty: the VKROT_DEVICE environment variable, else automatic:
 // discrete GPU, then integrated, then any other). Throws Error(Kind::NoDevice) when there is no
@@ -71,11 +52,6 @@ std::vector<DeviceInfo> listDevices(const std::string& selector = {});
 
 // Whether the Khronos validation layer (VK_LAYER_KHRONOS_validation) is installed.
 bool validationLayerAvailable();
-
-struct ValidationMessage {
-  enum class Severity { Info, Warning, Error } severity = Severity::Warning;
-  std::string text;
-};
 
 struct EngineOptions {
   Backend backend = Backend::Vulkan;

@@ -1,0 +1,61 @@
+#include "engine/uniforms.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "vkrot/error.hpp"
+
+namespace vkrot::engine {
+namespace {
+
+[[noreturn]] void reject(std::string_view what, const std::string& why) {
+  throw Error(Error::Kind::InvalidArgument, std::string(what) + " " + why);
+}
+
+glm::dquat checkedQuaternion(const glm::quat& q, std::string_view what) {
+  if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) {
+    reject(what, "has a non-finite component (NaN or Inf)");
+  }
+  if (q.x == 0 && q.y == 0 && q.z == 0 && q.w == 0) {
+    reject(what, "is zero (0, 0, 0, 0), which is no rotation");
+  }
+  return ref::quatFromXyzw<double>(q.x, q.y, q.z, q.w);
+}
+
+glm::quat toFloat(const glm::dquat& q) {
+  return ref::quatFromXyzw<float>(static_cast<float>(q.x), static_cast<float>(q.y),
+                                  static_cast<float>(q.z), static_cast<float>(q.w));
+}
+
+}  // namespace
+
+glm::quat unitQuaternion(const glm::quat& q, std::string_view what) {
+  return toFloat(ref::normalize(checkedQuaternion(q, what)));
+}
+
+RodriguesParams rodriguesParams(const glm::dvec3& axis, double angle, std::string_view what) {
+  if (!std::isfinite(axis.x) || !std::isfinite(axis.y) || !std::isfinite(axis.z)) {
+    reject(what, "axis has a non-finite component (NaN or Inf)");
+  }
+  if (!std::isfinite(angle)) reject(what, "angle is not finite");
+  const double length = std::hypot(axis.x, axis.y, axis.z);
+  if (length == 0) {
+    if (angle != 0) reject(what, "axis is zero but the angle is not: the rotation is undefined");
+    return {glm::vec3(1, 0, 0), 1.0f, 0.0f, 0.0f};
+  }
+  const glm::dvec3 k = axis / length;
+  const double h = std::sin(0.5 * angle);
+  return {glm::vec3(k), static_cast<float>(std::cos(angle)), static_cast<float>(std::sin(angle)),
+          static_cast<float>(2.0 * h * h)};
+}
+
+ref::SlerpArc<float> slerpArc(const glm::quat& q0, const glm::quat& q1, ref::SlerpPath path,
+                              std::string_view what) {
+  const auto a = checkedQuaternion(q0, std::string(what) + " start quaternion");
+  const auto b = checkedQuaternion(q1, std::string(what) + " end quaternion");
+  const auto arc = ref::slerpArc(a, b, path);
+  return {toFloat(arc.a), toFloat(arc.b), static_cast<float>(arc.omega),
+          static_cast<float>(arc.sincOmega)};
+}
+
+}  // namespace vkrot::engine

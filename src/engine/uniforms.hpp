@@ -1,0 +1,32 @@
+// Host-side preparation of uniform parameters: validated, then reduced in double precision to
+// the float values the kernels (and the CPU backend) consume.
+#pragma once
+
+#include <string_view>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "vkrot/reference.hpp"
+
+namespace vkrot::engine {
+
+// q/|q| computed in double, rounded to float. Error(InvalidArgument) for a zero or non-finite q,
+// naming `what` (e.g. "rotate: the quaternion").
+glm::quat unitQuaternion(const glm::quat& q, std::string_view what);
+
+// Rodrigues parameters: unit axis k, cos, sin and 1 - cos = 2 sin^2(angle/2), all in double.
+struct RodriguesParams {
+  glm::vec3 k;
+  float c, s, omc;
+};
+// Error(InvalidArgument) for a non-finite axis or angle, or a zero axis with a non-zero angle
+// (a zero axis with angle 0 is the identity).
+RodriguesParams rodriguesParams(const glm::dvec3& axis, double angle, std::string_view what);
+
+// The slerp arc of q0 -> q1 set up in double, rounded to float. Error(InvalidArgument) for zero
+// or non-finite endpoints.
+ref::SlerpArc<float> slerpArc(const glm::quat& q0, const glm::quat& q1, ref::SlerpPath path,
+                              std::string_view what);
+
+}  // namespace vkrot::engine

@@ -1,0 +1,13 @@
+# The Vulkan host layer: instance/device, buffers, kernels, command recording. Knows nothing of
+# files or of the engine's API. The Vulkan loader is loaded at run time (vk::raii::Context), so
+# the CPU backend works on machines without libvulkan.
+add_library(vkrot_gpu STATIC
+  buffer.cpp
+  commands.cpp
+  context.cpp
+  kernel.cpp
+  runtime.cpp
+  spirv_registry.cpp
+  vk_error.cpp)
+target_include_directories(vkrot_gpu PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
+target_link_libraries(vkrot_gpu PUBLIC Vulkan::Headers vkrot_spirv ${CMAKE_DL_LIBS} PRIVATE vkrot_warnings)

@@ -1,0 +1,308 @@
+#include "gpu/context.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
+#include <sstream>
+
+#include "gpu/vk_error.hpp"
+#include "vkrot/error.hpp"
+
+namespace vkrot::gpu {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+constexpr const char* kInstallHint =
+    "install a Vulkan driver (on Debian/Ubuntu: apt-get install mesa-vulkan-drivers for the "
+    "lavapipe software device), or use --backend cpu";
+
+vk::raii::Context loadContext() {
+  try {
+    return vk::raii::Context();
+  } catch (const std::exception& e) {
+    throw Error(Error::Kind::NoDevice,
+                std::string("cannot load the Vulkan loader library (libvulkan.so.1): ") +
+                    e.what() + "; install it (apt-get install libvulkan1) or use --backend cpu");
+  }
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string typeName(vk::PhysicalDeviceType type) {
+  switch (type) {
+    case vk::PhysicalDeviceType::eDiscreteGpu: return "discrete GPU";
+    case vk::PhysicalDeviceType::eIntegratedGpu: return "integrated GPU";
+    case vk::PhysicalDeviceType::eVirtualGpu: return "virtual GPU";
+    case vk::PhysicalDeviceType::eCpu: return "CPU";
+    default: return "other";
+  }
+}
+
+// Lower is better: discrete GPU, then integrated, then anything else (lavapipe is a CPU device).
+int typeRank(vk::PhysicalDeviceType type) {
+  switch (type) {
+    case vk::PhysicalDeviceType::eDiscreteGpu: return 0;
+    case vk::PhysicalDeviceType::eIntegratedGpu: return 1;
+    case vk::PhysicalDeviceType::eVirtualGpu: return 2;
+    case vk::PhysicalDeviceType::eCpu: return 3;
+    default: return 4;
+  }
+}
+
+std::optional<std::uint32_t> computeQueueFamily(const vk::raii::PhysicalDevice& pd) {
+  auto families = pd.getQueueFamilyProperties();
+  // A compute-only family first (dedicated compute queues on GPUs), else any with compute.
+  for (std::uint32_t i = 0; i < families.size(); ++i) {
+    const auto flags = families[i].queueFlags;
+    if ((flags & vk::QueueFlagBits::eCompute) && !(flags & vk::QueueFlagBits::eGraphics)) return i;
+  }
+  for (std::uint32_t i = 0; i < families.size(); ++i) {
+    if (families[i].queueFlags & vk::QueueFlagBits::eCompute) return i;
+  }
+  return std::nullopt;
+}
+
+DeviceInfo describe(const vk::raii::PhysicalDevice& pd, std::uint32_t index) {
+  auto chain = pd.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties,
+                                 vk::PhysicalDeviceSubgroupProperties>();
+  const auto& props = chain.get<vk::PhysicalDeviceProperties2>().properties;
+  const auto& driver = chain.get<vk::PhysicalDeviceDriverProperties>();
+  DeviceInfo info;
+  info.index = index;
+  info.name = props.deviceName.data();
+  info.type = typeName(props.deviceType);
+  info.driver = std::string(driver.driverName.data());
+  if (driver.driverInfo[0] != '\0') info.driver += std::string(", ") + driver.driverInfo.data();
+  info.apiVersion = props.apiVersion;
+  info.maxStorageBufferRange = props.limits.maxStorageBufferRange;
+  info.maxWorkGroupCount = props.limits.maxComputeWorkGroupCount[0];
+  info.maxWorkGroupInvocations = props.limits.maxComputeWorkGroupInvocations;
+  info.subgroupSize = chain.get<vk::PhysicalDeviceSubgroupProperties>().subgroupSize;
+  const auto memory = pd.getMemoryProperties();
+  for (std::uint32_t h = 0; h < memory.memoryHeapCount; ++h) {
+    if (memory.memoryHeaps[h].flags & vk::MemoryHeapFlagBits::eDeviceLocal) {
+      info.deviceLocalBytes = std::max<std::uint64_t>(info.deviceLocalBytes, memory.memoryHeaps[h].size);
+    }
+  }
+  if (props.apiVersion < VK_API_VERSION_1_1) {
+    info.rejected = "supports Vulkan " + apiVersionString(props.apiVersion) + ", vkrot needs 1.1";
+  } else if (!computeQueueFamily(pd)) {
+    info.rejected = "has no compute queue";
+  } else if (info.maxWorkGroupInvocations < 64) {
+    info.rejected = "allows fewer than 64 invocations per workgroup";
+  }
+  info.usable = info.rejected.empty();
+  return info;
+}
+
+vk::raii::Instance createInstance(const vk::raii::Context& context, bool validation,
+                                  const vk::DebugUtilsMessengerCreateInfoEXT* messengerInfo) {
+  if (context.enumerateInstanceVersion() < VK_API_VERSION_1_1) {
+    throw Error(Error::Kind::NoDevice,
+                "the Vulkan loader supports only Vulkan " +
+                    apiVersionString(context.enumerateInstanceVersion()) + "; vkrot needs 1.1");
+  }
+  vk::ApplicationInfo app("vkrot", 1, "vkrot", 1, VK_API_VERSION_1_1);
+  std::vector<const char*> layers;
+  std::vector<const char*> extensions;
+  if (validation) {
+    layers.push_back(kValidationLayer);
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  }
+  vk::InstanceCreateInfo info({}, &app, layers, extensions);
+  if (messengerInfo) info.pNext = messengerInfo;  // also reports instance creation itself
+  try {
+    return vk::raii::Instance(context, info);
+  } catch (const vk::SystemError& e) {
+    const auto result = static_cast<vk::Result>(e.code().value());
+    if (result == vk::Result::eErrorIncompatibleDriver) {
+      throw Error(Error::Kind::NoDevice,
+                  std::string("no Vulkan driver found (vkCreateInstance returned "
+                              "VK_ERROR_INCOMPATIBLE_DRIVER); ") + kInstallHint,
+                  e.code().value());
+    }
+    throw Error(Error::Kind::NoDevice,
+                std::string("cannot create a Vulkan instance: ") + e.what() + "; " + kInstallHint,
+                e.code().value());
+  }
+}
+
+// Parses a selector that is all digits as an index.
+std::optional<std::uint32_t> selectorIndex(const std::string& selector) {
+  std::uint32_t value = 0;
+  auto [end, ec] = std::from_chars(selector.data(), selector.data() + selector.size(), value);
+  if (ec != std::errc() || end != selector.data() + selector.size()) return std::nullopt;
+  return value;
+}
+
+// The index of the device `selector` picks among `devices`, or an explanation why none.
+std::optional<std::uint32_t> choose(const std::vector<DeviceInfo>& devices,
+                                    const std::vector<vk::PhysicalDeviceType>& types,
+                                    const std::string& selector, std::string* why) {
+  if (devices.empty()) {
+    if (why) *why = std::string("the Vulkan loader found no device; ") + kInstallHint;
+    return std::nullopt;
+  }
+  auto listing = [&] {
+    std::ostringstream out;
+    for (const auto& d : devices) out << "\n  " << d.index << ": " << d.name << " (" << d.type << ")";
+    return out.str();
+  };
+  if (!selector.empty()) {
+    std::optional<std::uint32_t> match;
+    if (auto index = selectorIndex(selector)) {
+      if (*index < devices.size()) match = *index;
+    } else {
+      const auto needle = lower(selector);
+      for (const auto& d : devices) {
+        if (lower(d.name).find(needle) != std::string::npos) {
+          match = d.index;
+          break;
+        }
+      }
+    }
+    if (!match) {
+      if (why) *why = "no Vulkan device matches '" + selector + "' (an index or part of a name); the devices are:" + listing();
+      return std::nullopt;
+    }
+    if (!devices[*match].usable) {
+      if (why) *why = "Vulkan device '" + devices[*match].name + "' cannot be used: it " + devices[*match].rejected;
+      return std::nullopt;
+    }
+    return match;
+  }
+  std::optional<std::uint32_t> best;
+  for (const auto& d : devices) {
+    if (!d.usable) continue;
+    if (!best || typeRank(types[d.index]) < typeRank(types[*best])) best = d.index;
+  }
+  if (!best && why) {
+    std::ostringstream out;
+    out << "no usable Vulkan device:";
+    for (const auto& d : devices) out << "\n  " << d.index << ": " << d.name << " " << d.rejected;
+    *why = out.str();
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string effectiveSelector(const std::string& requested) {
+  if (!requested.empty()) return requested;
+  const char* env = std::getenv("VKROT_DEVICE");
+  return env ? std::string(env) : std::string();
+}
+
+bool validationLayerAvailable() {
+  try {
+    vk::raii::Context context;
+    for (const auto& layer : context.enumerateInstanceLayerProperties()) {
+      if (std::string_view(layer.layerName.data()) == kValidationLayer) return true;
+    }
+  } catch (const std::exception&) {
+  }
+  return false;
+}
+
+std::vector<DeviceInfo> listDevices(const std::string& selector) {
+  return translateVulkanErrors("listing Vulkan devices", [&] {
+    auto context = loadContext();
+    auto instance = createInstance(context, false, nullptr);
+    vk::raii::PhysicalDevices physical(instance);
+    std::vector<DeviceInfo> devices;
+    std::vector<vk::PhysicalDeviceType> types;
+    for (std::uint32_t i = 0; i < physical.size(); ++i) {
+      devices.push_back(describe(physical[i], i));
+      types.push_back(physical[i].getProperties().deviceType);
+    }
+    if (auto chosen = choose(devices, types, effectiveSelector(selector), nullptr)) {
+      devices[*chosen].chosen = true;
+    }
+    return devices;
+  });
+}
+
+struct Context::Messenger {
+  std::function<void(const ValidationMessage&)> callback;
+
+  static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(
+      VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT,
+      const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+    ValidationMessage message;
+    message.severity = severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT
+                           ? ValidationMessage::Severity::Error
+                       : severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT
+                           ? ValidationMessage::Severity::Warning
+                           : ValidationMessage::Severity::Info;
+    message.text = data && data->pMessage ? data->pMessage : "(no message)";
+    static_cast<Messenger*>(user)->callback(message);
+    return VK_FALSE;  // never abort the call: vkrot reports, the caller decides
+  }
+};
+
+Context::Context(const ContextOptions& options)
+    : messengerState_(std::make_unique<Messenger>()), context_(loadContext()) {
+  translateVulkanErrors("creating the Vulkan device", [&] {
+    validation_ = options.validation;
+    if (validation_ && !validationLayerAvailable()) {
+      throw Error(Error::Kind::NoDevice,
+                  "validation was requested but VK_LAYER_KHRONOS_validation is not installed "
+                  "(apt-get install vulkan-validationlayers)");
+    }
+    messengerState_->callback = options.onValidationMessage;
+    if (!messengerState_->callback) {
+      messengerState_->callback = [](const ValidationMessage& m) {
+        std::fprintf(stderr, "vkrot: validation %s: %s\n",
+                     m.severity == ValidationMessage::Severity::Error ? "error" : "warning",
+                     m.text.c_str());
+      };
+    }
+    vk::DebugUtilsMessengerCreateInfoEXT messengerInfo(
+        {},
+        vk::DebugUtilsMessageSeverityFlagBitsEXT::eWarning |
+            vk::DebugUtilsMessageSeverityFlagBitsEXT::eError,
+        vk::DebugUtilsMessageTypeFlagBitsEXT::eGeneral |
+            vk::DebugUtilsMessageTypeFlagBitsEXT::eValidation |
+            vk::DebugUtilsMessageTypeFlagBitsEXT::ePerformance,
+        &Messenger::onMessage, messengerState_.get());
+    instance_ = createInstance(context_, validation_, validation_ ? &messengerInfo : nullptr);
+    if (validation_) messenger_ = vk::raii::DebugUtilsMessengerEXT(instance_, messengerInfo);
+
+    vk::raii::PhysicalDevices physical(instance_);
+    std::vector<DeviceInfo> devices;
+    std::vector<vk::PhysicalDeviceType> types;
+    for (std::uint32_t i = 0; i < physical.size(); ++i) {
+      devices.push_back(describe(physical[i], i));
+      types.push_back(physical[i].getProperties().deviceType);
+    }
+    std::string why;
+    auto chosen = choose(devices, types, effectiveSelector(options.device), &why);
+    if (!chosen) throw Error(Error::Kind::NoDevice, why);
+    physicalDevice_ = std::move(physical[*chosen]);
+    info_ = devices[*chosen];
+    info_.chosen = true;
+    limits_ = physicalDevice_.getProperties().limits;
+    queueFamily_ = *computeQueueFamily(physicalDevice_);
+
+    const float priority = 1.0f;
+    vk::DeviceQueueCreateInfo queueInfo({}, queueFamily_, 1, &priority);
+    vk::DeviceCreateInfo deviceInfo({}, queueInfo);
+    device_ = vk::raii::Device(physicalDevice_, deviceInfo);
+    queue_ = device_.getQueue(queueFamily_, 0);
+  });
+}
+
+Context::~Context() = default;
+
+}  // namespace vkrot::gpu
+
+namespace vkrot {
+std::string apiVersionString(std::uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(v));
+}
+}  // namespace vkrot

@@ -1,0 +1,68 @@
+// Vulkan instance, physical-device selection and logical device: the one place that decides
+// which device vkrot runs on and says why the others were not taken.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan_raii.hpp>
+
+#include "vkrot/device.hpp"
+
+namespace vkrot::gpu {
+
+struct ContextOptions {
+  // Index ("1") or case-insensitive name substring; empty: VKROT_DEVICE, else automatic.
+  std::string device;
+  bool validation = false;
+  // Receives validation messages of warning and error severity (and info when set).
+  std::function<void(const ValidationMessage&)> onValidationMessage;
+};
+
+// The effective selector: `requested` if non-empty, else the VKROT_DEVICE environment variable.
+std::string effectiveSelector(const std::string& requested);
+
+// Every physical device, `chosen` marked per the selector (see vkrot::listDevices).
+std::vector<DeviceInfo> listDevices(const std::string& selector);
+
+bool validationLayerAvailable();
+
+// Owns the instance, the optional debug messenger, the chosen device and its compute queue.
+// Members are declared in creation order, so they are destroyed in reverse.
+class Context {
+ public:
+  // Throws Error(Kind::NoDevice) naming the problem: no loader, no driver, no device, a selector
+  // that matches nothing (listing what there is), or a device that cannot be used and why.
+  explicit Context(const ContextOptions& options);
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const vk::raii::Device& device() const { return device_; }
+  const vk::raii::PhysicalDevice& physicalDevice() const { return physicalDevice_; }
+  const vk::raii::Queue& queue() const { return queue_; }
+  std::uint32_t queueFamily() const { return queueFamily_; }
+  const DeviceInfo& info() const { return info_; }
+  const vk::PhysicalDeviceLimits& limits() const { return limits_; }
+  bool validationEnabled() const { return validation_; }
+
+ private:
+  struct Messenger;  // holds the callback; its address is the messenger's user data
+
+  std::unique_ptr<Messenger> messengerState_;
+  vk::raii::Context context_;
+  vk::raii::Instance instance_{nullptr};
+  vk::raii::DebugUtilsMessengerEXT messenger_{nullptr};
+  vk::raii::PhysicalDevice physicalDevice_{nullptr};
+  std::uint32_t queueFamily_ = 0;
+  vk::raii::Device device_{nullptr};
+  vk::raii::Queue queue_{nullptr};
+  DeviceInfo info_;
+  vk::PhysicalDeviceLimits limits_;
+  bool validation_ = false;
+};
+
+}  // namespace vkrot::gpu

@@ -1,0 +1,40 @@
+#include "gpu/vk_error.hpp"
+
+#include <array>
+#include <optional>
+
+namespace vkrot::gpu {
+namespace {
+std::array<std::optional<vk::Result>, static_cast<std::size_t>(FaultPoint::kCount)> gFaults;
+}
+
+std::string describeFailure(const std::string& what, vk::Result result) {
+  std::string text = what + " failed: VK_" + vk::to_string(result);
+  switch (result) {
+    case vk::Result::eErrorOutOfDeviceMemory:
+    case vk::Result::eErrorOutOfHostMemory:
+      text += " (out of memory: process the data in smaller calls)";
+      break;
+    case vk::Result::eErrorDeviceLost:
+      text += " (the device was lost, e.g. a driver reset or timeout; create a new Engine)";
+      break;
+    default:
+      break;
+  }
+  return text;
+}
+
+namespace testing {
+void injectFault(FaultPoint point, vk::Result result) { gFaults[static_cast<std::size_t>(point)] = result; }
+void clearFaults() { gFaults.fill(std::nullopt); }
+}  // namespace testing
+
+void checkFault(FaultPoint point) {
+  auto& fault = gFaults[static_cast<std::size_t>(point)];
+  if (!fault) return;
+  const vk::Result result = *fault;
+  fault.reset();
+  throw vk::SystemError(vk::make_error_code(result), "injected fault");
+}
+
+}  // namespace vkrot::gpu
