@@ -20,3 +20,6 @@ add_library(vkrot_gpu_test_support STATIC support/gpu_environment.cpp)
 target_include_directories(vkrot_gpu_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(vkrot_gpu_test_support PUBLIC vkrot GTest::gtest PRIVATE vkrot_warnings)
 vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp)
+
+# The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
+vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)

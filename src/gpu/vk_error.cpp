@@ -1,6 +1,7 @@
 #include "gpu/vk_error.hpp"
 
 #include <array>
+#include <cctype>
 #include <optional>
 
 namespace vkrot::gpu {
@@ -8,8 +9,18 @@ namespace {
 std::array<std::optional<vk::Result>, static_cast<std::size_t>(FaultPoint::kCount)> gFaults;
 }
 
+// "ErrorOutOfDeviceMemory" -> "VK_ERROR_OUT_OF_DEVICE_MEMORY", the spelling users search for.
+std::string resultName(vk::Result result) {
+  std::string name = "VK";
+  for (char c : vk::to_string(result)) {
+    if (std::isupper(static_cast<unsigned char>(c))) name += '_';
+    name += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  }
+  return name;
+}
+
 std::string describeFailure(const std::string& what, vk::Result result) {
-  std::string text = what + " failed: VK_" + vk::to_string(result);
+  std::string text = what + " failed: " + resultName(result);
   switch (result) {
     case vk::Result::eErrorOutOfDeviceMemory:
     case vk::Result::eErrorOutOfHostMemory:
