@@ -10,9 +10,12 @@
 // Accuracy (float32, against a double-precision reference on the same float inputs; measured
 // numbers are in the project's README):
 //   * quat_rotate / quat_rotate_unit: error <= 8 * FLT_EPSILON * |p| per point.
-//   * quat_slerp: angle error <= 4e-7 rad, | |q| - 1 | <= 4 * FLT_EPSILON, for angles from 1e-7
-//     rad up to antipodal inputs. The driver's acos/atan are never called (on some drivers they
-//     are thousands of ULP off); quat_atan2 below is a polynomial with ~2 ULP error.
+//   * quat_slerp (shortest path): angle error <= 4e-7 rad on the unit 3-sphere (half the angle of
+//     the rotation between result and exact slerp), | |q| - 1 | <= 4 * FLT_EPSILON, for angles
+//     from 1e-7 rad up to antipodal inputs and t in [-0.5, 1.5]. A direct (long) path beyond
+//     pi/2 is ill-conditioned: its error grows as 1/sin(Omega). The driver's acos/atan are
+//     never called (on some drivers they are thousands of ULP off); quat_atan2_nonneg below is
+//     a polynomial with <= 3.5 ULP error.
 //   * A NaN or Inf in an input yields a non-finite output for that call, never a finite wrong one.
 //
 // No function here reads buffers or uniforms; copy this file as-is into other projects.
@@ -109,12 +112,13 @@ float quat_atan_core(float z) {
   return z + z * z2 * p;
 }
 
-// atan(z) for z in [0, 1], ~2 ULP: reduces z > tan(pi/8) by atan(z) = pi/4 + atan((z-1)/(z+1)).
+// atan(z) for z in [0, 1], <= 3.5 ULP (3.1 measured; rounding pi/4 costs one): reduces
+// z > tan(pi/8) by atan(z) = pi/4 + atan((z-1)/(z+1)).
 float quat_atan01(float z) {
   return z > 0.41421356237 ? QUAT_PI_4 + quat_atan_core((z - 1.0) / (z + 1.0)) : quat_atan_core(z);
 }
 
-// atan2(y, x) for y >= 0, x >= 0 (lengths), in [0, pi/2], ~2 ULP; atan2(0, 0) = 0. Used instead
+// atan2(y, x) for y >= 0, x >= 0 (lengths), in [0, pi/2], <= 3.5 ULP; atan2(0, 0) = 0. Used instead
 // of the driver's atan, whose accuracy Vulkan does not bound tightly.
 float quat_atan2_nonneg(float y, float x) {
   if (y <= x) return x == 0.0 ? 0.0 : quat_atan01(y / x);

@@ -74,7 +74,7 @@ std::string toString(const EulerSequence& seq);  // e.g. "zyx (intrinsic)"
 template <class T> Quat<T> fromEuler(const EulerSequence& seq, const Vec3<T>& angles);
 // Euler angles (radians) of q/|q| in sequence seq. The middle angle is in [-pi/2, pi/2] for
 // Tait–Bryan sequences and [0, pi] for proper Euler ones; the others are in (-pi, pi]. At gimbal
-// lock (middle angle at its limit) the third angle is set to 0 and the first carries the rest,
+// lock (middle angle within 2 eps of its limit) the third angle is set to 0 and the first carries the rest,
 // so fromEuler(seq, toEuler(seq, q)) is always the rotation of q.
 template <class T> Vec3<T> toEuler(const EulerSequence& seq, const Quat<T>& q);
 
