@@ -35,9 +35,7 @@ add_subdirectory(shaders)
 add_subdirectory(src/cpu)
 add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/CMakeLists.txt")  # TEMP while the CLI is written
-  add_subdirectory(src/cli)
-endif()
+add_subdirectory(src/cli)
 
 if(VKROT_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,21 @@
+# The vkrot command-line tool. Text formats, flag values and file I/O live in a small library the
+# tests link; the commands and main() only in the executable. The CLI sees vkrot/engine.hpp and
+# vkrot/reference.hpp, never a Vulkan handle.
+find_package(CLI11 CONFIG REQUIRED)
+
+add_library(vkrot_cli_text STATIC
+  flags.cpp
+  io.cpp
+  text_format.cpp)
+target_include_directories(vkrot_cli_text PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(vkrot_cli_text PUBLIC vkrot_reference glm::glm PRIVATE vkrot_warnings)
+
+add_executable(vkrot_cli
+  check.cpp
+  commands.cpp
+  main.cpp)
+set_target_properties(vkrot_cli PROPERTIES
+  OUTPUT_NAME vkrot
+  RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
+target_compile_definitions(vkrot_cli PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
+target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot CLI11::CLI11 vkrot_warnings)

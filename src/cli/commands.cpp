@@ -1,0 +1,544 @@
+#include "commands.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cfloat>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <optional>
+#include <span>
+
+#include "check.hpp"
+#include "flags.hpp"
+#include "io.hpp"
+#include "text_format.hpp"
+#include "vkrot/engine.hpp"
+
+namespace vkrot::cli {
+namespace {
+
+// ---- numbers for humans
+
+std::string shortest(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
+std::string printf1(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// 1234567 -> "1,234,567".
+std::string count(std::uint64_t n) {
+  const std::string digits = std::to_string(n);
+  std::string out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
+
+// "1 point", "2,000 points".
+std::string count(std::uint64_t n, const char* noun) {
+  return count(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
+std::string bytes(std::uint64_t n) {
+  if (n < 1024) return std::to_string(n) + " bytes";
+  static constexpr const char* kUnits[] = {"KiB", "MiB", "GiB", "TiB"};
+  double v = static_cast<double>(n) / 1024;
+  int unit = 0;
+  while (v >= 1024 && unit < 3) {
+    v /= 1024;
+    ++unit;
+  }
+  const char* format = v == std::floor(v) ? "%.0f " : v < 10 ? "%.2f " : "%.1f ";
+  return printf1(format, v) + kUnits[unit];
+}
+
+std::string duration(double seconds) {
+  if (seconds < 1e-3) return printf1("%.0f us", seconds * 1e6);
+  if (seconds < 1) return printf1("%.1f ms", seconds * 1e3);
+  return printf1("%.2f s", seconds);
+}
+
+// "110 M points/s".
+std::string rate(double items, double seconds, const char* what) {
+  if (seconds <= 0 || items <= 0) return {};
+  const double r = items / seconds;
+  if (r >= 1e9) return printf1("%.2f G", r / 1e9) + what + "/s";
+  if (r >= 1e6) return printf1("%.1f M", r / 1e6) + what + "/s";
+  if (r >= 1e3) return printf1("%.1f k", r / 1e3) + what + "/s";
+  return printf1("%.0f ", r) + what + "/s";
+}
+
+// ", 123 MiB/s".
+std::string throughput(std::uint64_t n, double seconds) {
+  if (seconds <= 0 || n == 0) return {};
+  return ", " + bytes(static_cast<std::uint64_t>(static_cast<double>(n) / seconds)) + "/s";
+}
+
+std::string vec3Text(const glm::dvec3& v) {
+  return "(" + shortest(v.x) + ", " + shortest(v.y) + ", " + shortest(v.z) + ")";
+}
+
+// ---- --stats: what was done, printed to stderr once everything succeeded
+
+using Clock = std::chrono::steady_clock;
+
+class Stopwatch {
+ public:
+  // Seconds since the last lap (or the start).
+  double lap() {
+    const auto now = Clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+  double total() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+ private:
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_ = start_;
+};
+
+class Report {
+ public:
+  explicit Report(std::string title) : text_(std::move(title) + "\n") {}
+  // "  label       12.3 ms  detail"
+  void step(const char* label, double seconds, const std::string& detail) {
+    char head[64];
+    std::snprintf(head, sizeof head, "  %-12s %10s", label, duration(seconds).c_str());
+    text_ += head;
+    if (!detail.empty()) text_ += "  " + detail;
+    text_ += '\n';
+  }
+  void info(const char* label, const std::string& detail) {
+    char head[32];
+    std::snprintf(head, sizeof head, "  %-12s ", label);
+    text_ += head + detail + '\n';
+  }
+  void print() const { std::fputs(text_.c_str(), stderr); }
+
+ private:
+  std::string text_;
+};
+
+// ---- shared pieces of the commands
+
+Backend backendOf(const CommonOptions& common) {
+  std::string name = common.backend;
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (name == "vulkan") return Backend::Vulkan;
+  if (name == "cpu") return Backend::Cpu;
+  throw UsageError("--backend: " + quoteToken(common.backend) +
+                   " is not a backend; use vulkan or cpu");
+}
+
+Engine makeEngine(Backend backend, const CommonOptions& common) {
+  EngineOptions options;
+  options.backend = backend;
+  options.device = common.device;
+  return Engine(options);
+}
+
+// Reading a terminal looks like a hang; say what is expected.
+void readInputHint(const std::string& path, const char* what) {
+  if (isStdStream(path) && ::isatty(STDIN_FILENO)) {
+    std::fprintf(stderr, "vkrot: reading %s from standard input (end with Ctrl-D)\n", what);
+  }
+}
+
+std::string describeSource(const std::string& name, std::uint64_t size, std::size_t rows,
+                           const char* what) {
+  return name + ": " + bytes(size) + ", " + count(rows, what);
+}
+
+const char* deviationLabel(const Engine& engine) {
+  return engine.backend() == Backend::Vulkan ? "|gpu - cpu|" : "|engine - reference|";
+}
+
+template <class T>
+bool allFinite(const T& v) {
+  for (int i = 0; i < T::length(); ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+// A uniform quaternion flag: the components as given (w, x, y, z), normalised in double, and
+// that unit quaternion rounded to float for the engine. Normalising in double first lets any
+// scale through (1e-50 or 1e300 would not survive float); the engine's own normalisation of
+// the float q in double then changes it by a rounding at most.
+struct QuatFlag {
+  std::array<double, 4> given;
+  glm::dquat unit;
+  glm::quat q;
+};
+
+QuatFlag quatFlag(const FlagValue& f) {
+  const auto order = f.flag.ends_with("xyzw") ? QuatOrder::Xyzw : QuatOrder::Wxyz;
+  QuatFlag out;
+  out.given = parseQuaternion(f.flag, f.value, order);
+  const auto& c = out.given;
+  out.unit = ref::normalize(ref::quatFromWxyz<double>(c[0], c[1], c[2], c[3]));
+  out.q = ref::quatFromWxyz<float>(static_cast<float>(out.unit.w), static_cast<float>(out.unit.x),
+                                   static_cast<float>(out.unit.y), static_cast<float>(out.unit.z));
+  return out;
+}
+
+// ---- rotate
+
+struct Rotation {
+  bool quaternion = false;
+  glm::quat q{};      // for a quaternion: the unit q handed to the engine
+  glm::dvec3 axis{};  // for an axis-angle
+  double radians = 0;
+  std::string description;  // for --stats
+};
+
+Rotation rotationFromFlags(const std::vector<FlagValue>& flags) {
+  if (flags.size() != 1) {
+    std::string given;
+    for (std::size_t i = 0; i < flags.size(); ++i) {
+      given += (i == 0 ? "" : i + 1 == flags.size() ? " and " : ", ") + flags[i].flag;
+    }
+    throw UsageError(
+        std::string("rotate: ") + (flags.empty() ? "no rotation given" : given + " given") +
+        "; give exactly one of --quat-wxyz, --quat-xyzw, --axis-angle-deg, --axis-angle-rad");
+  }
+  const FlagValue& f = flags.front();
+  Rotation r;
+  if (f.flag == "--quat-wxyz" || f.flag == "--quat-xyzw") {
+    const QuatFlag quat = quatFlag(f);
+    const auto& c = quat.given;
+    r.quaternion = true;
+    r.q = quat.q;
+    const auto aa = ref::toAxisAngle(quat.unit);
+    r.description = "quaternion (w, x, y, z) = (" + shortest(c[0]) + ", " + shortest(c[1]) + ", " +
+                    shortest(c[2]) + ", " + shortest(c[3]) + "), i.e. " +
+                    printf1("%.9g", aa.angle * 180 / std::numbers::pi) + " deg about " +
+                    vec3Text(aa.axis) + "; q p q^-1 kernel";
+  } else {
+    const auto unit = f.flag == "--axis-angle-deg" ? AngleUnit::Degrees : AngleUnit::Radians;
+    const auto aa = parseAxisAngle(f.flag, f.value, unit);
+    r.axis = glm::dvec3(aa.axis[0], aa.axis[1], aa.axis[2]);
+    r.radians = aa.radians;
+    r.description =
+        "axis " + vec3Text(r.axis) + ", " +
+        (unit == AngleUnit::Degrees ? shortest(aa.angle) + " deg (" + shortest(aa.radians) + " rad)"
+                                    : shortest(aa.angle) + " rad") +
+        "; Rodrigues kernel";
+  }
+  return r;
+}
+
+}  // namespace
+
+int runRotate(const RotateOptions& o) {
+  Stopwatch clock;
+  const Backend backend = backendOf(o.common);
+  const Rotation rotation = rotationFromFlags(o.rotations);
+
+  readInputHint(o.input, "points (x y z per line)");
+  std::optional<Input> input(std::in_place, o.input);
+  const std::string source = input->name();
+  const std::string_view text = input->text();
+  const std::uint64_t inputBytes = text.size();
+  std::vector<glm::vec3> points = parsePoints(text, source);
+  const double parseSeconds = clock.lap();
+
+  Engine engine = makeEngine(backend, o.common);
+  const double initSeconds = clock.lap();
+
+  std::vector<glm::vec3> original;
+  if (o.check) original = points;
+  clock.lap();
+  if (!points.empty()) {
+    if (rotation.quaternion) {
+      engine.rotate(rotation.q, points);
+    } else {
+      engine.rotateAxisAngle(rotation.axis, rotation.radians, points);
+    }
+  }
+  const double rotateSeconds = clock.lap();
+
+  // |p'| = |p|, but the intermediate 2 v x p can overflow for coordinates near FLT_MAX.
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!allFinite(points[i])) {
+      throw Error(Error::Kind::Input,
+                  source + ":" + std::to_string(lineOfRow(text, i)) +
+                      ": the rotated point is not finite (coordinates too large for float32)");
+    }
+  }
+
+  PointDeviation deviation;
+  if (o.check) {
+    deviation = rotation.quaternion
+                    ? checkRotate(rotation.q, original, points)
+                    : checkRotateAxisAngle(rotation.axis, rotation.radians, original, points);
+  }
+  const double checkSeconds = clock.lap();
+  std::string checkText;
+  if (o.check) {
+    checkText = "max " + std::string(deviationLabel(engine)) + " = " +
+                printf1("%.3g", deviation.maxAbs) + " absolute, " +
+                printf1("%.3g", deviation.maxRel) + " FLT_EPSILON*|p|";
+    if (deviation.maxRel > 0) {
+      checkText += " (line " + std::to_string(lineOfRow(text, deviation.worst)) + ")";
+    }
+    checkText += "; bound " + printf1("%g", kRotateBoundEps) + ": ";
+    if (!deviation.withinBound()) {
+      throw CheckFailed("--check failed: " + checkText + "exceeded; nothing was written");
+    }
+    checkText += "ok";
+  }
+  input.reset();
+  std::vector<glm::vec3>().swap(original);
+
+  Output out(o.output);
+  for (const glm::vec3& p : points) {
+    const float row[3] = {p.x, p.y, p.z};
+    out.writeRow(row);
+  }
+  out.commit();
+  const double writeSeconds = clock.lap();
+
+  if (o.stats) {
+    Report report("vkrot rotate: " + count(points.size(), "point") + " by " + rotation.description);
+    report.info("backend", engine.describe());
+    report.step("read+parse", parseSeconds,
+                describeSource(source, inputBytes, points.size(), "point") +
+                    throughput(inputBytes, parseSeconds));
+    report.step("engine init", initSeconds, {});
+    report.step("rotate", rotateSeconds,
+                rate(static_cast<double>(points.size()), rotateSeconds, "points"));
+    if (o.check) report.step("check", checkSeconds, checkText);
+    report.step("write", writeSeconds, out.name() + ": " + bytes(out.bytesWritten()));
+    report.step("total", clock.total(), {});
+    report.print();
+  } else if (o.check) {
+    std::fprintf(stderr, "vkrot rotate --check: %s\n", checkText.c_str());
+  }
+  return kExitOk;
+}
+
+// ---- slerp
+
+namespace {
+
+std::string quatText(const glm::quat& q) {
+  return "(" + shortest(q.w) + ", " + shortest(q.x) + ", " + shortest(q.y) + ", " + shortest(q.z) +
+         ")";
+}
+
+const FlagValue* oneOf(const std::vector<FlagValue>& flags, const char* what) {
+  if (flags.size() > 1) {
+    throw UsageError("slerp: " + flags[0].flag + " and " + flags[1].flag +
+                     " both given; give one " + what + " quaternion");
+  }
+  return flags.empty() ? nullptr : &flags.front();
+}
+
+}  // namespace
+
+int runSlerp(const SlerpOptions& o) {
+  Stopwatch clock;
+  const Backend backend = backendOf(o.common);
+  const auto path = o.direct ? SlerpPath::Direct : SlerpPath::Shortest;
+  const FlagValue* from = oneOf(o.from, "start");
+  const FlagValue* to = oneOf(o.to, "end");
+  const bool uniform = from || to || o.t;
+  const char* layout = o.xyzw ? "x0 y0 z0 w0 x1 y1 z1 w1 t" : "w0 x0 y0 z0 w1 x1 y1 z1 t";
+
+  std::vector<glm::quat> q0, q1, out;
+  std::vector<float> t;
+  std::optional<Input> input;
+  std::string_view text;
+  std::string source;
+  std::uint64_t inputBytes = 0;
+  if (uniform) {
+    if (!from || !to || !o.t) {
+      std::string missing;
+      const auto add = [&](const char* flag) {
+        missing += (missing.empty() ? " " : ", ") + std::string(flag);
+      };
+      if (!from) add("--from-wxyz (or --from-xyzw)");
+      if (!to) add("--to-wxyz (or --to-xyzw)");
+      if (!o.t) add("--t");
+      throw UsageError("slerp: missing" + missing +
+                       "; give --from-*, --to-* and --t together, or none of them and input "
+                       "lines '" +
+                       layout + "'");
+    }
+    if (!o.input.empty()) {
+      throw UsageError("slerp: the input '" + o.input +
+                       "' cannot be combined with --from-*/--to-*/--t; give one or the other");
+    }
+    q0.push_back(quatFlag(*from).q);
+    q1.push_back(quatFlag(*to).q);
+    t = parseFloatList("--t", *o.t);
+  } else {
+    readInputHint(o.input, "slerp lines");
+    input.emplace(o.input);
+    source = input->name();
+    text = input->text();
+    inputBytes = text.size();
+    RowReader reader(text, source, 9, layout);
+    const std::size_t rows = reader.maxRows();
+    q0.reserve(rows);
+    q1.reserve(rows);
+    t.reserve(rows);
+    std::array<float, 9> v{};
+    while (reader.next(v)) {
+      const auto quat = [&](std::size_t at) {
+        return o.xyzw ? ref::quatFromXyzw<float>(v[at], v[at + 1], v[at + 2], v[at + 3])
+                      : ref::quatFromWxyz<float>(v[at], v[at + 1], v[at + 2], v[at + 3]);
+      };
+      q0.push_back(quat(0));
+      q1.push_back(quat(4));
+      t.push_back(v[8]);
+      for (const glm::quat* q : {&q0.back(), &q1.back()}) {
+        if (q->x == 0 && q->y == 0 && q->z == 0 && q->w == 0) {
+          throw Error(Error::Kind::Input, source + ":" + std::to_string(reader.line()) + ": " +
+                                              (q == &q0.back() ? "q0" : "q1") +
+                                              " is the zero quaternion, which is not a rotation");
+        }
+      }
+    }
+  }
+  const double parseSeconds = clock.lap();
+
+  Engine engine = makeEngine(backend, o.common);
+  const double initSeconds = clock.lap();
+
+  out.resize(t.size());
+  if (!t.empty()) {
+    if (uniform) {
+      engine.slerp(q0[0], q1[0], t, out, path);
+    } else {
+      engine.slerp(q0, q1, t, out, path);
+    }
+  }
+  const double slerpSeconds = clock.lap();
+
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (allFinite(glm::vec4(out[i].x, out[i].y, out[i].z, out[i].w))) continue;
+    if (uniform) {
+      throw UsageError("--t: t = " + shortest(t[i]) + " gives a non-finite quaternion");
+    }
+    throw Error(Error::Kind::Input, source + ":" + std::to_string(lineOfRow(text, i)) +
+                                        ": the interpolated quaternion is not finite");
+  }
+
+  QuatDeviation deviation;
+  if (o.check) {
+    deviation =
+        uniform ? checkSlerpArc(q0[0], q1[0], t, out, path) : checkSlerpEach(q0, q1, t, out, path);
+  }
+  const double checkSeconds = clock.lap();
+  std::string checkText;
+  if (o.check) {
+    checkText = "max " + std::string(deviationLabel(engine)) + " = " +
+                printf1("%.3g", deviation.maxAbs) + ", angle " +
+                printf1("%.3g", deviation.maxAngle) + " rad (bound " +
+                printf1("%g", kSlerpBoundAngle) + "), max ||q| - 1| " +
+                printf1("%.3g", deviation.maxNormEps) + " FLT_EPSILON (bound " +
+                printf1("%g", kSlerpBoundNormEps) + "): ";
+    if (!deviation.withinBound()) {
+      throw CheckFailed("--check failed: " + checkText + "exceeded; nothing was written");
+    }
+    checkText += "ok";
+  }
+
+  Output output(o.output);
+  for (const glm::quat& q : out) {
+    const float wxyz[4] = {q.w, q.x, q.y, q.z};
+    const float xyzw[4] = {q.x, q.y, q.z, q.w};
+    output.writeRow(o.xyzw ? xyzw : wxyz);
+  }
+  output.commit();
+  const double writeSeconds = clock.lap();
+
+  if (o.stats) {
+    const char* pathName = o.direct ? "direct path" : "shortest path";
+    Report report(
+        uniform
+            ? "vkrot slerp: " + count(t.size(), "value") + " of t on one arc " + quatText(q0[0]) +
+                  " -> " + quatText(q1[0]) + " (w, x, y, z, " + "normalised), " + pathName
+            : "vkrot slerp: " + count(t.size(), "element-wise interpolation") + ", " + pathName);
+    report.info("backend", engine.describe());
+    report.step(uniform ? "parse" : "read+parse", parseSeconds,
+                uniform ? std::string()
+                        : describeSource(source, inputBytes, t.size(), "line") +
+                              throughput(inputBytes, parseSeconds));
+    report.step("engine init", initSeconds, {});
+    report.step("slerp", slerpSeconds, rate(static_cast<double>(t.size()), slerpSeconds, "slerps"));
+    if (o.check) report.step("check", checkSeconds, checkText);
+    report.step("write", writeSeconds, output.name() + ": " + bytes(output.bytesWritten()));
+    report.step("total", clock.total(), {});
+    report.print();
+  } else if (o.check) {
+    std::fprintf(stderr, "vkrot slerp --check: %s\n", checkText.c_str());
+  }
+  return kExitOk;
+}
+
+// ---- devices
+
+int runDevices(const DevicesOptions& o) {
+  const Backend backend = backendOf(o.common);
+  if (backend == Backend::Cpu) {
+    const Engine engine = makeEngine(backend, o.common);
+    std::printf("backend cpu: %s; no Vulkan device is used\n", engine.describe().c_str());
+    return kExitOk;
+  }
+  std::string selector;
+  const char* env = std::getenv("VKROT_DEVICE");
+  if (!o.common.device.empty()) {
+    selector = "--device '" + o.common.device + "'";
+  } else if (env && *env) {
+    selector = std::string("VKROT_DEVICE='") + env + "'";
+  } else {
+    selector = "automatic: discrete GPU, then integrated, then any other";
+  }
+
+  const std::vector<DeviceInfo> devices = listDevices(o.common.device);
+  std::printf("Vulkan devices (%zu; selector %s):\n", devices.size(), selector.c_str());
+  const DeviceInfo* chosen = nullptr;
+  for (const DeviceInfo& d : devices) {
+    if (d.chosen) chosen = &d;
+    std::printf("%s %u  %s\n", d.chosen ? "*" : " ", d.index, d.name.c_str());
+    std::printf("     type %s; driver %s; Vulkan %s\n", d.type.c_str(), d.driver.c_str(),
+                apiVersionString(d.apiVersion).c_str());
+    std::printf("     maxStorageBufferRange %s; maxWorkGroupCount %s; maxWorkGroupInvocations %u\n",
+                bytes(d.maxStorageBufferRange).c_str(), count(d.maxWorkGroupCount).c_str(),
+                d.maxWorkGroupInvocations);
+    std::printf("     subgroup size %u; device-local memory %s\n", d.subgroupSize,
+                bytes(d.deviceLocalBytes).c_str());
+    if (!d.usable) std::printf("     unusable: %s\n", d.rejected.c_str());
+  }
+  if (!chosen) {
+    std::fflush(stdout);
+    throw Error(Error::Kind::NoDevice,
+                devices.empty() ? std::string("no Vulkan devices found")
+                                : "no usable Vulkan device matches the selector (" + selector +
+                                      "); use an index or a name substring from the list above");
+  }
+  std::printf("* = the device vkrot uses with this selector: %u (%s)\n", chosen->index,
+              chosen->name.c_str());
+  return kExitOk;
+}
+
+}  // namespace vkrot::cli

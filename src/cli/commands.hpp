@@ -1,0 +1,68 @@
+// The vkrot tool's commands, after the command line has been parsed. Each returns its exit code
+// or throws: UsageError (flags), vkrot::Error (input, I/O, device), CheckFailed (--check).
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vkrot::cli {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure = 1,  // anything else: I/O errors, --check beyond the documented bound
+  kExitUsage = 2,    // bad flags or flag values
+  kExitInput = 3,    // malformed input data
+  kExitDevice = 4,   // no usable Vulkan device, or a Vulkan call failed
+};
+
+// --check found the engine's result farther from the CPU reference than the documented bound.
+class CheckFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A flag as given on the command line: its name (e.g. "--quat-wxyz") and its value.
+struct FlagValue {
+  std::string flag;
+  std::string value;
+};
+
+struct CommonOptions {
+  std::string device;              // --device; empty: VKROT_DEVICE, else automatic
+  std::string backend = "vulkan";  // --backend: "vulkan" or "cpu"
+};
+
+struct DevicesOptions {
+  CommonOptions common;
+};
+
+struct RotateOptions {
+  CommonOptions common;
+  std::string input;                 // empty or "-": standard input
+  std::string output;                // empty or "-": standard output
+  std::vector<FlagValue> rotations;  // the rotation flags given; exactly one is valid
+  bool check = false;
+  bool stats = false;
+};
+
+struct SlerpOptions {
+  CommonOptions common;
+  std::string input;
+  std::string output;
+  std::vector<FlagValue> from;  // --from-wxyz / --from-xyzw given
+  std::vector<FlagValue> to;    // --to-wxyz / --to-xyzw given
+  std::optional<std::string> t;
+  bool direct = false;  // SlerpPath::Direct
+  bool xyzw = false;    // input rows and output in x y z w order
+  bool check = false;
+  bool stats = false;
+};
+
+int runDevices(const DevicesOptions& options);
+int runRotate(const RotateOptions& options);
+int runSlerp(const SlerpOptions& options);
+
+}  // namespace vkrot::cli

@@ -1,0 +1,358 @@
+// vkrot: rotate points and interpolate quaternions from the command line. Parses the flags
+// (CLI11), runs one command, and maps every failure to a one-line message and an exit code.
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "flags.hpp"
+#include "vkrot/error.hpp"
+
+namespace vkrot::cli {
+namespace {
+
+constexpr const char* kExitCodes =
+    "Exit codes:\n"
+    "  0  success\n"
+    "  1  any other failure: a file cannot be read or written, --check found a result beyond\n"
+    "     the documented bound\n"
+    "  2  usage error: unknown flag, missing or malformed flag value\n"
+    "  3  malformed input data (the message names the file, line and column)\n"
+    "  4  no usable Vulkan device, or a Vulkan call failed\n";
+
+constexpr const char* kToolFooter =
+    "Quaternions: every flag names its component order. --quat-wxyz w,x,y,z puts the scalar\n"
+    "part w first; --quat-xyzw x,y,z,w puts it last (the memory order of glm::quat and\n"
+    "Eigen). Quaternions are written w x y z unless --xyzw is given. Angles are right-handed,\n"
+    "counter-clockwise positive.\n"
+    "\n"
+    "Numbers: decimal, as C's strtod reads them (1, -0.5, 1e-3, .5); NaN, Inf and values\n"
+    "beyond float range are rejected. Output numbers are the shortest text that reads back\n"
+    "as the same float32 value.\n"
+    "\n"
+    "Environment:\n"
+    "  VKROT_DEVICE  default for --device\n"
+    "\n"
+    "Run 'vkrot COMMAND --help' for each command's flags and formats.\n\n";
+
+constexpr const char* kInputFormat =
+    "Input text: one record per line, numbers separated by spaces, tabs and/or a comma\n"
+    "('1 2 3', '1,2,3', '1, 2,\\t3'). Blank lines and lines whose first non-blank character\n"
+    "is '#' are skipped; LF or CRLF line endings. Read from FILE, or from standard input when\n"
+    "FILE is absent or '-'. The whole input is checked before anything is written: on an\n"
+    "error nothing goes to standard output, and an -o target is left as it was (the output\n"
+    "is written to a temporary file beside it and renamed over it on success).\n\n";
+
+constexpr const char* kRotateFooter =
+    "Input: points 'x y z', one per line. Output: the rotated points 'x y z', one per line,\n"
+    "separated by one space, in the shortest form that round-trips float32.\n"
+    "\n"
+    "Rotation: exactly one of --quat-wxyz, --quat-xyzw (rotation p' = q p q^-1 by q/|q|; q\n"
+    "need not be unit length, it is normalised in double), --axis-angle-deg,\n"
+    "--axis-angle-rad (Rodrigues about the axis, any non-zero length; sine and cosine in\n"
+    "double). Accuracy: |p' - exact| <= 8 FLT_EPSILON |p|.\n"
+    "\n"
+    "Example:\n"
+    "  vkrot rotate --axis-angle-deg 0,0,1,30 --check --stats points.xyz -o rotated.xyz\n"
+    "  printf '1 0 0\\n' | vkrot rotate --quat-wxyz 0.7071068,0,0,0.7071068\n\n";
+
+constexpr const char* kSlerpFooter =
+    "Two modes:\n"
+    "  one arc:      --from-wxyz Q0 --to-wxyz Q1 --t T1,T2,...   prints slerp(Q0, Q1, t) for\n"
+    "                each t, one quaternion 'w x y z' per line (t outside [0, 1] extrapolates)\n"
+    "  element-wise: input lines 'w0 x0 y0 z0 w1 x1 y1 z1 t' (x y z w order with --xyzw);\n"
+    "                prints slerp(q0, q1, t) for each line, one 'w x y z' per line\n"
+    "Inputs need not be unit length; results are. Shortest path (q1 negated when\n"
+    "dot(q0, q1) < 0) unless --direct. Accuracy: angle error <= 4e-7 rad,\n"
+    "| |q| - 1 | <= 4 FLT_EPSILON.\n"
+    "\n"
+    "Example:\n"
+    "  vkrot slerp --from-wxyz 1,0,0,0 --to-wxyz 0,0,0,1 --t 0,0.25,0.5,0.75,1\n\n";
+
+constexpr const char* kDevicesFooter =
+    "Lists every Vulkan device with its index, name, type, driver, API version and the limits\n"
+    "vkrot cares about, marks with '*' the one vkrot would use with the given --device (or\n"
+    "VKROT_DEVICE, or the automatic choice) and says why unusable devices were rejected.\n"
+    "Exit code 4 when there is no Vulkan driver or no device matches.\n\n";
+
+constexpr std::size_t kHelpColumn = 28;  // flags, then descriptions up to 80 columns
+constexpr std::size_t kHelpWidth = 80 - kHelpColumn;
+
+// A flag's description broken into lines of at most kHelpWidth (CLI11 indents each line).
+std::string wrap(const std::string& text) {
+  std::string out;
+  std::size_t lineLength = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t end = std::min(text.find(' ', pos), text.size());
+    const std::size_t word = end - pos;
+    if (lineLength > 0 && lineLength + 1 + word > kHelpWidth) {
+      out += '\n';
+      lineLength = 0;
+    } else if (lineLength > 0) {
+      out += ' ';
+      ++lineLength;
+    }
+    out.append(text, pos, word);
+    lineLength += word;
+    pos = end + 1;
+  }
+  return out;
+}
+
+void addCommon(CLI::App& command, CommonOptions& common) {
+  command
+      .add_option("--device", common.device,
+                  "Vulkan device: an index from 'vkrot devices' or a case-insensitive substring "
+                  "of its name (default: $VKROT_DEVICE, else automatic: discrete GPU, then "
+                  "integrated, then any other)")
+      ->type_name("SELECTOR");
+  command
+      .add_option("--backend", common.backend,
+                  "vulkan: compute shaders on a Vulkan device; cpu: the scalar CPU reference "
+                  "(needs no Vulkan driver)")
+      ->type_name("vulkan|cpu")
+      ->capture_default_str();
+}
+
+void addOutput(CLI::App& command, std::string& input, std::string& output) {
+  command.add_option("input", input, "input text file; standard input when absent or '-'")
+      ->type_name("FILE");
+  command
+      .add_option("-o,--output", output,
+                  "write to FILE (replaced only on success) instead of standard output")
+      ->type_name("FILE");
+}
+
+// The rotation / quaternion flags given, as (name, value).
+struct NamedValue {
+  const char* flag;
+  std::string value;
+  CLI::Option* option = nullptr;
+};
+
+std::vector<FlagValue> given(const std::vector<NamedValue>& flags) {
+  std::vector<FlagValue> out;
+  for (const NamedValue& f : flags) {
+    if (f.option->count() > 0) out.push_back({f.flag, f.value});
+  }
+  return out;
+}
+
+// CLI11 2.1 reads "--flag=" (an empty value) as "--flag" and takes the next argument as its
+// value. Splitting it into "--flag" "" keeps the empty value, which the flag's parser reports.
+std::vector<std::string> arguments(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::vector<std::string> out;
+  bool options = true;
+  for (const std::string& a : args) {
+    if (a == "--") options = false;
+    if (options && a.size() > 3 && a.starts_with("--") && a.back() == '=' &&
+        a.find('=') == a.size() - 1) {
+      out.push_back(a.substr(0, a.size() - 1));
+      out.emplace_back();
+    } else {
+      out.push_back(a);
+    }
+  }
+  return out;
+}
+
+// Two mistakes CLI11 2.1 reports confusingly, caught first: a value-taking flag followed by
+// another flag (CLI11 would take "-o" as the value of "--quat-wxyz -o out.xyz"), and an unknown
+// command (reported as a missing one).
+void precheck(CLI::App& app, const std::vector<std::string>& args) {
+  const auto first = std::find_if(args.begin(), args.end(),
+                                  [](const std::string& a) { return !a.starts_with("-"); });
+  if (first == args.end()) return;
+  const auto commands = app.get_subcommands([&](CLI::App* c) { return c->get_name() == *first; });
+  if (commands.empty()) {
+    throw UsageError("unknown command '" + *first +
+                     "'; the commands are devices, rotate and slerp (see 'vkrot --help')");
+  }
+  std::map<std::string, const CLI::Option*> names;
+  for (const CLI::Option* option : commands.front()->get_options()) {
+    for (const std::string& n : option->get_lnames()) names["--" + n] = option;
+    for (const std::string& n : option->get_snames()) names["-" + n] = option;
+  }
+  for (auto a = first + 1; a != args.end() && *a != "--"; ++a) {
+    const auto flag = names.find(*a);
+    if (flag == names.end() || flag->second->get_items_expected_min() == 0 || a + 1 == args.end()) {
+      continue;
+    }
+    if (names.count(a[1]) || a[1].starts_with("--")) {
+      throw UsageError(*a + ": missing value " + flag->second->get_type_name() + " (found '" +
+                       a[1] + "' instead)");
+    }
+  }
+}
+
+int error(const std::string& message, int code) {
+  std::fprintf(stderr, "vkrot: %s\n", message.c_str());
+  return code;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app("vkrot " VKROT_VERSION
+               ": rotate 3-D points and interpolate quaternions with Vulkan compute shaders\n"
+               "(or the scalar CPU reference).",
+               "vkrot");
+  app.get_formatter()->column_width(kHelpColumn);
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vkrot " VKROT_VERSION);
+  app.footer(std::string(kToolFooter) + kExitCodes);
+
+  DevicesOptions devices;
+  CLI::App& devicesCmd =
+      *app.add_subcommand("devices", "List the Vulkan devices and show which one vkrot uses");
+  addCommon(devicesCmd, devices.common);
+  devicesCmd.footer(std::string(kDevicesFooter) + kExitCodes);
+
+  RotateOptions rotate;
+  CLI::App& rotateCmd = *app.add_subcommand(
+      "rotate", "Rotate points (text 'x y z' per line) by a quaternion or an axis-angle");
+  std::vector<NamedValue> rotations = {
+      {"--quat-wxyz", {}}, {"--quat-xyzw", {}}, {"--axis-angle-deg", {}}, {"--axis-angle-rad", {}}};
+  rotations[0].option = rotateCmd.add_option(
+      "--quat-wxyz", rotations[0].value,
+      "rotate by the quaternion w,x,y,z: scalar part w FIRST, e.g. 0.7071068,0,0,0.7071068 "
+      "(90 deg about z); normalised in double");
+  rotations[0].option->type_name("W,X,Y,Z");
+  rotations[1].option = rotateCmd.add_option(
+      "--quat-xyzw", rotations[1].value,
+      "rotate by the quaternion x,y,z,w: scalar part w LAST (glm/Eigen memory order), e.g. "
+      "0,0,0.7071068,0.7071068 (90 deg about z)");
+  rotations[1].option->type_name("X,Y,Z,W");
+  rotations[2].option = rotateCmd.add_option(
+      "--axis-angle-deg", rotations[2].value,
+      "rotate by DEG degrees (counter-clockwise) about the axis ax,ay,az (any non-zero "
+      "length), e.g. 0,0,1,30");
+  rotations[2].option->type_name("AX,AY,AZ,DEG");
+  rotations[3].option = rotateCmd.add_option(
+      "--axis-angle-rad", rotations[3].value,
+      "rotate by RAD radians (counter-clockwise) about the axis ax,ay,az, e.g. 0,0,1,0.5236");
+  rotations[3].option->type_name("AX,AY,AZ,RAD");
+  rotateCmd.add_flag("--check", rotate.check,
+                     "also rotate with the scalar CPU reference and report the largest "
+                     "deviation |gpu - cpu| (absolute, and in FLT_EPSILON*|p|); exit 1 and write "
+                     "nothing if it exceeds the documented 8 FLT_EPSILON*|p|");
+  rotateCmd.add_flag("-v,--verbose,--stats", rotate.stats,
+                     "print to stderr what was done: backend and device, number of points, "
+                     "times of read+parse, engine setup, rotation, check and write");
+  addOutput(rotateCmd, rotate.input, rotate.output);
+  addCommon(rotateCmd, rotate.common);
+  rotateCmd.footer(std::string(kRotateFooter) + kInputFormat + kExitCodes);
+
+  SlerpOptions slerp;
+  CLI::App& slerpCmd = *app.add_subcommand(
+      "slerp", "Spherical linear interpolation of quaternions (written w x y z)");
+  std::vector<NamedValue> ends = {
+      {"--from-wxyz", {}}, {"--from-xyzw", {}}, {"--to-wxyz", {}}, {"--to-xyzw", {}}};
+  ends[0].option = slerpCmd.add_option("--from-wxyz", ends[0].value,
+                                       "start quaternion q0 (t = 0) as w,x,y,z: scalar first");
+  ends[0].option->type_name("W,X,Y,Z");
+  ends[1].option = slerpCmd.add_option("--from-xyzw", ends[1].value,
+                                       "start quaternion q0 (t = 0) as x,y,z,w: scalar last");
+  ends[1].option->type_name("X,Y,Z,W");
+  ends[2].option = slerpCmd.add_option("--to-wxyz", ends[2].value,
+                                       "end quaternion q1 (t = 1) as w,x,y,z: scalar first");
+  ends[2].option->type_name("W,X,Y,Z");
+  ends[3].option = slerpCmd.add_option("--to-xyzw", ends[3].value,
+                                       "end quaternion q1 (t = 1) as x,y,z,w: scalar last");
+  ends[3].option->type_name("X,Y,Z,W");
+  std::string tList;
+  CLI::Option* tOption = slerpCmd.add_option(
+      "--t", tList, "comma-separated interpolation parameters, e.g. 0,0.5,1 or -0.5,1.5");
+  tOption->type_name("T1,T2,...");
+  slerpCmd.add_flag("--direct", slerp.direct,
+                    "interpolate along the direct arc: do not negate q1 when dot(q0, q1) < 0");
+  slerpCmd.add_flag("--xyzw", slerp.xyzw,
+                    "input lines and output quaternions in x y z w order (scalar last) "
+                    "instead of w x y z");
+  slerpCmd.add_flag("--check", slerp.check,
+                    "also interpolate with the scalar CPU reference and report the largest "
+                    "deviation; exit 1 and write nothing if it exceeds the documented bound");
+  slerpCmd.add_flag("-v,--verbose,--stats", slerp.stats,
+                    "print to stderr what was done: backend and device, count, times");
+  addOutput(slerpCmd, slerp.input, slerp.output);
+  addCommon(slerpCmd, slerp.common);
+  slerpCmd.footer(std::string(kSlerpFooter) + kInputFormat + kExitCodes);
+
+  for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
+    for (CLI::Option* option : command->get_options()) {
+      option->description(wrap(option->get_description()));
+    }
+  }
+
+  std::vector<std::string> args = arguments(argc, argv);
+  precheck(app, args);
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments last first
+  try {
+    app.parse(args);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    const auto parsed = app.get_subcommands();
+    const std::string command = parsed.empty() ? "" : " " + parsed.front()->get_name();
+    if (parsed.empty() && dynamic_cast<const CLI::RequiredError*>(&e)) {
+      return error("a command is required: devices, rotate or slerp (see 'vkrot --help')",
+                   kExitUsage);
+    }
+    return error(std::string(e.what()) + " (see 'vkrot" + command + " --help')", kExitUsage);
+  }
+
+  if (devicesCmd.parsed()) return runDevices(devices);
+  if (rotateCmd.parsed()) {
+    rotate.rotations = given(rotations);
+    return runRotate(rotate);
+  }
+  const auto endFlags = given(ends);
+  for (const FlagValue& f : endFlags) {
+    (f.flag.starts_with("--from") ? slerp.from : slerp.to).push_back(f);
+  }
+  if (tOption->count() > 0) slerp.t = tList;
+  return runSlerp(slerp);
+}
+
+int exitCode(const Error& e) {
+  switch (e.kind()) {
+    case Error::Kind::InvalidArgument: return kExitUsage;
+    case Error::Kind::Input: return kExitInput;
+    case Error::Kind::NoDevice:
+    case Error::Kind::Vulkan: return kExitDevice;
+    case Error::Kind::Io: return kExitFailure;
+  }
+  return kExitFailure;
+}
+
+}  // namespace
+}  // namespace vkrot::cli
+
+int main(int argc, char** argv) {
+  using namespace vkrot::cli;
+  try {
+    return run(argc, argv);
+  } catch (const UsageError& e) {
+    return error(e.what(), kExitUsage);
+  } catch (const CheckFailed& e) {
+    return error(e.what(), kExitFailure);
+  } catch (const vkrot::Error& e) {
+    return error(e.what(), exitCode(e));
+  } catch (const std::bad_alloc&) {
+    return error("out of memory", kExitFailure);
+  } catch (const std::exception& e) {
+    return error(e.what(), kExitFailure);
+  } catch (...) {
+    return error("unknown error", kExitFailure);
+  }
+}
