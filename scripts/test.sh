@@ -19,4 +19,6 @@ fi
 scripts/install-deps.sh
 cmake -S . -B "$dir" -G Ninja "${flags[@]}" >/dev/null
 cmake --build "$dir"
+echo "== Vulkan devices the suite will see (VKROT_DEVICE=${VKROT_DEVICE:-<automatic>}):"
+"$dir/vkrot" devices || true
 ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
