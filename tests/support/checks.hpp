@@ -90,12 +90,13 @@ struct SlerpAccuracy {
 
   void add(std::size_t i, const glm::quat& dev, const glm::quat& ref, const glm::dquat& exact,
            float t, double conditioning = 1.0) {
-    const double rd = rotationAngleBetween(toDouble(dev), exact);
-    const double rc = rotationAngleBetween(toDouble(ref), exact);
-    const double ad = rd / 2, ac = rc / 2;
+    // rotationAngleBetween is the sphere angle; the rotation between the two turns twice as far.
+    const double ad = rotationAngleBetween(toDouble(dev), exact);
+    const double ac = rotationAngleBetween(toDouble(ref), exact);
+    const double rd = 2 * ad, rc = 2 * ac;
     const double nd = std::abs(glm::length(toDouble(dev)) - 1.0) / kEps;
     const double nc = std::abs(glm::length(toDouble(ref)) - 1.0) / kEps;
-    const double adc = rotationAngleBetween(toDouble(dev), toDouble(ref)) / 2;
+    const double adc = rotationAngleBetween(toDouble(dev), toDouble(ref));
     deviceAngle.add(ad, i);
     cpuAngle.add(ac, i);
     deviceRotation.add(rd, i);
