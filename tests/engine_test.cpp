@@ -161,7 +161,7 @@ TEST_F(ChunkTest, EveryKernelGivesTheSameBitsWhenSplit) {
   Engine small = tiny();
   RandomData rnd(901);
   // 192 elements per chunk here (3 groups of 64); sizes around chunk boundaries and many chunks.
-  for (std::size_t n : {1u, 191u, 192u, 193u, 384u, 385u, 5000u}) {
+  for (std::size_t n : {0u, 1u, 191u, 192u, 193u, 255u, 257u, 384u, 385u, 5000u}) {
     SCOPED_TRACE("N = " + std::to_string(n));
     std::vector<glm::vec3> p3(n);
     std::vector<glm::vec4> p4(n), aa(n);
