@@ -71,8 +71,11 @@ struct EngineOptions {
 // A read-write view of points: glm::vec3 (packed xyz) or glm::vec4 (xyzw) elements.
 class PointSpan {
  public:
-  PointSpan(std::span<glm::vec3> s) : data_(&s.data()->x), size_(s.size()), stride_(3) {}
-  PointSpan(std::span<glm::vec4> s) : data_(&s.data()->x), size_(s.size()), stride_(4) {}
+  // glm::vec3/vec4 are standard-layout structs of floats: a view as float[] is their storage.
+  PointSpan(std::span<glm::vec3> s)
+      : data_(reinterpret_cast<float*>(s.data())), size_(s.size()), stride_(3) {}
+  PointSpan(std::span<glm::vec4> s)
+      : data_(reinterpret_cast<float*>(s.data())), size_(s.size()), stride_(4) {}
   template <class R>
     requires std::convertible_to<R&, std::span<glm::vec3>>
   PointSpan(R& r) : PointSpan(std::span<glm::vec3>(r)) {}
@@ -93,8 +96,10 @@ class PointSpan {
 // A read-only view of points, as PointSpan.
 class ConstPointSpan {
  public:
-  ConstPointSpan(std::span<const glm::vec3> s) : data_(&s.data()->x), size_(s.size()), stride_(3) {}
-  ConstPointSpan(std::span<const glm::vec4> s) : data_(&s.data()->x), size_(s.size()), stride_(4) {}
+  ConstPointSpan(std::span<const glm::vec3> s)
+      : data_(reinterpret_cast<const float*>(s.data())), size_(s.size()), stride_(3) {}
+  ConstPointSpan(std::span<const glm::vec4> s)
+      : data_(reinterpret_cast<const float*>(s.data())), size_(s.size()), stride_(4) {}
   ConstPointSpan(PointSpan s) : data_(s.data()), size_(s.size()), stride_(s.stride()) {}
   template <class R>
     requires std::convertible_to<const R&, std::span<const glm::vec3>>
