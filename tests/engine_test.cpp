@@ -192,9 +192,10 @@ TEST_F(ChunkTest, EveryKernelGivesTheSameBitsWhenSplit) {
     both([&](Engine& e, auto& o) { e.rotateAxisAngle({1, 2, 3}, 0.7, ConstPointSpan(p3), PointSpan(o)); }, p3, "rotate_axis_angle");
     both([&](Engine& e, auto& o) { e.rotateAxisAngle(aa, ConstPointSpan(p4), PointSpan(o)); }, p4, "rotate_axis_angle_each");
     both([&](Engine& e, auto& o) { e.slerp(qa, qb, t, o); }, qa, "slerp_each");
-    both([&](Engine& e, auto& o) { e.slerp(qa[0], qb[0], t, o); }, qa, "slerp_arc");
+    const glm::quat u0 = rnd.unitQuat(), u1 = rnd.unitQuat();
+    both([&](Engine& e, auto& o) { e.slerp(u0, u1, t, o); }, qa, "slerp_arc");
     both([&](Engine& e, auto& o) { e.compose(qa, qb, o); }, qa, "compose_each");
-    both([&](Engine& e, auto& o) { e.compose(qa, qb[0], o); }, qa, "compose_right");
+    both([&](Engine& e, auto& o) { e.compose(qa, u1, o); }, qa, "compose_right");
     // In place with chunks.
     auto inPlace = p3;
     small.rotate(r, inPlace);
