@@ -1,14 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# vkrot_add_test(<name> LIBS <libs...> SOURCES <files...>)
-# One GoogleTest binary, each of its test cases registered with ctest.
+# vkrot_add_test(<name> [PREFIX <p>] LIBS <libs...> SOURCES <files...>)
+# One GoogleTest binary, each of its test cases registered with ctest (names prefixed by <p>).
 function(vkrot_add_test name)
-  cmake_parse_arguments(arg "" "" "LIBS;SOURCES" ${ARGN})
+  cmake_parse_arguments(arg "" "PREFIX" "LIBS;SOURCES" ${ARGN})
   add_executable(${name} ${arg_SOURCES})
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE ${arg_LIBS} vkrot_warnings GTest::gtest GTest::gmock)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_PREFIX "${arg_PREFIX}" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
 
 # The CPU reference against GLM and double precision (no Vulkan).
@@ -32,3 +32,7 @@ vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
 vkrot_add_test(cli_test LIBS vkrot GTest::gtest_main SOURCES cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(cli_test vkrot_cli)
+
+# Point-cloud files (vkrot_io): PLY in all three encodings and XYZ/CSV text, streamed in chunks.
+vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
+  SOURCES io_ply_test.cpp io_xyz_test.cpp)

@@ -1,0 +1,20 @@
+# vkrot_io: streaming readers and writers for point-cloud files (PLY in all three encodings,
+# XYZ/CSV text). Knows nothing of Vulkan or the engine.
+#
+# Why hand-written: Debian 12 packages no stand-alone PLY library (no rply, tinyply, miniply or
+# happly); the PLY readers inside libpcl-dev and libopen3d-dev load the whole cloud into their own
+# point types, need a seekable file, and do not pass untouched properties through byte for byte.
+add_library(vkrot_io STATIC
+  byte_stream.cpp
+  chunk.cpp
+  input.cpp
+  number_text.cpp
+  ply_header.cpp
+  ply_reader.cpp
+  ply_writer.cpp
+  point_stream.cpp
+  scalar_type.cpp
+  text_util.cpp
+  xyz.cpp)
+target_include_directories(vkrot_io PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
+target_link_libraries(vkrot_io PUBLIC glm::glm PRIVATE vkrot_warnings)

@@ -1,0 +1,47 @@
+#include "io/input.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace vkrot::io::detail {
+
+Input::Input(ByteSource& source, std::size_t blockSize)
+    : source_(&source), buffer_(std::max<std::size_t>(blockSize, 64)),
+      size_(source.size()), name_(source.name()) {}
+
+bool Input::more() {
+  if (eof_) return false;
+  if (end_ == buffer_.size()) {
+    if (pos_ > 0) {
+      std::memmove(buffer_.data(), buffer_.data() + pos_, end_ - pos_);
+      base_ += pos_;
+      end_ -= pos_;
+      pos_ = 0;
+    } else {
+      buffer_.resize(buffer_.size() * 2);
+    }
+  }
+  const std::size_t n = source_->read(buffer_.data() + end_, buffer_.size() - end_);
+  if (n == 0) {
+    eof_ = true;
+    return false;
+  }
+  end_ += n;
+  return true;
+}
+
+bool Input::fill(std::size_t n) {
+  while (available() < n) {
+    if (pos_ > 0 && buffer_.size() - pos_ < n) {
+      // Move the unconsumed bytes to the front so that the buffer grows only if it must.
+      std::memmove(buffer_.data(), buffer_.data() + pos_, end_ - pos_);
+      base_ += pos_;
+      end_ -= pos_;
+      pos_ = 0;
+    }
+    if (!more()) return false;
+  }
+  return true;
+}
+
+}  // namespace vkrot::io::detail

@@ -1,0 +1,282 @@
+// XYZ / CSV text: a line scanner that records where x, y, z are, and a writer that splices new
+// numbers into the original text.
+#include "io/xyz.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "io/input.hpp"
+#include "io/number_text.hpp"
+#include "io/ply_layout.hpp"
+#include "io/text_util.hpp"
+#include "vkrot/error.hpp"
+
+namespace vkrot::io {
+
+using detail::ChunkAccess;
+using detail::ChunkStore;
+
+namespace {
+
+constexpr std::size_t kMaxLine = std::size_t{16} << 20;
+// Chunks end early when their text nears the 32-bit offsets' range.
+constexpr std::size_t kMaxChunkText = std::size_t{3} << 30;
+
+bool isBlank(char c) { return c == ' ' || c == '\t'; }
+bool isSeparator(char c) { return c == ' ' || c == '\t' || c == ','; }
+bool endsField(char c) { return isSeparator(c) || c == '\r'; }
+
+enum class LineKind { Blank, Comment, Content };
+
+LineKind classify(std::string_view line) {
+  std::size_t i = 0;
+  while (i < line.size() && (isBlank(line[i]) || line[i] == '\r')) ++i;
+  if (i == line.size()) return LineKind::Blank;
+  return line[i] == '#' ? LineKind::Comment : LineKind::Content;
+}
+
+// The first field of a content line.
+std::string_view firstField(std::string_view line) {
+  std::size_t i = 0;
+  while (i < line.size() && isBlank(line[i])) ++i;
+  std::size_t j = i;
+  while (j < line.size() && !endsField(line[j])) ++j;
+  return line.substr(i, j - i);
+}
+
+std::vector<std::string> splitColumns(std::string_view line) {
+  std::vector<std::string> columns;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && endsField(line[i])) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && !endsField(line[i])) ++i;
+    if (i > start) columns.emplace_back(line.substr(start, i - start));
+  }
+  if (!columns.empty()) {
+    std::string& first = columns.front();
+    first.erase(0, first.find_first_not_of('/'));
+    if (first.empty()) columns.erase(columns.begin());
+  }
+  return columns;
+}
+
+}  // namespace
+
+struct XyzReader::Impl {
+  std::unique_ptr<detail::Input> input;
+  std::string header;
+  std::shared_ptr<const std::vector<std::string>> columns;
+  PointLayout points;
+  std::uint64_t line = 1;  // number of the next line to read
+  bool headerPending = false;
+
+  explicit Impl(std::unique_ptr<detail::Input> in) : input(std::move(in)) {
+    if (input->atEnd()) {
+      throw Error(Error::Kind::Input, input->name() + ": empty input: no points");
+    }
+    findHeader();
+    columns = std::make_shared<const std::vector<std::string>>(splitColumns(header));
+    for (std::size_t c = 3; c < columns->size(); ++c) points.scalarNames.push_back((*columns)[c]);
+  }
+
+  [[noreturn]] void fail(std::uint64_t atLine, const std::string& what) const {
+    throw Error(Error::Kind::Input, input->name() + ": line " + std::to_string(atLine) + ": " + what);
+  }
+
+  // Length of the line starting `from` bytes into the buffer (without its '\n') and whether a
+  // '\n' ends it; reads more as needed. Returns false at the end of the input (nothing left).
+  bool peekLine(std::size_t from, std::uint64_t atLine, std::size_t& length, bool& newline) {
+    std::size_t searched = from;
+    for (;;) {
+      const char* p = input->data();
+      const void* nl = std::memchr(p + searched, '\n', input->available() - searched);
+      if (nl != nullptr) {
+        length = static_cast<std::size_t>(static_cast<const char*>(nl) - p) - from;
+        newline = true;
+        return true;
+      }
+      searched = input->available();
+      if (searched - from > kMaxLine) {
+        fail(atLine, "a line longer than " + std::to_string(kMaxLine >> 20) + " MiB");
+      }
+      if (!input->more()) {
+        length = input->available() - from;
+        newline = false;
+        return length > 0;
+      }
+    }
+  }
+
+  // Looks at the lines before the first content line without consuming them.
+  void findHeader() {
+    std::size_t at = 0;
+    std::uint64_t n = line;
+    std::size_t length = 0;
+    bool newline = false;
+    while (peekLine(at, n, length, newline)) {
+      const std::string_view text(input->data() + at, length);
+      if (classify(text) == LineKind::Content) {
+        double v = 0;
+        if (detail::parseDouble(firstField(text), v) == detail::ParseStatus::NotANumber) {
+          header = std::string(detail::stripSpaces(text));
+          headerPending = true;
+        }
+        return;
+      }
+      at += length + (newline ? 1 : 0);
+      ++n;
+    }
+  }
+
+  // Parses the point on `text` (a line without '\n'), whose first byte is at `base` in the
+  // chunk's text; fills the spans and the values.
+  void parsePoint(std::string_view text, std::size_t base, std::array<std::uint32_t, 6>& spans,
+                  glm::dvec3& value) const {
+    std::size_t i = 0;
+    while (i < text.size() && isBlank(text[i])) ++i;
+    static constexpr const char* kNames[] = {"x", "y", "z"};
+    for (int c = 0; c < 3; ++c) {
+      if (c > 0) {
+        const std::size_t before = i;
+        while (i < text.size() && isBlank(text[i])) ++i;
+        if (i < text.size() && text[i] == ',') ++i;
+        while (i < text.size() && isBlank(text[i])) ++i;
+        if (i == before || i == text.size() || text[i] == '\r') {
+          fail(line, "expected three numbers x y z, found " + std::to_string(c) + ": " +
+                         detail::quoted(detail::stripSpaces(text)));
+        }
+      }
+      const std::size_t start = i;
+      while (i < text.size() && !endsField(text[i])) ++i;
+      const std::string_view field = text.substr(start, i - start);
+      const detail::ParseStatus status = detail::parseDouble(field, value[c]);
+      if (status != detail::ParseStatus::Ok) {
+        fail(line, std::string(kNames[c]) + " is " + detail::quoted(field) +
+                       (status == detail::ParseStatus::OutOfRange ? ", out of range for double"
+                                                                  : ", not a number"));
+      }
+      if (!std::isfinite(value[c])) {
+        fail(line, std::string(kNames[c]) + " is " + detail::quoted(field) +
+                       ": coordinates must be finite");
+      }
+      spans[2 * c] = static_cast<std::uint32_t>(base + start);
+      spans[2 * c + 1] = static_cast<std::uint32_t>(base + i);
+    }
+  }
+
+  bool read(Chunk& chunk, std::size_t maxRecords) {
+    if (maxRecords == 0) {
+      throw Error(Error::Kind::InvalidArgument, "XyzReader::read: maxRecords must be positive");
+    }
+    chunk.clear();
+    ChunkStore& s = ChunkAccess::store(chunk);
+    s.xyz = true;
+    s.hasPositions = true;
+    s.firstLine = line;
+    s.columns = columns;
+    s.sourceName = input->name();
+    std::size_t length = 0;
+    bool newline = false;
+    while (s.size < maxRecords && peekLine(0, line, length, newline)) {
+      const std::size_t full = length + (newline ? 1 : 0);
+      if (s.size > 0 && s.text.size() + full > kMaxChunkText) break;
+      const std::size_t base = s.text.size();
+      s.text.append(input->data(), full);
+      input->consume(full);
+      const std::string_view text = std::string_view(s.text).substr(base, length);
+      if (classify(text) == LineKind::Content) {
+        if (headerPending) {
+          headerPending = false;
+        } else {
+          std::array<std::uint32_t, 6> spans{};
+          glm::dvec3 value{};
+          parsePoint(text, base, spans, value);
+          s.spans.push_back(spans);
+          s.readPositions.push_back(value);
+          ++s.size;
+        }
+      }
+      ++line;
+    }
+    chunk.positions = s.readPositions;
+    return s.size > 0 || !s.text.empty();
+  }
+};
+
+XyzReader::XyzReader(ByteSource& in, const ReadOptions& options)
+    : XyzReader(std::make_unique<detail::Input>(in, options.blockSize), options) {}
+XyzReader::XyzReader(std::unique_ptr<detail::Input> input, const ReadOptions&)
+    : impl_(std::make_unique<Impl>(std::move(input))) {}
+XyzReader::~XyzReader() = default;
+XyzReader::XyzReader(XyzReader&&) noexcept = default;
+XyzReader& XyzReader::operator=(XyzReader&&) noexcept = default;
+
+const std::string& XyzReader::headerLine() const { return impl_->header; }
+const std::vector<std::string>& XyzReader::columns() const { return *impl_->columns; }
+const PointLayout& XyzReader::points() const { return impl_->points; }
+bool XyzReader::read(Chunk& chunk, std::size_t maxRecords) {
+  return impl_->read(chunk, maxRecords);
+}
+
+struct XyzWriter::Impl {
+  ByteSink* sink;
+  bool asFloat;
+  std::string buffer;
+
+  void put(std::string_view text) {
+    buffer.append(text);
+    if (buffer.size() >= (std::size_t{1} << 20)) flush();
+  }
+
+  void flush() {
+    if (!buffer.empty()) sink->write(reinterpret_cast<const std::byte*>(buffer.data()), buffer.size());
+    buffer.clear();
+  }
+
+  void write(const Chunk& chunk) {
+    const ChunkStore& s = ChunkAccess::store(chunk);
+    if (!s.xyz) {
+      throw Error(Error::Kind::InvalidArgument, "XyzWriter: a PLY chunk given to an XYZ writer");
+    }
+    if (chunk.positions.size() != s.size) {
+      throw Error(Error::Kind::InvalidArgument,
+                  "XyzWriter: a chunk of " + std::to_string(s.size) + " points has " +
+                      std::to_string(chunk.positions.size()) + " positions");
+    }
+    const std::string_view text = s.text;
+    std::size_t cursor = 0;
+    char number[detail::kMaxNumberText];
+    for (std::size_t i = 0; i < s.size; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const std::uint32_t begin = s.spans[i][2 * c];
+        const std::uint32_t end = s.spans[i][2 * c + 1];
+        put(text.substr(cursor, begin - cursor));
+        const double v = chunk.positions[i][c];
+        const double was = s.readPositions[i][c];
+        if (std::memcmp(&v, &was, sizeof v) == 0) {
+          put(text.substr(begin, end - begin));
+        } else {
+          put(std::string_view(number, detail::formatDouble(v, asFloat, number)));
+        }
+        cursor = end;
+      }
+    }
+    put(text.substr(cursor));
+  }
+};
+
+XyzWriter::XyzWriter(ByteSink& out, ScalarType textType)
+    : impl_(std::make_unique<Impl>(Impl{&out, textType == ScalarType::Float32, {}})) {}
+XyzWriter::~XyzWriter() = default;
+XyzWriter::XyzWriter(XyzWriter&&) noexcept = default;
+XyzWriter& XyzWriter::operator=(XyzWriter&&) noexcept = default;
+
+void XyzWriter::write(const Chunk& chunk) { impl_->write(chunk); }
+void XyzWriter::finish() {
+  impl_->flush();
+  impl_->sink->flush();
+}
+
+}  // namespace vkrot::io
