@@ -16,12 +16,24 @@ endif()
 option(VKROT_WERROR "Treat compiler warnings as errors" OFF)
 option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VKROT_BUILD_TESTS "Build the test suite" ON)
+option(VKROT_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only; see scripts/fuzz.sh)" OFF)
 
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${VKROT_WERROR}>:-Werror>)
 if(VKROT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(VKROT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VKROT_FUZZ=ON needs clang++: cmake -DCMAKE_CXX_COMPILER=clang++ ...")
+  endif()
+  # Coverage for libFuzzer everywhere, ASan and UBSan, every UB report fatal; the fuzz targets
+  # themselves link with -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -37,6 +49,10 @@ add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
 add_subdirectory(src/io)
 add_subdirectory(src/cli)
+
+if(VKROT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(VKROT_BUILD_TESTS)
   enable_testing()

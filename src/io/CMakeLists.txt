@@ -18,3 +18,7 @@ add_library(vkrot_io STATIC
   xyz.cpp)
 target_include_directories(vkrot_io PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
 target_link_libraries(vkrot_io PUBLIC glm::glm PRIVATE vkrot_warnings)
+
+# Throughput on a large binary PLY (not built by default): cmake --build build --target vkrot_io_throughput
+add_executable(vkrot_io_throughput EXCLUDE_FROM_ALL io_throughput.cpp)
+target_link_libraries(vkrot_io_throughput PRIVATE vkrot_io vkrot_warnings)

@@ -387,12 +387,19 @@ struct PlyReader::Impl {
     if (maxRecords == 0) {
       throw Error(Error::Kind::InvalidArgument, "PlyReader::read: maxRecords must be positive");
     }
+    // Keep the point vectors' contents so that resizing them to the same size costs nothing.
+    std::vector<glm::dvec3> positions = std::move(chunk.positions);
+    std::vector<glm::dvec3> normals = std::move(chunk.normals);
     chunk.clear();
+    chunk.positions = std::move(positions);
+    chunk.normals = std::move(normals);
     while (element < header.elements.size() && record == header.elements[element].count) {
       ++element;
       record = 0;
     }
     if (element == header.elements.size()) {
+      chunk.positions.clear();
+      chunk.normals.clear();
       if (!finished) {
         checkEnd();
         finished = true;
@@ -434,7 +441,12 @@ struct PlyReader::Impl {
         } else {
           extractWalked(l, s, l.normal, chunk.normals.data());
         }
+      } else {
+        chunk.normals.clear();
       }
+    } else {
+      chunk.positions.clear();
+      chunk.normals.clear();
     }
     record += s.size;
     return true;

@@ -2,7 +2,9 @@
 // stored back into their own types — copied and swapped in bulk for binary output, printed value
 // by value for ascii.
 #include <algorithm>
+#include <array>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "io/number_text.hpp"
@@ -20,7 +22,10 @@ using detail::ElementLayout;
 
 namespace {
 
-constexpr std::size_t kBufferSize = std::size_t{1} << 20;
+// Output is gathered into blocks of this size; larger binary runs go to the sink directly.
+constexpr std::size_t kBufferSize = std::size_t{1} << 16;
+// Binary records that need patching or swapping are processed this many bytes at a time.
+constexpr std::size_t kBlockBytes = std::size_t{1} << 20;
 
 [[noreturn]] void misuse(const std::string& what) {
   throw Error(Error::Kind::InvalidArgument, "PlyWriter: " + what);
@@ -37,7 +42,7 @@ struct PlyWriter::Impl {
   std::vector<std::shared_ptr<const ElementLayout>> layouts;
   // Per element and property: -1, or 0..2 for x, y, z and 3..5 for nx, ny, nz (vertex only).
   std::vector<std::vector<int>> roles;
-  std::vector<std::byte> buffer;
+  std::unique_ptr<std::byte[]> buffer;
   std::size_t used = 0;
   std::vector<std::byte> scratch;
   std::size_t element = 0;
@@ -46,7 +51,7 @@ struct PlyWriter::Impl {
   bool swap;
 
   Impl(ByteSink& out, PlyHeader h)
-      : sink(&out), header(std::move(h)), buffer(kBufferSize),
+      : sink(&out), header(std::move(h)), buffer(std::make_unique_for_overwrite<std::byte[]>(kBufferSize)),
         ascii(header.format == PlyFormat::Ascii),
         swap(!ascii && header.format != detail::kHostBinary) {
     const std::optional<std::size_t> vertex = header.vertexIndex();
@@ -77,26 +82,26 @@ struct PlyWriter::Impl {
   }
 
   void flush() {
-    if (used > 0) sink->write(buffer.data(), used);
+    if (used > 0) sink->write(buffer.get(), used);
     used = 0;
   }
 
   void put(const std::byte* p, std::size_t n) {
-    if (used + n > buffer.size()) {
+    if (used + n > kBufferSize) {
       flush();
-      if (n >= buffer.size() / 2) {
+      if (n >= kBufferSize / 2) {
         sink->write(p, n);
         return;
       }
     }
-    std::memcpy(buffer.data() + used, p, n);
+    std::memcpy(buffer.get() + used, p, n);
     used += n;
   }
 
   // Room for n more bytes in the buffer (n at most its size).
   char* room(std::size_t n) {
-    if (used + n > buffer.size()) flush();
-    return reinterpret_cast<char*>(buffer.data() + used);
+    if (used + n > kBufferSize) flush();
+    return reinterpret_cast<char*>(buffer.get() + used);
   }
 
   void putText(std::string_view text) {
@@ -145,6 +150,47 @@ struct PlyWriter::Impl {
     }
   }
 
+  template <class T>
+  static void patchTyped(std::byte* rec, std::size_t n, std::size_t stride,
+                         const std::array<std::size_t, 3>& off, const glm::dvec3* values) {
+    for (std::size_t i = 0; i < n; ++i, rec += stride) {
+      for (int c = 0; c < 3; ++c) {
+        const double v = values[i][c];
+        if (!sameBits(static_cast<double>(detail::loadRaw<T>(rec + off[c])), v)) {
+          detail::storeRaw(rec + off[c], static_cast<T>(v));
+        }
+      }
+    }
+  }
+
+  // Stores `n` records' positions (and normals) from record `first` on into a block of
+  // fixed-size records: typed loops when a triple shares float or double storage.
+  void patchFixed(const Chunk& chunk, std::size_t first, std::size_t n, std::byte* block) const {
+    const ChunkStore& s = ChunkAccess::store(chunk);
+    const ElementLayout& l = *s.layout;
+    for (int group = 0; group < (s.hasNormals ? 2 : 1); ++group) {
+      const std::array<std::size_t, 3>& props = group == 0 ? l.xyz : l.normal;
+      const glm::dvec3* values = (group == 0 ? chunk.positions : chunk.normals).data() + first;
+      const std::array<std::size_t, 3> off{l.offsets[props[0]], l.offsets[props[1]],
+                                           l.offsets[props[2]]};
+      const ScalarType t = l.properties[props[0]].type;
+      const bool same = t == l.properties[props[1]].type && t == l.properties[props[2]].type;
+      if (same && t == ScalarType::Float32) {
+        patchTyped<float>(block, n, l.stride, off, values);
+      } else if (same && t == ScalarType::Float64) {
+        patchTyped<double>(block, n, l.stride, off, values);
+      } else {
+        std::byte* rec = block;
+        for (std::size_t i = 0; i < n; ++i, rec += l.stride) {
+          for (int c = 0; c < 3; ++c) {
+            patchValue(rec + off[c], l.properties[props[c]].type, values[i][c], s, first + i,
+                       3 * group + c);
+          }
+        }
+      }
+    }
+  }
+
   // Swaps every value of a host-order record to the other byte order (counts read first).
   static void swapRecordOut(const ElementLayout& l, std::byte* p) {
     for (const PlyProperty& prop : l.properties) {
@@ -171,15 +217,12 @@ struct PlyWriter::Impl {
       return;
     }
     const std::size_t stride = l.stride;
-    const std::size_t block = std::max<std::size_t>(1, kBufferSize / std::max<std::size_t>(stride, 1));
+    const std::size_t block = std::max<std::size_t>(1, kBlockBytes / std::max<std::size_t>(stride, 1));
     for (std::size_t first = 0; first < s.size; first += block) {
       const std::size_t n = std::min(block, s.size - first);
       scratch.assign(s.data.begin() + static_cast<std::ptrdiff_t>(first * stride),
                      s.data.begin() + static_cast<std::ptrdiff_t>((first + n) * stride));
-      if (s.hasPositions) {
-        std::byte* rec = scratch.data();
-        for (std::size_t i = 0; i < n; ++i, rec += stride) patchRecord(chunk, first + i, rec);
-      }
+      if (s.hasPositions) patchFixed(chunk, first, n, scratch.data());
       if (swap) {
         if (l.uniformWidth != 0) {
           detail::swapWords(scratch.data(), scratch.size(), l.uniformWidth);
@@ -203,7 +246,7 @@ struct PlyWriter::Impl {
     while (i < s.size) {
       // A run of whole records of about a buffer's size.
       std::size_t j = i + 1;
-      while (j < s.size && s.offsets[j + 1] - s.offsets[i] <= kBufferSize) ++j;
+      while (j < s.size && s.offsets[j + 1] - s.offsets[i] <= kBlockBytes) ++j;
       scratch.assign(s.data.begin() + static_cast<std::ptrdiff_t>(s.offsets[i]),
                      s.data.begin() + static_cast<std::ptrdiff_t>(s.offsets[j]));
       for (std::size_t k = i; k < j; ++k) {

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (fuzz/) with clang++, AddressSanitizer and UBSan in build-fuzz/,
+# then runs each for the given number of seconds (default 60) from the seed corpus in
+# fuzz/corpus/. Fails on any finding (crash, sanitizer report, broken round-trip invariant,
+# timeout or out-of-memory); the input that triggered it is left as build-fuzz/<target>-crash-*.
+#   scripts/fuzz.sh [seconds]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds=${1:-60}
+dir=build-fuzz
+cmake -S . -B "$dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DVKROT_FUZZ=ON -DVKROT_BUILD_TESTS=OFF -DVKROT_WERROR=ON >/dev/null
+cmake --build "$dir" -j2 --target ply_reader_fuzz xyz_reader_fuzz
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+for format in ply xyz; do
+  target=${format}_reader_fuzz
+  work="$dir/corpus-$format"  # new inputs go here; the committed seeds are only read
+  mkdir -p "$work"
+  echo "== $target for ${seconds}s"
+  "$dir/fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -max_len=65536 -print_final_stats=1 -artifact_prefix="$dir/$target-" \
+    "$work" "fuzz/corpus/$format"
+done
+echo "fuzz: no findings"
