@@ -168,6 +168,39 @@ TEST(PlyConvert, EveryEncodingToEveryOtherValueForValue) {
   }
 }
 
+TEST(PlyTypes, ListsOfEveryCountAndItemTypeInEveryEncoding) {
+  const auto cases = typeCases();
+  for (const TypeCase& count : cases) {
+    if (count.type == ScalarType::Float32 || count.type == ScalarType::Float64) continue;
+    for (const TypeCase& item : cases) {
+      PlyFile f;
+      f.elements.push_back({"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {{1, 2, 3}}});
+      f.elements.push_back({"lists",
+                            {{item.sized, "values", count.classic}, {"uchar", "after"}},
+                            {{3, item.values[0], item.values[1], item.values[2], 9},
+                             {0, 10},
+                             {1, item.values[2], 11}}});
+      for (const char* from : kFormats) {
+        for (const char* to : kFormats) {
+          SCOPED_TRACE(std::string("list ") + count.classic + " " + item.sized + ": " + from +
+                       " -> " + to);
+          f.format = from;
+          const std::string input = vkrot::test::plyText(f);
+          const std::string output = convert(input, {.plyFormat = formatOf(to)});
+          // Through any encoding and back to little-endian binary, the bytes are the test's own.
+          f.format = "binary_little_endian";
+          EXPECT_EQ(convert(output, {.plyFormat = PlyFormat::BinaryLittleEndian}),
+                    vkrot::test::plyText(f));
+          if (std::string(to) != "ascii") {
+            f.format = to;
+            EXPECT_EQ(output, vkrot::test::plyText(f));
+          }
+        }
+      }
+    }
+  }
+}
+
 // Vertices between a "material" element and faces and edges: every element kept.
 PlyFile meshFile(const std::string& format, bool rotated) {
   PlyFile f;

@@ -20,6 +20,16 @@ namespace {
   throw Error(Error::Kind::Io, name + ": " + what + ": " + std::strerror(errno));
 }
 
+// The bytes left from the current position when fd is a regular file; nullopt otherwise.
+std::optional<std::uint64_t> bytesLeft(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  const off_t pos = ::lseek(fd, 0, SEEK_CUR);
+  if (pos < 0 || pos > st.st_size) return std::nullopt;
+  ::posix_fadvise(fd, pos, 0, POSIX_FADV_SEQUENTIAL);
+  return static_cast<std::uint64_t>(st.st_size - pos);
+}
+
 }  // namespace
 
 FileSource::FileSource(const std::filesystem::path& path) {
@@ -32,21 +42,11 @@ FileSource::FileSource(const std::filesystem::path& path) {
     if (fd_ < 0) throwErrno("cannot open for reading", name_);
     owned_ = true;
   }
-  struct stat st {};
-  if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode)) {
-    size_ = static_cast<std::uint64_t>(st.st_size);
-    ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);
-  }
+  size_ = bytesLeft(fd_);
 }
 
-FileSource::FileSource(int fd, std::string name) : fd_(fd), name_(std::move(name)) {
-  struct stat st {};
-  if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode)) {
-    // Only the bytes from the current position on will be read.
-    const off_t pos = ::lseek(fd_, 0, SEEK_CUR);
-    if (pos >= 0 && pos <= st.st_size) size_ = static_cast<std::uint64_t>(st.st_size - pos);
-  }
-}
+FileSource::FileSource(int fd, std::string name)
+    : fd_(fd), size_(bytesLeft(fd)), name_(std::move(name)) {}
 
 FileSource::~FileSource() {
   if (owned_) ::close(fd_);

@@ -39,7 +39,8 @@ class FileSource : public ByteSource {
   FileSource& operator=(const FileSource&) = delete;
 
   std::size_t read(std::byte* dst, std::size_t size) override;
-  // The file's size when the descriptor is a regular file, else nullopt.
+  // The bytes from the descriptor's position at construction to the end when it is a regular
+  // file, else nullopt (a pipe, a terminal, a socket).
   std::optional<std::uint64_t> size() const override { return size_; }
   std::string name() const override { return name_; }
 

@@ -127,6 +127,9 @@ struct XyzReader::Impl {
       }
       at += length + (newline ? 1 : 0);
       ++n;
+      // Comments and blank lines are buffered while looking ahead; past this much of them, no
+      // header is looked for (the lines then stream through like any others).
+      if (at > kMaxLine) return;
     }
   }
 
