@@ -79,6 +79,7 @@ struct PointLayout {
 // passes through unchanged.
 class Chunk {
  public:
+  // An empty chunk for PointReader::read() to fill. Move-only (chunks can be large).
   Chunk();
   ~Chunk();
   Chunk(Chunk&&) noexcept;

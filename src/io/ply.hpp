@@ -97,6 +97,7 @@ class PlyReader final : public PointReader {
   explicit PlyReader(ByteSource& in, const ReadOptions& options = {});
   // The same over an input buffer already opened (used by openReader after sniffing).
   PlyReader(std::unique_ptr<detail::Input> input, const ReadOptions& options);
+  // Move-only.
   ~PlyReader() override;
   PlyReader(PlyReader&&) noexcept;
   PlyReader& operator=(PlyReader&&) noexcept;
@@ -107,9 +108,8 @@ class PlyReader final : public PointReader {
   const PointLayout& points() const override;
   bool read(Chunk& chunk, std::size_t maxRecords) override;
 
-  struct Impl;
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
@@ -126,6 +126,7 @@ class PlyWriter final : public PointWriter {
   // `header` is usually the reader's, perhaps with another format or more comments; its elements
   // and properties must be those of the chunks to come. `out` must outlive the writer.
   PlyWriter(ByteSink& out, PlyHeader header);
+  // Move-only. Destroying a writer without finish() drops what it still buffers.
   ~PlyWriter() override;
   PlyWriter(PlyWriter&&) noexcept;
   PlyWriter& operator=(PlyWriter&&) noexcept;
@@ -135,9 +136,8 @@ class PlyWriter final : public PointWriter {
   void write(const Chunk& chunk) override;
   void finish() override;
 
-  struct Impl;
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -32,6 +32,7 @@ class XyzReader final : public PointReader {
   explicit XyzReader(ByteSource& in, const ReadOptions& options = {});
   // The same over an input buffer already opened (used by openReader after sniffing).
   XyzReader(std::unique_ptr<detail::Input> input, const ReadOptions& options);
+  // Move-only.
   ~XyzReader() override;
   XyzReader(XyzReader&&) noexcept;
   XyzReader& operator=(XyzReader&&) noexcept;
@@ -47,9 +48,8 @@ class XyzReader final : public PointReader {
   // comment or blank lines (size() == 0).
   bool read(Chunk& chunk, std::size_t maxRecords) override;
 
-  struct Impl;
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
@@ -60,6 +60,7 @@ class XyzWriter final : public PointWriter {
  public:
   // `out` must outlive the writer.
   explicit XyzWriter(ByteSink& out, ScalarType textType = ScalarType::Float64);
+  // Move-only. Destroying a writer without finish() drops what it still buffers.
   ~XyzWriter() override;
   XyzWriter(XyzWriter&&) noexcept;
   XyzWriter& operator=(XyzWriter&&) noexcept;
@@ -67,9 +68,8 @@ class XyzWriter final : public PointWriter {
   void write(const Chunk& chunk) override;
   void finish() override;
 
-  struct Impl;
-
  private:
+  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
