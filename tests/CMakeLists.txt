@@ -24,16 +24,11 @@ vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 
-# The vkrot tool's tests, while src/cli is being rewritten on another branch: registered only
-# when the CLI targets and the test sources are present (TEMP, like the guard in the top level).
-if(TARGET vkrot_cli_text AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/text_format_test.cpp")
-  # The vkrot tool's text formats, flag values and all-or-nothing output (no Vulkan).
-  vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
-    SOURCES text_format_test.cpp)
-endif()
-if(TARGET vkrot_cli AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cpp")
-  # The vkrot tool run as a program: every command on both backends, malformed input, exit codes.
-  vkrot_add_test(cli_test LIBS vkrot GTest::gtest_main SOURCES cli_test.cpp)
-  target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
-  add_dependencies(cli_test vkrot_cli)
-endif()
+# The vkrot tool's text formats, flag values and all-or-nothing output (no Vulkan).
+vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
+  SOURCES text_format_test.cpp)
+
+# The vkrot tool run as a program: every command on both backends, malformed input, exit codes.
+vkrot_add_test(cli_test LIBS vkrot GTest::gtest_main SOURCES cli_test.cpp)
+target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+add_dependencies(cli_test vkrot_cli)
