@@ -21,6 +21,9 @@ target_include_directories(vkrot_gpu_test_support PUBLIC "${CMAKE_CURRENT_SOURCE
 target_link_libraries(vkrot_gpu_test_support PUBLIC vkrot GTest::gtest PRIVATE vkrot_warnings)
 vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp)
 
+# vkrot::Pose (double, no Vulkan): matrices, Euler angles, compose/inverse, interpolation.
+vkrot_add_test(pose_test LIBS vkrot_reference GTest::gtest_main SOURCES pose_test.cpp)
+
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 

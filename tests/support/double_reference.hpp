@@ -92,25 +92,77 @@ inline glm::dvec3 rodriguesExact(const glm::dvec3& axis, double angle, const glm
   return r;
 }
 
+namespace detail {
+
+inline Quat4 slerpPower(const Quat4& q0, const Quat4& q1, Real t, bool shortest) {
+  const Quat4 a = normalized(q0);
+  Quat4 b = normalized(q1);
+  if (shortest && dot(a, b) < 0) b = negated(b);
+  const Quat4 r = hamilton({-a.x, -a.y, -a.z, a.w}, b);
+  const Real vlen = std::sqrt(r.x * r.x + r.y * r.y + r.z * r.z);
+  if (vlen == 0) {
+    if (r.w > 0) return a;
+    const Real nan = std::numeric_limits<Real>::quiet_NaN();
+    return {nan, nan, nan, nan};
+  }
+  const Real half = std::atan2(vlen, r.w);  // half the rotation angle of r, in [0, pi]
+  const Real s = std::sin(t * half) / vlen;
+  const Quat4 power{r.x * s, r.y * s, r.z * s, std::cos(t * half)};
+  return hamilton(a, power);
+}
+
+// u p u^-1 for a unit u, through the 3x3 rotation matrix, in long double.
+inline void rotateByMatrix(const Quat4& u, const Real v[3], Real out[3]) {
+  const Real x = u.x, y = u.y, z = u.z, w = u.w;
+  const Real m[3][3] = {
+      {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+      {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+      {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)},
+  };
+  for (int i = 0; i < 3; ++i) out[i] = m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2];
+}
+
+}  // namespace detail
+
 // Slerp of the normalised inputs as q0 (q0^-1 q1)^t, the power taken through the axis and angle
 // of q0^-1 q1 (angle by atan2), in long double. With `shortest`, q1 is negated when
 // dot(q0, q1) < 0. Antipodal inputs without `shortest` have no defined path: NaN.
 inline glm::dquat slerpExact(const glm::quat& q0, const glm::quat& q1, double t, bool shortest) {
+  return detail::narrow(detail::slerpPower(detail::widen(q0), detail::widen(q1), t, shortest));
+}
+inline glm::dquat slerpExact(const glm::dquat& q0, const glm::dquat& q1, double t, bool shortest) {
+  return detail::narrow(detail::slerpPower(detail::widen(q0), detail::widen(q1), t, shortest));
+}
+
+// R p + t for the rotation q/|q| (double q, normalised in long double) and translation t, in long
+// double through the rotation matrix, rounded to double once at the end.
+inline glm::dvec3 rigidExact(const glm::dquat& q, const glm::dvec3& t, const glm::dvec3& p) {
   using detail::Real;
-  const detail::Quat4 a = detail::normalized(detail::widen(q0));
-  detail::Quat4 b = detail::normalized(detail::widen(q1));
-  if (shortest && detail::dot(a, b) < 0) b = detail::negated(b);
-  const detail::Quat4 r = detail::hamilton({-a.x, -a.y, -a.z, a.w}, b);
-  const Real vlen = std::sqrt(r.x * r.x + r.y * r.y + r.z * r.z);
-  if (vlen == 0) {
-    if (r.w > 0) return detail::narrow(a);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    return detail::narrow({nan, nan, nan, nan});
+  const Real v[3] = {p.x, p.y, p.z};
+  Real r[3];
+  detail::rotateByMatrix(detail::normalized(detail::widen(q)), v, r);
+  return glm::dvec3(static_cast<double>(r[0] + t.x), static_cast<double>(r[1] + t.y),
+                    static_cast<double>(r[2] + t.z));
+}
+
+// Pose interpolation applied to p, in long double: R(tau) p + t0 + tau (t1 - t0), R(tau) the
+// shortest-path slerp q0 -> q1 as q0 (q0^-1 q1)^tau (slerpPower); the translation omitted
+// when rotateOnly.
+inline glm::dvec3 interpolatedExact(const glm::dquat& q0, const glm::dvec3& t0,
+                                    const glm::dquat& q1, const glm::dvec3& t1, double tau,
+                                    const glm::dvec3& p, bool rotateOnly = false) {
+  using detail::Real;
+  const detail::Quat4 u =
+      detail::normalized(detail::slerpPower(detail::widen(q0), detail::widen(q1), tau, true));
+  const Real v[3] = {p.x, p.y, p.z};
+  Real r[3];
+  detail::rotateByMatrix(u, v, r);
+  glm::dvec3 out;
+  for (int i = 0; i < 3; ++i) {
+    const Real ti = rotateOnly ? Real(0) : Real(t0[i]) + Real(tau) * (Real(t1[i]) - Real(t0[i]));
+    out[i] = static_cast<double>(r[i] + ti);
   }
-  const Real half = std::atan2(vlen, r.w);  // half the rotation angle of r, in [0, pi]
-  const Real s = std::sin(static_cast<Real>(t) * half) / vlen;
-  const detail::Quat4 power{r.x * s, r.y * s, r.z * s, std::cos(static_cast<Real>(t) * half)};
-  return detail::narrow(detail::hamilton(a, power));
+  return out;
 }
 
 // Hamilton product a * b (b first, then a) in long double, rounded to double.
