@@ -35,8 +35,8 @@ VKROT_CONST uint kDefaultWorkgroupSize = 64;
 // Push-constant flag bits.
 VKROT_CONST uint kFlagSlerpShortest = 1u;  // slerp: flip q1 when dot(q0, q1) < 0
 
-// One push-constant block for all kernels (64 bytes, within the 128 every device offers).
-// What p0..p2 hold depends on the kernel; see each .comp file.
+// One push-constant block for all kernels (96 bytes, within the 128 every device offers).
+// What p0..p4 hold depends on the kernel; see each .comp file (unused ones are zero).
 #ifdef __cplusplus
 struct PushConstants {
 #else
@@ -45,6 +45,8 @@ layout(push_constant, std430) uniform PushConstants {
   vec4 p0;
   vec4 p1;
   vec4 p2;
+  vec4 p3;
+  vec4 p4;
   uint count;  // elements in this dispatch; invocations with index >= count do nothing
   uint flags;
   uint reserved0;

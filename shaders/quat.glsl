@@ -152,6 +152,17 @@ vec4 quat_slerp(vec4 q0, vec4 q1, float t, bool shortest) {
   return quat_normalize(w0 * a + w1 * b);
 }
 
+// Slerp at t along an arc set up once for many t (in double, on the host, where possible): unit
+// endpoints a (t = 0) and b (t = 1; already negated for the shortest path), Omega = the angle
+// between them on the unit sphere and sinc(Omega) = sin(Omega)/Omega. The weights and accuracy
+// are those of quat_slerp (which is this after setting up the arc in float).
+vec4 quat_slerp_arc(vec4 a, vec4 b, float omega, float sinc_omega, float t) {
+  float u = 1.0 - t;
+  float w0 = u * quat_sinc(u * omega) / sinc_omega;
+  float w1 = t * quat_sinc(t * omega) / sinc_omega;
+  return quat_normalize(w0 * a + w1 * b);
+}
+
 // Normalised linear interpolation: normalize((1-t) q0 + t q1), with q1 negated when `shortest`
 // and dot(q0, q1) < 0. Cheaper than slerp; the angle is not linear in t.
 vec4 quat_nlerp(vec4 q0, vec4 q1, float t, bool shortest) {

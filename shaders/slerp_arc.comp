@@ -1,7 +1,7 @@
 #version 450
-// Slerp along one arc at many t: out[i] = normalize(w0 a + w1 b) with the arc set up in double on
-// the host. pc.p0 = a, pc.p1 = b (unit, b already flipped for the shortest path),
-// pc.p2.xy = (Omega, sinc(Omega)). Binding in0: t (float); out: results.
+// Slerp along one arc at many t: out[i] = quat_slerp_arc(..., t[i]) = normalize(w0 a + w1 b) with
+// the arc set up in double on the host. pc.p0 = a, pc.p1 = b (unit, b already flipped for the
+// shortest path), pc.p2.xy = (Omega, sinc(Omega)). Binding in0: t (float); out: results.
 #extension GL_GOOGLE_include_directive : require
 #include "kernel_common.glsl"
 
@@ -16,9 +16,5 @@ void main() {
   float sinc_omega = pc.p2.y;
   uint i = element_index();
   if (i >= count) return;
-  float t = ts[i];
-  float u = 1.0 - t;
-  float w0 = u * quat_sinc(u * omega) / sinc_omega;
-  float w1 = t * quat_sinc(t * omega) / sinc_omega;
-  dst[i] = quat_normalize(w0 * a + w1 * b);
+  dst[i] = quat_slerp_arc(a, b, omega, sinc_omega, ts[i]);
 }

@@ -12,12 +12,16 @@
 
 namespace vkrot::gpu {
 
-static_assert(sizeof(iface::PushConstants) == 64, "push constants must stay 64 bytes");
+// The std430 layout of interface.h's block; 128 bytes is the minimum maxPushConstantsSize.
+static_assert(sizeof(iface::PushConstants) == 96, "push constants: p0..p4, count, flags, 2 spare");
+static_assert(sizeof(iface::PushConstants) <= 128, "beyond the 128 bytes every device offers");
 static_assert(offsetof(iface::PushConstants, p0) == 0);
 static_assert(offsetof(iface::PushConstants, p1) == 16);
 static_assert(offsetof(iface::PushConstants, p2) == 32);
-static_assert(offsetof(iface::PushConstants, count) == 48);
-static_assert(offsetof(iface::PushConstants, flags) == 52);
+static_assert(offsetof(iface::PushConstants, p3) == 48);
+static_assert(offsetof(iface::PushConstants, p4) == 64);
+static_assert(offsetof(iface::PushConstants, count) == 80);
+static_assert(offsetof(iface::PushConstants, flags) == 84);
 
 // One per .comp file in shaders/.
 enum class KernelId : std::uint32_t {
