@@ -12,7 +12,9 @@ set(VKROT_KERNELS
   slerp_each.comp
   slerp_arc.comp
   compose_each.comp
-  compose_right.comp)
+  compose_right.comp
+  transform_rigid.comp
+  deskew.comp)
 
 add_custom_target(vkrot_shaders)
 foreach(kernel IN LISTS VKROT_KERNELS)

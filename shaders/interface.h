@@ -34,6 +34,7 @@ VKROT_CONST uint kDefaultWorkgroupSize = 64;
 
 // Push-constant flag bits.
 VKROT_CONST uint kFlagSlerpShortest = 1u;  // slerp: flip q1 when dot(q0, q1) < 0
+VKROT_CONST uint kFlagRotateOnly = 2u;     // deskew: apply R(tau) only, no translation (normals)
 
 // One push-constant block for all kernels (96 bytes, within the 128 every device offers).
 // What p0..p4 hold depends on the kernel; see each .comp file (unused ones are zero).

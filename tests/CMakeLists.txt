@@ -24,6 +24,10 @@ vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp
 # vkrot::Pose (double, no Vulkan): matrices, Euler angles, compose/inverse, interpolation.
 vkrot_add_test(pose_test LIBS vkrot_reference GTest::gtest_main SOURCES pose_test.cpp)
 
+# The rigid-transform and de-skew kernels on the Vulkan device against the CPU backend and a
+# long-double reference of the double poses, and far-from-origin data through Pose::offsetFor.
+vkrot_add_test(transforms_test LIBS vkrot_gpu_test_support SOURCES transforms_test.cpp)
+
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 

@@ -333,6 +333,19 @@ template <class T> Quat<T> slerpOnArc(const SlerpArc<T>& arc, T t) {
                                 w0 * a.w + w1 * b.w));
 }
 
+template <class T> Vec3<T> transformRigid(const Quat<T>& unit, const Vec3<T>& t, const Vec3<T>& p) {
+  return add3(rotateUnit(unit, p), t);
+}
+
+template <class T> Vec3<T> deskewRotate(const SlerpArc<T>& arc, T tau, const Vec3<T>& p) {
+  return rotateUnit(slerpOnArc(arc, tau), p);
+}
+
+template <class T> Vec3<T> deskewPoint(const SlerpArc<T>& arc, const Vec3<T>& t0, const Vec3<T>& dt,
+                                       T tau, const Vec3<T>& p) {
+  return add3(deskewRotate(arc, tau, p), add3(t0, scaled(dt, tau)));
+}
+
 template <class T> Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t, SlerpPath path) {
   const Quat<T> b = path == SlerpPath::Shortest && dot4(q0, q1) < T(0) ? scaled(q1, T(-1)) : q1;
   const T u = T(1) - t;
@@ -383,6 +396,10 @@ template <class T> T sinc(T x) {
   template SlerpArc<T> slerpArc<T>(const Quat<T>&, const Quat<T>&, SlerpPath);                  \
   template Quat<T> slerpOnArc<T>(const SlerpArc<T>&, T);                                        \
   template Quat<T> nlerp<T>(const Quat<T>&, const Quat<T>&, T, SlerpPath);                      \
+  template Vec3<T> transformRigid<T>(const Quat<T>&, const Vec3<T>&, const Vec3<T>&);           \
+  template Vec3<T> deskewRotate<T>(const SlerpArc<T>&, T, const Vec3<T>&);                      \
+  template Vec3<T> deskewPoint<T>(const SlerpArc<T>&, const Vec3<T>&, const Vec3<T>&, T,        \
+                                  const Vec3<T>&);                                              \
   template T atan2NonNegative<T>(T, T);                                                         \
   template T sinc<T>(T);
 

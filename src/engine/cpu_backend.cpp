@@ -45,6 +45,26 @@ void cpuRodriguesEach(std::span<const glm::vec4> axisAngle, ConstPointSpan in, P
   });
 }
 
+void cpuTransformRigid(const glm::quat& unit, const glm::vec3& t, ConstPointSpan in,
+                       PointSpan out) {
+  forEachPoint(in, out, [&](std::size_t, const glm::vec3& p) {
+    return ref::transformRigid(unit, t, p);
+  });
+}
+
+void cpuDeskew(const ref::SlerpArc<float>& arc, const glm::vec3& t0, const glm::vec3& dt,
+               std::span<const float> tau, bool rotateOnly, ConstPointSpan in, PointSpan out) {
+  if (rotateOnly) {
+    forEachPoint(in, out, [&](std::size_t i, const glm::vec3& p) {
+      return ref::deskewRotate(arc, tau[i], p);
+    });
+  } else {
+    forEachPoint(in, out, [&](std::size_t i, const glm::vec3& p) {
+      return ref::deskewPoint(arc, t0, dt, tau[i], p);
+    });
+  }
+}
+
 void cpuSlerpEach(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
                   std::span<const float> t, std::span<glm::quat> out, SlerpPath path) {
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = ref::slerp(q0[i], q1[i], t[i], path);

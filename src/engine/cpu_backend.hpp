@@ -20,6 +20,9 @@ void cpuSlerpEach(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
                   std::span<const float> t, std::span<glm::quat> out, SlerpPath path);
 void cpuSlerpArc(const ref::SlerpArc<float>& arc, std::span<const float> t, std::span<glm::quat> out);
 void cpuComposeEach(std::span<const glm::quat> a, std::span<const glm::quat> b, std::span<glm::quat> out);
+void cpuTransformRigid(const glm::quat& unit, const glm::vec3& t, ConstPointSpan in, PointSpan out);
+void cpuDeskew(const ref::SlerpArc<float>& arc, const glm::vec3& t0, const glm::vec3& dt,
+               std::span<const float> tau, bool rotateOnly, ConstPointSpan in, PointSpan out);
 void cpuComposeRight(std::span<const glm::quat> a, const glm::quat& b, std::span<glm::quat> out);
 
 }  // namespace vkrot::engine

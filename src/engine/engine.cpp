@@ -141,6 +141,47 @@ void Engine::rotate(const glm::quat& q, ConstPointSpan in, PointSpan out) {
   impl_->run(d, [&] { engine::cpuRotateUnit(unit, in, out); });
 }
 
+// ---- rigid transform by one pose
+
+void Engine::transform(const Pose& pose, PointSpan points) {
+  transform(pose, ConstPointSpan(points), points);
+}
+
+void Engine::transform(const Pose& pose, ConstPointSpan in, PointSpan out) {
+  checkPoints("transform", in, out);
+  const auto r = engine::rigidParams(pose, "transform: the pose's");
+  Dispatch d = pointDispatch(KernelId::TransformRigid, in, out);
+  d.push.p0 = toVec4(r.q);
+  d.push.p1 = {r.t.x, r.t.y, r.t.z, 0.0f};
+  impl_->run(d, [&] { engine::cpuTransformRigid(r.q, r.t, in, out); });
+}
+
+// ---- per-point interpolation between two poses (de-skew)
+
+void Engine::transformInterpolated(const Pose& start, const Pose& end, std::span<const float> tau,
+                                   PointSpan points, bool rotateOnly) {
+  transformInterpolated(start, end, tau, ConstPointSpan(points), points, rotateOnly);
+}
+
+void Engine::transformInterpolated(const Pose& start, const Pose& end, std::span<const float> tau,
+                                   ConstPointSpan in, PointSpan out, bool rotateOnly) {
+  constexpr const char* kCall = "transformInterpolated";
+  checkPoints(kCall, in, out);
+  requireSameSize(kCall, "tau", tau.size(), "the points", in.size());
+  requireDisjoint(kCall, "tau", tau.data(), bytesOf(tau), "the output", out.data(),
+                  out.size() * out.stride() * 4);
+  const auto k = engine::deskewParams(start, end, kCall);
+  Dispatch d = pointDispatch(KernelId::Deskew, in, out);
+  d.push.p0 = toVec4(k.arc.a);
+  d.push.p1 = toVec4(k.arc.b);
+  d.push.p2 = {k.arc.omega, k.arc.sincOmega, 0.0f, 0.0f};
+  d.push.p3 = {k.t0.x, k.t0.y, k.t0.z, 0.0f};
+  d.push.p4 = {k.dt.x, k.dt.y, k.dt.z, 0.0f};
+  d.push.flags = rotateOnly ? iface::kFlagRotateOnly : 0u;
+  d.arrays[iface::kBindingIn1] = {tau.data(), nullptr, sizeof(float)};
+  impl_->run(d, [&] { engine::cpuDeskew(k.arc, k.t0, k.dt, tau, rotateOnly, in, out); });
+}
+
 // ---- rotate by one quaternion per point
 
 void Engine::rotate(std::span<const glm::quat> q, PointSpan points) {

@@ -7,6 +7,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
 
 namespace vkrot::engine {
@@ -28,5 +29,23 @@ RodriguesParams rodriguesParams(const glm::dvec3& axis, double angle, std::strin
 // or non-finite endpoints.
 ref::SlerpArc<float> slerpArc(const glm::quat& q0, const glm::quat& q1, ref::SlerpPath path,
                               std::string_view what);
+
+// A pose for transform_rigid: the rotation normalised in double, then it and the translation
+// rounded to float. Error(InvalidArgument), naming `what` (e.g. "transform: the pose's"), for a
+// zero or non-finite rotation or a translation that is not finite or does not fit in float.
+struct RigidParams {
+  glm::quat q;
+  glm::vec3 t;
+};
+RigidParams rigidParams(const Pose& pose, std::string_view what);
+
+// Two poses for deskew: the slerp arc of start -> end on the shortest path set up in double
+// (ref::slerpArc<double>), the start translation t0 and dt = t1 - t0 computed in double, all
+// rounded to float. Errors as rigidParams, naming "<call>: the start pose's" / "the end pose's".
+struct DeskewParams {
+  ref::SlerpArc<float> arc;
+  glm::vec3 t0, dt;
+};
+DeskewParams deskewParams(const Pose& start, const Pose& end, std::string_view call);
 
 }  // namespace vkrot::engine

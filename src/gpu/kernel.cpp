@@ -15,6 +15,8 @@ constexpr std::array<KernelSpec, kKernelCount> kSpecs{{
     {"slerp_arc", 2},
     {"compose_each", 3},
     {"compose_right", 2},
+    {"transform_rigid", 2},
+    {"deskew", 3},
 }};
 
 vk::raii::DescriptorSetLayout makeSetLayout(const vk::raii::Device& device, std::uint32_t n) {

@@ -33,6 +33,8 @@ enum class KernelId : std::uint32_t {
   SlerpArc,             // slerp_arc.comp
   ComposeEach,          // compose_each.comp
   ComposeRight,         // compose_right.comp
+  TransformRigid,       // transform_rigid.comp
+  Deskew,               // deskew.comp
   kCount
 };
 inline constexpr std::size_t kKernelCount = static_cast<std::size_t>(KernelId::kCount);

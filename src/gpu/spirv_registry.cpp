@@ -3,6 +3,7 @@
 
 #include "compose_each.spv.h"
 #include "compose_right.spv.h"
+#include "deskew.spv.h"
 #include "gpu/kernel.hpp"
 #include "rotate_axis_angle.spv.h"
 #include "rotate_axis_angle_each.spv.h"
@@ -10,6 +11,7 @@
 #include "rotate_quat_each.spv.h"
 #include "slerp_arc.spv.h"
 #include "slerp_each.spv.h"
+#include "transform_rigid.spv.h"
 
 namespace vkrot::gpu {
 
@@ -23,6 +25,8 @@ std::span<const std::uint32_t> spirv(KernelId id) {
       kSlerpArcSpirv,
       kComposeEachSpirv,
       kComposeRightSpirv,
+      kTransformRigidSpirv,
+      kDeskewSpirv,
   }};
   return modules.at(static_cast<std::size_t>(id));
 }

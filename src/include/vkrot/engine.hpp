@@ -14,7 +14,8 @@
 //
 // Accuracy (float32, against double on the same inputs, q normalised in double):
 // rotate and Rodrigues <= 8 FLT_EPSILON |p| per point; slerp angle error <= 4e-7 rad with
-// | |q| - 1 | <= 4 FLT_EPSILON. The README lists the measured maxima per kernel and device.
+// | |q| - 1 | <= 4 FLT_EPSILON; transform and transformInterpolated as stated at each. The README
+// lists the measured maxima per kernel and device.
 #pragma once
 
 #include <concepts>
@@ -32,6 +33,7 @@
 
 #include "vkrot/device.hpp"
 #include "vkrot/error.hpp"
+#include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
 
 namespace vkrot {
@@ -164,6 +166,45 @@ class Engine {
                std::span<glm::quat> out);
   // --- out[i] = a[i]·b for one b (zero or non-finite b is rejected). out may be a.
   void compose(std::span<const glm::quat> a, const glm::quat& b, std::span<glm::quat> out);
+
+  // --- rigid transform by one pose: p' = R p + t. R is pose.rotation normalised in double, then
+  // it and pose.translation are rounded to float (transform_rigid.comp: quat_rotate_unit, then
+  // + t). Error per point, with eps = FLT_EPSILON, against R p + t evaluated exactly from the
+  // double pose:
+  //   |p' - (R p + t)| <= 8 eps |p| + eps |t|
+  // Derivation: the float rotation, rounding of R included, is held to 7.5 eps |p| (the rotate
+  // bound less the 0.5 eps |p| below; measured 3.3 eps |p| over 2^20 points on lavapipe);
+  // rounding t costs (eps/2) |t| and the final addition (eps/2) |p'| <= (eps/2)(|p| + |t|).
+  // Far from the origin, shift by an offset in double first (Pose::offsetFor). For a float q,
+  // transform(Pose{q in double, 0}) gives the same values as rotate(q). Error(InvalidArgument)
+  // for a zero or non-finite rotation or a translation that is not finite in float; otherwise
+  // as rotate.
+  void transform(const Pose& pose, PointSpan points);
+  void transform(const Pose& pose, ConstPointSpan in, PointSpan out);
+
+  // --- per-point pose interpolation (LiDAR de-skew, deskew.comp): point i gets
+  // p' = R(tau[i]) p + t(tau[i]) with R(tau) the shortest-path slerp start.rotation (tau = 0) ->
+  // end.rotation (tau = 1), its arc set up once in double and each R(tau) evaluated as the
+  // slerp_arc kernel does (quat_slerp_arc, the same float formula as Engine::slerp(q0, q1, t)),
+  // applied by quat_rotate_unit; and t(tau) = t0 + tau (t1 - t0), with t1 - t0 taken in double.
+  // tau outside [0, 1] extrapolates, as interpolate(start, end, tau) does. With rotateOnly only
+  // R(tau) is applied (for normals). Error per point against interpolate(start, end, tau)
+  // applied exactly, for tau in [-0.5, 1.5]:
+  //   <= (8e-7 + 8.5 eps) |p| + 1.5 eps |t0| + 2 eps |tau| |t1 - t0|
+  //   rotateOnly: <= (8e-7 + 8 eps) |p|
+  // Derivation: the slerp's sphere-angle bound of 4e-7 rad is at most 8e-7 rad of 3-D rotation;
+  // applying the float quaternion costs the rotate bound, 8 eps |p|; rounding t0, t1 - t0, the
+  // product tau dt, the sum t0 + tau dt and the final addition cost eps/2 of each magnitude
+  // (|t0|, |tau dt|, |tau dt|, |t0| + |tau dt|, |p| + |t0| + |tau dt|). Measured on lavapipe
+  // over 2^20 points (0.3 rad, 2 m, tau in [-0.5, 1.5]): 0.72 of this bound; rotation part
+  // 5.9e-7 |p|. tau has one value per point; a NaN or Inf tau or point gives a non-finite
+  // result in that element only. Error(InvalidArgument) for mismatched lengths or layouts, tau
+  // sharing memory with the output, and the pose checks of transform (both poses, whether or
+  // not rotateOnly; also t1 - t0 must fit in float).
+  void transformInterpolated(const Pose& start, const Pose& end, std::span<const float> tau,
+                             PointSpan points, bool rotateOnly = false);
+  void transformInterpolated(const Pose& start, const Pose& end, std::span<const float> tau,
+                             ConstPointSpan in, PointSpan out, bool rotateOnly = false);
 
   struct Impl;
 

@@ -114,6 +114,20 @@ template <class T> SlerpArc<T> slerpArc(const Quat<T>& q0, const Quat<T>& q1,
 // normalize(w0 a + w1 b), w0 = (1-t) sinc((1-t) Omega)/sinc(Omega), w1 = t sinc(t Omega)/sinc(Omega).
 template <class T> Quat<T> slerpOnArc(const SlerpArc<T>& arc, T t);
 
+// Rigid transform of p by a unit quaternion and a translation: rotateUnit(unit, p) + t
+// (transform_rigid.comp). float, q the double-normalised rotation rounded to float: error
+// <= 8 eps |p| + eps |t| against R p + t of the double pose (tests/transforms_test.cpp).
+template <class T> Vec3<T> transformRigid(const Quat<T>& unit, const Vec3<T>& t, const Vec3<T>& p);
+
+// Per-point pose interpolation (LiDAR de-skew, deskew.comp): the rotation R(tau) =
+// slerpOnArc(arc, tau) applied to p by rotateUnit, i.e. exactly the quaternion slerp_arc gives.
+template <class T> Vec3<T> deskewRotate(const SlerpArc<T>& arc, T tau, const Vec3<T>& p);
+// deskewRotate(arc, tau, p) + (t0 + tau * dt): the translation interpolated linearly, with
+// dt = t1 - t0 computed by the caller (the engine does it in double, then rounds). tau = 0 is
+// the start pose, 1 the end; other values extrapolate. Error bound: Engine::transformInterpolated.
+template <class T> Vec3<T> deskewPoint(const SlerpArc<T>& arc, const Vec3<T>& t0, const Vec3<T>& dt,
+                                       T tau, const Vec3<T>& p);
+
 // normalize((1-t) q0 + t q1), q1 negated for Shortest when dot < 0 (quat_nlerp).
 template <class T> Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t,
                                  SlerpPath path = SlerpPath::Shortest);
