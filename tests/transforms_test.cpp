@@ -191,7 +191,8 @@ std::pair<std::vector<P>, std::vector<P>> runBoth(const std::string& label,
   run(cpuEngine(), ConstPointSpan(std::span<const P>(in)), PointSpan(std::span<P>(cpu)));
   run(*GpuEnvironment::engine(), ConstPointSpan(std::span<const P>(inPlace)),
       PointSpan(std::span<P>(inPlace)));
-  EXPECT_EQ(0, std::memcmp(inPlace.data(), dev.data(), dev.size() * sizeof(P)))
+  // (memcmp's pointers must not be null, even for 0 bytes: empty vectors are skipped.)
+  EXPECT_TRUE(in.empty() || std::memcmp(inPlace.data(), dev.data(), dev.size() * sizeof(P)) == 0)
       << label << ": in-place result differs from out-of-place";
   if constexpr (sizeof(P) == 16) {
     std::size_t bad = 0;

@@ -70,11 +70,21 @@ struct EngineOptions {
   std::uint32_t workgroupSize = 0;          // invocations per workgroup (0: 64)
 };
 
+namespace detail {
+// &p->x, or nullptr for an empty span's null data() (p->x on a null p is undefined behaviour).
+template <class V>
+auto firstComponent(V* p) {
+  return p ? &p->x : nullptr;
+}
+}  // namespace detail
+
 // A read-write view of points: glm::vec3 (packed xyz) or glm::vec4 (xyzw) elements.
 class PointSpan {
  public:
-  PointSpan(std::span<glm::vec3> s) : data_(&s.data()->x), size_(s.size()), stride_(3) {}
-  PointSpan(std::span<glm::vec4> s) : data_(&s.data()->x), size_(s.size()), stride_(4) {}
+  PointSpan(std::span<glm::vec3> s)
+      : data_(detail::firstComponent(s.data())), size_(s.size()), stride_(3) {}
+  PointSpan(std::span<glm::vec4> s)
+      : data_(detail::firstComponent(s.data())), size_(s.size()), stride_(4) {}
   template <class R>
     requires std::convertible_to<R&, std::span<glm::vec3>>
   PointSpan(R& r) : PointSpan(std::span<glm::vec3>(r)) {}
@@ -95,8 +105,10 @@ class PointSpan {
 // A read-only view of points, as PointSpan.
 class ConstPointSpan {
  public:
-  ConstPointSpan(std::span<const glm::vec3> s) : data_(&s.data()->x), size_(s.size()), stride_(3) {}
-  ConstPointSpan(std::span<const glm::vec4> s) : data_(&s.data()->x), size_(s.size()), stride_(4) {}
+  ConstPointSpan(std::span<const glm::vec3> s)
+      : data_(detail::firstComponent(s.data())), size_(s.size()), stride_(3) {}
+  ConstPointSpan(std::span<const glm::vec4> s)
+      : data_(detail::firstComponent(s.data())), size_(s.size()), stride_(4) {}
   ConstPointSpan(PointSpan s) : data_(s.data()), size_(s.size()), stride_(s.stride()) {}
   template <class R>
     requires std::convertible_to<const R&, std::span<const glm::vec3>>
