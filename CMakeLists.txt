@@ -48,6 +48,7 @@ add_subdirectory(src/cpu)
 add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
 add_subdirectory(src/io)
+add_subdirectory(src/pointcloud)
 add_subdirectory(src/cli)
 
 if(VKROT_FUZZ)

@@ -18,4 +18,4 @@ set_target_properties(vkrot_cli PROPERTIES
   OUTPUT_NAME vkrot
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_compile_definitions(vkrot_cli PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot CLI11::CLI11 vkrot_warnings)
+target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot vkrot_pointcloud CLI11::CLI11 vkrot_warnings)

@@ -19,6 +19,7 @@
 #include "flags.hpp"
 #include "io.hpp"
 #include "text_format.hpp"
+#include "pointcloud/job.hpp"
 #include "vkrot/engine.hpp"
 
 namespace vkrot::cli {
@@ -200,13 +201,78 @@ QuatFlag quatFlag(const FlagValue& f) {
 
 // ---- rotate
 
+// Components of a comma-separated list of numbers, however many.
+std::size_t listLength(std::string_view value) {
+  return static_cast<std::size_t>(std::count(value.begin(), value.end(), ',')) + 1;
+}
+
+glm::dvec3 vec3Flag(const std::string& flag, const std::string& value) {
+  const auto v = parseDoubleList(flag, value, 3, "x,y,z");
+  return glm::dvec3(v[0], v[1], v[2]);
+}
+
 struct Rotation {
-  bool quaternion = false;
-  glm::quat q{};      // for a quaternion: the unit q handed to the engine
-  glm::dvec3 axis{};  // for an axis-angle
-  double radians = 0;
-  std::string description;  // for --stats
+  glm::dquat q = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);  // unit, in double
+  glm::dvec3 translation{0.0};                            // from a 4x4 --matrix
+  std::string description;                                // for --stats
 };
+
+Rotation eulerRotation(const FlagValue& f) {
+  // [i:|e:]SEQ:A,B,C
+  std::string value = f.value;
+  bool intrinsic = true;
+  std::string prefix;
+  if (value.size() > 2 && value[1] == ':' && (value[0] == 'e' || value[0] == 'i' ||
+                                               value[0] == 'E' || value[0] == 'I')) {
+    intrinsic = std::tolower(static_cast<unsigned char>(value[0])) == 'i';
+    value = value.substr(2);
+  }
+  const auto colon = value.find(':');
+  if (colon == std::string::npos) {
+    throw UsageError(f.flag + ": expected [i:|e:]SEQ:A,B,C, e.g. zyx:30,0,0 (got " +
+                     quoteToken(f.value) + ")");
+  }
+  std::string axes = value.substr(0, colon);
+  std::transform(axes.begin(), axes.end(), axes.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  ref::EulerSequence seq;
+  if (!ref::parseEulerSequence(axes, intrinsic, seq)) {
+    throw UsageError(f.flag + ": " + quoteToken(value.substr(0, colon)) +
+                     " is not an axis sequence; use one of xyz, xzy, yxz, yzx, zxy, zyx, xyx, "
+                     "xzx, yxy, yzy, zxz, zyz");
+  }
+  const bool degrees = f.flag == "--euler-deg";
+  const auto a = parseDoubleList(f.flag, value.substr(colon + 1), 3, "a,b,c");
+  const double scale = degrees ? std::numbers::pi / 180 : 1.0;
+  Rotation r;
+  r.q = Pose::fromEuler(seq, glm::dvec3(a[0], a[1], a[2]) * scale).rotation;
+  r.description = "Euler " + ref::toString(seq) + " (" + shortest(a[0]) + ", " + shortest(a[1]) +
+                  ", " + shortest(a[2]) + (degrees ? ") deg" : ") rad");
+  return r;
+}
+
+Rotation matrixRotation(const FlagValue& f) {
+  const std::size_t n = listLength(f.value);
+  if (n != 9 && n != 16) {
+    throw UsageError(f.flag + ": expected 9 (3x3) or 16 (4x4) row-major values, found " +
+                     std::to_string(n));
+  }
+  const auto m = parseDoubleList(f.flag, f.value, n, n == 9 ? "m00,...,m22" : "m00,...,m33");
+  Pose pose;
+  try {
+    pose = Pose::fromMatrix(m);
+  } catch (const Error& e) {
+    throw UsageError(f.flag + ": " + e.what());
+  }
+  Rotation r;
+  r.q = pose.rotation;
+  r.translation = pose.translation;
+  const auto aa = ref::toAxisAngle(r.q);
+  r.description = std::string(n == 9 ? "3x3" : "4x4") + " matrix: " +
+                  printf1("%.9g", aa.angle * 180 / std::numbers::pi) + " deg about " +
+                  vec3Text(aa.axis) + (n == 16 ? ", then translation " + vec3Text(r.translation) : "");
+  return r;
+}
 
 Rotation rotationFromFlags(const std::vector<FlagValue>& flags) {
   if (flags.size() != 1) {
@@ -214,119 +280,192 @@ Rotation rotationFromFlags(const std::vector<FlagValue>& flags) {
     for (std::size_t i = 0; i < flags.size(); ++i) {
       given += (i == 0 ? "" : i + 1 == flags.size() ? " and " : ", ") + flags[i].flag;
     }
-    throw UsageError(
-        std::string("rotate: ") + (flags.empty() ? "no rotation given" : given + " given") +
-        "; give exactly one of --quat-wxyz, --quat-xyzw, --axis-angle-deg, --axis-angle-rad");
+    throw UsageError(std::string("rotate: ") +
+                     (flags.empty() ? "no rotation given" : given + " given") +
+                     "; give exactly one of --quat-wxyz, --quat-xyzw, --axis-angle-deg, "
+                     "--axis-angle-rad, --matrix, --euler-deg, --euler-rad (or de-skew with "
+                     "--start-quat-wxyz and --end-quat-wxyz)");
   }
   const FlagValue& f = flags.front();
+  if (f.flag == "--matrix") return matrixRotation(f);
+  if (f.flag.starts_with("--euler")) return eulerRotation(f);
   Rotation r;
   if (f.flag == "--quat-wxyz" || f.flag == "--quat-xyzw") {
     const QuatFlag quat = quatFlag(f);
     const auto& c = quat.given;
-    r.quaternion = true;
-    r.q = quat.q;
+    r.q = quat.unit;
     const auto aa = ref::toAxisAngle(quat.unit);
     r.description = "quaternion (w, x, y, z) = (" + shortest(c[0]) + ", " + shortest(c[1]) + ", " +
                     shortest(c[2]) + ", " + shortest(c[3]) + "), i.e. " +
                     printf1("%.9g", aa.angle * 180 / std::numbers::pi) + " deg about " +
-                    vec3Text(aa.axis) + "; q p q^-1 kernel";
+                    vec3Text(aa.axis);
   } else {
     const auto unit = f.flag == "--axis-angle-deg" ? AngleUnit::Degrees : AngleUnit::Radians;
     const auto aa = parseAxisAngle(f.flag, f.value, unit);
-    r.axis = glm::dvec3(aa.axis[0], aa.axis[1], aa.axis[2]);
-    r.radians = aa.radians;
+    const glm::dvec3 axis(aa.axis[0], aa.axis[1], aa.axis[2]);
+    const double length = glm::length(axis);
+    if (length > 0) {
+      const glm::dvec3 k = axis / length;
+      const double s = std::sin(0.5 * aa.radians), c = std::cos(0.5 * aa.radians);
+      r.q = ref::quatFromWxyz(c, s * k.x, s * k.y, s * k.z);
+    }
     r.description =
-        "axis " + vec3Text(r.axis) + ", " +
+        "axis " + vec3Text(axis) + ", " +
         (unit == AngleUnit::Degrees ? shortest(aa.angle) + " deg (" + shortest(aa.radians) + " rad)"
-                                    : shortest(aa.angle) + " rad") +
-        "; Rodrigues kernel";
+                                    : shortest(aa.angle) + " rad");
   }
   return r;
 }
+
+pointcloud::OutputFormat outputFormat(const std::optional<std::string>& value) {
+  using F = pointcloud::OutputFormat;
+  if (!value) return F::Same;
+  std::string v = *value;
+  std::transform(v.begin(), v.end(), v.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (v == "ascii") return F::PlyAscii;
+  if (v == "binary" || v == "binary_little_endian") return F::PlyBinaryLittleEndian;
+  if (v == "binary_big_endian") return F::PlyBinaryBigEndian;
+  if (v == "xyz") return F::Xyz;
+  throw UsageError("--format: " + quoteToken(*value) +
+                   " is not a format; use ascii, binary (= binary_little_endian), "
+                   "binary_little_endian, binary_big_endian or xyz");
+}
+
+Pose deskewPose(const RotateOptions& o, const char* which) {
+  const std::string quatFlagName = std::string("--") + which + "-quat-wxyz";
+  const std::string translateFlag = std::string("--") + which + "-translate";
+  std::optional<FlagValue> quat;
+  glm::dvec3 t(0.0);
+  for (const FlagValue& f : o.deskew) {
+    if (f.flag == quatFlagName) quat = f;
+    if (f.flag == translateFlag) t = vec3Flag(f.flag, f.value);
+  }
+  if (!quat) {
+    throw UsageError("de-skew needs both --start-quat-wxyz and --end-quat-wxyz (" + quatFlagName +
+                     " is missing)");
+  }
+  return Pose::fromRotation(quatFlag(*quat).unit, t);
+}
+
+class ProgressLine {
+ public:
+  void operator()(const pointcloud::Progress& p) {
+    std::string line = "\rvkrot: " + count(p.points);
+    if (p.totalPoints) {
+      line += " / " + count(*p.totalPoints) + " points";
+      if (*p.totalPoints > 0) {
+        line += printf1(" (%.0f%%)", 100.0 * static_cast<double>(p.points) /
+                                         static_cast<double>(*p.totalPoints));
+      }
+    } else {
+      line += " points";
+    }
+    if (p.seconds > 0) {
+      line += printf1(", %.1f MB/s", static_cast<double>(p.bytesRead) / 1e6 / p.seconds);
+    }
+    line += p.done ? printf1(", %.2f s\n", p.seconds) : std::string("   ");
+    std::fputs(line.c_str(), stderr);
+    std::fflush(stderr);
+  }
+};
 
 }  // namespace
 
 int runRotate(const RotateOptions& o) {
   Stopwatch clock;
   const Backend backend = backendOf(o.common);
-  const Rotation rotation = rotationFromFlags(o.rotations);
 
-  readInputHint(o.input, "points (x y z per line)");
-  std::optional<Input> input(std::in_place, o.input);
-  const std::string source = input->name();
-  const std::string_view text = input->text();
-  const std::uint64_t inputBytes = text.size();
-  std::vector<glm::vec3> points = parsePoints(text, source);
-  const double parseSeconds = clock.lap();
+  pointcloud::JobOptions job;
+  job.input = o.input;
+  job.output = o.output;
+  job.format = outputFormat(o.format);
+  job.check = o.check;
+  if (o.chunkPoints > 0) job.chunkPoints = o.chunkPoints;
+  std::string description;
 
+  if (!o.deskew.empty() || o.timeProperty || o.timeRange) {
+    if (!o.rotations.empty() || o.translate || o.center || o.inverse) {
+      throw UsageError(
+          "de-skew (--start-*/--end-*) is its own transform: do not combine it with a rotation "
+          "flag, --translate, --center or --inverse");
+    }
+    if (o.deskew.empty()) {
+      throw UsageError("--time-property and --time-range need --start-quat-wxyz and "
+                       "--end-quat-wxyz");
+    }
+    pointcloud::DeskewSpec spec;
+    spec.start = deskewPose(o, "start");
+    spec.end = deskewPose(o, "end");
+    if (!o.timeProperty) {
+      throw UsageError("de-skew needs --time-property NAME (the per-point time)");
+    }
+    spec.timeProperty = *o.timeProperty;
+    if (o.timeRange) {
+      const auto r = parseDoubleList("--time-range", *o.timeRange, 2, "t0,t1");
+      if (r[0] == r[1]) throw UsageError("--time-range: T0 and T1 must differ");
+      spec.timeRange = std::array<double, 2>{r[0], r[1]};
+    }
+    description = "de-skew by the per-point time '" + spec.timeProperty + "'";
+    job.transform = spec;
+  } else {
+    const Rotation rotation = rotationFromFlags(o.rotations);
+    pointcloud::RigidSpec spec;
+    spec.rotation = rotation.q;
+    spec.translation = rotation.translation;
+    description = rotation.description;
+    if (o.translate) {
+      spec.translation += vec3Flag("--translate", *o.translate);
+      description += ", translate " + vec3Text(vec3Flag("--translate", *o.translate));
+    }
+    if (o.center) {
+      if (*o.center == "centroid") {
+        spec.centerAtCentroid = true;
+        description += ", about the centroid";
+      } else {
+        spec.center = vec3Flag("--center", *o.center);
+        description += ", about " + vec3Text(*spec.center);
+      }
+    }
+    spec.inverse = o.inverse;
+    if (o.inverse) description = "the inverse of: " + description;
+    job.transform = spec;
+  }
+
+  if (o.progress || ::isatty(STDERR_FILENO)) job.progress = ProgressLine();
+  readInputHint(o.input, "points");
   Engine engine = makeEngine(backend, o.common);
   const double initSeconds = clock.lap();
+  const pointcloud::JobStats stats = pointcloud::run(engine, job);
 
-  std::vector<glm::vec3> original;
-  if (o.check) original = points;
-  clock.lap();
-  if (!points.empty()) {
-    if (rotation.quaternion) {
-      engine.rotate(rotation.q, points);
-    } else {
-      engine.rotateAxisAngle(rotation.axis, rotation.radians, points);
-    }
-  }
-  const double rotateSeconds = clock.lap();
-
-  // |p'| = |p|, but the intermediate 2 v x p can overflow for coordinates near FLT_MAX.
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!allFinite(points[i])) {
-      throw Error(Error::Kind::Input,
-                  source + ":" + std::to_string(lineOfRow(text, i)) +
-                      ": the rotated point is not finite (coordinates too large for float32)");
-    }
-  }
-
-  PointDeviation deviation;
-  if (o.check) {
-    deviation = rotation.quaternion
-                    ? checkRotate(rotation.q, original, points)
-                    : checkRotateAxisAngle(rotation.axis, rotation.radians, original, points);
-  }
-  const double checkSeconds = clock.lap();
   std::string checkText;
   if (o.check) {
     checkText = "max " + std::string(deviationLabel(engine)) + " = " +
-                printf1("%.3g", deviation.maxAbs) + " absolute, " +
-                printf1("%.3g", deviation.maxRel) + " FLT_EPSILON*|p|";
-    if (deviation.maxRel > 0) {
-      checkText += " (line " + std::to_string(lineOfRow(text, deviation.worst)) + ")";
-    }
-    checkText += "; bound " + printf1("%g", kRotateBoundEps) + ": ";
-    if (!deviation.withinBound()) {
-      throw CheckFailed("--check failed: " + checkText + "exceeded; nothing was written");
-    }
-    checkText += "ok";
+                printf1("%.3g", stats.checkMaxAbs) + " absolute, " +
+                printf1("%.3g", stats.checkMaxRel) + " FLT_EPSILON*|p|; bound " +
+                printf1("%g", pointcloud::kCheckBoundEps) + ": ok";
   }
-  input.reset();
-  std::vector<glm::vec3>().swap(original);
-
-  Output out(o.output);
-  for (const glm::vec3& p : points) {
-    const float row[3] = {p.x, p.y, p.z};
-    out.writeRow(row);
-  }
-  out.commit();
-  const double writeSeconds = clock.lap();
-
   if (o.stats) {
-    Report report("vkrot rotate: " + count(points.size(), "point") + " by " + rotation.description);
+    Report report("vkrot rotate: " + count(stats.points, "point") + " by " + description);
     report.info("backend", engine.describe());
-    report.step("read+parse", parseSeconds,
-                describeSource(source, inputBytes, points.size(), "point") +
-                    throughput(inputBytes, parseSeconds));
+    report.info("formats", stats.inputFormat + " -> " + stats.outputFormat +
+                               (stats.hasNormals ? " (normals rotated)" : ""));
+    if (stats.centroid) report.info("centroid", vec3Text(*stats.centroid));
+    if (stats.timeRange) {
+      report.info("time range", "[" + shortest((*stats.timeRange)[0]) + ", " +
+                                    shortest((*stats.timeRange)[1]) + "]");
+    }
     report.step("engine init", initSeconds, {});
-    report.step("rotate", rotateSeconds,
-                rate(static_cast<double>(points.size()), rotateSeconds, "points"));
-    if (o.check) report.step("check", checkSeconds, checkText);
-    report.step("write", writeSeconds, out.name() + ": " + bytes(out.bytesWritten()));
-    report.step("total", clock.total(), {});
+    if (stats.firstPassSeconds > 0) report.step("first pass", stats.firstPassSeconds, {});
+    report.step("read+parse", stats.readSeconds,
+                stats.inputName + ": " + bytes(stats.bytesRead) +
+                    throughput(stats.bytesRead, stats.readSeconds));
+    report.step("rotate", stats.transformSeconds,
+                rate(static_cast<double>(stats.points), stats.transformSeconds, "points"));
+    if (o.check) report.step("check", stats.checkSeconds, checkText);
+    report.step("write", stats.writeSeconds, stats.outputName + ": " + bytes(stats.bytesWritten));
+    report.step("total", clock.total(),
+                "(read, rotate and write overlap)" + throughput(stats.bytesRead, clock.total()));
     report.print();
   } else if (o.check) {
     std::fprintf(stderr, "vkrot rotate --check: %s\n", checkText.c_str());

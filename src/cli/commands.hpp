@@ -2,6 +2,7 @@
 // or throws: UsageError (flags), vkrot::Error (input, I/O, device), CheckFailed (--check).
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,15 @@ struct RotateOptions {
   std::string input;                 // empty or "-": standard input
   std::string output;                // empty or "-": standard output
   std::vector<FlagValue> rotations;  // the rotation flags given; exactly one is valid
+  std::optional<std::string> translate;  // --translate tx,ty,tz
+  std::optional<std::string> center;     // --center cx,cy,cz | centroid
+  bool inverse = false;
+  std::vector<FlagValue> deskew;  // --start-quat-wxyz, --start-translate, --end-...
+  std::optional<std::string> timeProperty;
+  std::optional<std::string> timeRange;
+  std::optional<std::string> format;  // --format
+  std::size_t chunkPoints = 0;        // --chunk-points (hidden); 0: the library's default
+  bool progress = false;              // --progress (else only when stderr is a terminal)
   bool check = false;
   bool stats = false;
 };

@@ -50,16 +50,40 @@ constexpr const char* kInputFormat =
     "is written to a temporary file beside it and renamed over it on success).\n\n";
 
 constexpr const char* kRotateFooter =
-    "Input: points 'x y z', one per line. Output: the rotated points 'x y z', one per line,\n"
-    "separated by one space, in the shortest form that round-trips float32.\n"
+    "Files: IN and OUT are paths or '-' (standard input / output, the default). The input\n"
+    "format is recognised from its content, so pipes work:\n"
+    "  PLY   ascii, binary_little_endian, binary_big_endian (Blender, MeshLab, PCL, Open3D,\n"
+    "        CloudCompare headers); x, y, z of the vertex element (float or double) are\n"
+    "        transformed, normals nx, ny, nz are rotated (never translated or renormalised),\n"
+    "        every other property, element (faces), comment and byte passes through.\n"
+    "  XYZ   text, one point per line: 'x y z' separated by spaces, tabs and/or a comma, then\n"
+    "        any other columns (kept); blank lines and lines starting with '#' are kept; an\n"
+    "        optional header line ('x,y,z,time') names the columns. Changed coordinates of\n"
+    "        float32 values are printed as the shortest text that round-trips float32, others\n"
+    "        as the shortest that round-trips double.\n"
+    "Output has the input's format unless --format says otherwise. It is written to a\n"
+    "temporary file beside OUT and renamed over it on success: on an error no output file\n"
+    "remains and an existing OUT is untouched. Standard output streams: if an error comes\n"
+    "after output began, the message says the output is incomplete (exit code non-zero).\n"
+    "Files of any size stream in chunks with bounded memory (a reader thread, the device\n"
+    "and a writer thread overlap).\n"
     "\n"
-    "Rotation: exactly one of --quat-wxyz, --quat-xyzw (rotation p' = q p q^-1 by q/|q|; q\n"
-    "need not be unit length, it is normalised in double), --axis-angle-deg,\n"
-    "--axis-angle-rad (Rodrigues about the axis, any non-zero length; sine and cosine in\n"
-    "double). Accuracy: |p' - exact| <= 8 FLT_EPSILON |p|.\n"
+    "Transform: exactly one rotation (--quat-wxyz, --quat-xyzw, --axis-angle-deg,\n"
+    "--axis-angle-rad, --matrix, --euler-deg, --euler-rad), then optionally --translate,\n"
+    "--center and --inverse: p' = R (p - c) + c + t. Or, instead, de-skew with\n"
+    "--start-quat-wxyz/--end-quat-wxyz (and --start-translate/--end-translate,\n"
+    "--time-property, --time-range). Precision: positions are doubles on the host; each chunk\n"
+    "is shifted by an offset in double before the float32 device work and back after, so map\n"
+    "coordinates (e.g. 4e6 m) keep sub-millimetre accuracy; otherwise |p' - exact| <=\n"
+    "8 FLT_EPSILON |p|. NaN or infinite coordinates are rejected (with the line or byte\n"
+    "offset).\n"
     "\n"
-    "Example:\n"
-    "  vkrot rotate --axis-angle-deg 0,0,1,30 --check --stats points.xyz -o rotated.xyz\n"
+    "Examples:\n"
+    "  vkrot rotate --axis-angle-deg 0,0,1,30 scan.ply -o rotated.ply\n"
+    "  vkrot rotate --matrix 0,-1,0,10,1,0,0,20,0,0,1,0,0,0,0,1 map.ply -o out.ply\n"
+    "  vkrot rotate --euler-deg zyx:90,0,0 --center centroid in.ply -o out.ply --format ascii\n"
+    "  vkrot rotate --start-quat-wxyz 1,0,0,0 --end-quat-wxyz 0.9998,0,0,0.0175\n"
+    "        --end-translate 1.2,0,0 --time-property timestamp sweep.ply -o deskewed.ply\n"
     "  printf '1 0 0\\n' | vkrot rotate --quat-wxyz 0.7071068,0,0,0.7071068\n\n";
 
 constexpr const char* kSlerpFooter =
@@ -215,10 +239,14 @@ int run(int argc, char** argv) {
   devicesCmd.footer(std::string(kDevicesFooter) + kExitCodes);
 
   RotateOptions rotate;
+  std::string translateValue, centerValue, timePropertyValue, timeRangeValue, formatValue;
   CLI::App& rotateCmd = *app.add_subcommand(
-      "rotate", "Rotate points (text 'x y z' per line) by a quaternion or an axis-angle");
-  std::vector<NamedValue> rotations = {
-      {"--quat-wxyz", {}}, {"--quat-xyzw", {}}, {"--axis-angle-deg", {}}, {"--axis-angle-rad", {}}};
+      "rotate",
+      "Rotate (and translate, or de-skew) a point cloud: PLY (ascii, binary) or XYZ/CSV text");
+  std::vector<NamedValue> rotations = {{"--quat-wxyz", {}},     {"--quat-xyzw", {}},
+                                       {"--axis-angle-deg", {}}, {"--axis-angle-rad", {}},
+                                       {"--matrix", {}},         {"--euler-deg", {}},
+                                       {"--euler-rad", {}}};
   rotations[0].option = rotateCmd.add_option(
       "--quat-wxyz", rotations[0].value,
       "rotate by the quaternion w,x,y,z: scalar part w FIRST, e.g. 0.7071068,0,0,0.7071068 "
@@ -238,6 +266,81 @@ int run(int argc, char** argv) {
       "--axis-angle-rad", rotations[3].value,
       "rotate by RAD radians (counter-clockwise) about the axis ax,ay,az, e.g. 0,0,1,0.5236");
   rotations[3].option->type_name("AX,AY,AZ,RAD");
+  rotations[4].option = rotateCmd.add_option(
+      "--matrix", rotations[4].value,
+      "a row-major 3x3 rotation (9 values) or 4x4 rigid pose (16 values: rotation, translation "
+      "in the last column, last row 0,0,0,1), e.g. a scanner's or SLAM pose; rejected unless "
+      "orthonormal with det +1 within 1e-6 (the message says which check failed)");
+  rotations[4].option->type_name("M00,M01,...");
+  rotations[5].option = rotateCmd.add_option(
+      "--euler-deg", rotations[5].value,
+      "Euler angles in degrees: SEQ:A,B,C, e.g. zyx:90,10,0 = yaw 90, pitch 10, roll 0. "
+      "INTRINSIC by default (rotating axes: A about SEQ[0], then B about the new SEQ[1], then "
+      "C about the newer SEQ[2]); prefix e: for EXTRINSIC (fixed axes, A applied first), "
+      "e.g. e:xyz:0,10,90 is the same rotation; i: is the explicit intrinsic prefix. Any of the "
+      "12 sequences; letters in either case (unlike SciPy, case does not pick the convention)");
+  rotations[5].option->type_name("[e:|i:]SEQ:A,B,C");
+  rotations[6].option = rotateCmd.add_option(
+      "--euler-rad", rotations[6].value, "as --euler-deg, angles in radians");
+  rotations[6].option->type_name("[e:|i:]SEQ:A,B,C");
+  CLI::Option* translateOption = rotateCmd.add_option(
+      "--translate", translateValue,
+      "then translate by tx,ty,tz (added to a 4x4 --matrix's translation): p' = R (p - c) + c + t");
+  translateOption->type_name("TX,TY,TZ");
+  CLI::Option* centerOption = rotateCmd.add_option(
+      "--center", centerValue,
+      "rotate about the point cx,cy,cz instead of the origin, or about 'centroid': the mean "
+      "of the input's points (computed in a first pass, so IN must be a regular file, not "
+      "standard input)");
+  centerOption->type_name("CX,CY,CZ|centroid");
+  rotateCmd.add_flag("--inverse", rotate.inverse,
+                     "apply the inverse of the whole transform (rotation, centre and "
+                     "translation): undoes the same command without --inverse");
+  std::vector<NamedValue> deskewFlags = {{"--start-quat-wxyz", {}},
+                                         {"--start-translate", {}},
+                                         {"--end-quat-wxyz", {}},
+                                         {"--end-translate", {}}};
+  deskewFlags[0].option = rotateCmd.add_option(
+      "--start-quat-wxyz", deskewFlags[0].value,
+      "de-skew: the sensor's rotation w,x,y,z (scalar first) at the time T0 of the scan's "
+      "start; with --end-quat-wxyz, each point gets the pose slerped at tau = (time - T0) / "
+      "(T1 - T0) of its --time-property: p' = R(tau) p + t(tau)");
+  deskewFlags[0].option->type_name("W,X,Y,Z");
+  deskewFlags[1].option = rotateCmd.add_option(
+      "--start-translate", deskewFlags[1].value,
+      "de-skew: the sensor's translation at T0 (default 0,0,0)");
+  deskewFlags[1].option->type_name("TX,TY,TZ");
+  deskewFlags[2].option = rotateCmd.add_option(
+      "--end-quat-wxyz", deskewFlags[2].value,
+      "de-skew: the sensor's rotation w,x,y,z at the time T1 of the scan's end");
+  deskewFlags[2].option->type_name("W,X,Y,Z");
+  deskewFlags[3].option = rotateCmd.add_option(
+      "--end-translate", deskewFlags[3].value,
+      "de-skew: the sensor's translation at T1 (default 0,0,0); linear in tau in between");
+  deskewFlags[3].option->type_name("TX,TY,TZ");
+  CLI::Option* timePropertyOption = rotateCmd.add_option(
+      "--time-property", timePropertyValue,
+      "de-skew: the per-point time, a scalar vertex property of a PLY file (e.g. timestamp, "
+      "time, t) or a column of an XYZ file named by its header line");
+  timePropertyOption->type_name("NAME");
+  CLI::Option* timeRangeOption = rotateCmd.add_option(
+      "--time-range", timeRangeValue,
+      "de-skew: the times T0,T1 of the start and end poses (tau may leave [0, 1]: it "
+      "extrapolates); default: the min and max of the time property, from a first pass over "
+      "IN (a regular file: required when reading standard input)");
+  timeRangeOption->type_name("T0,T1");
+  CLI::Option* formatOption = rotateCmd.add_option(
+      "--format", formatValue,
+      "output format (default: the input's format and PLY encoding): a PLY encoding ascii, "
+      "binary (= binary_little_endian), binary_little_endian, binary_big_endian, or xyz "
+      "(text 'x y z [nx ny nz]' per line; from PLY only the points and normals are kept). "
+      "XYZ input cannot become PLY");
+  formatOption->type_name("FORMAT");
+  rotateCmd.add_flag("--progress", rotate.progress,
+                     "print progress (points done / total, MB/s) to stderr; on by default when "
+                     "stderr is a terminal");
+  rotateCmd.add_option("--chunk-points", rotate.chunkPoints, "points per chunk (expert)")
+      ->group("");
   rotateCmd.add_flag("--check", rotate.check,
                      "also rotate with the scalar CPU reference and report the largest "
                      "deviation |gpu - cpu| (absolute, and in FLT_EPSILON*|p|); exit 1 and write "
@@ -247,7 +350,7 @@ int run(int argc, char** argv) {
                      "times of read+parse, engine setup, rotation, check and write");
   addOutput(rotateCmd, rotate.input, rotate.output);
   addCommon(rotateCmd, rotate.common);
-  rotateCmd.footer(std::string(kRotateFooter) + kInputFormat + kExitCodes);
+  rotateCmd.footer(std::string(kRotateFooter) + kExitCodes);
 
   SlerpOptions slerp;
   CLI::App& slerpCmd = *app.add_subcommand(
@@ -314,6 +417,12 @@ int run(int argc, char** argv) {
   if (devicesCmd.parsed()) return runDevices(devices);
   if (rotateCmd.parsed()) {
     rotate.rotations = given(rotations);
+    rotate.deskew = given(deskewFlags);
+    if (translateOption->count() > 0) rotate.translate = translateValue;
+    if (centerOption->count() > 0) rotate.center = centerValue;
+    if (timePropertyOption->count() > 0) rotate.timeProperty = timePropertyValue;
+    if (timeRangeOption->count() > 0) rotate.timeRange = timeRangeValue;
+    if (formatOption->count() > 0) rotate.format = formatValue;
     return runRotate(rotate);
   }
   const auto endFlags = given(ends);

@@ -28,6 +28,21 @@ std::span<const std::byte> Chunk::record(std::size_t i) const {
   return std::span(s.data).subspan(s.offsets[i], s.offsets[i + 1] - s.offsets[i]);
 }
 
+std::string Chunk::where(std::size_t i) const {
+  const detail::ChunkStore& s = store_;
+  if (i >= s.size) {
+    throw Error(Error::Kind::InvalidArgument,
+                "Chunk::where: index " + std::to_string(i) + " is not a record of this chunk");
+  }
+  if (s.xyz) {
+    const std::string_view before = std::string_view(s.text).substr(0, s.spans[i][0]);
+    return "line " +
+           std::to_string(s.firstLine + static_cast<std::uint64_t>(
+                                            std::count(before.begin(), before.end(), '\n')));
+  }
+  return s.layout->name + " " + std::to_string(s.firstRecord + i);
+}
+
 namespace {
 
 bool isSeparator(char c) { return c == ' ' || c == '\t' || c == ','; }

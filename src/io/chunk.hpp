@@ -113,6 +113,11 @@ class Chunk {
   // column is missing or not a number on some line (naming the line).
   void scalar(std::string_view name, std::vector<double>& out) const;
 
+  // Where record i is, for messages about it: "line N" (XYZ: its line in the input) or, for
+  // PLY, "<element> N" (its index in the element, from 0: "vertex 12"). Throws
+  // Error(InvalidArgument) for i >= size().
+  std::string where(std::size_t i) const;
+
   // Empties the chunk, keeping its capacity.
   void clear();
 

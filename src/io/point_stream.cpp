@@ -29,7 +29,7 @@ std::unique_ptr<PointWriter> openWriter(ByteSink& out, const PointReader& reader
     if (options.plyFormat) header.format = *options.plyFormat;
     return std::make_unique<PlyWriter>(out, std::move(header));
   }
-  return std::make_unique<XyzWriter>(out, options.xyzTextType);
+  return std::make_unique<XyzWriter>(out, options.xyzTextType, options.xyzFloatWhereInputIsFloat);
 }
 
 }  // namespace vkrot::io

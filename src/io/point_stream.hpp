@@ -51,6 +51,10 @@ struct WriteOptions {
   // XYZ: how changed coordinates are printed: Float64 (shortest text that reads back as the same
   // double) or Float32 (rounded to float, shortest text that reads back as that float).
   ScalarType xyzTextType = ScalarType::Float64;
+  // XYZ: print a changed point as Float32 instead when its three input coordinates were float32
+  // values (their text reads back as doubles that are exactly floats) and its new coordinates
+  // are finite as floats — so float data stays short text while double data keeps its digits.
+  bool xyzFloatWhereInputIsFloat = false;
 };
 
 // Reads one file's header, then its records chunk by chunk.

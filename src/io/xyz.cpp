@@ -226,7 +226,16 @@ bool XyzReader::read(Chunk& chunk, std::size_t maxRecords) {
 struct XyzWriter::Impl {
   ByteSink* sink;
   bool asFloat;
+  bool floatWhereInputIsFloat;
   std::string buffer;
+
+  static bool isFloat(const glm::dvec3& v) {
+    for (int c = 0; c < 3; ++c) {
+      const auto f = static_cast<float>(v[c]);
+      if (!std::isfinite(f) || static_cast<double>(f) != v[c]) return false;
+    }
+    return true;
+  }
 
   void put(std::string_view text) {
     buffer.append(text);
@@ -252,6 +261,13 @@ struct XyzWriter::Impl {
     std::size_t cursor = 0;
     char number[detail::kMaxNumberText];
     for (std::size_t i = 0; i < s.size; ++i) {
+      bool pointAsFloat = asFloat;
+      if (floatWhereInputIsFloat && !asFloat && isFloat(s.readPositions[i])) {
+        pointAsFloat = true;
+        for (int c = 0; c < 3; ++c) {
+          if (!std::isfinite(static_cast<float>(chunk.positions[i][c]))) pointAsFloat = false;
+        }
+      }
       for (int c = 0; c < 3; ++c) {
         const std::uint32_t begin = s.spans[i][2 * c];
         const std::uint32_t end = s.spans[i][2 * c + 1];
@@ -261,7 +277,7 @@ struct XyzWriter::Impl {
         if (std::memcmp(&v, &was, sizeof v) == 0) {
           put(text.substr(begin, end - begin));
         } else {
-          put(std::string_view(number, detail::formatDouble(v, asFloat, number)));
+          put(std::string_view(number, detail::formatDouble(v, pointAsFloat, number)));
         }
         cursor = end;
       }
@@ -270,8 +286,9 @@ struct XyzWriter::Impl {
   }
 };
 
-XyzWriter::XyzWriter(ByteSink& out, ScalarType textType)
-    : impl_(std::make_unique<Impl>(Impl{&out, textType == ScalarType::Float32, {}})) {}
+XyzWriter::XyzWriter(ByteSink& out, ScalarType textType, bool floatWhereInputIsFloat)
+    : impl_(std::make_unique<Impl>(
+          Impl{&out, textType == ScalarType::Float32, floatWhereInputIsFloat, {}})) {}
 XyzWriter::~XyzWriter() = default;
 XyzWriter::XyzWriter(XyzWriter&&) noexcept = default;
 XyzWriter& XyzWriter::operator=(XyzWriter&&) noexcept = default;

@@ -55,11 +55,14 @@ class XyzReader final : public PointReader {
 
 // Writes XYZ chunks back: every byte of the chunk's text, with changed coordinates printed as
 // `textType` (Float64: shortest text of the double; Float32: shortest text of float(v)).
-// Unchanged coordinates keep their original text.
+// Unchanged coordinates keep their original text. With `floatWhereInputIsFloat`, a changed point
+// whose three input values were exactly floats (and whose new values are finite as floats) is
+// printed as Float32 (WriteOptions::xyzFloatWhereInputIsFloat).
 class XyzWriter final : public PointWriter {
  public:
   // `out` must outlive the writer.
-  explicit XyzWriter(ByteSink& out, ScalarType textType = ScalarType::Float64);
+  explicit XyzWriter(ByteSink& out, ScalarType textType = ScalarType::Float64,
+                     bool floatWhereInputIsFloat = false);
   ~XyzWriter() override;
   XyzWriter(XyzWriter&&) noexcept;
   XyzWriter& operator=(XyzWriter&&) noexcept;

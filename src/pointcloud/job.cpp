@@ -1,0 +1,628 @@
+#include "pointcloud/job.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cfloat>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "io/ply.hpp"
+#include "io/point_stream.hpp"
+#include "pointcloud/output_file.hpp"
+#include "vkrot/error.hpp"
+
+namespace vkrot::pointcloud {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+[[noreturn]] void badJob(const std::string& message) {
+  throw Error(Error::Kind::InvalidArgument, message);
+}
+
+// ---- input: counts bytes for progress, and answers "is it empty?" before a reader is opened
+
+class CountingSource final : public io::ByteSource {
+ public:
+  explicit CountingSource(const std::string& path)
+      : file_(isStdStream(path) ? std::filesystem::path("-") : std::filesystem::path(path)) {}
+
+  // Reads the first block; false when the input has no bytes at all.
+  bool hasBytes() {
+    head_.resize(std::size_t{1} << 16);
+    std::size_t n = 0;
+    while (n < head_.size()) {
+      const std::size_t got = file_.read(head_.data() + n, head_.size() - n);
+      if (got == 0) break;
+      n += got;
+    }
+    head_.resize(n);
+    return n > 0;
+  }
+
+  std::size_t read(std::byte* dst, std::size_t size) override {
+    std::size_t n = 0;
+    if (headPos_ < head_.size()) {
+      n = std::min(size, head_.size() - headPos_);
+      std::memcpy(dst, head_.data() + headPos_, n);
+      headPos_ += n;
+    } else {
+      n = file_.read(dst, size);
+    }
+    count_.fetch_add(n, std::memory_order_relaxed);
+    return n;
+  }
+  std::optional<std::uint64_t> size() const override { return file_.size(); }
+  std::string name() const override { return file_.name(); }
+  std::uint64_t bytesRead() const { return count_.load(std::memory_order_relaxed); }
+
+ private:
+  io::FileSource file_;
+  std::vector<std::byte> head_;
+  std::size_t headPos_ = 0;
+  std::atomic<std::uint64_t> count_{0};
+};
+
+// ---- a bounded hand-over between two threads
+
+template <class T>
+class Channel {
+ public:
+  explicit Channel(std::size_t capacity) : capacity_(capacity) {}
+
+  // False when the channel was aborted.
+  bool push(T value) {
+    std::unique_lock lock(mutex_);
+    notFull_.wait(lock, [&] { return queue_.size() < capacity_ || aborted_; });
+    if (aborted_) return false;
+    queue_.push_back(std::move(value));
+    notEmpty_.notify_one();
+    return true;
+  }
+  // False at the end (closed and drained) or when aborted.
+  bool pop(T& value) {
+    std::unique_lock lock(mutex_);
+    notEmpty_.wait(lock, [&] { return !queue_.empty() || closed_ || aborted_; });
+    if (aborted_ || queue_.empty()) return false;
+    value = std::move(queue_.front());
+    queue_.pop_front();
+    notFull_.notify_one();
+    return true;
+  }
+  void close() {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    notEmpty_.notify_all();
+  }
+  void abort() {
+    std::lock_guard lock(mutex_);
+    aborted_ = true;
+    notEmpty_.notify_all();
+    notFull_.notify_all();
+  }
+
+ private:
+  std::size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable notEmpty_, notFull_;
+  std::deque<T> queue_;
+  bool closed_ = false;
+  bool aborted_ = false;
+};
+
+// ---- PLY -> XYZ text (--format xyz): x y z, then nx ny nz when the vertices have normals, each
+// as the shortest text of its stored type; other properties and elements are not written.
+
+class XyzTextWriter final : public io::PointWriter {
+ public:
+  XyzTextWriter(io::ByteSink& out, const io::PointLayout& layout) : out_(out), layout_(layout) {}
+
+  void write(const io::Chunk& chunk) override {
+    if (!chunk.hasPositions()) return;
+    for (std::size_t i = 0; i < chunk.size(); ++i) {
+      for (int c = 0; c < 3; ++c) put(chunk.positions[i][c], layout_.positionTypes[c], c > 0);
+      if (chunk.hasNormals()) {
+        for (int c = 0; c < 3; ++c) put(chunk.normals[i][c], layout_.normalTypes[c], true);
+      }
+      buffer_ += '\n';
+    }
+    if (buffer_.size() >= (std::size_t{1} << 20)) flush();
+  }
+  void finish() override {
+    flush();
+    out_.flush();
+  }
+
+ private:
+  void put(double v, io::ScalarType type, bool space) {
+    char text[64];
+    char* p = text;
+    if (space) *p++ = ' ';
+    if (type == io::ScalarType::Float32) {
+      p = std::to_chars(p, text + sizeof text, static_cast<float>(v)).ptr;
+    } else {
+      p = std::to_chars(p, text + sizeof text, v).ptr;
+    }
+    buffer_.append(text, p);
+  }
+  void flush() {
+    out_.write(reinterpret_cast<const std::byte*>(buffer_.data()), buffer_.size());
+    buffer_.clear();
+  }
+
+  io::ByteSink& out_;
+  io::PointLayout layout_;
+  std::string buffer_;
+};
+
+std::string formatName(const io::PointReader& reader) {
+  if (const auto* ply = dynamic_cast<const io::PlyReader*>(&reader)) {
+    return "ply " + std::string(io::plyFormatName(ply->header().format));
+  }
+  return "xyz";
+}
+
+std::unique_ptr<io::PointWriter> openWriter(io::ByteSink& out, const io::PointReader& reader,
+                                            OutputFormat format, std::string& name) {
+  const bool ply = reader.format() == io::FileFormat::Ply;
+  io::WriteOptions options;
+  options.xyzFloatWhereInputIsFloat = true;
+  switch (format) {
+    case OutputFormat::Same: name = formatName(reader); break;
+    case OutputFormat::Xyz:
+      name = "xyz";
+      if (ply) return std::make_unique<XyzTextWriter>(out, reader.points());
+      break;
+    case OutputFormat::PlyAscii:
+    case OutputFormat::PlyBinaryLittleEndian:
+    case OutputFormat::PlyBinaryBigEndian:
+      if (!ply) {
+        badJob("cannot write XYZ text input as PLY (a PLY header needs the point count before "
+               "the points); convert PLY to XYZ, or keep XYZ");
+      }
+      options.plyFormat = format == OutputFormat::PlyAscii ? io::PlyFormat::Ascii
+                          : format == OutputFormat::PlyBinaryLittleEndian
+                              ? io::PlyFormat::BinaryLittleEndian
+                              : io::PlyFormat::BinaryBigEndian;
+      name = "ply " + std::string(io::plyFormatName(*options.plyFormat));
+      break;
+  }
+  return io::openWriter(out, reader, options);
+}
+
+// ---- the first pass: centroid and time range
+
+struct Scan {
+  glm::dvec3 centroid{0.0};
+  std::array<double, 2> timeRange{0.0, 0.0};
+};
+
+void requireTimeProperty(const io::PointReader& reader, const std::string& inputName,
+                         const std::string& property) {
+  const auto& names = reader.points().scalarNames;
+  if (std::find(names.begin(), names.end(), property) != names.end()) return;
+  std::string have;
+  for (const std::string& n : names) have += (have.empty() ? "" : ", ") + n;
+  badJob(inputName + ": no scalar vertex property (or named column) '" + property +
+         "' for the point times" + (have.empty() ? "" : "; it has: " + have));
+}
+
+Scan firstPass(const std::string& path, bool centroid, const std::string* timeProperty,
+               std::size_t chunkPoints) {
+  io::FileSource source{std::filesystem::path(path)};
+  auto reader = io::openReader(source);
+  if (timeProperty) requireTimeProperty(*reader, source.name(), *timeProperty);
+  io::Chunk chunk;
+  std::vector<double> times;
+  // Sum relative to the first point, so the sum does not lose the digits that matter.
+  std::optional<glm::dvec3> origin;
+  glm::dvec3 sum(0.0);
+  std::uint64_t n = 0;
+  double lo = INFINITY, hi = -INFINITY;
+  while (reader->read(chunk, chunkPoints)) {
+    if (!chunk.hasPositions()) continue;
+    if (centroid) {
+      for (const glm::dvec3& p : chunk.positions) {
+        if (!origin) origin = p;
+        sum += p - *origin;
+      }
+    }
+    if (timeProperty) {
+      chunk.scalar(*timeProperty, times);
+      for (std::size_t i = 0; i < times.size(); ++i) {
+        if (!std::isfinite(times[i])) {
+          throw Error(Error::Kind::Input, source.name() + ": " + chunk.where(i) + ": time '" +
+                                              *timeProperty + "' is not finite");
+        }
+        lo = std::min(lo, times[i]);
+        hi = std::max(hi, times[i]);
+      }
+    }
+    n += chunk.size();
+  }
+  Scan scan;
+  if (centroid) {
+    if (n == 0) badJob(source.name() + ": no points, so no centroid to rotate about");
+    scan.centroid = *origin + sum / static_cast<double>(n);
+  }
+  if (timeProperty) {
+    if (n == 0) {
+      lo = 0;
+      hi = 1;
+    }
+    scan.timeRange = {lo, hi};
+  }
+  return scan;
+}
+
+// ---- per chunk
+
+// The offset of a chunk: its bounding box centre when that is farther from the origin than
+// twice the box's half-diagonal (then every |p - o| <= |p|), else 0 (then r = float(p) and the
+// result is what a plain float transform gives).
+glm::dvec3 chooseOffset(const std::vector<glm::dvec3>& positions) {
+  if (positions.empty()) return glm::dvec3(0.0);
+  glm::dvec3 lo = positions.front(), hi = lo;
+  for (const glm::dvec3& p : positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const glm::dvec3 centre = 0.5 * (lo + hi);
+  const double halfDiagonal = 0.5 * glm::length(hi - lo);
+  return glm::length(centre) > 2 * halfDiagonal ? centre : glm::dvec3(0.0);
+}
+
+// R(tau) o + t(tau) in double for the de-skew path: the shortest-path slerp from q0 to q1 is a
+// rotation about one fixed (world) axis k by tau * theta after R0, so R(tau) o is Rodrigues of
+// v = R0 o about k.
+struct DeskewHost {
+  glm::dvec3 k{0.0};
+  double theta = 0;
+  glm::dquat q0;
+  glm::dvec3 t0{0.0}, dt{0.0};
+
+  DeskewHost(const Pose& start, const Pose& end) {
+    q0 = ref::normalize(start.rotation);
+    glm::dquat q1 = ref::normalize(end.rotation);
+    if (glm::dot(q0, q1) < 0) q1 = -q1;
+    const glm::dquat delta = ref::multiply(q1, ref::conjugate(q0));
+    const glm::dvec3 v(delta.x, delta.y, delta.z);
+    const double s = glm::length(v);
+    if (s > 0) {
+      k = v / s;
+      theta = 2 * std::atan2(s, delta.w);
+    }
+    t0 = start.translation;
+    dt = end.translation - start.translation;
+  }
+
+  // For one offset o: precomputed parts of Rodrigues.
+  struct Offset {
+    glm::dvec3 v, kxv, kkv;
+    bool zero;
+  };
+  Offset prepare(const glm::dvec3& o) const {
+    const glm::dvec3 v = ref::rotate(q0, o);
+    return {v, glm::cross(k, v), k * glm::dot(k, v), o == glm::dvec3(0.0)};
+  }
+  glm::dvec3 at(const Offset& o, double tau) const {
+    glm::dvec3 out = t0 + tau * dt;
+    if (!o.zero) {
+      const double phi = tau * theta;
+      const double c = std::cos(phi), s = std::sin(phi);
+      const double half = std::sin(0.5 * phi);
+      out += o.v * c + o.kxv * s + o.kkv * (2 * half * half);
+    }
+    return out;
+  }
+};
+
+struct Work {
+  Engine& engine;
+  const JobOptions& options;
+  std::string inputName;
+  io::PointLayout layout;
+  std::optional<Pose> rigid;
+  const DeskewSpec* deskew = nullptr;
+  std::optional<DeskewHost> deskewHost;
+  std::array<double, 2> timeRange{0, 1};
+  std::unique_ptr<Engine> cpu;  // --check
+  JobStats& stats;
+
+  std::vector<glm::vec3> r, normals, reference;
+  std::vector<float> tau;
+  std::vector<double> times;
+
+  [[noreturn]] void badPoint(const io::Chunk& chunk, std::size_t i, const std::string& what) const {
+    throw Error(Error::Kind::Input, inputName + ": " + chunk.where(i) + ": " + what);
+  }
+
+  void process(io::Chunk& chunk) {
+    if (!chunk.hasPositions() || chunk.size() == 0) return;
+    const std::size_t n = chunk.size();
+    const glm::dvec3 o = chooseOffset(chunk.positions);
+    r.resize(n);
+    for (std::size_t i = 0; i < n; ++i) r[i] = glm::vec3(chunk.positions[i] - o);
+    if (chunk.hasNormals()) {
+      normals.resize(n);
+      for (std::size_t i = 0; i < n; ++i) normals[i] = glm::vec3(chunk.normals[i]);
+    }
+
+    if (rigid) {
+      const OffsetPose op = rigid->offsetFor(o);
+      if (cpu) reference = r;
+      engine.transform(op.local, r);
+      if (cpu) {
+        const auto start = Clock::now();
+        cpu->transform(op.local, reference);
+        compare(chunk);
+        stats.checkSeconds += secondsSince(start);
+      }
+      for (std::size_t i = 0; i < n; ++i) chunk.positions[i] = op.outputOffset + glm::dvec3(r[i]);
+      if (chunk.hasNormals()) engine.transform(op.local, normals);
+    } else {
+      chunk.scalar(deskew->timeProperty, times);
+      tau.resize(n);
+      const double t0 = timeRange[0], span = timeRange[1] - timeRange[0];
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(times[i])) {
+          badPoint(chunk, i, "time '" + deskew->timeProperty + "' is not finite");
+        }
+        tau[i] = static_cast<float>((times[i] - t0) / span);
+      }
+      engine.transformInterpolated(deskew->start, deskew->end, tau, r, /*rotateOnly=*/true);
+      const DeskewHost::Offset off = deskewHost->prepare(o);
+      for (std::size_t i = 0; i < n; ++i) {
+        chunk.positions[i] = deskewHost->at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
+      }
+      if (chunk.hasNormals()) {
+        engine.transformInterpolated(deskew->start, deskew->end, tau, normals, true);
+      }
+    }
+
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(r[i][c])) {
+          badPoint(chunk, i, "the transformed point is not finite (coordinates too large for float32)");
+        }
+        if (layout.positionTypes[c] == io::ScalarType::Float32 &&
+            !std::isfinite(static_cast<float>(chunk.positions[i][c]))) {
+          badPoint(chunk, i, "the transformed point does not fit its float32 properties");
+        }
+      }
+    }
+    if (chunk.hasNormals()) {
+      for (std::size_t i = 0; i < n; ++i) chunk.normals[i] = glm::dvec3(normals[i]);
+    }
+  }
+
+  void compare(const io::Chunk& chunk) {
+    const std::size_t n = r.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::dvec3 p = glm::dvec3(chunk.positions[i]);
+      (void)p;
+      const double abs = glm::length(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
+      const double scale = std::max(glm::length(glm::dvec3(r[i])), std::ldexp(1.0, -100));
+      const double rel = abs / (FLT_EPSILON * scale);
+      stats.checkMaxAbs = std::max(stats.checkMaxAbs, abs);
+      if (rel > stats.checkMaxRel) {
+        stats.checkMaxRel = rel;
+        stats.checkWorst = chunk.firstRecord() + i;
+      }
+    }
+    if (stats.checkMaxRel > kCheckBoundEps) {
+      throw CheckFailed("--check failed: " + inputName + ": " + chunk.where(stats.checkWorst - chunk.firstRecord()) +
+                        ": |engine - CPU reference| is " + std::to_string(stats.checkMaxRel) +
+                        " FLT_EPSILON*|p|, beyond the bound " + std::to_string(kCheckBoundEps) +
+                        "; nothing was written");
+    }
+  }
+};
+
+// The first exception of any thread, and a way to stop the others.
+struct Failure {
+  std::mutex mutex;
+  std::exception_ptr first;
+  std::function<void()> abortAll;
+  void set(std::exception_ptr e) {
+    {
+      std::lock_guard lock(mutex);
+      if (!first) first = e;
+    }
+    abortAll();
+  }
+};
+
+}  // namespace
+
+Pose RigidSpec::resolve(const glm::dvec3& centroid) const {
+  const glm::dvec3 c = centerAtCentroid ? centroid : center.value_or(glm::dvec3(0.0));
+  Pose pose = Pose::aboutCenter(rotation, c);
+  pose.translation += translation;
+  if (!std::isfinite(pose.translation.x) || !std::isfinite(pose.translation.y) ||
+      !std::isfinite(pose.translation.z)) {
+    badJob("the translation is not finite");
+  }
+  return inverse ? pose.inverse() : pose;
+}
+
+JobStats run(Engine& engine, const JobOptions& options) {
+  const auto started = Clock::now();
+  if (options.chunkPoints == 0) badJob("the chunk size must be at least 1 point");
+  JobStats stats;
+  const auto* rigidSpec = std::get_if<RigidSpec>(&options.transform);
+  const auto* deskew = std::get_if<DeskewSpec>(&options.transform);
+  if (deskew && options.check) badJob("--check covers rigid transforms only, not de-skew");
+
+  // The first pass, when the transform needs the data.
+  const bool needCentroid = rigidSpec && rigidSpec->centerAtCentroid;
+  const bool needTimes = deskew && !deskew->timeRange;
+  Scan scan;
+  if (needCentroid || needTimes) {
+    const char* why = needCentroid ? "--center centroid" : "de-skew without --time-range";
+    if (isStdStream(options.input)) {
+      badJob(std::string(why) + " reads the input twice, so it needs the input as a file, not "
+             "standard input" + (needCentroid ? " (or give the centre: --center cx,cy,cz)"
+                                              : " (or give the times: --time-range T0,T1)"));
+    }
+    io::FileSource probe{std::filesystem::path(options.input)};
+    if (!probe.size()) {
+      badJob(std::string(why) + " reads the input twice, so '" + options.input +
+             "' must be a regular file");
+    }
+    const auto t = Clock::now();
+    scan = firstPass(options.input, needCentroid, needTimes ? &deskew->timeProperty : nullptr,
+                     options.chunkPoints);
+    stats.firstPassSeconds = secondsSince(t);
+    if (needCentroid) stats.centroid = scan.centroid;
+  }
+
+  CountingSource source(options.input);
+  stats.inputName = source.name();
+  if (!source.hasBytes()) {
+    // An empty input is an empty point list (what `vkrot rotate < /dev/null` always gave).
+    OutputFile out(options.output);
+    stats.outputName = out.name();
+    stats.inputFormat = stats.outputFormat = "empty";
+    out.commit();
+    stats.totalSeconds = secondsSince(started);
+    return stats;
+  }
+  auto reader = io::openReader(source);
+  const io::PointLayout& layout = reader->points();
+  stats.hasNormals = layout.hasNormals;
+  stats.inputFormat = formatName(*reader);
+
+  Work work{engine, options, source.name(), layout, {}, deskew, {}, {}, {}, stats, {}, {}, {}, {}, {}};
+  if (rigidSpec) {
+    work.rigid = rigidSpec->resolve(scan.centroid);
+    stats.pose = *work.rigid;
+  } else {
+    requireTimeProperty(*reader, source.name(), deskew->timeProperty);
+    work.timeRange = deskew->timeRange.value_or(scan.timeRange);
+    if (!(work.timeRange[1] != work.timeRange[0]) || !std::isfinite(work.timeRange[0]) ||
+        !std::isfinite(work.timeRange[1])) {
+      badJob("the time range [" + std::to_string(work.timeRange[0]) + ", " +
+             std::to_string(work.timeRange[1]) +
+             "] is empty or not finite: de-skew needs T1 != T0 (give --time-range T0,T1)");
+    }
+    stats.timeRange = work.timeRange;
+    work.deskewHost.emplace(deskew->start, deskew->end);
+  }
+  if (options.check) {
+    EngineOptions cpuOptions;
+    cpuOptions.backend = Backend::Cpu;
+    work.cpu = std::make_unique<Engine>(cpuOptions);
+  }
+
+  OutputFile out(options.output);
+  stats.outputName = out.name();
+  auto writer = openWriter(out, *reader, options.format, stats.outputFormat);
+
+  // Three chunks circulate: one being read, one transformed, one written.
+  constexpr std::size_t kChunks = 3;
+  Channel<std::unique_ptr<io::Chunk>> free(kChunks), toWork(kChunks), toWrite(kChunks);
+  for (std::size_t i = 0; i < kChunks; ++i) free.push(std::make_unique<io::Chunk>());
+  Failure failure;
+  failure.abortAll = [&] {
+    free.abort();
+    toWork.abort();
+    toWrite.abort();
+  };
+
+  std::thread readerThread([&] {
+    try {
+      for (;;) {
+        std::unique_ptr<io::Chunk> chunk;
+        if (!free.pop(chunk)) return;
+        const auto t = Clock::now();
+        const bool more = reader->read(*chunk, options.chunkPoints);
+        stats.readSeconds += secondsSince(t);
+        if (!more) break;
+        if (!toWork.push(std::move(chunk))) return;
+      }
+      toWork.close();
+    } catch (...) {
+      failure.set(std::current_exception());
+    }
+  });
+  std::atomic<bool> written{false};
+  std::thread writerThread([&] {
+    try {
+      std::unique_ptr<io::Chunk> chunk;
+      while (toWrite.pop(chunk)) {
+        const auto t = Clock::now();
+        writer->write(*chunk);
+        stats.writeSeconds += secondsSince(t);
+        if (!free.push(std::move(chunk))) return;
+      }
+      {
+        std::lock_guard lock(failure.mutex);
+        if (failure.first) return;
+      }
+      const auto t = Clock::now();
+      writer->finish();
+      stats.writeSeconds += secondsSince(t);
+      written = true;
+    } catch (...) {
+      failure.set(std::current_exception());
+    }
+  });
+
+  try {
+    std::unique_ptr<io::Chunk> chunk;
+    auto lastReport = Clock::now();
+    while (toWork.pop(chunk)) {
+      const auto t = Clock::now();
+      work.process(*chunk);
+      stats.transformSeconds += secondsSince(t);
+      if (chunk->hasPositions()) stats.points += chunk->size();
+      if (!toWrite.push(std::move(chunk))) break;
+      if (options.progress && secondsSince(lastReport) >= 0.2) {
+        lastReport = Clock::now();
+        options.progress(Progress{stats.points, layout.count, source.bytesRead(), source.size(),
+                                  secondsSince(started), false});
+      }
+    }
+    toWrite.close();
+  } catch (...) {
+    failure.set(std::current_exception());
+  }
+  readerThread.join();
+  writerThread.join();
+
+  if (failure.first) {
+    try {
+      std::rethrow_exception(failure.first);
+    } catch (const Error& e) {
+      if (!out.startedStreaming()) throw;
+      throw Error(e.kind(), std::string(e.what()) + " (the output on " + out.name() +
+                                " is incomplete)");
+    }
+  }
+  if (!written) throw Error(Error::Kind::Io, "the output was not finished");
+  out.commit();
+  stats.bytesRead = source.bytesRead();
+  stats.bytesWritten = out.bytesWritten();
+  stats.totalSeconds = secondsSince(started);
+  if (options.progress) {
+    options.progress(Progress{stats.points, layout.count, stats.bytesRead, source.size(),
+                              stats.totalSeconds, true});
+  }
+  return stats;
+}
+
+}  // namespace vkrot::pointcloud

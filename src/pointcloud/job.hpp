@@ -1,0 +1,143 @@
+// vkrot_pointcloud: transform a point-cloud file into another, streaming it chunk by chunk through
+// a vkrot::Engine. Knows files (vkrot_io) and the Engine's public API, no Vulkan handle.
+//
+//   vkrot::Engine engine(options);                 // whatever backend the caller chose
+//   vkrot::pointcloud::JobOptions job;
+//   job.input = "scan.ply"; job.output = "out.ply";
+//   job.transform = vkrot::pointcloud::RigidSpec{.rotation = q, .translation = t};
+//   auto stats = vkrot::pointcloud::run(engine, job);
+//
+// What changes: vertex positions x, y, z (any scalar type) and, when the vertices have them,
+// normals nx, ny, nz (rotated only, never translated or renormalised). Every other element,
+// property, comment and face passes through unchanged (byte for byte when the output encoding is
+// the input's).
+//
+// Precision: positions are doubles on the host. Each chunk picks an offset o in double (the
+// centre of its bounding box when the data lie farther from the origin than twice their extent,
+// else 0), the device transforms r = float(p - o) with Pose::offsetFor(o), and the host adds the
+// new offset in double: the error is ~8 FLT_EPSILON |p - o| + a double rounding, so map
+// coordinates near 4e6 m keep sub-millimetre accuracy. De-skew: the device applies the per-point
+// interpolated rotation to r; the host adds R(tau) o + t(tau) in double per point (R(tau) o
+// evaluated exactly as a rotation about the slerp's fixed axis), so far-from-origin data are as
+// accurate as for a rigid pose (the device's slerp error, 8e-7 |r|, applies to r only).
+//
+// Memory: a reader thread, the calling thread (the only one to use the Engine) and a writer
+// thread pass at most three chunks between them, so peak memory is a few chunks whatever the
+// file size. Errors are vkrot::Error: Kind::Input for bad data (the message names the file and
+// the line or byte offset, or the point), Kind::InvalidArgument for a bad job (exit code 2 in
+// the tool), Kind::Io for OS errors. On an error no output file remains and a pre-existing
+// target is untouched; standard output may have received part of the data (the message says so).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <variant>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "vkrot/engine.hpp"
+#include "vkrot/pose.hpp"
+
+namespace vkrot::pointcloud {
+
+// Output file formats. Same: the input's format and (PLY) encoding.
+enum class OutputFormat {
+  Same,
+  PlyAscii,
+  PlyBinaryLittleEndian,
+  PlyBinaryBigEndian,
+  Xyz,  // "x y z" text lines (PLY input: x y z then nx ny nz when present; nothing else is kept)
+};
+
+// One rigid transform: p' = R (p - c) + c + t, with c the centre (origin by default, or the
+// centroid of the input's points), then inverted as a whole when `inverse` is set.
+struct RigidSpec {
+  glm::dquat rotation = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);  // any non-zero length
+  glm::dvec3 translation = glm::dvec3(0.0);
+  std::optional<glm::dvec3> center;
+  bool centerAtCentroid = false;  // needs a first pass: regular input files only
+  bool inverse = false;
+
+  // The pose, given the input's centroid (used only with centerAtCentroid).
+  Pose resolve(const glm::dvec3& centroid = glm::dvec3(0.0)) const;
+};
+
+// Per-point pose interpolation (LiDAR de-skew): point i gets interpolate(start, end, tau_i), with
+// tau_i = (time_i - t0) / (t1 - t0) in double, then rounded to float for the device.
+struct DeskewSpec {
+  Pose start;
+  Pose end;
+  std::string timeProperty;  // a scalar vertex property (PLY) or a named column (XYZ header)
+  // [t0, t1]; nullopt: the min and max of the time property (a first pass: regular files only).
+  std::optional<std::array<double, 2>> timeRange;
+};
+
+// What a progress callback sees, about five times a second and once at the end.
+struct Progress {
+  std::uint64_t points = 0;
+  std::optional<std::uint64_t> totalPoints;  // PLY: the vertex count
+  std::uint64_t bytesRead = 0;
+  std::optional<std::uint64_t> totalBytes;  // a regular input file
+  double seconds = 0;
+  bool done = false;
+};
+
+struct JobOptions {
+  std::string input;   // path, or empty / "-" for standard input
+  std::string output;  // path, or empty / "-" for standard output
+  OutputFormat format = OutputFormat::Same;
+  std::variant<RigidSpec, DeskewSpec> transform;
+  // Points per chunk (also records per chunk of other elements). Small values exercise chunk
+  // boundaries; the default keeps a chunk near 25 MB.
+  std::size_t chunkPoints = std::size_t{1} << 18;
+  // Also transform every chunk with the CPU reference and measure the deviation (rigid only).
+  bool check = false;
+  std::function<void(const Progress&)> progress;
+};
+
+struct JobStats {
+  std::string inputName;
+  std::string outputName;
+  std::uint64_t points = 0;
+  std::uint64_t bytesRead = 0;
+  std::uint64_t bytesWritten = 0;
+  bool hasNormals = false;
+  std::string inputFormat;   // "ply binary_little_endian", "xyz", ...
+  std::string outputFormat;
+  Pose pose;                 // the rigid pose applied (RigidSpec)
+  std::optional<glm::dvec3> centroid;
+  std::optional<std::array<double, 2>> timeRange;
+  double firstPassSeconds = 0;
+  double readSeconds = 0;       // reader thread busy
+  double transformSeconds = 0;  // engine and host arithmetic
+  double checkSeconds = 0;
+  double writeSeconds = 0;      // writer thread busy
+  double totalSeconds = 0;
+  // --check: max |engine - CPU reference| over the device's float points, absolute and in
+  // FLT_EPSILON * |r|, and the index of the worst point.
+  double checkMaxAbs = 0;
+  double checkMaxRel = 0;
+  std::uint64_t checkWorst = 0;
+};
+
+// Bound asserted by --check for the rigid path: transform's 8 FLT_EPSILON |r| with zero local
+// translation (engine.hpp).
+inline constexpr double kCheckBoundEps = 8.0;
+
+// --check found a chunk farther from the CPU reference than kCheckBoundEps; nothing was
+// committed.
+class CheckFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Runs the job. Throws vkrot::Error as described above, CheckFailed for --check.
+JobStats run(Engine& engine, const JobOptions& options);
+
+}  // namespace vkrot::pointcloud
