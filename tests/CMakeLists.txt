@@ -36,10 +36,15 @@ vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
   SOURCES text_format_test.cpp)
 
 # The vkrot tool run as a program: every command on both backends, malformed input, exit codes.
-vkrot_add_test(cli_test LIBS vkrot GTest::gtest_main SOURCES cli_test.cpp)
+vkrot_add_test(cli_test LIBS vkrot vkrot_io GTest::gtest_main SOURCES cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(cli_test vkrot_cli)
 
 # Point-cloud files (vkrot_io): PLY in all three encodings and XYZ/CSV text, streamed in chunks.
 vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
   SOURCES io_ply_test.cpp io_xyz_test.cpp)
+
+# vkrot_pointcloud's file-to-file jobs on the CPU reference and the Vulkan device: every PLY
+# encoding, byte-exact passthrough, normals, far-from-origin doubles, de-skew, chunk boundaries.
+vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
+  SOURCES pointcloud_test.cpp)

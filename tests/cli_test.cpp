@@ -139,12 +139,16 @@ std::string formatFloat(float v) {
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
 }
 
-// The numbers of each non-empty line of the tool's output.
+// The numbers of each line of the tool's output that holds any, separated by spaces, tabs or
+// commas (blank lines and '#' comments, which the tool passes through, are skipped).
 std::vector<std::vector<double>> numbersByLine(const std::string& text) {
   std::vector<std::vector<double>> rows;
   std::istringstream lines(text);
   std::string line;
   while (std::getline(lines, line)) {
+    std::replace(line.begin(), line.end(), ',', ' ');
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
     std::vector<double> row;
     std::istringstream tokens(line);
     std::string token;
@@ -377,11 +381,17 @@ TEST_F(cliRotate, StatsDescribeTheRun) {
       HasSubstr("read+parse"));
 }
 
-TEST_F(cliRotate, EmptyInputGivesEmptyOutput) {
-  const std::string in = file("empty.xyz", "# nothing\n\n");
+TEST_F(cliRotate, EmptyInputGivesEmptyOutputAndCommentsPassThrough) {
+  const std::string in = file("empty.xyz", "");
   const auto r = run({"rotate", "--axis-angle-deg", "0,0,1,30", in, "--backend", "cpu"});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "");
+  // Comment and blank lines, and columns after z, are kept as they were.
+  const std::string comments = file("comments.xyz", "# nothing\n\n1 0 0 7 extra\n");
+  const auto c = run({"rotate", "--axis-angle-deg", "0,0,1,90", comments, "--backend", "cpu"});
+  EXPECT_EQ(c.code, 0) << c.err;
+  EXPECT_THAT(c.out, StartsWith("# nothing\n\n"));
+  EXPECT_THAT(c.out, ::testing::EndsWith(" 0 7 extra\n"));
 }
 
 TEST_F(cliRotate, DoesNotReadStdinWhenAFileIsGiven) {
@@ -623,16 +633,23 @@ TEST_P(cliMalformedInput, IsRejectedWithNoOutput) {
 INSTANTIATE_TEST_SUITE_P(
     cli, cliMalformedInput,
     ::testing::Values(
-        BadInput{"TwoNumbers", "1 2 3\n4 5\n", "points.xyz:2: expected 3 numbers (x y z), found 2"},
-        BadInput{"FourNumbers", "# c\n1 2 3 4\n",
-                 "points.xyz:2: expected 3 numbers (x y z), found 4"},
-        BadInput{"Word", "1 2 3\n\n1 two 3\n", "points.xyz:3:3: expected a number, found 'two'"},
-        BadInput{"TrailingJunk", "1 2 3\n1.5x 2 3\n", "points.xyz:2:1: malformed number '1.5x'"},
-        BadInput{"OutOfFloatRange", "1 2 1e39\n",
-                 "points.xyz:1:5: number '1e39' is out of float range"},
-        BadInput{"NaN", "1 2 3\r\nnan 2 3\r\n", "points.xyz:2:1: 'nan' is not a finite number"},
-        BadInput{"Inf", "1 inf 3\n", "points.xyz:1:3: 'inf' is not a finite number"},
-        BadInput{"EmptyField", "1,,2,3\n", "points.xyz:1:3: unexpected ','"}));
+        BadInput{"TwoNumbers", "1 2 3\n4 5\n",
+                 "points.xyz: line 2: expected three numbers x y z, found 2"},
+        BadInput{"Word", "1 2 3\n\n1 two 3\n", "points.xyz: line 3: y is \"two\", not a number"},
+        BadInput{"TrailingJunk", "1 2 3\n1.5x 2 3\n", "points.xyz: line 2: x is \"1.5x\""},
+        BadInput{"OutOfDoubleRange", "1 2 1e400\n",
+                 "points.xyz: line 1: z is \"1e400\", out of range for double"},
+        BadInput{"NaN", "1 2 3\r\nnan 2 3\r\n", "points.xyz: line 2: x is \"nan\": coordinates must be finite"},
+        BadInput{"Inf", "1 inf 3\n", "points.xyz: line 1: y is \"inf\": coordinates must be finite"},
+        BadInput{"EmptyField", "1,,2,3\n", "points.xyz: line 1: y is \"\", not a number"},
+        BadInput{"TruncatedBinaryPly",
+                 "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
+                 "property float y\nproperty float z\nend_header\n0123456789abcdefghij",
+                 "points.xyz: byte offset"},
+        BadInput{"NanInAsciiPly",
+                 "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                 "property float y\nproperty float z\nend_header\n1 2 3\n1 nan 3\n",
+                 "points.xyz: line 9"}));
 
 struct BadUsage {
   const char* name;
@@ -711,7 +728,8 @@ TEST_F(cliErrors, ReadAndWriteErrorsNameTheFileAndReason) {
   fs::create_directory(work_ / "adir");
   const auto dir = run({"rotate", "--axis-angle-deg", "0,0,1,30", "adir"});
   EXPECT_EQ(dir.code, 1);
-  EXPECT_THAT(dir.err, HasSubstr("'adir': Is a directory"));
+  EXPECT_THAT(dir.err, HasSubstr("adir"));
+  EXPECT_THAT(dir.err, HasSubstr("Is a directory"));
   const auto noDir = run({"rotate", "--axis-angle-deg", "0,0,1,30", file("in.xyz", "1 2 3\n"), "-o",
                           "no/such/dir/out.xyz", "--backend", "cpu"});
   EXPECT_EQ(noDir.code, 1);
@@ -723,8 +741,139 @@ TEST_F(cliErrors, HugeCoordinatesThatOverflowAreRejected) {
   const std::string in = file("big.xyz", "1 2 3\n3e38 3e38 3e38\n");
   const auto r = run({"rotate", "--axis-angle-deg", "1,1,0,90", in, "--backend", "cpu"});
   EXPECT_EQ(r.code, 3);
-  EXPECT_THAT(r.err, HasSubstr("big.xyz:2"));
+  EXPECT_THAT(r.err, HasSubstr("big.xyz: line 2"));
   EXPECT_EQ(r.out, "");
+}
+
+// ---- point-cloud files: transforms, formats, pipes
+
+using cliFiles = Cli;
+
+// The numbers of each output line as points, within 8 eps |p| + float output rounding of
+// pose.apply(p) computed in double.
+void expectPose(const std::string& output, const std::vector<glm::vec3>& points,
+                const vkrot::Pose& pose) {
+  const auto rows = numbersByLine(output);
+  ASSERT_EQ(rows.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), 3u);
+    const glm::dvec3 want = pose.apply(glm::dvec3(points[i]));
+    const double bound = 9 * FLT_EPSILON * glm::length(glm::dvec3(points[i])) +
+                         2 * FLT_EPSILON * (glm::length(pose.translation) + glm::length(want));
+    EXPECT_LE(glm::length(glm::dvec3(rows[i][0], rows[i][1], rows[i][2]) - want), bound)
+        << "point " << i;
+  }
+}
+
+TEST_F(cliFiles, MatrixEulerCentreTranslateInverseMatchPoseInDouble) {
+  const auto points = randomPoints(300, 21);
+  const std::string in = file("in.xyz", pointsText(points));
+  const auto q = vkrot::ref::normalize(vkrot::ref::quatFromWxyz(0.8, -0.2, 0.4, 0.1));
+  const vkrot::Pose pose = vkrot::Pose::fromRotation(q, glm::dvec3(5, -6, 7));
+  const auto m = pose.toMatrix();
+  std::string matrix;
+  for (double v : m) matrix += (matrix.empty() ? "" : ",") + std::to_string(v);
+  // std::to_string has 6 decimals: the tool checks orthonormality within 1e-6 and the result
+  // is the matrix's own rotation, so compare with the pose of the printed matrix.
+  std::vector<double> printed;
+  for (double v : m) printed.push_back(std::stod(std::to_string(v)));
+  const auto fromPrinted = vkrot::Pose::fromMatrix(printed);
+  const auto matrixRun = run({"rotate", "--matrix", matrix, in});
+  ASSERT_EQ(matrixRun.code, 0) << matrixRun.err;
+  expectPose(matrixRun.out, points, fromPrinted);
+
+  vkrot::ref::EulerSequence zyx;
+  ASSERT_TRUE(vkrot::ref::parseEulerSequence("zyx", true, zyx));
+  const double d = std::numbers::pi / 180;
+  const auto euler = vkrot::Pose::fromEuler(zyx, glm::dvec3(30 * d, -20 * d, 45 * d));
+  const auto intrinsic = run({"rotate", "--euler-deg", "zyx:30,-20,45", in, "--backend", "cpu"});
+  ASSERT_EQ(intrinsic.code, 0) << intrinsic.err;
+  expectPose(intrinsic.out, points, euler);
+  // Intrinsic z-y'-x'' (a, b, c) is extrinsic x-y-z (c, b, a).
+  const auto extrinsic = run({"rotate", "--euler-rad", "e:XYZ:" + std::to_string(45 * d) + "," +
+                                                           std::to_string(-20 * d) + "," +
+                                                           std::to_string(30 * d),
+                              in, "--backend", "cpu"});
+  ASSERT_EQ(extrinsic.code, 0) << extrinsic.err;
+  expectPose(extrinsic.out, points, euler);
+
+  const auto rz = vkrot::ref::quatFromWxyz(std::cos(M_PI / 4), 0.0, 0.0, std::sin(M_PI / 4));
+  vkrot::Pose centred = vkrot::Pose::aboutCenter(rz, glm::dvec3(1, 2, 3));
+  centred.translation += glm::dvec3(10, 0, 0);
+  const auto about = run({"rotate", "--axis-angle-deg", "0,0,1,90", "--center", "1,2,3",
+                          "--translate", "10,0,0", in});
+  ASSERT_EQ(about.code, 0) << about.err;
+  expectPose(about.out, points, centred);
+  const auto inverse = run({"rotate", "--axis-angle-deg", "0,0,1,90", "--center", "1,2,3",
+                            "--translate", "10,0,0", "--inverse", in});
+  ASSERT_EQ(inverse.code, 0) << inverse.err;
+  expectPose(inverse.out, points, centred.inverse());
+}
+
+TEST_F(cliFiles, BadTransformFlagsSayWhy) {
+  const std::string in = file("in.xyz", "1 2 3\n");
+  const auto scaled = run({"rotate", "--matrix", "2,0,0,0,1,0,0,0,1", in});
+  EXPECT_EQ(scaled.code, 2);
+  EXPECT_THAT(scaled.err, HasSubstr("--matrix: Pose::fromMatrix"));
+  const auto three = run({"rotate", "--matrix", "1,0,0", in});
+  EXPECT_EQ(three.code, 2);
+  EXPECT_THAT(three.err, HasSubstr("expected 9 (3x3) or 16 (4x4)"));
+  const auto seq = run({"rotate", "--euler-deg", "zzx:1,2,3", in});
+  EXPECT_EQ(seq.code, 2);
+  EXPECT_THAT(seq.err, HasSubstr("not an axis sequence"));
+  const auto format = run({"rotate", "--quat-wxyz", "1,0,0,0", "--format", "las", in});
+  EXPECT_EQ(format.code, 2);
+  EXPECT_THAT(format.err, HasSubstr("--format"));
+  RunOptions piped;
+  piped.stdinText = "1 2 3\n";
+  const auto centroid = run({"rotate", "--quat-wxyz", "1,0,0,0", "--center", "centroid"}, piped);
+  EXPECT_EQ(centroid.code, 2);
+  EXPECT_THAT(centroid.err, HasSubstr("needs the input as a file"));
+  const auto deskew = run({"rotate", "--start-quat-wxyz", "1,0,0,0", "--end-quat-wxyz",
+                           "0,0,0,1", "--time-property", "t"},
+                          piped);
+  EXPECT_EQ(deskew.code, 2);
+  EXPECT_THAT(deskew.err, HasSubstr("--time-range"));
+  EXPECT_EQ(files(), (std::vector<std::string>{"in.xyz"}));
+}
+
+TEST_F(cliFiles, PlyThroughPipesInAnyEncoding) {
+  RunOptions piped;
+  piped.stdinText =
+      "ply\nformat ascii 1.0\ncomment kept\nelement vertex 2\nproperty double x\n"
+      "property double y\nproperty double z\nproperty uchar red\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n4000010 -3 0 5\n4000000.001 2 3 6\n"
+      "3 0 1 1\n";
+  const auto binary = run({"rotate", "--axis-angle-deg", "0,0,1,90", "--format", "binary"}, piped);
+  ASSERT_EQ(binary.code, 0) << binary.err;
+  EXPECT_THAT(binary.out, StartsWith("ply\nformat binary_little_endian 1.0\ncomment kept\n"));
+  piped.stdinText = binary.out;
+  const auto ascii = run({"rotate", "--axis-angle-deg", "0,0,1,-90", "--format", "ascii", "-", "-o",
+                          "back.ply", "--chunk-points", "1"},
+                         piped);
+  ASSERT_EQ(ascii.code, 0) << ascii.err;
+  const auto rows = numbersByLine(contents("back.ply").substr(contents("back.ply").find("end_header\n") + 11));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_NEAR(rows[1][0], 4000000.001, 1e-6);
+  EXPECT_NEAR(rows[1][1], 2, 1e-6);
+  EXPECT_EQ(rows[1][3], 6);
+  EXPECT_EQ(rows[2], (std::vector<double>{3, 0, 1, 1}));
+}
+
+TEST_F(cliFiles, DeskewAnXyzColumnWithAGivenTimeRange) {
+  // Rotation from identity to 90 deg about z over t in [0, 10]: the point at t = 5 turns by 45.
+  const std::string in = file("scan.xyz", "x y z t\n1 0 0 0\n1 0 0 5\n1 0 0 10\n");
+  const auto r = run({"rotate", "--start-quat-wxyz", "1,0,0,0", "--end-quat-wxyz",
+                      "0.70710678118654752,0,0,0.70710678118654752", "--end-translate", "0,0,2",
+                      "--time-property", "t", "--time-range", "0,10", in});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = numbersByLine(r.out.substr(r.out.find('\n') + 1));
+  ASSERT_EQ(rows.size(), 3u);
+  const double h = std::sqrt(0.5);
+  const std::vector<glm::dvec3> want = {{1, 0, 0}, {h, h, 1}, {0, 1, 2}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_LE(glm::length(glm::dvec3(rows[i][0], rows[i][1], rows[i][2]) - want[i]), 1e-6) << i;
+  }
 }
 
 // ---- help

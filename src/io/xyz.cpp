@@ -2,6 +2,7 @@
 // numbers into the original text.
 #include "io/xyz.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -229,10 +230,17 @@ struct XyzWriter::Impl {
   bool floatWhereInputIsFloat;
   std::string buffer;
 
+  // Whether each value is what a float32 writer would have printed: the shortest text of
+  // float(v) reads back as v itself (so "0.1" is float data, "4000000.12" is not).
   static bool isFloat(const glm::dvec3& v) {
     for (int c = 0; c < 3; ++c) {
       const auto f = static_cast<float>(v[c]);
-      if (!std::isfinite(f) || static_cast<double>(f) != v[c]) return false;
+      if (!std::isfinite(f)) return false;
+      char text[32];
+      const auto end = std::to_chars(text, text + sizeof text, f).ptr;
+      double back = 0;
+      std::from_chars(text, end, back);
+      if (back != v[c]) return false;
     }
     return true;
   }

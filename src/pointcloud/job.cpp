@@ -270,17 +270,23 @@ Scan firstPass(const std::string& path, bool centroid, const std::string* timePr
 
 // ---- per chunk
 
-// The offset of a chunk: its bounding box centre when that is farther from the origin than
-// twice the box's half-diagonal (then every |p - o| <= |p|), else 0 (then r = float(p) and the
-// result is what a plain float transform gives).
-glm::dvec3 chooseOffset(const std::vector<glm::dvec3>& positions) {
-  if (positions.empty()) return glm::dvec3(0.0);
-  glm::dvec3 lo = positions.front(), hi = lo;
-  for (const glm::dvec3& p : positions) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
+// Points per offset: each run of kOffsetBlock consecutive points gets its own offset in double
+// (scans are spatially coherent, so a run spans a few metres), while the device sees one call.
+constexpr std::size_t kOffsetBlock = 256;
+
+// The offset of positions[begin, end): the centre of their bounding box — always for double
+// data (absolute error ~8 eps * the run's half-extent), and for float data only when it is
+// farther from the origin than twice the half-diagonal (then every |p - o| <= |p|; else 0, and
+// r = float(p) is exactly the input, as a plain float transform would see it).
+glm::dvec3 chooseOffset(const std::vector<glm::dvec3>& positions, std::size_t begin,
+                        std::size_t end, bool doubleData) {
+  glm::dvec3 lo = positions[begin], hi = lo;
+  for (std::size_t i = begin; i < end; ++i) {
+    lo = glm::min(lo, positions[i]);
+    hi = glm::max(hi, positions[i]);
   }
   const glm::dvec3 centre = 0.5 * (lo + hi);
+  if (doubleData) return centre;
   const double halfDiagonal = 0.5 * glm::length(hi - lo);
   return glm::length(centre) > 2 * halfDiagonal ? centre : glm::dvec3(0.0);
 }
@@ -342,7 +348,9 @@ struct Work {
   std::unique_ptr<Engine> cpu;  // --check
   JobStats& stats;
 
+  bool doubleData = false;  // any of x, y, z stored wider than float32
   std::vector<glm::vec3> r, normals, reference;
+  std::vector<glm::dvec3> offsets;
   std::vector<float> tau;
   std::vector<double> times;
 
@@ -353,26 +361,37 @@ struct Work {
   void process(io::Chunk& chunk) {
     if (!chunk.hasPositions() || chunk.size() == 0) return;
     const std::size_t n = chunk.size();
-    const glm::dvec3 o = chooseOffset(chunk.positions);
+    const std::size_t blocks = (n + kOffsetBlock - 1) / kOffsetBlock;
+    offsets.resize(blocks);
     r.resize(n);
-    for (std::size_t i = 0; i < n; ++i) r[i] = glm::vec3(chunk.positions[i] - o);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
+      const glm::dvec3 o = chooseOffset(chunk.positions, begin, end, doubleData);
+      offsets[b] = o;
+      for (std::size_t i = begin; i < end; ++i) r[i] = glm::vec3(chunk.positions[i] - o);
+    }
     if (chunk.hasNormals()) {
       normals.resize(n);
       for (std::size_t i = 0; i < n; ++i) normals[i] = glm::vec3(chunk.normals[i]);
     }
 
     if (rigid) {
-      const OffsetPose op = rigid->offsetFor(o);
+      // Pose::offsetFor: the device only rotates r; each run's new offset R o + t is in double.
+      const Pose local = rigid->offsetFor(glm::dvec3(0.0)).local;
       if (cpu) reference = r;
-      engine.transform(op.local, r);
+      engine.transform(local, r);
       if (cpu) {
         const auto start = Clock::now();
-        cpu->transform(op.local, reference);
+        cpu->transform(local, reference);
         compare(chunk);
         stats.checkSeconds += secondsSince(start);
       }
-      for (std::size_t i = 0; i < n; ++i) chunk.positions[i] = op.outputOffset + glm::dvec3(r[i]);
-      if (chunk.hasNormals()) engine.transform(op.local, normals);
+      for (std::size_t b = 0; b < blocks; ++b) {
+        const glm::dvec3 out = rigid->offsetFor(offsets[b]).outputOffset;
+        const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
+        for (std::size_t i = begin; i < end; ++i) chunk.positions[i] = out + glm::dvec3(r[i]);
+      }
+      if (chunk.hasNormals()) engine.transform(local, normals);
     } else {
       chunk.scalar(deskew->timeProperty, times);
       tau.resize(n);
@@ -384,9 +403,12 @@ struct Work {
         tau[i] = static_cast<float>((times[i] - t0) / span);
       }
       engine.transformInterpolated(deskew->start, deskew->end, tau, r, /*rotateOnly=*/true);
-      const DeskewHost::Offset off = deskewHost->prepare(o);
-      for (std::size_t i = 0; i < n; ++i) {
-        chunk.positions[i] = deskewHost->at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
+      for (std::size_t b = 0; b < blocks; ++b) {
+        const DeskewHost::Offset off = deskewHost->prepare(offsets[b]);
+        const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
+        for (std::size_t i = begin; i < end; ++i) {
+          chunk.positions[i] = deskewHost->at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
+        }
       }
       if (chunk.hasNormals()) {
         engine.transformInterpolated(deskew->start, deskew->end, tau, normals, true);
@@ -506,7 +528,12 @@ JobStats run(Engine& engine, const JobOptions& options) {
   stats.hasNormals = layout.hasNormals;
   stats.inputFormat = formatName(*reader);
 
-  Work work{engine, options, source.name(), layout, {}, deskew, {}, {}, {}, stats, {}, {}, {}, {}, {}};
+  Work work{engine, options, source.name(), layout, {}, deskew, {}, {}, {}, stats,
+            false, {}, {}, {}, {}, {}, {}};
+  for (const io::ScalarType t : layout.positionTypes) {
+    if (t != io::ScalarType::Float32) work.doubleData = true;
+  }
+  if (reader->format() == io::FileFormat::Xyz) work.doubleData = false;  // see chooseOffset
   if (rigidSpec) {
     work.rigid = rigidSpec->resolve(scan.centroid);
     stats.pose = *work.rigid;

@@ -1,0 +1,325 @@
+// vkrot_pointcloud: file-to-file jobs through pointcloud::run, on the CPU reference and the
+// Vulkan device. Results are checked against vkrot::Pose in double on the values this test
+// wrote; untouched bytes against the input's bytes, located here from the layout the test built.
+#include <unistd.h>
+
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "io/ply.hpp"
+#include "pointcloud/job.hpp"
+#include "support/gpu_environment.hpp"
+#include "support/io_helpers.hpp"
+#include "support/ply_files.hpp"
+#include "vkrot/error.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using vkrot::Engine;
+using vkrot::Error;
+using vkrot::Pose;
+using vkrot::pointcloud::DeskewSpec;
+using vkrot::pointcloud::JobOptions;
+using vkrot::pointcloud::OutputFormat;
+using vkrot::pointcloud::RigidSpec;
+using vkrot::test::PlyElem;
+using vkrot::test::PlyFile;
+using vkrot::test::readAll;
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void writeFile(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// A cloud with normals, colours and faces, as the tests' PLY writer builds it.
+PlyFile cloud(const std::string& format, std::size_t n, unsigned seed, double offset = 0,
+              const char* type = "float") {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> coord(-50, 50);
+  PlyFile f;
+  f.format = format;
+  f.comments = {"comment made by vkrot's tests"};
+  PlyElem v{"vertex",
+            {{type, "x"}, {type, "y"}, {type, "z"}, {"float", "nx"}, {"float", "ny"},
+             {"float", "nz"}, {"uchar", "red"}, {"uchar", "green"}, {"uchar", "blue"},
+             {"float", "timestamp"}},
+            {}};
+  for (std::size_t i = 0; i < n; ++i) {
+    glm::dvec3 p(coord(rng), coord(rng), coord(rng));
+    if (std::string(type) == "float") p = glm::dvec3(glm::vec3(p));
+    glm::vec3 nrm = glm::normalize(glm::vec3(coord(rng), coord(rng), coord(rng)));
+    v.rows.push_back({p.x + offset, p.y - offset, p.z, nrm.x, nrm.y, nrm.z,
+                      static_cast<double>(i % 256), 7, 200,
+                      static_cast<double>(static_cast<float>(i) / static_cast<float>(n))});
+  }
+  f.elements = {v, {"face", {{"int", "vertex_indices", "uchar"}}, {{3, 0, 1, 2}, {3, 2, 1, 0}}}};
+  return f;
+}
+
+class PointcloudJob : public vkrot::test::GpuTest {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "vkrot-pointcloud-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::vector<std::string> files() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  // Writes `text` to in.ply, runs the job with it into out.ply, returns out.ply's bytes.
+  std::string runJob(Engine& engine, const std::string& text, JobOptions job) {
+    writeFile(path("in.ply"), text);
+    job.input = path("in.ply");
+    job.output = path("out.ply");
+    vkrot::pointcloud::run(engine, job);
+    return readFile(path("out.ply"));
+  }
+
+  Engine& cpu() {
+    static Engine engine = [] {
+      vkrot::EngineOptions options;
+      options.backend = vkrot::Backend::Cpu;
+      return Engine(options);
+    }();
+    return engine;
+  }
+
+  fs::path dir_;
+};
+
+RigidSpec someRotation() {
+  RigidSpec spec;
+  spec.rotation = vkrot::ref::quatFromWxyz(0.9, 0.1, -0.3, 0.2);
+  spec.translation = glm::dvec3(1.5, -2, 30);
+  return spec;
+}
+
+// Each output position within 8 eps |p| + eps |t| (plus output rounding) of pose.apply(p).
+void expectTransformed(const std::vector<glm::dvec3>& in, const std::vector<glm::dvec3>& out,
+                       const Pose& pose, double slack = 1) {
+  ASSERT_EQ(in.size(), out.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const glm::dvec3 want = pose.apply(in[i]);
+    const double bound = slack * ((8 + 1) * FLT_EPSILON * glm::length(in[i]) +
+                                  2 * FLT_EPSILON * (glm::length(pose.translation) + glm::length(want)));
+    ASSERT_LE(glm::length(out[i] - want), bound) << "point " << i;
+  }
+}
+
+TEST_F(PointcloudJob, EveryEncodingToEveryEncodingAndBack) {
+  const char* formats[] = {"ascii", "binary_little_endian", "binary_big_endian"};
+  const OutputFormat outs[] = {OutputFormat::PlyAscii, OutputFormat::PlyBinaryLittleEndian,
+                               OutputFormat::PlyBinaryBigEndian};
+  for (Engine* engine : {&cpu(), &gpu()}) {
+    for (const char* from : formats) {
+      const std::string text = vkrot::test::plyText(cloud(from, 300, 1));
+      const auto original = readAll(text);
+      for (std::size_t k = 0; k < 3; ++k) {
+        JobOptions job;
+        job.transform = someRotation();
+        job.format = outs[k];
+        const std::string out = runJob(*engine, text, job);
+        EXPECT_THAT(out, HasSubstr(std::string("format ") + formats[k] + " 1.0"));
+        const auto got = readAll(out);
+        expectTransformed(original.positions, got.positions, someRotation().resolve());
+        // Back again with --inverse, to the input's encoding.
+        JobOptions back;
+        RigidSpec inverse = someRotation();
+        inverse.inverse = true;
+        back.transform = inverse;
+        back.format = outs[&from - formats];
+        const auto returned = readAll(runJob(*engine, out, back));
+        for (std::size_t i = 0; i < original.positions.size(); ++i) {
+          ASSERT_LE(glm::length(returned.positions[i] - original.positions[i]),
+                    40 * FLT_EPSILON * (glm::length(original.positions[i]) + 30))
+              << from << " -> " << formats[k] << " point " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST_F(PointcloudJob, UntouchedPropertiesAndFacesPassThroughByteForByte) {
+  // Binary little endian, same encoding out: each record is x y z nx ny nz (24 bytes), then
+  // red green blue timestamp (7 bytes) that must be unchanged; the faces follow unchanged.
+  const PlyFile f = cloud("binary_little_endian", 500, 2);
+  const std::string header = vkrot::test::plyHeader(f);
+  const std::string text = vkrot::test::plyText(f);
+  JobOptions job;
+  job.transform = someRotation();
+  job.chunkPoints = 7;
+  const std::string out = runJob(gpu(), text, job);
+  ASSERT_EQ(out.size(), text.size());
+  ASSERT_EQ(out.substr(0, header.size()), header);
+  constexpr std::size_t kRecord = 31;
+  for (std::size_t i = 0; i < 500; ++i) {
+    const std::size_t at = header.size() + i * kRecord;
+    ASSERT_EQ(out.substr(at + 24, 7), text.substr(at + 24, 7)) << "record " << i;
+    ASSERT_NE(out.substr(at, 12), text.substr(at, 12)) << "record " << i;
+  }
+  const std::size_t faces = header.size() + 500 * kRecord;
+  EXPECT_EQ(out.substr(faces), text.substr(faces));
+}
+
+TEST_F(PointcloudJob, NormalsAreRotatedNotTranslatedAndKeepUnitLength) {
+  const std::string text = vkrot::test::plyText(cloud("binary_big_endian", 400, 3));
+  const auto in = readAll(text);
+  JobOptions job;
+  job.transform = someRotation();
+  const auto out = readAll(runJob(gpu(), text, job));
+  const Pose pose = someRotation().resolve();
+  for (std::size_t i = 0; i < in.normals.size(); ++i) {
+    EXPECT_LE(glm::length(out.normals[i] - pose.rotate(in.normals[i])), 10 * FLT_EPSILON);
+    EXPECT_NEAR(glm::length(out.normals[i]), 1.0, 4 * FLT_EPSILON);
+  }
+}
+
+TEST_F(PointcloudJob, DoublePositionsFarFromTheOriginKeepSubMillimetre) {
+  // Map coordinates near 4e6 m (a float step there is 0.25 m), stored as double.
+  const std::string text =
+      vkrot::test::plyText(cloud("binary_little_endian", 2000, 4, 4e6, "double"));
+  const auto in = readAll(text);
+  RigidSpec spec = someRotation();
+  spec.translation = glm::dvec3(-3.9e6, 1.2e6, 5);
+  spec.center = glm::dvec3(4e6, -4e6, 0);
+  for (Engine* engine : {&cpu(), &gpu()}) {
+    JobOptions job;
+    job.transform = spec;
+    job.chunkPoints = 333;
+    const auto out = readAll(runJob(*engine, text, job));
+    const Pose pose = spec.resolve();
+    double worst = 0;
+    for (std::size_t i = 0; i < in.positions.size(); ++i) {
+      worst = std::max(worst, glm::length(out.positions[i] - pose.apply(in.positions[i])));
+    }
+    RecordProperty(engine == &cpu() ? "max_error_m_cpu" : "max_error_m_gpu", std::to_string(worst));
+    EXPECT_LE(worst, 1e-4) << "metres";  // ~8 eps * 87 m (the chunk's extent) ~ 4e-5
+  }
+}
+
+TEST_F(PointcloudJob, DeskewMatchesTheCpuReferenceAndDouble) {
+  const Pose start = Pose::fromRotation(vkrot::ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0),
+                                        glm::dvec3(0, 0, 0));
+  const Pose end = Pose::fromRotation(vkrot::ref::quatFromWxyz(0.95, 0.05, -0.1, 0.3),
+                                      glm::dvec3(2, -1, 0.5));
+  for (double offset : {0.0, 4e6}) {
+    const char* type = offset == 0 ? "float" : "double";
+    const std::string text =
+        vkrot::test::plyText(cloud("binary_little_endian", 1500, 5, offset, type));
+    const auto in = readAll(text);
+    DeskewSpec spec{start, end, "timestamp", std::nullopt};  // the range from a first pass
+    JobOptions job;
+    job.transform = spec;
+    job.chunkPoints = 100;
+    const auto gpuOut = readAll(runJob(gpu(), text, job));
+    const auto cpuOut = readAll(runJob(cpu(), text, job));
+    // The times are i / n in float: tau runs from 0 to (n - 1) / n, rescaled to [0, 1].
+    const double t1 = static_cast<float>(1499.0f / 1500.0f);
+    double worst = 0;
+    for (std::size_t i = 0; i < in.positions.size(); ++i) {
+      const double t = static_cast<float>(static_cast<float>(i) / 1500.0f);
+      const auto tau = static_cast<double>(static_cast<float>(t / t1));
+      const Pose pose = vkrot::interpolate(start, end, tau);
+      const glm::dvec3 want = pose.apply(in.positions[i]);
+      const double r = glm::length(in.positions[i] - glm::dvec3(offset, -offset, 0)) + 90;
+      // engine.hpp's de-skew bound on the float part r (at most the chunk's extent).
+      const double bound = (8e-7 + 9 * FLT_EPSILON) * r + 4 * FLT_EPSILON * 3;
+      worst = std::max(worst, glm::length(gpuOut.positions[i] - want));
+      ASSERT_LE(glm::length(gpuOut.positions[i] - want), bound) << "point " << i;
+      ASSERT_LE(glm::length(cpuOut.positions[i] - want), bound) << "point " << i;
+      ASSERT_LE(glm::length(gpuOut.positions[i] - cpuOut.positions[i]), bound) << "point " << i;
+      EXPECT_LE(glm::length(gpuOut.normals[i] - pose.rotate(in.normals[i])), 2e-6);
+    }
+    RecordProperty(offset == 0 ? "deskew_max_error_origin" : "deskew_max_error_4e6",
+                   std::to_string(worst));
+  }
+}
+
+TEST_F(PointcloudJob, CentroidCentreAndChunkBoundariesGiveTheSameResult) {
+  const std::string text = vkrot::test::plyText(cloud("ascii", 257, 6, 100, "double"));
+  const auto in = readAll(text);
+  RigidSpec spec = someRotation();
+  spec.centerAtCentroid = true;
+  glm::dvec3 c(0.0);
+  for (const auto& p : in.positions) c += p;
+  c /= static_cast<double>(in.positions.size());
+  std::string first;
+  for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{256}, std::size_t{1000}}) {
+    JobOptions job;
+    job.transform = spec;
+    job.chunkPoints = chunk;
+    const std::string out = runJob(gpu(), text, job);
+    const auto got = readAll(out);
+    RigidSpec explicitCentre = spec;
+    explicitCentre.centerAtCentroid = false;
+    explicitCentre.center = c;
+    expectTransformed(in.positions, got.positions, explicitCentre.resolve(), 2);
+    EXPECT_EQ(got.positions.size(), 257u);
+  }
+}
+
+TEST_F(PointcloudJob, BadInputLeavesNoOutputAndNamesTheOffset) {
+  std::string text = vkrot::test::plyText(cloud("binary_little_endian", 50, 7));
+  text.resize(text.size() - 40);  // truncated inside the faces... and the last vertices
+  writeFile(path("out.ply"), "keep me");
+  JobOptions job;
+  job.transform = someRotation();
+  job.chunkPoints = 7;
+  writeFile(path("in.ply"), text);
+  job.input = path("in.ply");
+  job.output = path("out.ply");
+  try {
+    vkrot::pointcloud::run(gpu(), job);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::Input);
+    EXPECT_THAT(e.what(), HasSubstr("in.ply"));
+    EXPECT_THAT(e.what(), HasSubstr("byte offset"));
+  }
+  EXPECT_EQ(readFile(path("out.ply")), "keep me");
+  EXPECT_EQ(files(), (std::vector<std::string>{"in.ply", "out.ply"}));
+}
+
+TEST_F(PointcloudJob, PlyToXyzKeepsPointsAndNormals) {
+  const std::string text = vkrot::test::plyText(cloud("binary_little_endian", 20, 8));
+  JobOptions job;
+  job.transform = RigidSpec{};
+  job.format = OutputFormat::Xyz;
+  const std::string out = runJob(cpu(), text, job);
+  const auto in = readAll(text);
+  std::istringstream lines(out);
+  for (std::size_t i = 0; i < 20; ++i) {
+    double v[6];
+    for (double& x : v) lines >> x;
+    // float properties print as the shortest text of the float.
+    EXPECT_EQ(glm::vec3(glm::dvec3(v[0], v[1], v[2])), glm::vec3(in.positions[i]));
+    EXPECT_EQ(glm::vec3(glm::dvec3(v[3], v[4], v[5])), glm::vec3(in.normals[i]));
+  }
+}
+
+}  // namespace
