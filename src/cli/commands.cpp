@@ -215,6 +215,7 @@ struct Rotation {
   glm::dquat q = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);  // unit, in double
   glm::dvec3 translation{0.0};                            // from a 4x4 --matrix
   std::string description;                                // for --stats
+  std::optional<std::pair<glm::dvec3, double>> axisAngle;  // axis-angle flags: Rodrigues kernel
 };
 
 Rotation eulerRotation(const FlagValue& f) {
@@ -298,7 +299,7 @@ Rotation rotationFromFlags(const std::vector<FlagValue>& flags) {
     r.description = "quaternion (w, x, y, z) = (" + shortest(c[0]) + ", " + shortest(c[1]) + ", " +
                     shortest(c[2]) + ", " + shortest(c[3]) + "), i.e. " +
                     printf1("%.9g", aa.angle * 180 / std::numbers::pi) + " deg about " +
-                    vec3Text(aa.axis);
+                    vec3Text(aa.axis) + "; q p q^-1 kernel";
   } else {
     const auto unit = f.flag == "--axis-angle-deg" ? AngleUnit::Degrees : AngleUnit::Radians;
     const auto aa = parseAxisAngle(f.flag, f.value, unit);
@@ -309,10 +310,12 @@ Rotation rotationFromFlags(const std::vector<FlagValue>& flags) {
       const double s = std::sin(0.5 * aa.radians), c = std::cos(0.5 * aa.radians);
       r.q = ref::quatFromWxyz(c, s * k.x, s * k.y, s * k.z);
     }
+    r.axisAngle = std::make_pair(axis, aa.radians);
     r.description =
         "axis " + vec3Text(axis) + ", " +
         (unit == AngleUnit::Degrees ? shortest(aa.angle) + " deg (" + shortest(aa.radians) + " rad)"
-                                    : shortest(aa.angle) + " rad");
+                                    : shortest(aa.angle) + " rad") +
+        "; Rodrigues kernel";
   }
   return r;
 }
@@ -412,6 +415,7 @@ int runRotate(const RotateOptions& o) {
     const Rotation rotation = rotationFromFlags(o.rotations);
     pointcloud::RigidSpec spec;
     spec.rotation = rotation.q;
+    spec.axisAngle = rotation.axisAngle;
     spec.translation = rotation.translation;
     description = rotation.description;
     if (o.translate) {

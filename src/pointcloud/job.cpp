@@ -342,6 +342,8 @@ struct Work {
   std::string inputName;
   io::PointLayout layout;
   std::optional<Pose> rigid;
+  // The device's rotation as an axis-angle (Rodrigues kernel) when the user gave one.
+  std::optional<std::pair<glm::dvec3, double>> axisAngle;
   const DeskewSpec* deskew = nullptr;
   std::optional<DeskewHost> deskewHost;
   std::array<double, 2> timeRange{0, 1};
@@ -378,11 +380,19 @@ struct Work {
     if (rigid) {
       // Pose::offsetFor: the device only rotates r; each run's new offset R o + t is in double.
       const Pose local = rigid->offsetFor(glm::dvec3(0.0)).local;
+      // A quaternion runs the q p q^-1 kernel, an axis-angle the Rodrigues kernel.
+      auto rotateOnDevice = [&](Engine& e, std::vector<glm::vec3>& v) {
+        if (axisAngle) {
+          e.rotateAxisAngle(axisAngle->first, axisAngle->second, v);
+        } else {
+          e.transform(local, v);
+        }
+      };
       if (cpu) reference = r;
-      engine.transform(local, r);
+      rotateOnDevice(engine, r);
       if (cpu) {
         const auto start = Clock::now();
-        cpu->transform(local, reference);
+        rotateOnDevice(*cpu, reference);
         compare(chunk);
         stats.checkSeconds += secondsSince(start);
       }
@@ -391,7 +401,7 @@ struct Work {
         const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
         for (std::size_t i = begin; i < end; ++i) chunk.positions[i] = out + glm::dvec3(r[i]);
       }
-      if (chunk.hasNormals()) engine.transform(local, normals);
+      if (chunk.hasNormals()) rotateOnDevice(engine, normals);
     } else {
       chunk.scalar(deskew->timeProperty, times);
       tau.resize(n);
@@ -528,7 +538,7 @@ JobStats run(Engine& engine, const JobOptions& options) {
   stats.hasNormals = layout.hasNormals;
   stats.inputFormat = formatName(*reader);
 
-  Work work{engine, options, source.name(), layout, {}, deskew, {}, {}, {}, stats,
+  Work work{engine, options, source.name(), layout, {}, {}, deskew, {}, {}, {}, stats,
             false, {}, {}, {}, {}, {}, {}};
   for (const io::ScalarType t : layout.positionTypes) {
     if (t != io::ScalarType::Float32) work.doubleData = true;
@@ -536,6 +546,11 @@ JobStats run(Engine& engine, const JobOptions& options) {
   if (reader->format() == io::FileFormat::Xyz) work.doubleData = false;  // see chooseOffset
   if (rigidSpec) {
     work.rigid = rigidSpec->resolve(scan.centroid);
+    if (rigidSpec->axisAngle) {
+      // The inverse of a rotation about k by a is the rotation about k by -a.
+      work.axisAngle = rigidSpec->axisAngle;
+      if (rigidSpec->inverse) work.axisAngle->second = -work.axisAngle->second;
+    }
     stats.pose = *work.rigid;
   } else {
     requireTimeProperty(*reader, source.name(), deskew->timeProperty);

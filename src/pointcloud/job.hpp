@@ -59,6 +59,9 @@ enum class OutputFormat {
 // centroid of the input's points), then inverted as a whole when `inverse` is set.
 struct RigidSpec {
   glm::dquat rotation = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);  // any non-zero length
+  // When the rotation was given as an axis-angle (radians): the device then runs the Rodrigues
+  // kernel (Engine::rotateAxisAngle) with these, and `rotation` must be the same rotation.
+  std::optional<std::pair<glm::dvec3, double>> axisAngle;
   glm::dvec3 translation = glm::dvec3(0.0);
   std::optional<glm::dvec3> center;
   bool centerAtCentroid = false;  // needs a first pass: regular input files only
