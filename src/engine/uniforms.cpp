@@ -12,16 +12,6 @@ namespace {
   throw Error(Error::Kind::InvalidArgument, std::string(what) + " " + why);
 }
 
-glm::dquat checkedQuaternion(const glm::quat& q, std::string_view what) {
-  if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) {
-    reject(what, "has a non-finite component (NaN or Inf)");
-  }
-  if (q.x == 0 && q.y == 0 && q.z == 0 && q.w == 0) {
-    reject(what, "is zero (0, 0, 0, 0), which is no rotation");
-  }
-  return ref::quatFromXyzw<double>(q.x, q.y, q.z, q.w);
-}
-
 glm::dquat checkedQuaternion(const glm::dquat& q, std::string_view what) {
   if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) {
     reject(what, "has a non-finite component (NaN or Inf)");
@@ -30,6 +20,10 @@ glm::dquat checkedQuaternion(const glm::dquat& q, std::string_view what) {
     reject(what, "is zero (0, 0, 0, 0), which is no rotation");
   }
   return q;
+}
+
+glm::dquat checkedQuaternion(const glm::quat& q, std::string_view what) {
+  return checkedQuaternion(ref::quatFromXyzw<double>(q.x, q.y, q.z, q.w), what);
 }
 
 // v rounded to float; Error(InvalidArgument) if v is not finite or does not fit in float.
