@@ -77,7 +77,8 @@ void checkPointKernel(const std::string& label, const std::vector<P>& in, Run&& 
   run(GpuEnvironment::engine(), std::span<const P>(in), std::span<P>(dev));
   run(&cpuEngine(), std::span<const P>(in), std::span<P>(cpu));
   run(GpuEnvironment::engine(), std::span<const P>(inPlace), std::span<P>(inPlace));
-  ASSERT_EQ(0, std::memcmp(inPlace.data(), dev.data(), dev.size() * sizeof(P)))
+  // memcmp's pointers must not be null even for 0 bytes (UBSan): skip empty inputs.
+  ASSERT_TRUE(in.empty() || std::memcmp(inPlace.data(), dev.data(), dev.size() * sizeof(P)) == 0)
       << label << ": in-place result differs from out-of-place";
   PointAccuracy acc{label};
   for (std::size_t i = 0; i < in.size(); ++i) acc.add(i, in[i], dev[i], cpu[i], exact(i));
