@@ -79,7 +79,10 @@ struct Pose {
   // With one argument, outputOffset = R o + t (in double) and local = {R, 0}: the device only
   // rotates r, so the float error is ~8 eps |r| however far o is from the origin. With an
   // explicit outputOffset o', local = {R, R o + t - o'} (translation computed in double), for
-  // keeping results near a chosen origin. Errors as fromRotation for a non-finite offset.
+  // keeping results near a chosen origin. For Engine::transformInterpolated, shift both poses
+  // with a zero input offset (points in the sensor frame) and a common output offset: that only
+  // moves the translations, which are interpolated linearly, so it is exact for every tau —
+  // whereas R(tau) o is not linear in tau. Errors as fromRotation for a non-finite offset.
   OffsetPose offsetFor(const glm::dvec3& inputOffset) const;
   OffsetPose offsetFor(const glm::dvec3& inputOffset, const glm::dvec3& outputOffset) const;
 };
