@@ -16,6 +16,7 @@ endif()
 option(VKROT_WERROR "Treat compiler warnings as errors" OFF)
 option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VKROT_BUILD_TESTS "Build the test suite" ON)
+option(VKROT_BUILD_BENCH "Build the benchmark (vkrot_bench; see BENCHMARKS.md)" ON)
 
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -40,4 +41,9 @@ add_subdirectory(src/cli)
 if(VKROT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# After the tests, so that the benchmark's smoke test is registered with ctest.
+if(VKROT_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()

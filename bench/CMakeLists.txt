@@ -1,0 +1,35 @@
+# vkrot_bench: one program that measures, in one run and side by side, the memory-bandwidth limit,
+# the CPU peers (glm, Eigen, vkrot's scalar reference) and every vkrot path (each Vulkan device,
+# and the CPU fast path once the library has Backend::CpuFast). See BENCHMARKS.md.
+#
+# Built with the project's normal flags (RelWithDebInfo: -O2 -g -DNDEBUG; no -march), so the peers
+# are what a user of the same build would get. The flags are recorded in the program's output.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_executable(vkrot_bench
+  harness.cpp
+  peers.cpp
+  report.cpp
+  vkrot_bench.cpp)
+target_include_directories(vkrot_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+# vkrot_gpu (private headers under src/gpu) for the fixed costs measured below the Engine: an
+# empty submit and fence wait.
+target_link_libraries(vkrot_bench PRIVATE vkrot vkrot_gpu Eigen3::Eigen nlohmann_json::nlohmann_json
+  CLI11::CLI11 Threads::Threads vkrot_warnings)
+
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}" bench_flags)
+target_compile_definitions(vkrot_bench PRIVATE
+  VKROT_VERSION="${PROJECT_VERSION}"
+  VKROT_BENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  VKROT_BENCH_CXX_FLAGS="${bench_flags} -std=c++20 -Wall -Wextra -Wpedantic")
+
+# The smoke test: tiny N, one repetition, every path checked against the reference, so the
+# benchmark keeps building and running. Not a measurement.
+if(VKROT_BUILD_TESTS)
+  add_test(NAME vkrot_bench_quick COMMAND vkrot_bench --quick --json "${CMAKE_CURRENT_BINARY_DIR}/quick.json")
+  set_tests_properties(vkrot_bench_quick PROPERTIES TIMEOUT 300 LABELS bench)
+endif()
