@@ -236,10 +236,10 @@ Check check(Op op, const Path& path, std::size_t n) {
   d = in;
   path.pass(d);
   Check c;
-  // Sanity bounds that catch a wrong layout, order or sign, not ULPs (the test suite does
-  // accuracy): rotations are good to ~1e-6 |p|; glm::slerp and Eigen's slerp take acos of
-  // cos θ, which loses digits near θ = 0.
-  c.tolerance = op == Op::Slerp ? 1e-4 : 1e-5;
+  // A sanity bound that catches a wrong layout, order or sign, not ULPs (the test suite does
+  // accuracy). Every path measured so far is within 2e-7; the fixed-seed random pairs stay away
+  // from θ ≈ 0, where the acos-based slerps of glm and Eigen lose digits.
+  c.tolerance = 1e-5;
   const ref::Quat<double> dq(kQuat);
   for (std::size_t i = 0; i < n; ++i) {
     double err = 0;
@@ -295,8 +295,8 @@ Timing fromSamples(std::vector<double> samples) {
   return t;
 }
 
-std::string makeTempDir() {
-  std::string pattern = (std::filesystem::temp_directory_path() / "vkrot-bench-cache-XXXXXX").string();
+std::string makeTempDir(const std::string& prefix) {
+  std::string pattern = (std::filesystem::temp_directory_path() / (prefix + "XXXXXX")).string();
   if (!mkdtemp(pattern.data())) throw std::runtime_error("cannot create a temporary directory");
   return pattern;
 }
@@ -307,11 +307,11 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const T
   std::string cacheDir;
   vkrot::EngineOptions probe;
   const bool diskCache = setPipelineCacheDir(probe, std::string("/nonexistent"));
-  if (diskCache) cacheDir = makeTempDir();
-  const std::string coldNote = diskCache ? "fresh Engine, empty pipelineCacheDir"
+  if (diskCache) cacheDir = makeTempDir("vkrot-bench-pipeline-cache-");
+  const std::string coldNote = diskCache ? "first Engine in this process, empty pipelineCacheDir"
                                          : "first Engine in this process; the library has no on-disk pipeline cache yet";
-  const std::string warmNote = diskCache ? "fresh Engine on the pipelineCacheDir the previous one wrote"
-                                         : "a later Engine in the same process (in-process caches only)";
+  const std::string warmNote = diskCache ? "a later Engine on the pipelineCacheDir the previous one wrote"
+                                         : "a later Engine in the same process: in-process and Mesa caches only";
 
   std::vector<double> creation;
   std::map<Op, std::vector<double>> first;
@@ -435,6 +435,12 @@ int run(int argc, char** argv) {
   app.add_option("--budget-s", timing.budgetSeconds, "per row: fewer repetitions (at least 3) beyond this many seconds")->capture_default_str();
   app.add_option("--warm-engines", warmEngines, "Engines created after the first, for creation and warm first-call times")->capture_default_str();
   app.add_flag("--skip-fixed", skipFixed, "skip the Vulkan fixed costs");
+  std::string mesaCache = "fresh";
+  app.add_option("--mesa-cache", mesaCache,
+                 "Mesa's on-disk shader cache: fresh (an empty temporary one, so 'cold' is cold), "
+                 "disable, or keep (the user's)")
+      ->check(CLI::IsMember({"fresh", "disable", "keep"}))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (quick) {
@@ -469,6 +475,25 @@ int run(int argc, char** argv) {
     });
   };
 
+  // Mesa (lavapipe, radv, anv) keeps compiled shaders in ~/.cache/mesa_shader_cache, so the
+  // "cold" first call of a kernel would be cold only on the very first run on a machine. Point it
+  // at an empty directory before the driver is loaded (it reads the variable then).
+  std::string mesaCacheDir;
+  if (mesaCache == "fresh") {
+    mesaCacheDir = makeTempDir("vkrot-bench-mesa-cache-");
+    setenv("MESA_SHADER_CACHE_DIR", mesaCacheDir.c_str(), 1);
+    unsetenv("MESA_SHADER_CACHE_DISABLE");
+  } else if (mesaCache == "disable") {
+    setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+  }
+  struct RemoveDir {
+    std::string dir;
+    ~RemoveDir() {
+      std::error_code ignored;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ignored);
+    }
+  } removeMesaCache{mesaCacheDir};
+
   const double start = nowSeconds();
   Report report;
   report.machine = machineInfo();
@@ -480,6 +505,9 @@ int run(int argc, char** argv) {
                    {"budget_s", timing.budgetSeconds}, {"threads", threads}, {"quick", quick},
                    {"check_elements", checkN}, {"fixed_reps", fixedTiming.reps}, {"warm_engines", warmEngines}};
   if (quick) report.notes.push_back("--quick: a smoke test with tiny N and one repetition, not a measurement");
+  report.notes.push_back(mesaCache == "fresh" ? "Mesa's shader cache: a fresh, empty temporary directory (--mesa-cache fresh)"
+                         : mesaCache == "disable" ? "Mesa's shader cache: disabled (--mesa-cache disable)"
+                                                  : "Mesa's shader cache: the user's (--mesa-cache keep): cold first calls may be warm");
   for (const auto& e : report.environment) {
     if (e.rfind("VK_INSTANCE_LAYERS=", 0) == 0 || e.rfind("VK_LOADER_LAYERS_ENABLE=", 0) == 0) {
       report.notes.push_back("a Vulkan layer is enabled through the environment (" + e + "): Vulkan timings include it");
