@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds vkrot_bench with the project's normal flags and runs the full benchmark (BENCHMARKS.md):
-#   scripts/bench.sh                          -> docs/bench-lavapipe.{txt,json,png}
-#   scripts/bench.sh docs/bench-rtx4090       -> docs/bench-rtx4090.{txt,json,png}
+#   scripts/bench.sh                          -> docs/bench-lavapipe.{txt,json,png,md}
+#   scripts/bench.sh docs/bench-rtx4090       -> docs/bench-rtx4090.{txt,json,png,md}
 #   scripts/bench.sh docs/bench-x --ops slerp --sizes 1M   (extra flags go to vkrot_bench)
 # The build is RelWithDebInfo (-O2 -g -DNDEBUG, no -march) in build-bench/, without the tests.
 # Takes about 5-10 minutes on a 2-core machine; run it on an otherwise idle machine if you can
@@ -21,4 +21,4 @@ cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WER
 cmake --build build-bench -j "${BENCH_JOBS:-2}" --target vkrot_bench
 echo "== uptime before the run: $(uptime)" >&2
 build-bench/bench/vkrot_bench --json "$prefix.json" "$@" | tee "$prefix.txt"
-/usr/bin/python3 scripts/plot-bench.py "$prefix.json" "$prefix.png"
+/usr/bin/python3 scripts/plot-bench.py "$prefix.json" "$prefix.png" --markdown "$prefix.md"
