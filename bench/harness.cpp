@@ -24,7 +24,8 @@ namespace {
 double processCpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 }  // namespace
@@ -59,10 +60,11 @@ Timing measure(const std::function<void(int passes)>& run, const TimingOptions& 
   // start-up in the all-threads stream, a submit in the Vulkan paths).
   constexpr int kMaxPasses = 1 << 24;
   int passes = 1;
-  double rep = timed(1);                                 // warm-up
-  if (rep < options.minSampleSeconds) rep = timed(1);    // the warm-up paid for first touches
+  double rep = timed(1);                               // warm-up
+  if (rep < options.minSampleSeconds) rep = timed(1);  // the warm-up paid for first touches
   while (rep < options.minSampleSeconds && passes < kMaxPasses) {
-    const double grow = std::clamp(1.2 * options.minSampleSeconds / std::max(rep, 1e-9), 1.5, 100.0);
+    const double grow =
+        std::clamp(1.2 * options.minSampleSeconds / std::max(rep, 1e-9), 1.5, 100.0);
     passes = static_cast<int>(std::min<double>(kMaxPasses, std::ceil(passes * grow)));
     rep = timed(passes);
   }
@@ -73,7 +75,8 @@ Timing measure(const std::function<void(int passes)>& run, const TimingOptions& 
                     static_cast<int>(options.budgetSeconds / rep));
   }
   const double cpu0 = processCpuSeconds(), wall0 = nowSeconds();
-  for (int r = 0; r < reps; ++r) timing.seconds.push_back(timed(timing.passesPerRep) / timing.passesPerRep);
+  for (int r = 0; r < reps; ++r)
+    timing.seconds.push_back(timed(timing.passesPerRep) / timing.passesPerRep);
   timing.cpuPerWall = (processCpuSeconds() - cpu0) / std::max(nowSeconds() - wall0, 1e-9);
   summarise(timing);
   return timing;
@@ -123,12 +126,14 @@ MachineInfo machineInfo() {
     if (size.empty()) break;
     const std::string type = readFirstLine(dir + "type");
     if (type == "Instruction") continue;
-    caches += (caches.empty() ? "" : ", ") + std::string("L") + readFirstLine(dir + "level") + " " + size;
+    caches +=
+        (caches.empty() ? "" : ", ") + std::string("L") + readFirstLine(dir + "level") + " " + size;
   }
   if (!caches.empty()) detail << "; per core: " << caches;
   std::string simd;
   for (const char* f : {"sse4_2", "avx", "avx2", "fma", "avx512f"}) {
-    if (flags.find(std::string(" ") + f + " ") != std::string::npos) simd += std::string(simd.empty() ? "" : " ") + f;
+    if (flags.find(std::string(" ") + f + " ") != std::string::npos)
+      simd += std::string(simd.empty() ? "" : " ") + f;
   }
   if (!simd.empty()) detail << "; has " << simd << " (unused by this build: no -march)";
   m.cpuDetail = detail.str();
@@ -177,10 +182,10 @@ std::string cpuPressure() {
 
 std::vector<std::string> relevantEnvironment() {
   std::vector<std::string> out;
-  for (const char* name : {"LP_NUM_THREADS", "VKROT_DEVICE", "VK_INSTANCE_LAYERS",
-                           "VK_LOADER_LAYERS_ENABLE", "VK_DRIVER_FILES", "VK_ICD_FILENAMES",
-                           "MESA_SHADER_CACHE_DISABLE", "MESA_SHADER_CACHE_DIR",
-                           "MESA_GLSL_CACHE_DISABLE", "XDG_CACHE_HOME"}) {
+  for (const char* name :
+       {"LP_NUM_THREADS", "VKROT_DEVICE", "VK_INSTANCE_LAYERS", "VK_LOADER_LAYERS_ENABLE",
+        "VK_DRIVER_FILES", "VK_ICD_FILENAMES", "MESA_SHADER_CACHE_DISABLE", "MESA_SHADER_CACHE_DIR",
+        "MESA_GLSL_CACHE_DISABLE", "XDG_CACHE_HOME"}) {
     if (const char* v = std::getenv(name)) out.push_back(std::string(name) + "=" + v);
   }
   return out;
@@ -197,10 +202,14 @@ std::size_t parseSize(const std::string& text) {
   const unsigned long long value = std::stoull(text, &used);
   std::string suffix = text.substr(used);
   std::size_t scale = 1;
-  if (suffix == "K" || suffix == "k") scale = std::size_t(1) << 10;
-  else if (suffix == "M" || suffix == "m") scale = std::size_t(1) << 20;
-  else if (suffix == "G" || suffix == "g") scale = std::size_t(1) << 30;
-  else if (!suffix.empty()) throw std::invalid_argument("bad size suffix in '" + text + "'");
+  if (suffix == "K" || suffix == "k")
+    scale = std::size_t(1) << 10;
+  else if (suffix == "M" || suffix == "m")
+    scale = std::size_t(1) << 20;
+  else if (suffix == "G" || suffix == "g")
+    scale = std::size_t(1) << 30;
+  else if (!suffix.empty())
+    throw std::invalid_argument("bad size suffix in '" + text + "'");
   if (value == 0) throw std::invalid_argument("size must be positive: '" + text + "'");
   return static_cast<std::size_t>(value) * scale;
 }

@@ -50,10 +50,10 @@ struct MachineInfo {
   std::string cpuModel;   // /proc/cpuinfo "model name"
   std::string cpuDetail;  // family/model/stepping, caches, SIMD flags of note
   unsigned logicalCpus = 0;
-  double memoryGiB = 0;   // /proc/meminfo MemTotal
-  std::string kernel;     // uname -sr
-  std::string compiler;   // e.g. "GCC 12.2.0"
-  std::string flags;      // the build's C++ flags
+  double memoryGiB = 0;  // /proc/meminfo MemTotal
+  std::string kernel;    // uname -sr
+  std::string compiler;  // e.g. "GCC 12.2.0"
+  std::string flags;     // the build's C++ flags
   std::string buildType;
 };
 MachineInfo machineInfo();

@@ -22,12 +22,16 @@ using Points3 = Eigen::Map<Eigen::Matrix3Xf>;
 using Points3Of4 = Eigen::Map<Eigen::Matrix3Xf, 0, Eigen::OuterStride<4>>;
 using Points4 = Eigen::Map<Eigen::Matrix4Xf>;
 
-Points3 asEigen(std::span<glm::vec3> p) { return {&p.data()->x, 3, static_cast<Index>(p.size())}; }
+Points3 asEigen(std::span<glm::vec3> p) {
+  return {&p.data()->x, 3, static_cast<Index>(p.size())};
+}
 Points3Of4 asEigenXyz(std::span<glm::vec4> p) {
   return {&p.data()->x, 3, static_cast<Index>(p.size()), Eigen::OuterStride<4>(4)};
 }
 
-Eigen::Map<const Eigen::Quaternionf> asEigen(const glm::quat& q) { return Eigen::Map<const Eigen::Quaternionf>(&q.x); }
+Eigen::Map<const Eigen::Quaternionf> asEigen(const glm::quat& q) {
+  return Eigen::Map<const Eigen::Quaternionf>(&q.x);
+}
 
 // m × cols in place. `cols = m * cols` would be Eigen's idiom, but Eigen assumes the product
 // aliases its destination and evaluates it into a temporary as large as the whole buffer (a

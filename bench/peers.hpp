@@ -1,8 +1,8 @@
 // What vkrot is measured against: the memory-bandwidth limit and the CPU loops a user would
 // write with glm or Eigen. Each function is one whole pass over the data, compiled in its own
-// translation unit with the project's flags, so what is timed is the loop as a user's build gets it.
-// Points are updated in place (as vkrot::Engine::rotate(q, points) does); quaternions are stored
-// x, y, z, w, the memory order of glm::quat and Eigen::Quaternionf alike.
+// translation unit with the project's flags, so what is timed is the loop as a user's build gets
+// it. Points are updated in place (as vkrot::Engine::rotate(q, points) does); quaternions are
+// stored x, y, z, w, the memory order of glm::quat and Eigen::Quaternionf alike.
 #pragma once
 
 #include <cstddef>
@@ -26,7 +26,8 @@ void streamScaleThreads(float* p, std::size_t n, float k, unsigned threads, int 
 void glmRotate(const glm::quat& q, std::span<glm::vec3> points);        // p = q * p
 void glmRotate(const glm::quat& q, std::span<glm::vec4> points);        // xyz = q * xyz, w kept
 void eigenQuatRotate(const glm::quat& q, std::span<glm::vec3> points);  // col = q * col
-void eigenQuatRotate(const glm::quat& q, std::span<glm::vec4> points);  // Map<Matrix3Xf, OuterStride<4>>
+void eigenQuatRotate(const glm::quat& q,
+                     std::span<glm::vec4> points);  // Map<Matrix3Xf, OuterStride<4>>
 // R = q.toRotationMatrix(); R × Map<Matrix3Xf> (xyzw: Map<Matrix3Xf, 0, OuterStride<4>>).
 void eigenMatrixRotate(const glm::quat& q, std::span<glm::vec3> points);
 void eigenMatrixRotate(const glm::quat& q, std::span<glm::vec4> points);

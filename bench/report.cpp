@@ -45,9 +45,16 @@ std::string padLeft(const std::string& s, std::size_t width) {
 }
 
 nlohmann::json timingJson(const Timing& t) {
-  return {{"median", t.median}, {"min", t.min}, {"max", t.max}, {"q1", t.q1}, {"q3", t.q3},
-          {"samples", t.seconds}, {"passes_per_rep", t.passesPerRep}, {"reps", t.seconds.size()},
-          {"reps_requested", t.repsRequested}, {"cpu_per_wall", t.cpuPerWall}};
+  return {{"median", t.median},
+          {"min", t.min},
+          {"max", t.max},
+          {"q1", t.q1},
+          {"q3", t.q3},
+          {"samples", t.seconds},
+          {"passes_per_rep", t.passesPerRep},
+          {"reps", t.seconds.size()},
+          {"reps_requested", t.repsRequested},
+          {"cpu_per_wall", t.cpuPerWall}};
 }
 
 }  // namespace
@@ -94,18 +101,23 @@ void printHeader(std::ostream& out, const Report& report) {
     out << "Vulkan:   [" << d["index"].get<int>() << "] " << d["name"].get<std::string>() << " ("
         << d["type"].get<std::string>() << "), driver " << d["driver"].get<std::string>()
         << ", Vulkan " << d["api"].get<std::string>()
-        << (d["usable"].get<bool>() ? "" : ", not usable: " + d["rejected"].get<std::string>()) << "\n";
+        << (d["usable"].get<bool>() ? "" : ", not usable: " + d["rejected"].get<std::string>())
+        << "\n";
   }
   out << "Env:      ";
-  if (report.environment.empty()) out << "(none of LP_NUM_THREADS, VK_*_LAYERS, MESA_SHADER_CACHE_* set)";
+  if (report.environment.empty())
+    out << "(none of LP_NUM_THREADS, VK_*_LAYERS, MESA_SHADER_CACHE_* set)";
   for (const auto& e : report.environment) out << e << "  ";
   out << "\n";
   const auto& c = report.config;
-  out << "Timing:   median of " << c["reps"].get<int>() << " repetitions (fewer where a row would exceed "
-      << c["budget_s"].get<double>() << " s; shown), each repetition one or more whole passes lasting >= "
+  out << "Timing:   median of " << c["reps"].get<int>()
+      << " repetitions (fewer where a row would exceed " << c["budget_s"].get<double>()
+      << " s; shown), each repetition one or more whole passes lasting >= "
       << c["min_sample_ms"].get<double>() << " ms; spread = min..max over repetitions\n"
-      << "Columns:  GB/s = bytes read + written per element x elements/s; %BW = of the in-place stream\n"
-      << "          measured at the same bytes per pass (all threads / 1 thread); x peer = Mpts/s over\n"
+      << "Columns:  GB/s = bytes read + written per element x elements/s; %BW = of the in-place "
+         "stream\n"
+      << "          measured at the same bytes per pass (all threads / 1 thread); x peer = Mpts/s "
+         "over\n"
       << "          the fastest glm/Eigen loop at that N (peers are single-threaded)\n";
   for (const auto& note : report.notes) out << "Note:     " << note << "\n";
   out << std::flush;
@@ -115,8 +127,8 @@ void printTable(std::ostream& out, const OpInfo& op, std::size_t n, const std::v
   out << "\n== " << op.title << ", N = " << sizeLabel(n) << " (" << n << "; "
       << format("%g", op.bytesPerPoint) << " B/element read+written)\n";
   out << "   " << pad("path", 50) << padLeft("Mpts/s", 9) << "  " << pad("[min..max]", 15)
-      << padLeft("GB/s", 7) << padLeft("%BW all", 9) << padLeft("%BW 1T", 8)
-      << padLeft("x peer", 8) << padLeft("cpu", 6) << padLeft("reps", 10) << "  check\n";
+      << padLeft("GB/s", 7) << padLeft("%BW all", 9) << padLeft("%BW 1T", 8) << padLeft("x peer", 8)
+      << padLeft("cpu", 6) << padLeft("reps", 10) << "  check\n";
   for (const Row& r : rows) {
     std::string check = "-";
     if (r.checked) {
@@ -131,9 +143,8 @@ void printTable(std::ostream& out, const OpInfo& op, std::size_t n, const std::v
         << padLeft(rate(r.gbs()), 7) << padLeft(format("%.0f%%", r.pctBandwidthAll()), 9)
         << padLeft(format("%.0f%%", r.pctBandwidth1()), 8)
         << padLeft(r.kind == RowKind::Limit ? "-" : format("%.2f", r.ratioBestPeer()), 8)
-        << padLeft(format("%.0f%%", 100 * r.timing.cpuPerWall), 6)
-        << padLeft(reps, 10) << "  " << check << (r.note.empty() ? "" : "  (" + r.note + ")")
-        << "\n";
+        << padLeft(format("%.0f%%", 100 * r.timing.cpuPerWall), 6) << padLeft(reps, 10) << "  "
+        << check << (r.note.empty() ? "" : "  (" + r.note + ")") << "\n";
   }
   if (std::any_of(rows.begin(), rows.end(), [](const Row& r) { return r.timing.trimmed(); })) {
     out << "   * fewer repetitions than asked: the row would have exceeded the time budget\n";
@@ -151,7 +162,8 @@ void printFixedCosts(std::ostream& out, const std::vector<FixedCost>& fixed) {
       out << "   device: " << device << "\n";
     }
     out << "   " << pad(f.what, 64) << padLeft(duration(f.timing.median), 10) << "  ["
-        << duration(f.timing.min) << ".." << duration(f.timing.max) << "]  n=" << f.timing.seconds.size()
+        << duration(f.timing.min) << ".." << duration(f.timing.max)
+        << "]  n=" << f.timing.seconds.size()
         << (f.timing.passesPerRep > 1 ? format("x%d", f.timing.passesPerRep) : std::string())
         << (f.note.empty() ? "" : "  (" + f.note + ")") << "\n";
   }
@@ -159,7 +171,8 @@ void printFixedCosts(std::ostream& out, const std::vector<FixedCost>& fixed) {
 }
 
 void printSummary(std::ostream& out, const Report& report) {
-  out << "\n== Summary: Mpts/s at each N; vkrot rows: (ratio to the best peer, % of all-thread bandwidth)\n";
+  out << "\n== Summary: Mpts/s at each N; vkrot rows: (ratio to the best peer, % of all-thread "
+         "bandwidth)\n";
   for (const OpInfo& op : report.ops) {
     std::vector<std::size_t> sizes;
     std::vector<std::pair<std::string, std::string>> paths;  // id, name, in first-seen order
@@ -174,7 +187,8 @@ void printSummary(std::ostream& out, const Report& report) {
       }
       if (r.kind == RowKind::Limit && r.threads == 1) continue;
       byKey[{r.pathId, r.n}] = &r;
-      if (std::none_of(paths.begin(), paths.end(), [&](const auto& p) { return p.first == r.pathId; })) {
+      if (std::none_of(paths.begin(), paths.end(),
+                       [&](const auto& p) { return p.first == r.pathId; })) {
         paths.emplace_back(r.pathId, r.path);
       }
     }
@@ -210,11 +224,19 @@ nlohmann::json toJson(const Report& report) {
   json j;
   j["schema"] = "vkrot-bench/1";
   j["vkrot_version"] = VKROT_VERSION;
-  j["machine"] = {{"cpu", m.cpuModel}, {"cpu_detail", m.cpuDetail}, {"logical_cpus", m.logicalCpus},
-                  {"memory_gib", m.memoryGiB}, {"kernel", m.kernel}, {"compiler", m.compiler},
-                  {"flags", m.flags}, {"build_type", m.buildType}, {"load_start", report.loadStart},
-                  {"load_end", report.loadEnd}, {"cpu_pressure_start", report.pressureStart},
-                  {"cpu_pressure_end", report.pressureEnd}, {"environment", report.environment}};
+  j["machine"] = {{"cpu", m.cpuModel},
+                  {"cpu_detail", m.cpuDetail},
+                  {"logical_cpus", m.logicalCpus},
+                  {"memory_gib", m.memoryGiB},
+                  {"kernel", m.kernel},
+                  {"compiler", m.compiler},
+                  {"flags", m.flags},
+                  {"build_type", m.buildType},
+                  {"load_start", report.loadStart},
+                  {"load_end", report.loadEnd},
+                  {"cpu_pressure_start", report.pressureStart},
+                  {"cpu_pressure_end", report.pressureEnd},
+                  {"environment", report.environment}};
   j["devices"] = report.devices;
   j["config"] = report.config;
   j["notes"] = report.notes;
@@ -245,15 +267,19 @@ nlohmann::json toJson(const Report& report) {
                 {"ratio_best_peer", r.ratioBestPeer()},
                 {"note", r.note}};
     if (r.checked) {
-      row["check"] = {{"ok", r.checkOk}, {"max_error", r.checkError}, {"tolerance", r.checkTolerance}};
+      row["check"] = {
+          {"ok", r.checkOk}, {"max_error", r.checkError}, {"tolerance", r.checkTolerance}};
     }
     rows.push_back(std::move(row));
   }
   j["results"] = rows;
   json fixed = json::array();
   for (const FixedCost& f : report.fixed) {
-    fixed.push_back({{"device", f.device}, {"id", f.id}, {"what", f.what},
-                     {"seconds", timingJson(f.timing)}, {"note", f.note}});
+    fixed.push_back({{"device", f.device},
+                     {"id", f.id},
+                     {"what", f.what},
+                     {"seconds", timingJson(f.timing)},
+                     {"note", f.note}});
   }
   j["fixed_costs"] = fixed;
   return j;

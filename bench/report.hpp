@@ -23,14 +23,14 @@ const char* toString(RowKind kind);
 
 // One path at one operation and size.
 struct Row {
-  std::string op;       // "rotate-xyz", ...
-  std::size_t n = 0;    // elements per pass
-  std::string pathId;   // stable key for the JSON and the plot: "glm", "vkrot-vulkan-0", ...
-  std::string path;     // for humans
+  std::string op;      // "rotate-xyz", ...
+  std::size_t n = 0;   // elements per pass
+  std::string pathId;  // stable key for the JSON and the plot: "glm", "vkrot-vulkan-0", ...
+  std::string path;    // for humans
   RowKind kind = RowKind::Peer;
-  unsigned threads = 1; // CPU threads the path itself starts (0: the device decides)
+  unsigned threads = 1;      // CPU threads the path itself starts (0: the device decides)
   double bytesPerPoint = 0;  // read + written per element
-  Timing timing;        // seconds per pass
+  Timing timing;             // seconds per pass
   bool checked = false, checkOk = true;
   double checkError = 0, checkTolerance = 0;  // max error on the check batch, and its bound
   std::string note;
@@ -57,7 +57,7 @@ struct FixedCost {
   std::string device;  // DeviceInfo::name
   std::string id;      // "empty-submit", "engine-create", "first-call-cold:rotate-xyz", ...
   std::string what;
-  Timing timing;       // seconds per event
+  Timing timing;  // seconds per event
   std::string note;
 };
 

@@ -85,7 +85,8 @@ class Random {
   }
   glm::quat unitQuat() {
     for (;;) {
-      const glm::quat q = ref::quatFromXyzw(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+      const glm::quat q =
+          ref::quatFromXyzw(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
       const float n2 = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
       if (n2 > 1e-3f && n2 <= 1.0f) return ref::normalize(q);
     }
@@ -106,7 +107,8 @@ void fill(Op op, std::size_t n, Data& d, std::uint64_t seed) {
       break;
     case Op::RotateXyzw:
       d.xyzw.resize(n);
-      for (auto& p : d.xyzw) p = {rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(0, 1)};
+      for (auto& p : d.xyzw)
+        p = {rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(0, 1)};
       break;
     case Op::Slerp:
       d.q0.resize(n);
@@ -157,10 +159,12 @@ void addOptionalEngines(std::vector<EnginePath>& engines, std::vector<std::strin
     vkrot::EngineOptions options;
     options.backend = B::CpuFast;
     auto engine = std::make_shared<vkrot::Engine>(options);
-    engines.push_back({"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
+    engines.push_back(
+        {"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
   } else {
-    notes.push_back("this build of the library has no Backend::CpuFast, so there are no CPU fast-path rows "
-                    "(vkrot_bench adds them by itself once the enum has it)");
+    notes.push_back(
+        "this build of the library has no Backend::CpuFast, so there are no CPU fast-path rows "
+        "(vkrot_bench adds them by itself once the enum has it)");
   }
   if constexpr (requires { B::Auto; }) {
     vkrot::EngineOptions options;
@@ -190,28 +194,43 @@ std::vector<Path> pathsFor(Op op, const std::vector<EnginePath>& engines) {
   switch (op) {
     case Op::RotateXyz:
       peer("glm", "glm: p = quat * vec3", [=](Data& d) { glmRotate(q, std::span(d.xyz)); });
-      peer("eigen-quat", "Eigen: col = Quaternionf * col", [=](Data& d) { eigenQuatRotate(q, std::span(d.xyz)); });
-      peer("eigen-matrix", "Eigen: Matrix3f * Map<Matrix3Xf>", [=](Data& d) { eigenMatrixRotate(q, std::span(d.xyz)); });
+      peer("eigen-quat", "Eigen: col = Quaternionf * col",
+           [=](Data& d) { eigenQuatRotate(q, std::span(d.xyz)); });
+      peer("eigen-matrix", "Eigen: Matrix3f * Map<Matrix3Xf>",
+           [=](Data& d) { eigenMatrixRotate(q, std::span(d.xyz)); });
       break;
     case Op::RotateXyzw:
-      peer("glm", "glm: p = vec4(quat * vec3(p), p.w)", [=](Data& d) { glmRotate(q, std::span(d.xyzw)); });
-      peer("eigen-quat", "Eigen: Quaternionf * col, OuterStride<4>", [=](Data& d) { eigenQuatRotate(q, std::span(d.xyzw)); });
-      peer("eigen-matrix", "Eigen: Matrix3f * Map<3Xf, OuterStride<4>>", [=](Data& d) { eigenMatrixRotate(q, std::span(d.xyzw)); });
-      peer("eigen-matrix4", "Eigen: Matrix4f * Map<Matrix4Xf>", [=](Data& d) { eigenMatrix4Rotate(q, std::span(d.xyzw)); });
+      peer("glm", "glm: p = vec4(quat * vec3(p), p.w)",
+           [=](Data& d) { glmRotate(q, std::span(d.xyzw)); });
+      peer("eigen-quat", "Eigen: Quaternionf * col, OuterStride<4>",
+           [=](Data& d) { eigenQuatRotate(q, std::span(d.xyzw)); });
+      peer("eigen-matrix", "Eigen: Matrix3f * Map<3Xf, OuterStride<4>>",
+           [=](Data& d) { eigenMatrixRotate(q, std::span(d.xyzw)); });
+      peer("eigen-matrix4", "Eigen: Matrix4f * Map<Matrix4Xf>",
+           [=](Data& d) { eigenMatrix4Rotate(q, std::span(d.xyzw)); });
       break;
     case Op::RodriguesXyz:
-      peer("glm-matrix", "glm: mat3(rotate(angle, axis)) * p", [](Data& d) { glmMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
-      peer("glm-formula", "glm: Rodrigues formula, sin/cos hoisted", [](Data& d) { glmFormulaRodrigues(kAxis, kAngle, std::span(d.xyz)); });
-      peer("eigen-matrix", "Eigen: AngleAxisf matrix * Map<Matrix3Xf>", [](Data& d) { eigenMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
+      peer("glm-matrix", "glm: mat3(rotate(angle, axis)) * p",
+           [](Data& d) { glmMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
+      peer("glm-formula", "glm: Rodrigues formula, sin/cos hoisted",
+           [](Data& d) { glmFormulaRodrigues(kAxis, kAngle, std::span(d.xyz)); });
+      peer("eigen-matrix", "Eigen: AngleAxisf matrix * Map<Matrix3Xf>",
+           [](Data& d) { eigenMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
       break;
     case Op::Slerp:
       peer("glm", "glm::slerp(q0, q1, t)", [](Data& d) { glmSlerp(d.q0, d.q1, d.t, d.out); });
-      peer("eigen-quat", "Eigen: q0.slerp(t, q1)", [](Data& d) { eigenSlerp(d.q0, d.q1, d.t, d.out); });
+      peer("eigen-quat", "Eigen: q0.slerp(t, q1)",
+           [](Data& d) { eigenSlerp(d.q0, d.q1, d.t, d.out); });
       break;
   }
   for (const EnginePath& e : engines) {
     auto engine = e.engine;
-    paths.push_back({e.id, e.name, e.kind, e.threads, [engine, op](Data& d) { runEngine(*engine, op, d); }, {}});
+    paths.push_back({e.id,
+                     e.name,
+                     e.kind,
+                     e.threads,
+                     [engine, op](Data& d) { runEngine(*engine, op, d); },
+                     {}});
   }
   return paths;
 }
@@ -244,18 +263,18 @@ Check check(Op op, const Path& path, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     double err = 0;
     switch (op) {
-      case Op::RotateXyz:
-        err = relError(d.xyz[i], ref::rotate(dq, glm::dvec3(in.xyz[i])));
-        break;
+      case Op::RotateXyz: err = relError(d.xyz[i], ref::rotate(dq, glm::dvec3(in.xyz[i]))); break;
       case Op::RotateXyzw:
         err = relError(glm::vec3(d.xyzw[i]), ref::rotate(dq, glm::dvec3(glm::vec3(in.xyzw[i]))));
         if (d.xyzw[i].w != in.xyzw[i].w) err = std::numeric_limits<double>::infinity();
         break;
       case Op::RodriguesXyz:
-        err = relError(d.xyz[i], ref::rodriguesRotate(glm::dvec3(kAxis), double(kAngle), glm::dvec3(in.xyz[i])));
+        err = relError(d.xyz[i], ref::rodriguesRotate(glm::dvec3(kAxis), double(kAngle),
+                                                      glm::dvec3(in.xyz[i])));
         break;
       case Op::Slerp: {
-        const auto want = ref::slerp(ref::Quat<double>(in.q0[i]), ref::Quat<double>(in.q1[i]), double(in.t[i]));
+        const auto want =
+            ref::slerp(ref::Quat<double>(in.q0[i]), ref::Quat<double>(in.q1[i]), double(in.t[i]));
         const glm::dvec4 e = glm::abs(glm::dvec4(d.out[i].x, d.out[i].y, d.out[i].z, d.out[i].w) -
                                       glm::dvec4(want.x, want.y, want.z, want.w));
         err = std::max({e.x, e.y, e.z, e.w});
@@ -280,7 +299,9 @@ Timing measureLimit(std::size_t floats, unsigned threads, const TimingOptions& t
   std::vector<float> buffer(floats, 1.0f);
   static volatile float one = 1.0f;  // opaque: the multiply cannot be folded away
   const float k = one;
-  Timing t = measure([&](int passes) { peers::streamScaleThreads(buffer.data(), floats, k, threads, passes); }, timing);
+  Timing t = measure(
+      [&](int passes) { peers::streamScaleThreads(buffer.data(), floats, k, threads, passes); },
+      timing);
   memo[key] = t;
   return t;
 }
@@ -301,17 +322,19 @@ std::string makeTempDir(const std::string& prefix) {
   return pattern;
 }
 
-void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const TimingOptions& timing,
-                       Report& report) {
+void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines,
+                       const TimingOptions& timing, Report& report) {
   const std::string selector = std::to_string(device.index);
   std::string cacheDir;
   vkrot::EngineOptions probe;
   const bool diskCache = setPipelineCacheDir(probe, std::string("/nonexistent"));
   if (diskCache) cacheDir = makeTempDir("vkrot-bench-pipeline-cache-");
-  const std::string coldNote = diskCache ? "first Engine in this process, empty pipelineCacheDir"
-                                         : "first Engine in this process; the library has no on-disk pipeline cache yet";
-  const std::string warmNote = diskCache ? "a later Engine on the pipelineCacheDir the previous one wrote"
-                                         : "a later Engine in the same process: in-process and Mesa caches only";
+  const std::string coldNote =
+      diskCache ? "first Engine in this process, empty pipelineCacheDir"
+                : "first Engine in this process; the library has no on-disk pipeline cache yet";
+  const std::string warmNote =
+      diskCache ? "a later Engine on the pipelineCacheDir the previous one wrote"
+                : "a later Engine in the same process: in-process and Mesa caches only";
 
   std::vector<double> creation;
   std::map<Op, std::vector<double>> first;
@@ -336,10 +359,11 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const T
   }
 
   const auto add = [&](std::string id, std::string what, Timing t, std::string note) {
-    report.fixed.push_back({device.name, std::move(id), std::move(what), std::move(t), std::move(note)});
+    report.fixed.push_back(
+        {device.name, std::move(id), std::move(what), std::move(t), std::move(note)});
   };
-  add("engine-create-first", "Engine creation (instance + device), first in process", fromSamples({creation[0]}),
-      "after listDevices() loaded the driver");
+  add("engine-create-first", "Engine creation (instance + device), first in process",
+      fromSamples({creation[0]}), "after listDevices() loaded the driver");
   if (creation.size() > 1) {
     add("engine-create", "Engine creation (instance + device)",
         fromSamples(std::vector<double>(creation.begin() + 1, creation.end())), "");
@@ -349,9 +373,14 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const T
   for (Op op : kAllOps) {
     Data d;
     fill(op, 64, d, 1);
-    Timing t = measure([&](int passes) { for (int i = 0; i < passes; ++i) runEngine(*last, op, d); }, timing);
+    Timing t = measure(
+        [&](int passes) {
+          for (int i = 0; i < passes; ++i) runEngine(*last, op, d);
+        },
+        timing);
     steady[op] = t.median;
-    add("call-64:" + info(op).key, "64-element call through the Engine: " + info(op).key, t, "steady state");
+    add("call-64:" + info(op).key, "64-element call through the Engine: " + info(op).key, t,
+        "steady state");
   }
   for (Op op : kAllOps) {
     const auto over = [&](double s) {
@@ -365,8 +394,8 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const T
         coldNote + "; " + over(cold.median));
     if (first[op].size() > 1) {
       Timing warm = fromSamples(std::vector<double>(first[op].begin() + 1, first[op].end()));
-      add("first-call-warm:" + info(op).key, "first call, warm pipeline cache: " + info(op).key, warm,
-          warmNote + "; " + over(warm.median));
+      add("first-call-warm:" + info(op).key, "first call, warm pipeline cache: " + info(op).key,
+          warm, warmNote + "; " + over(warm.median));
     }
   }
   last.reset();
@@ -381,11 +410,13 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const T
     const auto submitEmpty = [&](int passes) {
       for (int i = 0; i < passes; ++i) {
         context.queue().submit({}, *fence);  // no command buffer: only the fence is signalled
-        (void)context.device().waitForFences(*fence, VK_TRUE, std::numeric_limits<std::uint64_t>::max());
+        (void)context.device().waitForFences(*fence, VK_TRUE,
+                                             std::numeric_limits<std::uint64_t>::max());
         context.device().resetFences(*fence);
       }
     };
-    add("empty-submit", "vkQueueSubmit with no command buffer + fence wait + reset", measure(submitEmpty, timing), "");
+    add("empty-submit", "vkQueueSubmit with no command buffer + fence wait + reset",
+        measure(submitEmpty, timing), "");
   }
   {
     vkrot::gpu::Commands commands(context);
@@ -395,7 +426,8 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines, const T
         commands.submitAndWait();
       }
     };
-    add("empty-command-buffer", "gpu::Commands begin + submitAndWait (barrier only)", measure(submitRecorded, timing), "");
+    add("empty-command-buffer", "gpu::Commands begin + submitAndWait (barrier only)",
+        measure(submitRecorded, timing), "");
   }
 }
 
@@ -410,13 +442,21 @@ std::vector<std::string> splitList(const std::string& s) {
 }
 
 nlohmann::json deviceJson(const vkrot::DeviceInfo& d) {
-  return {{"index", d.index}, {"name", d.name}, {"type", d.type}, {"driver", d.driver},
-          {"api", vkrot::apiVersionString(d.apiVersion)}, {"usable", d.usable}, {"rejected", d.rejected},
-          {"max_storage_buffer_range", d.maxStorageBufferRange}, {"subgroup_size", d.subgroupSize}};
+  return {{"index", d.index},
+          {"name", d.name},
+          {"type", d.type},
+          {"driver", d.driver},
+          {"api", vkrot::apiVersionString(d.apiVersion)},
+          {"usable", d.usable},
+          {"rejected", d.rejected},
+          {"max_storage_buffer_range", d.maxStorageBufferRange},
+          {"subgroup_size", d.subgroupSize}};
 }
 
 int run(int argc, char** argv) {
-  CLI::App app("vkrot_bench: vkrot's paths against the bandwidth limit and the CPU peers (see BENCHMARKS.md)");
+  CLI::App app(
+      "vkrot_bench: vkrot's paths against the bandwidth limit and the CPU peers (see "
+      "BENCHMARKS.md)");
   bool quick = false, skipFixed = false;
   std::string sizesText = "1K,64K,1M,8M,32M", opsText, pathsText, jsonPath;
   TimingOptions timing;
@@ -425,15 +465,30 @@ int run(int argc, char** argv) {
   int warmEngines = 5, fixedReps = 11;
   std::size_t checkN = 4099;
   app.add_flag("--quick", quick, "tiny N and one repetition: a smoke test, not a measurement");
-  app.add_option("--sizes", sizesText, "element counts, comma-separated, K/M = 2^10/2^20")->capture_default_str();
-  app.add_option("--reps", timing.reps, "repetitions per row (median reported)")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--ops", opsText, "operations, comma-separated: rotate-xyz,rotate-xyzw,rodrigues-xyz,slerp (default all)");
-  app.add_option("--paths", pathsText, "only paths whose id or name contains one of these comma-separated words (limits always run)");
+  app.add_option("--sizes", sizesText, "element counts, comma-separated, K/M = 2^10/2^20")
+      ->capture_default_str();
+  app.add_option("--reps", timing.reps, "repetitions per row (median reported)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option(
+      "--ops", opsText,
+      "operations, comma-separated: rotate-xyz,rotate-xyzw,rodrigues-xyz,slerp (default all)");
+  app.add_option("--paths", pathsText,
+                 "only paths whose id or name contains one of these comma-separated words (limits "
+                 "always run)");
   app.add_option("--json", jsonPath, "also write the results as JSON to this file");
-  app.add_option("--threads", threads, "threads of the all-threads bandwidth limit")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--min-sample-ms", minSampleMs, "a repetition repeats passes until it lasts this long")->capture_default_str();
-  app.add_option("--budget-s", timing.budgetSeconds, "per row: fewer repetitions (at least 3) beyond this many seconds")->capture_default_str();
-  app.add_option("--warm-engines", warmEngines, "Engines created after the first, for creation and warm first-call times")->capture_default_str();
+  app.add_option("--threads", threads, "threads of the all-threads bandwidth limit")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--min-sample-ms", minSampleMs,
+                 "a repetition repeats passes until it lasts this long")
+      ->capture_default_str();
+  app.add_option("--budget-s", timing.budgetSeconds,
+                 "per row: fewer repetitions (at least 3) beyond this many seconds")
+      ->capture_default_str();
+  app.add_option("--warm-engines", warmEngines,
+                 "Engines created after the first, for creation and warm first-call times")
+      ->capture_default_str();
   app.add_flag("--skip-fixed", skipFixed, "skip the Vulkan fixed costs");
   std::string mesaCache = "fresh";
   app.add_option("--mesa-cache", mesaCache,
@@ -459,9 +514,11 @@ int run(int argc, char** argv) {
   for (const auto& s : splitList(sizesText)) sizes.push_back(parseSize(s));
   std::vector<Op> ops;
   for (const auto& name : splitList(opsText)) {
-    const auto it = std::find_if(std::begin(kAllOps), std::end(kAllOps), [&](Op op) { return info(op).key == name; });
+    const auto it = std::find_if(std::begin(kAllOps), std::end(kAllOps),
+                                 [&](Op op) { return info(op).key == name; });
     if (it == std::end(kAllOps)) {
-      std::cerr << "vkrot_bench: unknown operation '" << name << "' (rotate-xyz, rotate-xyzw, rodrigues-xyz, slerp)\n";
+      std::cerr << "vkrot_bench: unknown operation '" << name
+                << "' (rotate-xyz, rotate-xyzw, rodrigues-xyz, slerp)\n";
       return 2;
     }
     ops.push_back(*it);
@@ -501,16 +558,28 @@ int run(int argc, char** argv) {
   report.pressureStart = cpuPressure();
   report.environment = relevantEnvironment();
   for (Op op : ops) report.ops.push_back(info(op));
-  report.config = {{"sizes", sizes}, {"reps", timing.reps}, {"min_sample_ms", minSampleMs},
-                   {"budget_s", timing.budgetSeconds}, {"threads", threads}, {"quick", quick},
-                   {"check_elements", checkN}, {"fixed_reps", fixedTiming.reps}, {"warm_engines", warmEngines}};
-  if (quick) report.notes.push_back("--quick: a smoke test with tiny N and one repetition, not a measurement");
-  report.notes.push_back(mesaCache == "fresh" ? "Mesa's shader cache: a fresh, empty temporary directory (--mesa-cache fresh)"
-                         : mesaCache == "disable" ? "Mesa's shader cache: disabled (--mesa-cache disable)"
-                                                  : "Mesa's shader cache: the user's (--mesa-cache keep): cold first calls may be warm");
+  report.config = {{"sizes", sizes},
+                   {"reps", timing.reps},
+                   {"min_sample_ms", minSampleMs},
+                   {"budget_s", timing.budgetSeconds},
+                   {"threads", threads},
+                   {"quick", quick},
+                   {"check_elements", checkN},
+                   {"fixed_reps", fixedTiming.reps},
+                   {"warm_engines", warmEngines}};
+  if (quick)
+    report.notes.push_back(
+        "--quick: a smoke test with tiny N and one repetition, not a measurement");
+  report.notes.push_back(
+      mesaCache == "fresh"
+          ? "Mesa's shader cache: a fresh, empty temporary directory (--mesa-cache fresh)"
+      : mesaCache == "disable"
+          ? "Mesa's shader cache: disabled (--mesa-cache disable)"
+          : "Mesa's shader cache: the user's (--mesa-cache keep): cold first calls may be warm");
   for (const auto& e : report.environment) {
     if (e.rfind("VK_INSTANCE_LAYERS=", 0) == 0 || e.rfind("VK_LOADER_LAYERS_ENABLE=", 0) == 0) {
-      report.notes.push_back("a Vulkan layer is enabled through the environment (" + e + "): Vulkan timings include it");
+      report.notes.push_back("a Vulkan layer is enabled through the environment (" + e +
+                             "): Vulkan timings include it");
     }
   }
 
@@ -543,7 +612,8 @@ int run(int argc, char** argv) {
     options.device = std::to_string(d.index);
     // "llvmpipe (LLVM 15.0.6, 256 bits)" -> "llvmpipe": the header names the device in full.
     const std::string shortName = d.name.substr(0, d.name.find(" ("));
-    engines.push_back({"vkrot-vulkan-" + std::to_string(d.index), "vkrot Vulkan [" + std::to_string(d.index) + "] " + shortName,
+    engines.push_back({"vkrot-vulkan-" + std::to_string(d.index),
+                       "vkrot Vulkan [" + std::to_string(d.index) + "] " + shortName,
                        RowKind::Vkrot, 0, std::make_shared<vkrot::Engine>(options)});
   }
   printFixedCosts(std::cout, report.fixed);
@@ -571,11 +641,14 @@ int run(int argc, char** argv) {
         return r;
       };
       // The limit moves the operation's bytes per pass: an in-place buffer of half of them.
-      const auto limitFloats = static_cast<std::size_t>(info(op).bytesPerPoint / 2 / sizeof(float) * double(n));
+      const auto limitFloats =
+          static_cast<std::size_t>(info(op).bytesPerPoint / 2 / sizeof(float) * double(n));
       for (unsigned th : {1u, threads}) {
         if (th == 1 && threads == 1 && !rows.empty()) break;
-        Row r = row(th == 1 ? "limit-1t" : "limit-all", "limit: in-place stream r+w, " + std::to_string(th) +
-                                                             (th == 1 ? " thread" : " threads"), RowKind::Limit, th);
+        Row r = row(th == 1 ? "limit-1t" : "limit-all",
+                    "limit: in-place stream r+w, " + std::to_string(th) +
+                        (th == 1 ? " thread" : " threads"),
+                    RowKind::Limit, th);
         r.timing = measureLimit(limitFloats, th, timing);
         rows.push_back(std::move(r));
       }
@@ -583,7 +656,11 @@ int run(int argc, char** argv) {
       fill(op, n, d, 1);
       for (const Path& p : paths) {
         Row r = row(p.id, p.name, p.kind, p.threads);
-        r.timing = measure([&](int passes) { for (int i = 0; i < passes; ++i) p.pass(d); }, timing);
+        r.timing = measure(
+            [&](int passes) {
+              for (int i = 0; i < passes; ++i) p.pass(d);
+            },
+            timing);
         const Check& c = checks[p.id];
         r.checked = true;
         r.checkOk = c.ok;
@@ -602,8 +679,8 @@ int run(int argc, char** argv) {
   report.pressureEnd = cpuPressure();
   report.wallSeconds = nowSeconds() - start;
   printSummary(std::cout, report);
-  std::cout << "\nat end: load average " << report.loadEnd << ", CPU pressure " << report.pressureEnd
-            << "; wall time " << report.wallSeconds << " s"
+  std::cout << "\nat end: load average " << report.loadEnd << ", CPU pressure "
+            << report.pressureEnd << "; wall time " << report.wallSeconds << " s"
             << (report.allChecksOk ? "" : "; SOME CHECKS FAILED (see the check column)") << "\n";
   if (!jsonPath.empty()) {
     std::ofstream out(jsonPath);
