@@ -158,9 +158,13 @@ void addOptionalEngines(std::vector<EnginePath>& engines, std::vector<std::strin
   if constexpr (requires { B::CpuFast; }) {
     vkrot::EngineOptions options;
     options.backend = B::CpuFast;
-    auto engine = std::make_shared<vkrot::Engine>(options);
-    engines.push_back(
-        {"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
+    try {
+      auto engine = std::make_shared<vkrot::Engine>(options);
+      engines.push_back(
+          {"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
+    } catch (const vkrot::Error& e) {
+      notes.push_back(std::string("Backend::CpuFast could not be created: ") + e.what());
+    }
   } else {
     notes.push_back(
         "this build of the library has no Backend::CpuFast, so there are no CPU fast-path rows "
@@ -169,7 +173,11 @@ void addOptionalEngines(std::vector<EnginePath>& engines, std::vector<std::strin
   if constexpr (requires { B::Auto; }) {
     vkrot::EngineOptions options;
     options.backend = B::Auto;
-    notes.push_back("Backend::Auto picks: " + vkrot::Engine(options).describe());
+    try {
+      notes.push_back("Backend::Auto picks: " + vkrot::Engine(options).describe());
+    } catch (const vkrot::Error& e) {
+      notes.push_back(std::string("Backend::Auto could not be created: ") + e.what());
+    }
   }
 }
 
@@ -603,18 +611,27 @@ int run(int argc, char** argv) {
 
   for (const auto& d : devices) {
     if (!d.usable) continue;
-    if (!skipFixed) {
-      std::cerr << "... Vulkan fixed costs on " << d.name << "\n";
-      measureFixedCosts(d, warmEngines, fixedTiming, report);
+    // A usable device that fails is reported and makes the exit status 1, but the other paths
+    // are still measured.
+    try {
+      if (!skipFixed) {
+        std::cerr << "... Vulkan fixed costs on " << d.name << "\n";
+        measureFixedCosts(d, warmEngines, fixedTiming, report);
+      }
+      vkrot::EngineOptions options;
+      options.backend = vkrot::Backend::Vulkan;
+      options.device = std::to_string(d.index);
+      // "llvmpipe (LLVM 15.0.6, 256 bits)" -> "llvmpipe": the header names the device in full.
+      const std::string shortName = d.name.substr(0, d.name.find(" ("));
+      engines.push_back({"vkrot-vulkan-" + std::to_string(d.index),
+                         "vkrot Vulkan [" + std::to_string(d.index) + "] " + shortName,
+                         RowKind::Vkrot, 0, std::make_shared<vkrot::Engine>(options)});
+    } catch (const std::exception& e) {
+      report.notes.push_back("FAILED on Vulkan device " + std::to_string(d.index) + " (" + d.name +
+                             "): " + e.what());
+      std::cerr << "vkrot_bench: " << report.notes.back() << "\n";
+      report.allChecksOk = false;
     }
-    vkrot::EngineOptions options;
-    options.backend = vkrot::Backend::Vulkan;
-    options.device = std::to_string(d.index);
-    // "llvmpipe (LLVM 15.0.6, 256 bits)" -> "llvmpipe": the header names the device in full.
-    const std::string shortName = d.name.substr(0, d.name.find(" ("));
-    engines.push_back({"vkrot-vulkan-" + std::to_string(d.index),
-                       "vkrot Vulkan [" + std::to_string(d.index) + "] " + shortName,
-                       RowKind::Vkrot, 0, std::make_shared<vkrot::Engine>(options)});
   }
   printFixedCosts(std::cout, report.fixed);
 
