@@ -17,6 +17,7 @@ option(VKROT_WERROR "Treat compiler warnings as errors" OFF)
 option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VKROT_BUILD_TESTS "Build the test suite" ON)
 option(VKROT_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only; see scripts/fuzz.sh)" OFF)
+option(VKROT_BUILD_BENCH "Build the benchmark (vkrot_bench; see BENCHMARKS.md)" ON)
 
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -58,4 +59,9 @@ endif()
 if(VKROT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# After the tests, so that the benchmark's smoke test is registered with ctest.
+if(VKROT_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()
