@@ -24,11 +24,15 @@ vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 
-# The vkrot tool's text formats, flag values and all-or-nothing output (no Vulkan).
-vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
-  SOURCES text_format_test.cpp)
+# The CLI's tests, while the CLI is being rewritten elsewhere (src/cli/ may be absent, see the
+# top-level CMakeLists.txt): registered only when its targets exist.
+if(TARGET vkrot_cli_text AND TARGET vkrot_cli)
+  # The vkrot tool's text formats, flag values and all-or-nothing output (no Vulkan).
+  vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
+    SOURCES text_format_test.cpp)
 
-# The vkrot tool run as a program: every command on both backends, malformed input, exit codes.
-vkrot_add_test(cli_test LIBS vkrot GTest::gtest_main SOURCES cli_test.cpp)
-target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
-add_dependencies(cli_test vkrot_cli)
+  # The vkrot tool run as a program: every command on both backends, malformed input, exit codes.
+  vkrot_add_test(cli_test LIBS vkrot GTest::gtest_main SOURCES cli_test.cpp)
+  target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+  add_dependencies(cli_test vkrot_cli)
+endif()
