@@ -33,6 +33,7 @@ include(cmake/Shaders.cmake)
 
 add_subdirectory(shaders)
 add_subdirectory(src/cpu)
+add_subdirectory(src/cpufast)
 add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
 add_subdirectory(src/cli)

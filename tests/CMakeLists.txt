@@ -24,6 +24,10 @@ vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 
+# The CPU fast path (no Vulkan device needed): every kernel against the float and double
+# references, thread counts, forced SIMD targets, and how Backend::Auto chooses.
+vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_test.cpp)
+
 # The CLI's tests, while the CLI is being rewritten elsewhere (src/cli/ may be absent, see the
 # top-level CMakeLists.txt): registered only when its targets exist.
 if(TARGET vkrot_cli_text AND TARGET vkrot_cli)

@@ -134,6 +134,7 @@ TEST(NoDriver, SaysSoAndNamesThePackage) {
   ScopedEnv env("VK_DRIVER_FILES", "/nonexistent");
   ScopedEnv env2("VK_ICD_FILENAMES", "/nonexistent");
   EngineOptions options;
+  options.backend = Backend::Vulkan;  // the default, Auto, would fall back to the CPU fast path
   expectError([&] { Engine e(options); }, Error::Kind::NoDevice, "mesa-vulkan-drivers");
   expectError([&] { (void)listDevices(); }, Error::Kind::NoDevice, "no Vulkan driver");
   // The CPU backend needs no driver at all.
@@ -264,17 +265,24 @@ class ArgumentTest : public ::testing::TestWithParam<Backend> {
   }
   Engine& engine() {
     if (GetParam() == Backend::Vulkan) return *GpuEnvironment::engine();
-    static Engine cpu = [] {
+    auto make = [](Backend b) {
       EngineOptions o;
-      o.backend = Backend::Cpu;
+      o.backend = b;
       return Engine(o);
-    }();
-    return cpu;
+    };
+    static Engine cpu = make(Backend::Cpu);
+    static Engine cpuFast = make(Backend::CpuFast);
+    return GetParam() == Backend::Cpu ? cpu : cpuFast;
   }
 };
 
-INSTANTIATE_TEST_SUITE_P(Backends, ArgumentTest, ::testing::Values(Backend::Vulkan, Backend::Cpu),
-                         [](const auto& info) { return std::string(toString(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Backends, ArgumentTest,
+                         ::testing::Values(Backend::Vulkan, Backend::Cpu, Backend::CpuFast),
+                         [](const auto& info) {
+                           std::string name = toString(info.param);  // "cpu-fast" -> "cpu_fast"
+                           for (auto& c : name) c = c == '-' ? '_' : c;
+                           return name;
+                         });
 
 TEST_P(ArgumentTest, RejectedBeforeAnyWork) {
   const auto kInvalid = Error::Kind::InvalidArgument;

@@ -1,8 +1,8 @@
 # The public API (vkrot::Engine): validates calls, prepares uniforms in double, and runs them on
-# the Vulkan layer or the CPU reference.
+# the Vulkan layer, the CPU fast path or the CPU reference.
 add_library(vkrot STATIC
   cpu_backend.cpp
   engine.cpp
   uniforms.cpp)
 target_include_directories(vkrot PUBLIC "${PROJECT_SOURCE_DIR}/src/include" PRIVATE "${PROJECT_SOURCE_DIR}/src")
-target_link_libraries(vkrot PUBLIC vkrot_reference glm::glm PRIVATE vkrot_gpu vkrot_warnings)
+target_link_libraries(vkrot PUBLIC vkrot_reference glm::glm PRIVATE vkrot_gpu vkrot_cpufast vkrot_warnings)

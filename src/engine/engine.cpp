@@ -3,8 +3,10 @@
 #include <cstring>
 #include <string>
 
+#include "cpufast/cpufast.hpp"
 #include "engine/cpu_backend.hpp"
 #include "engine/uniforms.hpp"
+#include "gpu/context.hpp"
 #include "gpu/runtime.hpp"
 
 namespace vkrot {
@@ -78,8 +80,39 @@ const char* toString(Backend backend) {
   switch (backend) {
     case Backend::Vulkan: return "vulkan";
     case Backend::Cpu: return "cpu";
+    case Backend::CpuFast: return "cpu-fast";
+    case Backend::Auto: return "auto";
   }
   return "unknown";
+}
+
+BackendChoice resolveBackend(const EngineOptions& options) {
+  if (options.backend != Backend::Auto) return {options.backend, "requested"};
+  std::vector<DeviceInfo> devices;
+  try {
+    devices = gpu::listDevices(options.device);
+  } catch (const Error& e) {
+    // No loader or driver (NoDevice), or enumeration itself failed (Vulkan).
+    return {Backend::CpuFast, e.kind() == Error::Kind::NoDevice ? "no Vulkan driver"
+                                                                : std::string("Vulkan unavailable: ") + e.what()};
+  }
+  const std::string selector = gpu::effectiveSelector(options.device);
+  if (!selector.empty()) {
+    return {Backend::Vulkan, "device '" + selector + "' selected by " +
+                                 (options.device.empty() ? "VKROT_DEVICE" : "EngineOptions::device")};
+  }
+  const DeviceInfo* chosen = nullptr;
+  for (const auto& d : devices) {
+    if (d.chosen) chosen = &d;
+  }
+  if (!chosen) return {Backend::CpuFast, devices.empty() ? "no Vulkan device" : "no usable Vulkan device"};
+  if (chosen->type == "discrete GPU" || chosen->type == "integrated GPU" || chosen->type == "virtual GPU") {
+    return {Backend::Vulkan, "hardware GPU: " + chosen->name + " (" + chosen->type + ")"};
+  }
+  const bool lavapipe = chosen->name.find("llvmpipe") != std::string::npos;
+  return {Backend::CpuFast, "no hardware GPU; " +
+                                (lavapipe ? std::string("lavapipe") : chosen->name + " (" + chosen->type + ")") +
+                                " is slower"};
 }
 
 std::vector<DeviceInfo> listDevices(const std::string& selector) { return gpu::listDevices(selector); }
@@ -88,31 +121,59 @@ bool validationLayerAvailable() { return gpu::validationLayerAvailable(); }
 
 struct Engine::Impl {
   Backend backend;
+  std::string autoReason;  // why Backend::Auto chose `backend`; empty when it was requested
   std::unique_ptr<gpu::Runtime> gpu;
+  std::unique_ptr<cpufast::ThreadPool> pool;
 
-  // Runs `d` on the device, or `cpu()` for the CPU backend.
-  template <class Cpu>
-  void run(const Dispatch& d, Cpu&& cpu) {
+  // Runs `d` on the device, fast(pool) for the CPU fast path, or cpu() for the reference.
+  template <class Cpu, class Fast>
+  void run(const Dispatch& d, Cpu&& cpu, Fast&& fast) {
     if (gpu) {
       gpu->run(d);
+    } else if (pool) {
+      fast(*pool);
     } else {
       cpu();
     }
   }
 };
 
+namespace {
+
+std::unique_ptr<gpu::Runtime> makeRuntime(const EngineOptions& options) {
+  gpu::RuntimeOptions runtime;
+  runtime.context.device = options.device;
+  runtime.context.validation = options.validation;
+  runtime.context.onValidationMessage = options.onValidationMessage;
+  runtime.maxStorageBufferRange = options.maxStorageBufferRange;
+  runtime.maxWorkGroupCount = options.maxWorkGroupCount;
+  runtime.workgroupSize = options.workgroupSize;
+  return std::make_unique<gpu::Runtime>(runtime);
+}
+
+constexpr unsigned kMaxThreads = 1024;
+
+}  // namespace
+
 Engine::Engine(const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
-  impl_->backend = options.backend;
-  if (options.backend == Backend::Vulkan) {
-    gpu::RuntimeOptions runtime;
-    runtime.context.device = options.device;
-    runtime.context.validation = options.validation;
-    runtime.context.onValidationMessage = options.onValidationMessage;
-    runtime.maxStorageBufferRange = options.maxStorageBufferRange;
-    runtime.maxWorkGroupCount = options.maxWorkGroupCount;
-    runtime.workgroupSize = options.workgroupSize;
-    impl_->gpu = std::make_unique<gpu::Runtime>(runtime);
+  if (options.threads > kMaxThreads) {
+    reject("EngineOptions::threads is " + std::to_string(options.threads) + "; at most " +
+           std::to_string(kMaxThreads) + " (0: one per hardware thread)");
   }
+  const BackendChoice choice = resolveBackend(options);
+  impl_->backend = choice.backend;
+  if (options.backend == Backend::Auto) impl_->autoReason = choice.reason;
+  if (choice.backend == Backend::Vulkan) {
+    const bool pickedByAuto = options.backend == Backend::Auto && gpu::effectiveSelector(options.device).empty();
+    try {
+      impl_->gpu = makeRuntime(options);
+    } catch (const Error& e) {
+      if (!pickedByAuto || e.kind() == Error::Kind::InvalidArgument) throw;
+      impl_->backend = Backend::CpuFast;
+      impl_->autoReason = "the hardware GPU could not be used: " + std::string(e.what());
+    }
+  }
+  if (impl_->backend == Backend::CpuFast) impl_->pool = std::make_unique<cpufast::ThreadPool>(options.threads);
 }
 
 Engine::~Engine() = default;
@@ -124,9 +185,19 @@ Backend Engine::backend() const { return impl_->backend; }
 const DeviceInfo* Engine::device() const { return impl_->gpu ? &impl_->gpu->info() : nullptr; }
 
 std::string Engine::describe() const {
-  if (!impl_->gpu) return "CPU reference (scalar)";
-  const auto& info = impl_->gpu->info();
-  return "Vulkan: " + info.name + " (" + info.type + ", " + info.driver + ")";
+  std::string text;
+  if (impl_->gpu) {
+    const auto& info = impl_->gpu->info();
+    text = "Vulkan: " + info.name + " (" + info.type + ", " + info.driver + ")";
+  } else if (impl_->pool) {
+    const unsigned n = impl_->pool->size();
+    text = std::string("CPU fast path (") + cpufast::instructionSet() + ", " + std::to_string(n) +
+           (n == 1 ? " thread)" : " threads)");
+  } else {
+    text = "CPU reference (scalar)";
+  }
+  if (!impl_->autoReason.empty()) text += (impl_->gpu ? "; chosen automatically: " : ": ") + impl_->autoReason;
+  return text;
 }
 
 // ---- rotate by one quaternion
@@ -138,7 +209,8 @@ void Engine::rotate(const glm::quat& q, ConstPointSpan in, PointSpan out) {
   const glm::quat unit = engine::unitQuaternion(q, "rotate: the quaternion");
   Dispatch d = pointDispatch(KernelId::RotateQuat, in, out);
   d.push.p0 = toVec4(unit);
-  impl_->run(d, [&] { engine::cpuRotateUnit(unit, in, out); });
+  impl_->run(d, [&] { engine::cpuRotateUnit(unit, in, out); },
+             [&](auto& pool) { cpufast::rotateUnit(pool, unit, in.data(), out.data(), in.size(), in.stride()); });
 }
 
 // ---- rotate by one quaternion per point
@@ -154,7 +226,8 @@ void Engine::rotate(std::span<const glm::quat> q, ConstPointSpan in, PointSpan o
                   out.size() * out.stride() * 4);
   Dispatch d = pointDispatch(KernelId::RotateQuatEach, in, out);
   d.arrays[iface::kBindingIn1] = {q.data(), nullptr, sizeof(glm::quat)};
-  impl_->run(d, [&] { engine::cpuRotateEach(q, in, out); });
+  impl_->run(d, [&] { engine::cpuRotateEach(q, in, out); },
+             [&](auto& pool) { cpufast::rotateEach(pool, q.data(), in.data(), out.data(), in.size(), in.stride()); });
 }
 
 // ---- Rodrigues, one axis-angle
@@ -170,7 +243,9 @@ void Engine::rotateAxisAngle(const glm::dvec3& axis, double angle, ConstPointSpa
   Dispatch d = pointDispatch(KernelId::RotateAxisAngle, in, out);
   d.push.p0 = {r.k.x, r.k.y, r.k.z, r.c};
   d.push.p1 = {r.s, r.omc, 0.0f, 0.0f};
-  impl_->run(d, [&] { engine::cpuRodrigues(r.k, r.c, r.s, r.omc, in, out); });
+  impl_->run(d, [&] { engine::cpuRodrigues(r.k, r.c, r.s, r.omc, in, out); }, [&](auto& pool) {
+    cpufast::rodrigues(pool, r.k, r.c, r.s, r.omc, in.data(), out.data(), in.size(), in.stride());
+  });
 }
 
 // ---- Rodrigues, one axis-angle per point
@@ -187,7 +262,9 @@ void Engine::rotateAxisAngle(std::span<const glm::vec4> axisAngle, ConstPointSpa
                   "the output", out.data(), out.size() * out.stride() * 4);
   Dispatch d = pointDispatch(KernelId::RotateAxisAngleEach, in, out);
   d.arrays[iface::kBindingIn1] = {axisAngle.data(), nullptr, sizeof(glm::vec4)};
-  impl_->run(d, [&] { engine::cpuRodriguesEach(axisAngle, in, out); });
+  impl_->run(d, [&] { engine::cpuRodriguesEach(axisAngle, in, out); }, [&](auto& pool) {
+    cpufast::rodriguesEach(pool, axisAngle.data(), in.data(), out.data(), in.size(), in.stride());
+  });
 }
 
 // ---- slerp
@@ -208,7 +285,8 @@ void Engine::slerp(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
   d.arrays[iface::kBindingIn0] = {q0.data(), nullptr, sizeof(glm::quat)};
   d.arrays[iface::kBindingIn1] = {q1.data(), nullptr, sizeof(glm::quat)};
   d.arrays[iface::kBindingIn2] = {t.data(), nullptr, sizeof(float)};
-  impl_->run(d, [&] { engine::cpuSlerpEach(q0, q1, t, out, path); });
+  impl_->run(d, [&] { engine::cpuSlerpEach(q0, q1, t, out, path); },
+             [&](auto& pool) { cpufast::slerpEach(pool, q0.data(), q1.data(), t.data(), out.data(), out.size(), path); });
 }
 
 void Engine::slerp(const glm::quat& q0, const glm::quat& q1, std::span<const float> t,
@@ -224,7 +302,8 @@ void Engine::slerp(const glm::quat& q0, const glm::quat& q1, std::span<const flo
   d.push.p2 = {arc.omega, arc.sincOmega, 0.0f, 0.0f};
   d.arrays[iface::kBindingOut] = {nullptr, out.data(), sizeof(glm::quat)};
   d.arrays[iface::kBindingIn0] = {t.data(), nullptr, sizeof(float)};
-  impl_->run(d, [&] { engine::cpuSlerpArc(arc, t, out); });
+  impl_->run(d, [&] { engine::cpuSlerpArc(arc, t, out); },
+             [&](auto& pool) { cpufast::slerpArc(pool, arc, t.data(), out.data(), out.size()); });
 }
 
 // ---- compose
@@ -241,7 +320,8 @@ void Engine::compose(std::span<const glm::quat> a, std::span<const glm::quat> b,
   d.arrays[iface::kBindingOut] = {nullptr, out.data(), sizeof(glm::quat)};
   d.arrays[iface::kBindingIn0] = {a.data(), nullptr, sizeof(glm::quat)};
   d.arrays[iface::kBindingIn1] = {b.data(), nullptr, sizeof(glm::quat)};
-  impl_->run(d, [&] { engine::cpuComposeEach(a, b, out); });
+  impl_->run(d, [&] { engine::cpuComposeEach(a, b, out); },
+             [&](auto& pool) { cpufast::composeEach(pool, a.data(), b.data(), out.data(), out.size()); });
 }
 
 void Engine::compose(std::span<const glm::quat> a, const glm::quat& b, std::span<glm::quat> out) {
@@ -255,7 +335,8 @@ void Engine::compose(std::span<const glm::quat> a, const glm::quat& b, std::span
   d.push.p0 = toVec4(b);
   d.arrays[iface::kBindingOut] = {nullptr, out.data(), sizeof(glm::quat)};
   d.arrays[iface::kBindingIn0] = {a.data(), nullptr, sizeof(glm::quat)};
-  impl_->run(d, [&] { engine::cpuComposeRight(a, b, out); });
+  impl_->run(d, [&] { engine::cpuComposeRight(a, b, out); },
+             [&](auto& pool) { cpufast::composeRight(pool, a.data(), b, out.data(), out.size()); });
 }
 
 }  // namespace vkrot

@@ -39,9 +39,13 @@ namespace vkrot {
 using ref::SlerpPath;
 
 enum class Backend {
-  Vulkan,  // compute shaders on a Vulkan device
-  Cpu,     // the scalar CPU reference (vkrot::ref); needs no Vulkan driver
+  Vulkan,   // compute shaders on a Vulkan device
+  Cpu,      // the scalar CPU reference (vkrot::ref); needs no Vulkan driver
+  CpuFast,  // SIMD, multi-threaded CPU kernels (AVX-512/AVX2/SSE4/... picked at run time); no
+            // Vulkan driver needed; within the same error bounds as the reference
+  Auto,     // Vulkan on a hardware GPU when there is one, else CpuFast (see resolveBackend)
 };
+// "vulkan", "cpu", "cpu-fast", "auto".
 const char* toString(Backend backend);
 
 // Every Vulkan device, with `chosen` set on the one Engine(options) would use for
@@ -54,7 +58,11 @@ std::vector<DeviceInfo> listDevices(const std::string& selector = {});
 bool validationLayerAvailable();
 
 struct EngineOptions {
-  Backend backend = Backend::Vulkan;
+  Backend backend = Backend::Auto;
+  // Backend::CpuFast (also when Auto picks it): threads for large calls, the caller included;
+  // 0 = std::thread::hardware_concurrency(). Calls under 64 K elements use the caller only.
+  // Results are the same bits for any thread count.
+  unsigned threads = 0;
   // Device selector: an index into listDevices() ("1") or a case-insensitive substring of the
   // name ("llvmpipe"). Empty: the VKROT_DEVICE environment variable, else automatic.
   std::string device;
@@ -67,6 +75,23 @@ struct EngineOptions {
   std::uint32_t maxWorkGroupCount = 0;      // workgroups per dispatch
   std::uint32_t workgroupSize = 0;          // invocations per workgroup (0: 64)
 };
+
+// The backend an Engine built with `options` uses, and why, without creating it. For Vulkan,
+// Cpu and CpuFast that is the backend asked for ("requested"). For Auto:
+//   * a device selector (options.device, else VKROT_DEVICE) means that device: Vulkan, whatever
+//     its type ("device 'llvmpipe' selected by VKROT_DEVICE"); the Engine then fails as
+//     Backend::Vulkan would if it matches nothing;
+//   * else Vulkan when the automatic choice of listDevices() is a usable hardware GPU (discrete,
+//     integrated or virtual): "hardware GPU: <name> (<type>)";
+//   * else CpuFast: "no hardware GPU; lavapipe is slower" (a CPU device such as lavapipe runs
+//     the kernels several times slower than the fast path), "no usable Vulkan device",
+//     "no Vulkan device", or "no Vulkan driver" when there is no loader or driver at all.
+// Never throws for want of Vulkan; `backend` is never Auto.
+struct BackendChoice {
+  Backend backend;
+  std::string reason;
+};
+BackendChoice resolveBackend(const EngineOptions& options = {});
 
 // A read-write view of points: glm::vec3 (packed xyz) or glm::vec4 (xyzw) elements.
 class PointSpan {
@@ -113,24 +138,31 @@ class ConstPointSpan {
   std::uint32_t stride_;
 };
 
-// Owns a compute device (Backend::Vulkan) or stands for the CPU reference (Backend::Cpu) and
-// runs vkrot's kernels. Each call is synchronous: it validates, copies the data to the device,
-// records all its chunks into one command buffer, submits once, waits, and copies back. Calls
-// larger than the device's maxStorageBufferRange or maxComputeWorkGroupCount are split into
-// chunks automatically. An Engine is not thread-safe; use one per thread.
+// Owns a compute device (Backend::Vulkan), a thread pool (Backend::CpuFast) or stands for the
+// CPU reference (Backend::Cpu) and runs vkrot's kernels. Each call is synchronous. On Vulkan it
+// validates, copies the data to the device, records all its chunks into one command buffer,
+// submits once, waits, and copies back; calls larger than the device's maxStorageBufferRange or
+// maxComputeWorkGroupCount are split into chunks automatically. On CpuFast it validates and runs
+// SIMD loops in place, large calls split over the pool's threads. An Engine is not
+// thread-safe; use one per thread.
 class Engine {
  public:
   // Creates the instance and device (Vulkan) — Error(Kind::NoDevice) says why none could be
-  // used — or nothing (Cpu).
+  // used — the thread pool (CpuFast), or nothing (Cpu). Auto resolves as resolveBackend says;
+  // if it picked a hardware GPU by itself and that device then cannot be set up, it uses
+  // CpuFast and describe() gives the error.
   explicit Engine(const EngineOptions& options = {});
   ~Engine();
   Engine(Engine&&) noexcept;
   Engine& operator=(Engine&&) noexcept;
 
+  // The backend in use: Vulkan, Cpu or CpuFast (Auto is resolved at construction).
   Backend backend() const;
-  // The device in use; nullptr for Backend::Cpu.
+  // The device in use; nullptr for the CPU backends.
   const DeviceInfo* device() const;
-  // One line for humans: "Vulkan: <device name> (<type>, <driver>)" or "CPU reference".
+  // One line for humans: "Vulkan: <device name> (<type>, <driver>)", "CPU reference (scalar)"
+  // or "CPU fast path (<instruction set>, <n> threads)"; with Backend::Auto followed by why,
+  // e.g. "CPU fast path (AVX2, 2 threads): no hardware GPU; lavapipe is slower".
   std::string describe() const;
 
   // --- rotate by one quaternion: p' = q p q^-1 with q normalised in double on the host.

@@ -1,0 +1,67 @@
+// vkrot's CPU fast path: every engine kernel as a SIMD loop (Highway, with run-time dispatch to
+// the best of SSE2 (Highway's EMU128 baseline), SSSE3, SSE4, AVX2 and AVX-512 (Highway's AVX3)
+// on the running CPU) and large calls split over a persistent thread pool. No Vulkan.
+//
+// The formulas are the scalar reference's (src/cpu/reference.cpp), operation for operation, with
+// no FMA contraction (-ffp-contract=off) and no approximate reciprocals, so that:
+//   * rotateUnit, rotateEach, rodrigues, composeEach and composeRight give the very bits of the
+//     float reference (vkrot::ref, Backend::Cpu);
+//   * rodriguesEach, slerpEach and slerpArc replace the library's sin/cos by a polynomial
+//     (range reduction and evaluation in double: error <= 0.51 ULP), the slerp angle's atan2 is
+//     quat.glsl's polynomial with one division, and slerp drops the common 1/sinc(Omega) and
+//     1/Omega factors that the final normalisation removes anyway. They stay within the
+//     reference's bounds (rotate <= 8 FLT_EPSILON |p|; slerp angle <= 4e-7 rad and
+//     | |q| - 1 | <= 4 FLT_EPSILON); tests/cpufast_test.cpp measures the maxima;
+//   * every element is computed on its own: results do not depend on the thread count, on where
+//     a call is split, on an element's position in a SIMD vector, or on the dispatch target.
+// Arguments are not validated here (the engine does that): in == out is allowed (in place),
+// any other overlap is not; quaternions are x, y, z, w; points have `stride` floats (3 packed
+// xyz, 4 xyzw with w copied through).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "cpufast/thread_pool.hpp"
+#include "vkrot/reference.hpp"
+
+namespace vkrot::cpufast {
+
+// p' = rotateUnit(unit, p) for every point (unit: a unit quaternion, normalised by the caller).
+void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float* out,
+                std::size_t n, std::uint32_t stride);
+// p'[i] = rotate(q[i], p[i]): rotation by q[i]/|q[i]|; a zero or non-finite q[i] gives NaN.
+void rotateEach(ThreadPool& pool, const glm::quat* q, const float* in, float* out, std::size_t n,
+                std::uint32_t stride);
+// Rodrigues with a unit axis k, c = cos, s = sin, omc = 1 - cos of the angle.
+void rodrigues(ThreadPool& pool, const glm::vec3& k, float c, float s, float omc, const float* in,
+               float* out, std::size_t n, std::uint32_t stride);
+// Rodrigues by axisAngle[i] = (axis of any length, angle in radians); a zero axis leaves the
+// point unchanged when the angle is 0 and gives NaN otherwise.
+void rodriguesEach(ThreadPool& pool, const glm::vec4* axisAngle, const float* in, float* out,
+                   std::size_t n, std::uint32_t stride);
+// out[i] = slerp(q0[i], q1[i], t[i]); out may be q0 or q1.
+void slerpEach(ThreadPool& pool, const glm::quat* q0, const glm::quat* q1, const float* t,
+               glm::quat* out, std::size_t n, ref::SlerpPath path);
+// out[i] = slerpOnArc(arc, t[i]).
+void slerpArc(ThreadPool& pool, const ref::SlerpArc<float>& arc, const float* t, glm::quat* out,
+              std::size_t n);
+// out[i] = a[i]·b[i]; out may be a or b.
+void composeEach(ThreadPool& pool, const glm::quat* a, const glm::quat* b, glm::quat* out,
+                 std::size_t n);
+// out[i] = a[i]·b; out may be a.
+void composeRight(ThreadPool& pool, const glm::quat* a, const glm::quat& b, glm::quat* out,
+                  std::size_t n);
+
+// The Highway target the kernels dispatch to now: "AVX3", "AVX2", "SSE4", "SSSE3", "EMU128"
+// (hwy::TargetName), and the instruction set it stands for: "AVX-512", "AVX2", "SSE4", "SSSE3",
+// "SSE2".
+const char* targetName();
+const char* instructionSet();
+
+}  // namespace vkrot::cpufast

@@ -1,0 +1,58 @@
+// The arguments of one kernel call, shared by the per-target code (Highway's foreach_target
+// compiles it once per instruction set) and the dispatching wrappers.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace vkrot::cpufast {
+
+// Points: `stride` floats each (3: packed xyz, 4: xyzw).
+struct PointArgs {
+  const float* in;
+  float* out;
+  std::uint32_t stride;
+};
+
+struct RotateUnitArgs {
+  PointArgs points;
+  float qx, qy, qz, qw;
+};
+
+struct RotateEachArgs {
+  PointArgs points;
+  const float* quats;  // x, y, z, w per point
+};
+
+struct RodriguesArgs {
+  PointArgs points;
+  float kx, ky, kz, c, s, omc;
+};
+
+struct RodriguesEachArgs {
+  PointArgs points;
+  const float* axisAngles;  // axis x, y, z, angle per point
+};
+
+struct SlerpEachArgs {
+  const float* q0;
+  const float* q1;
+  const float* t;
+  float* out;
+  bool shortest;
+};
+
+struct SlerpArcArgs {
+  float a[4], b[4];  // unit endpoints, x y z w
+  float omega;
+  const float* t;
+  float* out;
+};
+
+struct ComposeArgs {
+  const float* a;
+  const float* b;  // composeEach: one per element; composeRight: one quaternion
+  float* out;
+};
+
+}  // namespace vkrot::cpufast

@@ -1,0 +1,272 @@
+// Per-target vector building blocks of the CPU fast path (Highway; included once per target by
+// foreach_target, hence the toggling include guard). Each function mirrors the scalar reference
+// (src/cpu/reference.cpp) operation for operation where the comment says so, so that with
+// -ffp-contract=off the lanes get the reference's bits; the trigonometry is vkrot's own.
+
+#if defined(VKROT_CPUFAST_MATH_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef VKROT_CPUFAST_MATH_INL_H_
+#undef VKROT_CPUFAST_MATH_INL_H_
+#else
+#define VKROT_CPUFAST_MATH_INL_H_
+#endif
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <limits>
+
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace vkrot::cpufast::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using VF = hn::Vec<DF>;
+using MF = hn::Mask<DF>;
+
+// Floats in the widest vector of any target (buffers for partial vectors at the end of a range).
+inline constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+
+// ---------------------------------------------------------------- the reference's expressions
+
+// cross3: (a.y b.z - b.y a.z, a.z b.x - b.z a.x, a.x b.y - b.x a.y).
+HWY_INLINE void Cross(VF ax, VF ay, VF az, VF bx, VF by, VF bz, VF& cx, VF& cy, VF& cz) {
+  cx = ay * bz - by * az;
+  cy = az * bx - bz * ax;
+  cz = ax * by - bx * ay;
+}
+
+// dot3 / dot4, summed left to right.
+HWY_INLINE VF Dot3(VF ax, VF ay, VF az, VF bx, VF by, VF bz) { return (ax * bx + ay * by) + az * bz; }
+HWY_INLINE VF Dot4(VF ax, VF ay, VF az, VF aw, VF bx, VF by, VF bz, VF bw) {
+  return ((ax * bx + ay * by) + az * bz) + aw * bw;
+}
+
+// quat_safe_scale's range test for a squared norm.
+HWY_INLINE MF InSafeRange(DF d, VF n2) {
+  return hn::And(n2 >= hn::Set(d, 1e-30f), n2 <= hn::Set(d, 1e30f));
+}
+
+// safeScale: 1 where n2 is in range, else 1 / max |component| (infinite for a zero vector, 0 for
+// an infinite one, so the scaled vector is NaN in both cases).
+HWY_INLINE VF SafeFactor(DF d, MF inRange, VF x, VF y, VF z, VF w) {
+  const VF m = hn::Max(hn::Max(hn::Abs(x), hn::Abs(y)), hn::Max(hn::Abs(z), hn::Abs(w)));
+  return hn::IfThenElse(inRange, hn::Set(d, 1.0f), hn::Set(d, 1.0f) / m);
+}
+
+// q scaled by safeScale(dot4(q, q), q), and its squared norm dot4(s, s). When every lane is in
+// range the factor is 1 and s == q exactly, so skipping the multiplication changes no bit.
+HWY_INLINE VF SafeScaled4(DF d, VF& x, VF& y, VF& z, VF& w) {
+  const VF n2 = Dot4(x, y, z, w, x, y, z, w);
+  const MF ok = InSafeRange(d, n2);
+  if (HWY_LIKELY(hn::AllTrue(d, ok))) return n2;
+  const VF f = SafeFactor(d, ok, x, y, z, w);
+  x = x * f;
+  y = y * f;
+  z = z * f;
+  w = w * f;
+  return Dot4(x, y, z, w, x, y, z, w);
+}
+
+HWY_INLINE VF SafeScaled3(DF d, VF& x, VF& y, VF& z) {
+  const VF n2 = Dot3(x, y, z, x, y, z);
+  const MF ok = InSafeRange(d, n2);
+  if (HWY_LIKELY(hn::AllTrue(d, ok))) return n2;
+  const VF f = SafeFactor(d, ok, x, y, z, hn::Zero(d));
+  x = x * f;
+  y = y * f;
+  z = z * f;
+  return Dot3(x, y, z, x, y, z);
+}
+
+// q/|q| as a reciprocal times q: the reference divides each component instead, which rounds the
+// components differently but points the same way (the reciprocal's rounding is common to all
+// four); | |q| - 1 | <= 2.5 eps instead of 1.5. Zero or non-finite q -> NaN.
+HWY_INLINE void Normalize4(DF d, VF& x, VF& y, VF& z, VF& w) {
+  const VF n2 = SafeScaled4(d, x, y, z, w);
+  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(n2);
+  x = x * inv;
+  y = y * inv;
+  z = z * inv;
+  w = w * inv;
+}
+
+// ---------------------------------------------------------------- trigonometry
+
+// Arguments beyond this take the scalar path: the Cody-Waite reduction below is exact for
+// |x| / (pi/2) < 2^16 (j * kPio2Hi then fits 49 bits).
+inline constexpr float kReduceLimit = 1e5f;
+
+// sin, cos and 1 - cos of x (double lanes, |x| <= kReduceLimit): x = j pi/2 + r with
+// |r| <= pi/4 (pi/2 in two parts, fdlibm's pio2_1 and pio2_1t, so r is exact to ~1e-20), then
+// Taylor polynomials in r (truncation < 1e-11 relative), so rounded to float the results are
+// within 0.51 ULP. 1 - cos is taken from its own series near 0, where 1 - cos would cancel.
+template <class DD>
+HWY_INLINE void SinCosOmcDouble(DD dd, hn::Vec<DD> x, hn::Vec<DD>& s, hn::Vec<DD>& c,
+                                hn::Vec<DD>& omc) {
+  using VD = hn::Vec<DD>;
+  const hn::RebindToSigned<DD> di;
+  const VD kMagic = hn::Set(dd, 6755399441055744.0);  // 1.5 * 2^52: adding it rounds to integer
+  const VD shifted = x * hn::Set(dd, 0.63661977236758134308) + kMagic;
+  const VD j = shifted - kMagic;
+  const auto q = hn::BitCast(di, shifted);  // low bits: j mod 4 (also for negative j)
+  const VD r = (x - j * hn::Set(dd, 1.57079632673412561417e+00)) - j * hn::Set(dd, 6.07710050650619224932e-11);
+  const VD z = r * r;
+  const VD ps = (((hn::Set(dd, -2.5052108385441719e-8) * z + hn::Set(dd, 2.7557319223985891e-6)) * z +
+                  hn::Set(dd, -1.9841269841269841e-4)) * z + hn::Set(dd, 8.3333333333333333e-3)) * z +
+                hn::Set(dd, -1.6666666666666667e-1);
+  const VD sr = r + (r * z) * ps;
+  const VD pc = ((((hn::Set(dd, -2.0876756987868099e-9) * z + hn::Set(dd, 2.7557319223985891e-7)) * z +
+                   hn::Set(dd, -2.4801587301587302e-5)) * z + hn::Set(dd, 1.3888888888888889e-3)) * z +
+                 hn::Set(dd, -4.1666666666666667e-2)) * z + hn::Set(dd, 0.5);
+  const VD omcr = z * pc;  // 1 - cos r
+  const VD cr = hn::Set(dd, 1.0) - omcr;
+  const auto odd = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 1)));
+  const auto half = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 2)));
+  const auto quadrant0 = hn::RebindMask(dd, hn::And(q, hn::Set(di, 3)) == hn::Zero(di));
+  // sin x: S, C, -S, -C; cos x: C, -S, -C, S for j mod 4 = 0, 1, 2, 3.
+  const VD sinBase = hn::IfThenElse(odd, cr, sr);
+  s = hn::IfThenElse(half, hn::Neg(sinBase), sinBase);
+  const VD cosBase = hn::IfThenElse(odd, sr, cr);
+  c = hn::IfThenElse(hn::Xor(odd, half), hn::Neg(cosBase), cosBase);
+  omc = hn::IfThenElse(quadrant0, omcr, hn::Set(dd, 1.0) - c);
+}
+
+// The scalar path for lanes beyond kReduceLimit (and +-Inf): the C library in double.
+HWY_NOINLINE inline void SinCosOmcLarge(DF d, VF x, VF& s, VF& c, VF& omc) {
+  alignas(64) float xs[kMaxLanes], ss[kMaxLanes], cs[kMaxLanes], os[kMaxLanes];
+  hn::Store(x, d, xs);
+  hn::Store(s, d, ss);
+  hn::Store(c, d, cs);
+  hn::Store(omc, d, os);
+  for (std::size_t i = 0; i < hn::Lanes(d); ++i) {
+    if (!(std::abs(xs[i]) > kReduceLimit)) continue;
+    const double v = xs[i], h = std::sin(0.5 * v);
+    ss[i] = static_cast<float>(std::sin(v));
+    cs[i] = static_cast<float>(std::cos(v));
+    os[i] = static_cast<float>(2.0 * h * h);
+  }
+  s = hn::Load(d, ss);
+  c = hn::Load(d, cs);
+  omc = hn::Load(d, os);
+}
+
+// sin x, cos x and 1 - cos x of float lanes, each within 0.51 ULP (|x| <= kReduceLimit; beyond,
+// the C library's double sin/cos rounded to float). NaN -> NaN, +-Inf -> NaN.
+HWY_INLINE void SinCosOmc(DF d, VF x, VF& s, VF& c, VF& omc) {
+#if HWY_TARGET == HWY_SCALAR
+  const hn::Rebind<double, DF> dd;
+  hn::Vec<decltype(dd)> sd, cd, od;
+  SinCosOmcDouble(dd, hn::PromoteTo(dd, x), sd, cd, od);
+  s = hn::DemoteTo(d, sd);
+  c = hn::DemoteTo(d, cd);
+  omc = hn::DemoteTo(d, od);
+#else
+  const hn::Half<DF> dh;
+  const hn::Rebind<double, decltype(dh)> dd;
+  hn::Vec<decltype(dd)> sl, cl, ol, su, cu, ou;
+  SinCosOmcDouble(dd, hn::PromoteTo(dd, hn::LowerHalf(dh, x)), sl, cl, ol);
+  SinCosOmcDouble(dd, hn::PromoteTo(dd, hn::UpperHalf(dh, x)), su, cu, ou);
+  s = hn::Combine(d, hn::DemoteTo(dh, su), hn::DemoteTo(dh, sl));
+  c = hn::Combine(d, hn::DemoteTo(dh, cu), hn::DemoteTo(dh, cl));
+  omc = hn::Combine(d, hn::DemoteTo(dh, ou), hn::DemoteTo(dh, ol));
+#endif
+  if (HWY_UNLIKELY(!hn::AllFalse(d, hn::Abs(x) > hn::Set(d, kReduceLimit)))) {
+    SinCosOmcLarge(d, x, s, c, omc);
+  }
+}
+
+// sin x alone, as SinCosOmc.
+template <class DD>
+HWY_INLINE hn::Vec<DD> SinDouble(DD dd, hn::Vec<DD> x) {
+  using VD = hn::Vec<DD>;
+  const hn::RebindToSigned<DD> di;
+  const VD kMagic = hn::Set(dd, 6755399441055744.0);
+  const VD shifted = x * hn::Set(dd, 0.63661977236758134308) + kMagic;
+  const VD j = shifted - kMagic;
+  const auto q = hn::BitCast(di, shifted);
+  const VD r = (x - j * hn::Set(dd, 1.57079632673412561417e+00)) - j * hn::Set(dd, 6.07710050650619224932e-11);
+  const VD z = r * r;
+  const VD ps = (((hn::Set(dd, -2.5052108385441719e-8) * z + hn::Set(dd, 2.7557319223985891e-6)) * z +
+                  hn::Set(dd, -1.9841269841269841e-4)) * z + hn::Set(dd, 8.3333333333333333e-3)) * z +
+                hn::Set(dd, -1.6666666666666667e-1);
+  const VD sr = r + (r * z) * ps;
+  const VD pc = ((((hn::Set(dd, -2.0876756987868099e-9) * z + hn::Set(dd, 2.7557319223985891e-7)) * z +
+                   hn::Set(dd, -2.4801587301587302e-5)) * z + hn::Set(dd, 1.3888888888888889e-3)) * z +
+                 hn::Set(dd, -4.1666666666666667e-2)) * z + hn::Set(dd, 0.5);
+  const VD cr = hn::Set(dd, 1.0) - z * pc;
+  const auto odd = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 1)));
+  const auto half = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 2)));
+  const VD base = hn::IfThenElse(odd, cr, sr);
+  return hn::IfThenElse(half, hn::Neg(base), base);
+}
+
+HWY_NOINLINE inline VF SinLarge(DF d, VF x, VF s) {
+  alignas(64) float xs[kMaxLanes], ss[kMaxLanes];
+  hn::Store(x, d, xs);
+  hn::Store(s, d, ss);
+  for (std::size_t i = 0; i < hn::Lanes(d); ++i) {
+    if (std::abs(xs[i]) > kReduceLimit) ss[i] = static_cast<float>(std::sin(double(xs[i])));
+  }
+  return hn::Load(d, ss);
+}
+
+HWY_INLINE VF Sin(DF d, VF x) {
+#if HWY_TARGET == HWY_SCALAR
+  const hn::Rebind<double, DF> dd;
+  const VF s = hn::DemoteTo(d, SinDouble(dd, hn::PromoteTo(dd, x)));
+#else
+  const hn::Half<DF> dh;
+  const hn::Rebind<double, decltype(dh)> dd;
+  const auto lo = SinDouble(dd, hn::PromoteTo(dd, hn::LowerHalf(dh, x)));
+  const auto hi = SinDouble(dd, hn::PromoteTo(dd, hn::UpperHalf(dh, x)));
+  const VF s = hn::Combine(d, hn::DemoteTo(dh, hi), hn::DemoteTo(dh, lo));
+#endif
+  if (HWY_UNLIKELY(!hn::AllFalse(d, hn::Abs(x) > hn::Set(d, kReduceLimit)))) return SinLarge(d, x, s);
+  return s;
+}
+
+// quat_atan_core: atan z for |z| <= tan(pi/8), Cephes' atanf polynomial, as in quat.glsl.
+HWY_INLINE VF AtanCore(DF d, VF z) {
+  const VF z2 = z * z;
+  const VF p = ((hn::Set(d, 8.05374449538e-2f) * z2 - hn::Set(d, 1.38776856032e-1f)) * z2 +
+                hn::Set(d, 1.99777106478e-1f)) * z2 - hn::Set(d, 3.33329491539e-1f);
+  return z + z * z2 * p;
+}
+
+// quat_atan2_nonneg (atan2 for y, x >= 0, in [0, pi/2]; atan2(0, 0) = 0) with the same
+// polynomial and one division instead of two: for min/max > tan(pi/8) the reference reduces
+// z = y/x by (z - 1)/(z + 1) = (y - x)/(y + x), which is computed here directly, and the case
+// y > x, pi/2 - (pi/4 + atan_core((x - y)/(x + y))), is pi/4 + atan_core((y - x)/(y + x)) since
+// the core is odd. Fewer roundings than the reference; the same bound (<= 3.5 ULP).
+HWY_INLINE VF Atan2NonNegative(DF d, VF y, VF x) {
+  const VF lo = hn::Min(y, x), hi = hn::Max(y, x);
+  const MF mid = lo > hn::Set(d, 0.41421356237f) * hi;
+  const VF num = hn::IfThenElse(mid, y - x, lo);
+  const VF den = hn::IfThenElse(mid, y + x, hi);
+  const VF core = AtanCore(d, num / den);
+  const VF pi4 = hn::Set(d, 0.78539816339744830962f);
+  const VF pi2 = hn::Set(d, 1.57079632679489661923f);
+  const VF a = hn::IfThenElse(mid, pi4 + core, hn::IfThenElse(y <= x, core, pi2 - core));
+  return hn::IfThenElse(hi == hn::Zero(d), hn::Zero(d), a);
+}
+
+// ---------------------------------------------------------------- loops
+
+// Calls block(i) for every whole vector of elements in [begin, end) and tail(i, count) for the
+// rest (count < Lanes). Tails run the same vector code on a copy padded with zeros, so every
+// element gets the same bits wherever it sits.
+template <class Block, class Tail>
+HWY_INLINE void ForEachVector(DF d, std::size_t begin, std::size_t end, const Block& block,
+                              const Tail& tail) {
+  const std::size_t n = hn::Lanes(d);
+  std::size_t i = begin;
+  for (; i + n <= end; i += n) block(i);
+  if (i < end) tail(i, end - i);
+}
+
+}  // namespace vkrot::cpufast::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // VKROT_CPUFAST_MATH_INL_H_

@@ -1,0 +1,193 @@
+// The quaternion kernels of the CPU fast path (slerp element-wise and along one arc, compose
+// element-wise and with one right factor), compiled once per SIMD target by Highway's
+// foreach_target and dispatched at run time.
+#include <cstddef>
+#include <cstring>
+
+#include "cpufast/cpufast.hpp"
+#include "cpufast/kernel_args.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "cpufast/quat_kernels.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+#include "cpufast/math-inl.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace vkrot::cpufast::HWY_NAMESPACE {
+namespace {
+
+struct Quats {
+  VF x, y, z, w;
+};
+
+HWY_INLINE Quats LoadQuats(DF d, const float* HWY_RESTRICT p) {
+  Quats q;
+  hn::LoadInterleaved4(d, p, q.x, q.y, q.z, q.w);
+  return q;
+}
+
+HWY_INLINE void StoreQuats(DF d, const Quats& q, float* HWY_RESTRICT p) {
+  hn::StoreInterleaved4(q.x, q.y, q.z, q.w, d, p);
+}
+
+// Slerp weights without the reference's common factors. The reference's
+// w0 = u sinc(u Omega) / sinc(Omega) equals sin(u Omega) / sin(Omega) (likewise w1 with t), and
+// the result is normalised, so any positive factor common to both weights can go: here
+// w0 = sin(u Omega) / Omega, w1 = sin(t Omega) / Omega (both sin(x) within 0.51 ULP, the same
+// rounding of 1/Omega in both), and u and t themselves below Omega = 1e-30, where the sinc
+// quotients are 1 to float precision (and where 1/Omega would overflow).
+HWY_INLINE void SlerpWeights(DF d, VF omega, VF invOmega, MF tiny, VF t, VF& w0, VF& w1) {
+  const VF u = hn::Set(d, 1.0f) - t;
+  w0 = hn::IfThenElse(tiny, u, Sin(d, u * omega) * invOmega);
+  w1 = hn::IfThenElse(tiny, t, Sin(d, t * omega) * invOmega);
+}
+
+// normalize(w0 a + w1 b), written to out.
+HWY_INLINE void StoreBlend(DF d, VF w0, const Quats& a, VF w1, const Quats& b, float* HWY_RESTRICT out) {
+  Quats r{w0 * a.x + w1 * b.x, w0 * a.y + w1 * b.y, w0 * a.z + w1 * b.z, w0 * a.w + w1 * b.w};
+  Normalize4(d, r.x, r.y, r.z, r.w);
+  StoreQuats(d, r, out);
+}
+
+// quat_slerp: normalised endpoints, b flipped for the shortest path when dot < 0,
+// Omega = 2 atan2(|b - a|, |b + a|).
+HWY_INLINE void SlerpVector(DF d, bool shortest, const float* HWY_RESTRICT q0,
+                            const float* HWY_RESTRICT q1, const float* HWY_RESTRICT tp,
+                            float* HWY_RESTRICT out) {
+  Quats a = LoadQuats(d, q0), b = LoadQuats(d, q1);
+  const VF t = hn::LoadU(d, tp);
+  Normalize4(d, a.x, a.y, a.z, a.w);
+  Normalize4(d, b.x, b.y, b.z, b.w);
+  if (shortest) {
+    const MF flip = Dot4(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w) < hn::Zero(d);
+    b = {hn::IfThenElse(flip, hn::Neg(b.x), b.x), hn::IfThenElse(flip, hn::Neg(b.y), b.y),
+         hn::IfThenElse(flip, hn::Neg(b.z), b.z), hn::IfThenElse(flip, hn::Neg(b.w), b.w)};
+  }
+  const VF dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z, dw = b.w - a.w;
+  const VF sx = b.x + a.x, sy = b.y + a.y, sz = b.z + a.z, sw = b.w + a.w;
+  const VF omega = hn::Set(d, 2.0f) * Atan2NonNegative(d, hn::Sqrt(Dot4(dx, dy, dz, dw, dx, dy, dz, dw)),
+                                                       hn::Sqrt(Dot4(sx, sy, sz, sw, sx, sy, sz, sw)));
+  VF w0, w1;
+  SlerpWeights(d, omega, hn::Set(d, 1.0f) / omega, omega < hn::Set(d, 1e-30f), t, w0, w1);
+  StoreBlend(d, w0, a, w1, b, out);
+}
+
+}  // namespace
+
+void SlerpEachRange(const SlerpEachArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  ForEachVector(
+      d, begin, end,
+      [&](std::size_t i) { SlerpVector(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) {
+        alignas(64) float q0[4 * kMaxLanes] = {}, q1[4 * kMaxLanes] = {}, t[kMaxLanes] = {};
+        alignas(64) float out[4 * kMaxLanes];
+        std::memcpy(q0, a.q0 + 4 * i, 4 * count * sizeof(float));
+        std::memcpy(q1, a.q1 + 4 * i, 4 * count * sizeof(float));
+        std::memcpy(t, a.t + i, count * sizeof(float));
+        SlerpVector(d, a.shortest, q0, q1, t, out);
+        std::memcpy(a.out + 4 * i, out, 4 * count * sizeof(float));
+      });
+}
+
+void SlerpArcRange(const SlerpArcArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  const Quats qa{hn::Set(d, a.a[0]), hn::Set(d, a.a[1]), hn::Set(d, a.a[2]), hn::Set(d, a.a[3])};
+  const Quats qb{hn::Set(d, a.b[0]), hn::Set(d, a.b[1]), hn::Set(d, a.b[2]), hn::Set(d, a.b[3])};
+  const VF omega = hn::Set(d, a.omega);
+  const VF invOmega = hn::Set(d, 1.0f / a.omega);
+  const MF tiny = omega < hn::Set(d, 1e-30f);
+  const auto vector = [&](const float* HWY_RESTRICT tp, float* HWY_RESTRICT out) {
+    VF w0, w1;
+    SlerpWeights(d, omega, invOmega, tiny, hn::LoadU(d, tp), w0, w1);
+    StoreBlend(d, w0, qa, w1, qb, out);
+  };
+  ForEachVector(
+      d, begin, end, [&](std::size_t i) { vector(a.t + i, a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) {
+        alignas(64) float t[kMaxLanes] = {}, out[4 * kMaxLanes];
+        std::memcpy(t, a.t + i, count * sizeof(float));
+        vector(t, out);
+        std::memcpy(a.out + 4 * i, out, 4 * count * sizeof(float));
+      });
+}
+
+namespace {
+
+// multiply(a, b): c = a.xyz x b.xyz; (a.w b.xyz + b.w a.xyz + c, a.w b.w - dot3(a.xyz, b.xyz)).
+HWY_INLINE void StoreProduct(DF d, const Quats& a, const Quats& b, float* HWY_RESTRICT out) {
+  VF cx, cy, cz;
+  Cross(a.x, a.y, a.z, b.x, b.y, b.z, cx, cy, cz);
+  const Quats r{(a.w * b.x + b.w * a.x) + cx, (a.w * b.y + b.w * a.y) + cy,
+                (a.w * b.z + b.w * a.z) + cz, a.w * b.w - Dot3(a.x, a.y, a.z, b.x, b.y, b.z)};
+  StoreQuats(d, r, out);
+}
+
+}  // namespace
+
+void ComposeEachRange(const ComposeArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  ForEachVector(
+      d, begin, end,
+      [&](std::size_t i) { StoreProduct(d, LoadQuats(d, a.a + 4 * i), LoadQuats(d, a.b + 4 * i), a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) {
+        alignas(64) float qa[4 * kMaxLanes] = {}, qb[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
+        std::memcpy(qa, a.a + 4 * i, 4 * count * sizeof(float));
+        std::memcpy(qb, a.b + 4 * i, 4 * count * sizeof(float));
+        StoreProduct(d, LoadQuats(d, qa), LoadQuats(d, qb), out);
+        std::memcpy(a.out + 4 * i, out, 4 * count * sizeof(float));
+      });
+}
+
+void ComposeRightRange(const ComposeArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  const Quats b{hn::Set(d, a.b[0]), hn::Set(d, a.b[1]), hn::Set(d, a.b[2]), hn::Set(d, a.b[3])};
+  ForEachVector(
+      d, begin, end, [&](std::size_t i) { StoreProduct(d, LoadQuats(d, a.a + 4 * i), b, a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) {
+        alignas(64) float qa[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
+        std::memcpy(qa, a.a + 4 * i, 4 * count * sizeof(float));
+        StoreProduct(d, LoadQuats(d, qa), b, out);
+        std::memcpy(a.out + 4 * i, out, 4 * count * sizeof(float));
+      });
+}
+
+}  // namespace vkrot::cpufast::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace vkrot::cpufast {
+
+HWY_EXPORT(SlerpEachRange);
+HWY_EXPORT(SlerpArcRange);
+HWY_EXPORT(ComposeEachRange);
+HWY_EXPORT(ComposeRightRange);
+
+void slerpEach(ThreadPool& pool, const glm::quat* q0, const glm::quat* q1, const float* t,
+               glm::quat* out, std::size_t n, ref::SlerpPath path) {
+  const SlerpEachArgs a{reinterpret_cast<const float*>(q0), reinterpret_cast<const float*>(q1), t, reinterpret_cast<float*>(out), path == ref::SlerpPath::Shortest};
+  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(SlerpEachRange)(a, b, e); });
+}
+
+void slerpArc(ThreadPool& pool, const ref::SlerpArc<float>& arc, const float* t, glm::quat* out,
+              std::size_t n) {
+  const SlerpArcArgs a{{arc.a.x, arc.a.y, arc.a.z, arc.a.w}, {arc.b.x, arc.b.y, arc.b.z, arc.b.w},
+                       arc.omega, t, reinterpret_cast<float*>(out)};
+  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(SlerpArcRange)(a, b, e); });
+}
+
+void composeEach(ThreadPool& pool, const glm::quat* a, const glm::quat* b, glm::quat* out,
+                 std::size_t n) {
+  const ComposeArgs args{reinterpret_cast<const float*>(a), reinterpret_cast<const float*>(b), reinterpret_cast<float*>(out)};
+  forRange(pool, n, [&](std::size_t s, std::size_t e) { HWY_DYNAMIC_DISPATCH(ComposeEachRange)(args, s, e); });
+}
+
+void composeRight(ThreadPool& pool, const glm::quat* a, const glm::quat& b, glm::quat* out,
+                  std::size_t n) {
+  const ComposeArgs args{reinterpret_cast<const float*>(a), &b.x, reinterpret_cast<float*>(out)};
+  forRange(pool, n, [&](std::size_t s, std::size_t e) { HWY_DYNAMIC_DISPATCH(ComposeRightRange)(args, s, e); });
+}
+
+}  // namespace vkrot::cpufast
+#endif  // HWY_ONCE
