@@ -37,6 +37,7 @@ add_subdirectory(src/cpufast)
 add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
 add_subdirectory(src/cli)
+add_subdirectory(bench)
 
 if(VKROT_BUILD_TESTS)
   enable_testing()

@@ -6,12 +6,14 @@
 // no FMA contraction (-ffp-contract=off) and no approximate reciprocals, so that:
 //   * rotateUnit, rotateEach, rodrigues, composeEach and composeRight give the very bits of the
 //     float reference (vkrot::ref, Backend::Cpu);
-//   * rodriguesEach, slerpEach and slerpArc replace the library's sin/cos by a polynomial
-//     (range reduction and evaluation in double: error <= 0.51 ULP), the slerp angle's atan2 is
-//     quat.glsl's polynomial with one division, and slerp drops the common 1/sinc(Omega) and
-//     1/Omega factors that the final normalisation removes anyway. They stay within the
-//     reference's bounds (rotate <= 8 FLT_EPSILON |p|; slerp angle <= 4e-7 rad and
-//     | |q| - 1 | <= 4 FLT_EPSILON); tests/cpufast_test.cpp measures the maxima;
+//   * rodriguesEach, slerpEach and slerpArc replace the C library's sin/cos by polynomials
+//     (rodriguesEach: reduction and series in double, <= 0.51 ULP; slerp: a float series for
+//     |x| <= pi/2, <= 2.04 ULP, the double path beyond), the slerp angle's atan2 is quat.glsl's
+//     polynomial with one division instead of two, and slerp's weights are sin(u Omega)/Omega
+//     and sin(t Omega)/Omega: the reference's common factor 1/sinc(Omega) is left to the final
+//     normalisation. They stay within the reference's bounds (rotate <= 8 FLT_EPSILON |p|;
+//     slerp angle <= 4e-7 rad, | |q| - 1 | <= 4 FLT_EPSILON); tests/cpufast_test.cpp prints the
+//     measured maxima;
 //   * every element is computed on its own: results do not depend on the thread count, on where
 //     a call is split, on an element's position in a SIMD vector, or on the dispatch target.
 // Arguments are not validated here (the engine does that): in == out is allowed (in place),

@@ -3,6 +3,7 @@
 // foreach_target and dispatched at run time.
 #include <cstddef>
 #include <cstring>
+#include <type_traits>
 
 #include "cpufast/cpufast.hpp"
 #include "cpufast/kernel_args.hpp"
@@ -43,72 +44,93 @@ HWY_INLINE void SlerpWeights(DF d, VF omega, VF invOmega, MF tiny, VF t, VF& w0,
   w1 = hn::IfThenElse(tiny, t, Sin(d, t * omega) * invOmega);
 }
 
-// normalize(w0 a + w1 b), written to out.
-HWY_INLINE void StoreBlend(DF d, VF w0, const Quats& a, VF w1, const Quats& b, float* HWY_RESTRICT out) {
+// normalize(w0 a + w1 b).
+HWY_INLINE Quats Blend(DF d, VF w0, const Quats& a, VF w1, const Quats& b) {
   Quats r{w0 * a.x + w1 * b.x, w0 * a.y + w1 * b.y, w0 * a.z + w1 * b.z, w0 * a.w + w1 * b.w};
   Normalize4(d, r.x, r.y, r.z, r.w);
-  StoreQuats(d, r, out);
+  return r;
 }
 
-// quat_slerp: normalised endpoints, b flipped for the shortest path when dot < 0,
-// Omega = 2 atan2(|b - a|, |b + a|).
-HWY_INLINE void SlerpVector(DF d, bool shortest, const float* HWY_RESTRICT q0,
-                            const float* HWY_RESTRICT q1, const float* HWY_RESTRICT tp,
-                            float* HWY_RESTRICT out) {
-  Quats a = LoadQuats(d, q0), b = LoadQuats(d, q1);
-  const VF t = hn::LoadU(d, tp);
-  Normalize4(d, a.x, a.y, a.z, a.w);
-  Normalize4(d, b.x, b.y, b.z, b.w);
-  if (shortest) {
-    const MF flip = Dot4(a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w) < hn::Zero(d);
-    b = {hn::IfThenElse(flip, hn::Neg(b.x), b.x), hn::IfThenElse(flip, hn::Neg(b.y), b.y),
-         hn::IfThenElse(flip, hn::Neg(b.z), b.z), hn::IfThenElse(flip, hn::Neg(b.w), b.w)};
+// kUnroll is how many vectors one call handles, stage by stage (see ForEachVectorUnrolled).
+inline constexpr int kUnroll = 8;
+
+// quat_slerp on K vectors: normalised endpoints, b flipped for the shortest path when dot < 0,
+// Omega = 2 atan2(|b - a|, |b + a|), then the weights.
+template <int K>
+HWY_INLINE void SlerpVectors(DF d, bool shortest, const float* HWY_RESTRICT q0,
+                             const float* HWY_RESTRICT q1, const float* HWY_RESTRICT tp,
+                             float* HWY_RESTRICT out) {
+  const std::size_t n = hn::Lanes(d);
+  Quats a[K], b[K];
+  VF t[K], omega[K], w0[K], w1[K];
+  for (int k = 0; k < K; ++k) {
+    a[k] = LoadQuats(d, q0 + 4 * n * k);
+    b[k] = LoadQuats(d, q1 + 4 * n * k);
+    t[k] = hn::LoadU(d, tp + n * k);
   }
-  const VF dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z, dw = b.w - a.w;
-  const VF sx = b.x + a.x, sy = b.y + a.y, sz = b.z + a.z, sw = b.w + a.w;
-  const VF omega = hn::Set(d, 2.0f) * Atan2NonNegative(d, hn::Sqrt(Dot4(dx, dy, dz, dw, dx, dy, dz, dw)),
-                                                       hn::Sqrt(Dot4(sx, sy, sz, sw, sx, sy, sz, sw)));
-  VF w0, w1;
-  SlerpWeights(d, omega, hn::Set(d, 1.0f) / omega, omega < hn::Set(d, 1e-30f), t, w0, w1);
-  StoreBlend(d, w0, a, w1, b, out);
+  for (int k = 0; k < K; ++k) Normalize4(d, a[k].x, a[k].y, a[k].z, a[k].w);
+  for (int k = 0; k < K; ++k) Normalize4(d, b[k].x, b[k].y, b[k].z, b[k].w);
+  if (shortest) {
+    for (int k = 0; k < K; ++k) {
+      // b = -b where dot(a, b) < 0: flip the sign bits.
+      const VF sign = hn::IfThenElseZero(
+          Dot4(a[k].x, a[k].y, a[k].z, a[k].w, b[k].x, b[k].y, b[k].z, b[k].w) < hn::Zero(d), hn::Set(d, -0.0f));
+      b[k] = {hn::Xor(b[k].x, sign), hn::Xor(b[k].y, sign), hn::Xor(b[k].z, sign), hn::Xor(b[k].w, sign)};
+    }
+  }
+  for (int k = 0; k < K; ++k) {
+    const VF dx = b[k].x - a[k].x, dy = b[k].y - a[k].y, dz = b[k].z - a[k].z, dw = b[k].w - a[k].w;
+    const VF sx = b[k].x + a[k].x, sy = b[k].y + a[k].y, sz = b[k].z + a[k].z, sw = b[k].w + a[k].w;
+    omega[k] = hn::Set(d, 2.0f) * Atan2NonNegative(d, hn::Sqrt(Dot4(dx, dy, dz, dw, dx, dy, dz, dw)),
+                                                   hn::Sqrt(Dot4(sx, sy, sz, sw, sx, sy, sz, sw)));
+  }
+  for (int k = 0; k < K; ++k) {
+    SlerpWeights(d, omega[k], hn::Set(d, 1.0f) / omega[k], omega[k] < hn::Set(d, 1e-30f), t[k], w0[k], w1[k]);
+  }
+  for (int k = 0; k < K; ++k) StoreQuats(d, Blend(d, w0[k], a[k], w1[k], b[k]), out + 4 * n * k);
 }
 
 }  // namespace
 
 void SlerpEachRange(const SlerpEachArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
-  ForEachVector(
+  ForEachVectorUnrolled<kUnroll>(
       d, begin, end,
-      [&](std::size_t i) { SlerpVector(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) { SlerpVectors<kUnroll>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) { SlerpVectors<1>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
       [&](std::size_t i, std::size_t count) {
         alignas(64) float q0[4 * kMaxLanes] = {}, q1[4 * kMaxLanes] = {}, t[kMaxLanes] = {};
         alignas(64) float out[4 * kMaxLanes];
         std::memcpy(q0, a.q0 + 4 * i, 4 * count * sizeof(float));
         std::memcpy(q1, a.q1 + 4 * i, 4 * count * sizeof(float));
         std::memcpy(t, a.t + i, count * sizeof(float));
-        SlerpVector(d, a.shortest, q0, q1, t, out);
+        SlerpVectors<1>(d, a.shortest, q0, q1, t, out);
         std::memcpy(a.out + 4 * i, out, 4 * count * sizeof(float));
       });
 }
 
 void SlerpArcRange(const SlerpArcArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
+  const std::size_t n = hn::Lanes(d);
   const Quats qa{hn::Set(d, a.a[0]), hn::Set(d, a.a[1]), hn::Set(d, a.a[2]), hn::Set(d, a.a[3])};
   const Quats qb{hn::Set(d, a.b[0]), hn::Set(d, a.b[1]), hn::Set(d, a.b[2]), hn::Set(d, a.b[3])};
   const VF omega = hn::Set(d, a.omega);
   const VF invOmega = hn::Set(d, 1.0f / a.omega);
   const MF tiny = omega < hn::Set(d, 1e-30f);
-  const auto vector = [&](const float* HWY_RESTRICT tp, float* HWY_RESTRICT out) {
-    VF w0, w1;
-    SlerpWeights(d, omega, invOmega, tiny, hn::LoadU(d, tp), w0, w1);
-    StoreBlend(d, w0, qa, w1, qb, out);
+  const auto vectors = [&]<int K>(std::integral_constant<int, K>, const float* HWY_RESTRICT tp,
+                                  float* HWY_RESTRICT out) {
+    VF w0[K], w1[K];
+    for (int k = 0; k < K; ++k) SlerpWeights(d, omega, invOmega, tiny, hn::LoadU(d, tp + n * k), w0[k], w1[k]);
+    for (int k = 0; k < K; ++k) StoreQuats(d, Blend(d, w0[k], qa, w1[k], qb), out + 4 * n * k);
   };
-  ForEachVector(
-      d, begin, end, [&](std::size_t i) { vector(a.t + i, a.out + 4 * i); },
+  ForEachVectorUnrolled<kUnroll>(
+      d, begin, end,
+      [&](std::size_t i) { vectors(std::integral_constant<int, kUnroll>(), a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) { vectors(std::integral_constant<int, 1>(), a.t + i, a.out + 4 * i); },
       [&](std::size_t i, std::size_t count) {
         alignas(64) float t[kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(t, a.t + i, count * sizeof(float));
-        vector(t, out);
+        vectors(std::integral_constant<int, 1>(), t, out);
         std::memcpy(a.out + 4 * i, out, 4 * count * sizeof(float));
       });
 }
