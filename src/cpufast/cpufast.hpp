@@ -1,6 +1,7 @@
 // vkrot's CPU fast path: every engine kernel as a SIMD loop (Highway, with run-time dispatch to
-// the best of SSE2 (Highway's EMU128 baseline), SSSE3, SSE4, AVX2 and AVX-512 (Highway's AVX3)
-// on the running CPU) and large calls split over a persistent thread pool. No Vulkan.
+// the best of AVX-512 (Highway's AVX3), AVX2, SSE4, SSSE3 and the x86-64 baseline (Highway's
+// SCALAR with GCC < 12.3, else EMU128) on the running CPU) and large calls split over a
+// persistent thread pool. No Vulkan.
 //
 // The formulas are the scalar reference's (src/cpu/reference.cpp), operation for operation, with
 // no FMA contraction (-ffp-contract=off) and no approximate reciprocals, so that:
@@ -60,9 +61,9 @@ void composeEach(ThreadPool& pool, const glm::quat* a, const glm::quat* b, glm::
 void composeRight(ThreadPool& pool, const glm::quat* a, const glm::quat& b, glm::quat* out,
                   std::size_t n);
 
-// The Highway target the kernels dispatch to now: "AVX3", "AVX2", "SSE4", "SSSE3", "EMU128"
+// The Highway target the kernels dispatch to now: "AVX3", "AVX2", "SSE4", "SSSE3", "SCALAR"
 // (hwy::TargetName), and the instruction set it stands for: "AVX-512", "AVX2", "SSE4", "SSSE3",
-// "SSE2".
+// "scalar SSE2".
 const char* targetName();
 const char* instructionSet();
 

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -25,8 +26,102 @@ using DF = hn::ScalableTag<float>;
 using VF = hn::Vec<DF>;
 using MF = hn::Mask<DF>;
 
+// For the lambdas that kernels hand to the loops below: GCC does not always inline a lambda
+// that is called from two places (the main loop and the tail), and an out-of-line call per
+// vector spills every captured constant.
+#define VKROT_LAMBDA_INLINE __attribute__((always_inline))
+
 // Floats in the widest vector of any target (buffers for partial vectors at the end of a range).
 inline constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+
+// ---------------------------------------------------------------- interleaved loads and stores
+
+// Points and quaternions are arrays of 3 or 4 floats; the kernels work on one vector per
+// component. Highway's LoadInterleaved3/4 and StoreInterleaved3/4 do that on every target; on
+// AVX-512 they take 29 (3) and 60 (4) shuffles per 16 elements, two-source permutes
+// (vpermt2ps) take 12 and 16, which is what keeps rotate at memory speed.
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+
+namespace detail {
+// permutex2var(a, idx, b): lane k = idx[k] < 16 ? a[idx[k]] : b[idx[k] - 16].
+HWY_INLINE VF Permute2(VF a, const std::int32_t* idx, VF b) {
+  return VF{_mm512_permutex2var_ps(a.raw, _mm512_load_si512(idx), b.raw)};
+}
+// Three vectors of packed xyz (48 floats) <-> x, y, z. First from A and B, then with C.
+alignas(64) inline constexpr std::int32_t kDe3X1[16] = {0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0};
+alignas(64) inline constexpr std::int32_t kDe3X2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29};
+alignas(64) inline constexpr std::int32_t kDe3Y1[16] = {1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0};
+alignas(64) inline constexpr std::int32_t kDe3Y2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30};
+alignas(64) inline constexpr std::int32_t kDe3Z1[16] = {2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0};
+alignas(64) inline constexpr std::int32_t kDe3Z2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31};
+// Output vector v, lane m holds component (16v + m) % 3 of point (16v + m) / 3: x or y from
+// (x, y) first, then z.
+alignas(64) inline constexpr std::int32_t kIn3A1[16] = {0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5};
+alignas(64) inline constexpr std::int32_t kIn3A2[16] = {0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15};
+alignas(64) inline constexpr std::int32_t kIn3B1[16] = {21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26};
+alignas(64) inline constexpr std::int32_t kIn3B2[16] = {0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15};
+alignas(64) inline constexpr std::int32_t kIn3C1[16] = {0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0};
+alignas(64) inline constexpr std::int32_t kIn3C2[16] = {26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31};
+// Four vectors of xyzw (64 floats) <-> x, y, z, w: pairs of vectors to (x|y) and (z|w) halves,
+// then halves of two pairs to whole components; the store goes back the same way.
+alignas(64) inline constexpr std::int32_t kDe4XY[16] = {0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29};
+alignas(64) inline constexpr std::int32_t kDe4ZW[16] = {2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31};
+alignas(64) inline constexpr std::int32_t kLo8[16] = {0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23};
+alignas(64) inline constexpr std::int32_t kHi8[16] = {8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31};
+alignas(64) inline constexpr std::int32_t kIn4Lo[16] = {0, 8, 16, 24, 1, 9, 17, 25, 2, 10, 18, 26, 3, 11, 19, 27};
+alignas(64) inline constexpr std::int32_t kIn4Hi[16] = {4, 12, 20, 28, 5, 13, 21, 29, 6, 14, 22, 30, 7, 15, 23, 31};
+}  // namespace detail
+
+HWY_INLINE void LoadXyz(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z) {
+  using detail::Permute2;
+  const VF a = hn::LoadU(d, p), b = hn::LoadU(d, p + 16), c = hn::LoadU(d, p + 32);
+  x = Permute2(Permute2(a, detail::kDe3X1, b), detail::kDe3X2, c);
+  y = Permute2(Permute2(a, detail::kDe3Y1, b), detail::kDe3Y2, c);
+  z = Permute2(Permute2(a, detail::kDe3Z1, b), detail::kDe3Z2, c);
+}
+
+HWY_INLINE void StoreXyz(DF d, VF x, VF y, VF z, float* HWY_RESTRICT p) {
+  using detail::Permute2;
+  hn::StoreU(Permute2(Permute2(x, detail::kIn3A1, y), detail::kIn3A2, z), d, p);
+  hn::StoreU(Permute2(Permute2(x, detail::kIn3B1, y), detail::kIn3B2, z), d, p + 16);
+  hn::StoreU(Permute2(Permute2(x, detail::kIn3C1, y), detail::kIn3C2, z), d, p + 32);
+}
+
+HWY_INLINE void LoadXyzw(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z, VF& w) {
+  using detail::Permute2;
+  const VF a = hn::LoadU(d, p), b = hn::LoadU(d, p + 16), c = hn::LoadU(d, p + 32), e = hn::LoadU(d, p + 48);
+  const VF xy0 = Permute2(a, detail::kDe4XY, b), zw0 = Permute2(a, detail::kDe4ZW, b);
+  const VF xy1 = Permute2(c, detail::kDe4XY, e), zw1 = Permute2(c, detail::kDe4ZW, e);
+  x = Permute2(xy0, detail::kLo8, xy1);
+  y = Permute2(xy0, detail::kHi8, xy1);
+  z = Permute2(zw0, detail::kLo8, zw1);
+  w = Permute2(zw0, detail::kHi8, zw1);
+}
+
+HWY_INLINE void StoreXyzw(DF d, VF x, VF y, VF z, VF w, float* HWY_RESTRICT p) {
+  using detail::Permute2;
+  const VF xy0 = Permute2(x, detail::kLo8, y), xy1 = Permute2(x, detail::kHi8, y);
+  const VF zw0 = Permute2(z, detail::kLo8, w), zw1 = Permute2(z, detail::kHi8, w);
+  hn::StoreU(Permute2(xy0, detail::kIn4Lo, zw0), d, p);
+  hn::StoreU(Permute2(xy0, detail::kIn4Hi, zw0), d, p + 16);
+  hn::StoreU(Permute2(xy1, detail::kIn4Lo, zw1), d, p + 32);
+  hn::StoreU(Permute2(xy1, detail::kIn4Hi, zw1), d, p + 48);
+}
+
+#else
+
+HWY_INLINE void LoadXyz(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z) {
+  hn::LoadInterleaved3(d, p, x, y, z);
+}
+HWY_INLINE void StoreXyz(DF d, VF x, VF y, VF z, float* HWY_RESTRICT p) { hn::StoreInterleaved3(x, y, z, d, p); }
+HWY_INLINE void LoadXyzw(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z, VF& w) {
+  hn::LoadInterleaved4(d, p, x, y, z, w);
+}
+HWY_INLINE void StoreXyzw(DF d, VF x, VF y, VF z, VF w, float* HWY_RESTRICT p) {
+  hn::StoreInterleaved4(x, y, z, w, d, p);
+}
+
+#endif
 
 // ---------------------------------------------------------------- the reference's expressions
 

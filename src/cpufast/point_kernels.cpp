@@ -28,10 +28,10 @@ template <int kStride>
 HWY_INLINE Points LoadPoints(DF d, const float* HWY_RESTRICT p) {
   Points r;
   if constexpr (kStride == 3) {
-    hn::LoadInterleaved3(d, p, r.x, r.y, r.z);
+    LoadXyz(d, p, r.x, r.y, r.z);
     r.w = hn::Zero(d);
   } else {
-    hn::LoadInterleaved4(d, p, r.x, r.y, r.z, r.w);
+    LoadXyzw(d, p, r.x, r.y, r.z, r.w);
   }
   return r;
 }
@@ -39,9 +39,9 @@ HWY_INLINE Points LoadPoints(DF d, const float* HWY_RESTRICT p) {
 template <int kStride>
 HWY_INLINE void StorePoints(DF d, const Points& r, float* HWY_RESTRICT p) {
   if constexpr (kStride == 3) {
-    hn::StoreInterleaved3(r.x, r.y, r.z, d, p);
+    StoreXyz(d, r.x, r.y, r.z, p);
   } else {
-    hn::StoreInterleaved4(r.x, r.y, r.z, r.w, d, p);
+    StoreXyzw(d, r.x, r.y, r.z, r.w, p);
   }
 }
 
@@ -52,10 +52,10 @@ HWY_INLINE void PointLoop(DF d, const PointArgs& a, const float* aux, std::size_
                           std::size_t end, const Compute& compute) {
   ForEachVector(
       d, begin, end,
-      [&](std::size_t i) {
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
         compute(a.in + kStride * i, aux ? aux + 4 * i : nullptr, a.out + kStride * i);
       },
-      [&](std::size_t i, std::size_t count) {
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float in[4 * kMaxLanes] = {}, extra[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(in, a.in + kStride * i, kStride * count * sizeof(float));
         if (aux) std::memcpy(extra, aux + 4 * i, 4 * count * sizeof(float));
@@ -70,7 +70,7 @@ void RotateUnitImpl(const RotateUnitArgs& a, std::size_t begin, std::size_t end)
   const VF vx = hn::Set(d, a.qx), vy = hn::Set(d, a.qy), vz = hn::Set(d, a.qz), w = hn::Set(d, a.qw);
   const VF two = hn::Set(d, 2.0f);
   PointLoop<kStride>(d, a.points, nullptr, begin, end,
-                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out) {
+                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     Points p = LoadPoints<kStride>(d, in);
     // rotateUnit: t = 2 (v x p); p + w t + v x t.
     VF cx, cy, cz, ux, uy, uz;
@@ -90,10 +90,10 @@ void RotateEachImpl(const RotateEachArgs& a, std::size_t begin, std::size_t end)
   const VF two = hn::Set(d, 2.0f);
   PointLoop<kStride>(d, a.points, a.quats, begin, end,
                      [&](const float* HWY_RESTRICT in, const float* HWY_RESTRICT quats,
-                         float* HWY_RESTRICT out) {
+                         float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     Points p = LoadPoints<kStride>(d, in);
     VF sx, sy, sz, sw;
-    hn::LoadInterleaved4(d, quats, sx, sy, sz, sw);
+    LoadXyzw(d, quats, sx, sy, sz, sw);
     // rotate: s = q safeScale(q); t = (2 / dot4(s, s)) (s.xyz x p); p + s.w t + s.xyz x t.
     const VF k = two / SafeScaled4(d, sx, sy, sz, sw);
     VF cx, cy, cz, ux, uy, uz;
@@ -123,7 +123,7 @@ void RodriguesImpl(const RodriguesArgs& a, std::size_t begin, std::size_t end) {
   const VF kx = hn::Set(d, a.kx), ky = hn::Set(d, a.ky), kz = hn::Set(d, a.kz);
   const VF c = hn::Set(d, a.c), s = hn::Set(d, a.s), omc = hn::Set(d, a.omc);
   PointLoop<kStride>(d, a.points, nullptr, begin, end,
-                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out) {
+                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     Points p = LoadPoints<kStride>(d, in);
     Rodrigues(kx, ky, kz, c, s, omc, p);
     StorePoints<kStride>(d, p, out);
@@ -137,10 +137,10 @@ void RodriguesEachImpl(const RodriguesEachArgs& a, std::size_t begin, std::size_
   const VF nan = hn::Set(d, std::numeric_limits<float>::quiet_NaN());
   PointLoop<kStride>(d, a.points, a.axisAngles, begin, end,
                      [&](const float* HWY_RESTRICT in, const float* HWY_RESTRICT aa,
-                         float* HWY_RESTRICT out) {
+                         float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     const Points p0 = LoadPoints<kStride>(d, in);
     VF ax, ay, az, angle;
-    hn::LoadInterleaved4(d, aa, ax, ay, az, angle);
+    LoadXyzw(d, aa, ax, ay, az, angle);
     // rodriguesRotate(axis, angle, p): k = a / |a| with a = axis safeScale(axis); a zero axis
     // gives p for angle 0 and NaN otherwise (the general path's 0 * Inf gives that NaN).
     const MF zeroAxis = hn::And(hn::And(ax == zero, ay == zero), az == zero);
@@ -224,6 +224,8 @@ const char* instructionSet() {
     case HWY_SSE4: return "SSE4";
     case HWY_SSSE3: return "SSSE3";
     case HWY_EMU128: return "SSE2";
+    // The x86-64 baseline: one lane at a time (GCC < 12.3 makes Highway use SCALAR, not EMU128).
+    case HWY_SCALAR: return "scalar SSE2";
 #endif
     default: return targetName();
   }

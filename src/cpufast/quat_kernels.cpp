@@ -24,12 +24,12 @@ struct Quats {
 
 HWY_INLINE Quats LoadQuats(DF d, const float* HWY_RESTRICT p) {
   Quats q;
-  hn::LoadInterleaved4(d, p, q.x, q.y, q.z, q.w);
+  LoadXyzw(d, p, q.x, q.y, q.z, q.w);
   return q;
 }
 
 HWY_INLINE void StoreQuats(DF d, const Quats& q, float* HWY_RESTRICT p) {
-  hn::StoreInterleaved4(q.x, q.y, q.z, q.w, d, p);
+  StoreXyzw(d, q.x, q.y, q.z, q.w, p);
 }
 
 // Slerp weights without the reference's common factors. The reference's
@@ -96,9 +96,9 @@ void SlerpEachRange(const SlerpEachArgs& a, std::size_t begin, std::size_t end) 
   const DF d;
   ForEachVectorUnrolled<kUnroll>(
       d, begin, end,
-      [&](std::size_t i) { SlerpVectors<kUnroll>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
-      [&](std::size_t i) { SlerpVectors<1>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
-      [&](std::size_t i, std::size_t count) {
+      [&](std::size_t i) VKROT_LAMBDA_INLINE { SlerpVectors<kUnroll>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE { SlerpVectors<1>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float q0[4 * kMaxLanes] = {}, q1[4 * kMaxLanes] = {}, t[kMaxLanes] = {};
         alignas(64) float out[4 * kMaxLanes];
         std::memcpy(q0, a.q0 + 4 * i, 4 * count * sizeof(float));
@@ -118,16 +118,16 @@ void SlerpArcRange(const SlerpArcArgs& a, std::size_t begin, std::size_t end) {
   const VF invOmega = hn::Set(d, 1.0f / a.omega);
   const MF tiny = omega < hn::Set(d, 1e-30f);
   const auto vectors = [&]<int K>(std::integral_constant<int, K>, const float* HWY_RESTRICT tp,
-                                  float* HWY_RESTRICT out) {
+                                  float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     VF w0[K], w1[K];
     for (int k = 0; k < K; ++k) SlerpWeights(d, omega, invOmega, tiny, hn::LoadU(d, tp + n * k), w0[k], w1[k]);
     for (int k = 0; k < K; ++k) StoreQuats(d, Blend(d, w0[k], qa, w1[k], qb), out + 4 * n * k);
   };
   ForEachVectorUnrolled<kUnroll>(
       d, begin, end,
-      [&](std::size_t i) { vectors(std::integral_constant<int, kUnroll>(), a.t + i, a.out + 4 * i); },
-      [&](std::size_t i) { vectors(std::integral_constant<int, 1>(), a.t + i, a.out + 4 * i); },
-      [&](std::size_t i, std::size_t count) {
+      [&](std::size_t i) VKROT_LAMBDA_INLINE { vectors(std::integral_constant<int, kUnroll>(), a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE { vectors(std::integral_constant<int, 1>(), a.t + i, a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float t[kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(t, a.t + i, count * sizeof(float));
         vectors(std::integral_constant<int, 1>(), t, out);
@@ -152,8 +152,8 @@ void ComposeEachRange(const ComposeArgs& a, std::size_t begin, std::size_t end) 
   const DF d;
   ForEachVector(
       d, begin, end,
-      [&](std::size_t i) { StoreProduct(d, LoadQuats(d, a.a + 4 * i), LoadQuats(d, a.b + 4 * i), a.out + 4 * i); },
-      [&](std::size_t i, std::size_t count) {
+      [&](std::size_t i) VKROT_LAMBDA_INLINE { StoreProduct(d, LoadQuats(d, a.a + 4 * i), LoadQuats(d, a.b + 4 * i), a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float qa[4 * kMaxLanes] = {}, qb[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(qa, a.a + 4 * i, 4 * count * sizeof(float));
         std::memcpy(qb, a.b + 4 * i, 4 * count * sizeof(float));
@@ -166,8 +166,8 @@ void ComposeRightRange(const ComposeArgs& a, std::size_t begin, std::size_t end)
   const DF d;
   const Quats b{hn::Set(d, a.b[0]), hn::Set(d, a.b[1]), hn::Set(d, a.b[2]), hn::Set(d, a.b[3])};
   ForEachVector(
-      d, begin, end, [&](std::size_t i) { StoreProduct(d, LoadQuats(d, a.a + 4 * i), b, a.out + 4 * i); },
-      [&](std::size_t i, std::size_t count) {
+      d, begin, end, [&](std::size_t i) VKROT_LAMBDA_INLINE { StoreProduct(d, LoadQuats(d, a.a + 4 * i), b, a.out + 4 * i); },
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float qa[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(qa, a.a + 4 * i, 4 * count * sizeof(float));
         StoreProduct(d, LoadQuats(d, qa), b, out);
