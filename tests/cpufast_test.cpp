@@ -344,6 +344,24 @@ TYPED_TEST(CpuFastPoints, SameBitsForEveryThreadCountAndPosition) {
   }
 }
 
+TYPED_TEST(CpuFastPoints, LargeOutOfPlaceGivesTheInPlaceBits) {
+  // 24 MiB, split over the threads, out of place into outputs at two alignments.
+  using P = TypeParam;
+  const std::size_t n = (std::size_t(24) << 20) / sizeof(P) + 3;
+  for (PointKernel k : {PointKernel::RotateUnit, PointKernel::RodriguesEach}) {
+    const auto c = randomPointCase<P>(k, n, 1550 + int(k));
+    std::vector<P> inPlace = c.in;
+    c.run(fast(), 0, inPlace, inPlace);
+    std::vector<P> buffer(n + 1);
+    for (std::size_t offset : {0u, 1u}) {
+      const std::span<P> out = std::span<P>(buffer).subspan(offset, n);
+      c.run(fast(), 0, c.in, out);
+      EXPECT_EQ(countDifferent(std::vector<P>(out.begin(), out.end()), inPlace), 0u)
+          << name(k) << ": out of place at offset " << offset;
+    }
+  }
+}
+
 // ---------------------------------------------------------------- slerp
 
 struct SlerpBatch {
