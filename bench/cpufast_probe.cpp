@@ -4,6 +4,7 @@
 // (cpufast::measureInPlaceBandwidth) and to plain glm loops (glm::quat * vec3, glm::slerp) on
 // one thread. Prints medians of a few repeats and the ratios.
 //   cmake --build build --target cpufast_probe && build/bench/cpufast_probe [repeats]
+#include <time.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -11,7 +12,6 @@
 #include <random>
 #include <string>
 #include <thread>
-#include <time.h>
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<float> u(-1, 1), ut(0, 1);
   const glm::quat q = glm::normalize(vkrot::ref::quatFromXyzw(0.3f, -0.5f, 0.2f, 0.8f));
 
-  std::printf("%s; %u hardware threads; %d repeats, medians\n", fastEngine(0).describe().c_str(), hw, repeats);
+  std::printf("%s; %u hardware threads; %d repeats, medians\n", fastEngine(0).describe().c_str(),
+              hw, repeats);
 
   // Rotate, 32 M points, in place, against the in-place read+write bandwidth measured on the
   // same buffer with the same threads: cpufast::streamInPlace (x *= 1), alternating with the
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
   for (auto& p : p3) p = {u(rng), u(rng), u(rng)};
   std::vector<glm::vec4> p4(nRotate);
   for (std::size_t i = 0; i < nRotate; ++i) p4[i] = glm::vec4(p3[i], 1.0f);
-  auto rotatePair = [&](const char* what, unsigned threads, float* data, std::size_t floats, auto&& kernel) {
+  auto rotatePair = [&](const char* what, unsigned threads, float* data, std::size_t floats,
+                        auto&& kernel) {
     vkrot::cpufast::ThreadPool pool(threads);
     std::vector<double> stream, rot;
     vkrot::cpufast::streamInPlace(pool, data, floats);
@@ -103,13 +105,16 @@ int main(int argc, char** argv) {
     std::sort(rot.begin(), rot.end());
     const double bytes = 2.0 * double(floats) * sizeof(float);
     const double bw = bytes / stream[stream.size() / 2], kb = bytes / rot[rot.size() / 2];
-    std::printf("%-40s %2u thr  %6.2f Gpts/s  %6.1f GB/s  bandwidth %6.1f GB/s  = %5.1f%%\n", what, threads,
-                double(nRotate) / rot[rot.size() / 2] * 1e-9, kb * 1e-9, bw * 1e-9, 100.0 * kb / bw);
+    std::printf("%-40s %2u thr  %6.2f Gpts/s  %6.1f GB/s  bandwidth %6.1f GB/s  = %5.1f%%\n", what,
+                threads, double(nRotate) / rot[rot.size() / 2] * 1e-9, kb * 1e-9, bw * 1e-9,
+                100.0 * kb / bw);
   };
   for (unsigned threads : {hw, 1u}) {
     vkrot::Engine e = fastEngine(threads);
-    rotatePair("fast rotate packed xyz, in place", threads, &p3[0].x, 3 * nRotate, [&] { e.rotate(q, p3); });
-    rotatePair("fast rotate xyzw, in place", threads, &p4[0].x, 4 * nRotate, [&] { e.rotate(q, p4); });
+    rotatePair("fast rotate packed xyz, in place", threads, &p3[0].x, 3 * nRotate,
+               [&] { e.rotate(q, p3); });
+    rotatePair("fast rotate xyzw, in place", threads, &p4[0].x, 4 * nRotate,
+               [&] { e.rotate(q, p4); });
   }
   {
     vkrot::Engine e = fastEngine(hw);
@@ -138,15 +143,19 @@ int main(int argc, char** argv) {
   vkrot::Engine one = fastEngine(1), all = fastEngine(hw);
   auto fastLoop = [&] { one.slerp(q0, q1, t, out); };
   const double n = double(nSlerp);
-  const double glmWall = n / medianSeconds(repeats, glmLoop), glmCpu = n / medianCpuSeconds(repeats, glmLoop);
-  const double fastWall = n / medianSeconds(repeats, fastLoop), fastCpu = n / medianCpuSeconds(repeats, fastLoop);
+  const double glmWall = n / medianSeconds(repeats, glmLoop),
+               glmCpu = n / medianCpuSeconds(repeats, glmLoop);
+  const double fastWall = n / medianSeconds(repeats, fastLoop),
+               fastCpu = n / medianCpuSeconds(repeats, fastLoop);
   const double fastAll = n / medianSeconds(repeats, [&] { all.slerp(q0, q1, t, out); });
-  std::printf("%-44s %6.1f M/s wall, %6.1f M/s cpu time\n", "glm::slerp loop, 1 thread", glmWall * 1e-6, glmCpu * 1e-6);
-  std::printf("%-44s %6.1f M/s wall, %6.1f M/s cpu time  = %5.1fx / %5.1fx glm\n", "fast slerp element-wise, 1 thread",
-              fastWall * 1e-6, fastCpu * 1e-6, fastWall / glmWall, fastCpu / glmCpu);
+  std::printf("%-44s %6.1f M/s wall, %6.1f M/s cpu time\n", "glm::slerp loop, 1 thread",
+              glmWall * 1e-6, glmCpu * 1e-6);
+  std::printf("%-44s %6.1f M/s wall, %6.1f M/s cpu time  = %5.1fx / %5.1fx glm\n",
+              "fast slerp element-wise, 1 thread", fastWall * 1e-6, fastCpu * 1e-6,
+              fastWall / glmWall, fastCpu / glmCpu);
   std::printf("%-44s %6.1f M/s wall  = %5.1fx glm per thread\n",
-              ("fast slerp element-wise, " + std::to_string(hw) + " threads").c_str(), fastAll * 1e-6,
-              fastAll / glmWall / hw);
+              ("fast slerp element-wise, " + std::to_string(hw) + " threads").c_str(),
+              fastAll * 1e-6, fastAll / glmWall / hw);
   const double arc = n / medianSeconds(repeats, [&] { one.slerp(q0[0], q1[0], t, out); });
   std::printf("%-44s %6.1f M/s wall\n", "fast slerp along one arc, 1 thread", arc * 1e-6);
   vkrot::EngineOptions ro;

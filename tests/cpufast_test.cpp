@@ -47,7 +47,9 @@ Engine& fast() {
   return e;
 }
 
-glm::quat q(float w, float x, float y, float z) { return ref::quatFromWxyz(w, x, y, z); }
+glm::quat q(float w, float x, float y, float z) {
+  return ref::quatFromWxyz(w, x, y, z);
+}
 
 // Equal bits, or both NaN (a NaN's sign and payload are not specified).
 bool sameFloat(float a, float b) {
@@ -61,7 +63,8 @@ std::size_t countDifferent(const std::vector<T>& a, const std::vector<T>& b) {
     const auto* x = reinterpret_cast<const float*>(&a[i]);
     const auto* y = reinterpret_cast<const float*>(&b[i]);
     bool same = true;
-    for (std::size_t k = 0; k < sizeof(T) / sizeof(float); ++k) same = same && sameFloat(x[k], y[k]);
+    for (std::size_t k = 0; k < sizeof(T) / sizeof(float); ++k)
+      same = same && sameFloat(x[k], y[k]);
     diff += !same;
   }
   return diff;
@@ -88,10 +91,20 @@ const char* name(PointKernel k) {
   return "?";
 }
 
-template <class P> P makePoint(const glm::vec3& v, float w);
-template <> glm::vec3 makePoint(const glm::vec3& v, float) { return v; }
-template <> glm::vec4 makePoint(const glm::vec3& v, float w) { return glm::vec4(v, w); }
-template <class P> std::string layoutName() { return sizeof(P) == 12 ? "PackedXyz" : "Xyzw"; }
+template <class P>
+P makePoint(const glm::vec3& v, float w);
+template <>
+glm::vec3 makePoint(const glm::vec3& v, float) {
+  return v;
+}
+template <>
+glm::vec4 makePoint(const glm::vec3& v, float w) {
+  return glm::vec4(v, w);
+}
+template <class P>
+std::string layoutName() {
+  return sizeof(P) == 12 ? "PackedXyz" : "Xyzw";
+}
 
 // One point kernel with its inputs: the points and whatever parameters the kernel takes.
 template <class P>
@@ -102,7 +115,7 @@ struct PointCase {
   std::vector<glm::quat> rots;  // RotateEach
   glm::dvec3 axis{0, 0, 1};     // Rodrigues
   double angle = 0;
-  std::vector<glm::vec4> aa;    // RodriguesEach
+  std::vector<glm::vec4> aa;  // RodriguesEach
 
   // The reference's float formulas give these kernels' very bits (see src/cpufast/cpufast.hpp);
   // RodriguesEach has its own sin and cos.
@@ -111,13 +124,12 @@ struct PointCase {
   // Elements [offset, offset + src.size()) into dst; in place when src and dst are the same.
   void run(Engine& e, std::size_t offset, std::span<const P> src, std::span<P> dst) const {
     const std::size_t n = src.size();
-    const bool inPlace = static_cast<const void*>(src.data()) == static_cast<const void*>(dst.data());
+    const bool inPlace =
+        static_cast<const void*>(src.data()) == static_cast<const void*>(dst.data());
     const ConstPointSpan cin(src);
     const PointSpan out(dst);
     switch (kernel) {
-      case PointKernel::RotateUnit:
-        inPlace ? e.rotate(rot, out) : e.rotate(rot, cin, out);
-        break;
+      case PointKernel::RotateUnit: inPlace ? e.rotate(rot, out) : e.rotate(rot, cin, out); break;
       case PointKernel::RotateEach: {
         const auto r = std::span<const glm::quat>(rots).subspan(offset, n);
         inPlace ? e.rotate(r, out) : e.rotate(r, cin, out);
@@ -144,7 +156,8 @@ struct PointCase {
     switch (kernel) {
       case PointKernel::RotateUnit: return rotateExact(rot, p);
       case PointKernel::RotateEach: return rotateExact(rots[i], p);
-      case PointKernel::Rodrigues: return glm::length(axis) == 0 ? glm::dvec3(p) : rodriguesExact(axis, angle, p);
+      case PointKernel::Rodrigues:
+        return glm::length(axis) == 0 ? glm::dvec3(p) : rodriguesExact(axis, angle, p);
       case PointKernel::RodriguesEach: {
         const glm::dvec3 ax(aa[i].x, aa[i].y, aa[i].z);
         if (ax == glm::dvec3(0) && aa[i].w == 0) return glm::dvec3(p);
@@ -170,7 +183,9 @@ PointCase<P> randomPointCase(PointKernel kernel, std::size_t n, std::uint64_t se
   if (kernel == PointKernel::RotateEach) {
     c.rots.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      c.rots[i] = i % 97 == 5 ? rnd.quat(1e-25, 1e-16) : i % 97 == 6 ? rnd.quat(1e16, 1e25) : rnd.quat(1e-3, 1e3);
+      c.rots[i] = i % 97 == 5   ? rnd.quat(1e-25, 1e-16)
+                  : i % 97 == 6 ? rnd.quat(1e16, 1e25)
+                                : rnd.quat(1e-3, 1e3);
     }
   }
   if (kernel == PointKernel::RodriguesEach) {
@@ -229,7 +244,8 @@ TYPED_TEST(CpuFastPoints, EveryKernelOddSizes) {
   using P = TypeParam;
   for (PointKernel k : kPointKernels) {
     for (std::size_t n : kSizes) {
-      checkPointCase<P>(std::string(name(k)) + " N=" + std::to_string(n), randomPointCase<P>(k, n, 1200 + n), false);
+      checkPointCase<P>(std::string(name(k)) + " N=" + std::to_string(n),
+                        randomPointCase<P>(k, n, 1200 + n), false);
     }
   }
 }
@@ -245,17 +261,19 @@ TYPED_TEST(CpuFastPoints, EdgeParameters) {
     points.push_back(makePoint<P>({s, -s, s}, 4));
   }
   const float h = float(std::sqrt(0.5)), tiny = 0.5e-7f;
-  for (const glm::quat& r : {q(1, 0, 0, 0), q(0, 1, 0, 0), q(0, 0, 0, 1), q(-1, 0, 0, 0), q(h, 0, 0, h),
-                             q(1, tiny, 0, 0), q(0.5e-20f, -0.5e-20f, 0.5e-20f, 0.5e-20f),
-                             q(3e20f, 1e20f, -2e20f, 0.5e20f)}) {
+  for (const glm::quat& r :
+       {q(1, 0, 0, 0), q(0, 1, 0, 0), q(0, 0, 0, 1), q(-1, 0, 0, 0), q(h, 0, 0, h),
+        q(1, tiny, 0, 0), q(0.5e-20f, -0.5e-20f, 0.5e-20f, 0.5e-20f),
+        q(3e20f, 1e20f, -2e20f, 0.5e20f)}) {
     PointCase<P> c;
     c.in = points;
     c.rot = r;
     checkPointCase<P>("rotate_quat edge quaternion", c, false);
   }
   const std::vector<std::pair<glm::dvec3, double>> axisAngles{
-      {{0, 0, 1}, 0.0}, {{0, 0, 0}, 0.0}, {{1, 0, 0}, kPi}, {{1, 2, 3}, 1e-7}, {{0, 0, 1}, -1e-7},
-      {{1e-30, 2e-30, 0}, 1.0}, {{1e30, 0, 1e30}, -2.0}, {{0, 1, 0}, 20 * kPi + 0.3}};
+      {{0, 0, 1}, 0.0},        {{0, 0, 0}, 0.0},           {{1, 0, 0}, kPi},
+      {{1, 2, 3}, 1e-7},       {{0, 0, 1}, -1e-7},         {{1e-30, 2e-30, 0}, 1.0},
+      {{1e30, 0, 1e30}, -2.0}, {{0, 1, 0}, 20 * kPi + 0.3}};
   for (const auto& [axis, angle] : axisAngles) {
     PointCase<P> c;
     c.kernel = PointKernel::Rodrigues;
@@ -270,13 +288,16 @@ TYPED_TEST(CpuFastPoints, EdgeParameters) {
   each.kernel = PointKernel::RotateEach;
   eachAa.kernel = PointKernel::RodriguesEach;
   each.in = eachAa.in = points;
-  const glm::quat pool[] = {q(1, 0, 0, 0), q(0, 1, 0, 0), q(-1, 0, 0, 0), q(h, 0, 0, h), q(1, 0.5e-7f, 0, 0),
-                            q(2, 0, 0, 0), q(1e-20f, 0, 1e-20f, 0), q(0, 3e20f, 0, 3e20f)};
-  const float angles[] = {0.0f, 1e-7f, -1e-7f, 3.14159265f, 1e3f, -99999.0f, 100001.0f, 1e6f, -3e7f, 1e30f};
+  const glm::quat pool[] = {q(1, 0, 0, 0),           q(0, 1, 0, 0),        q(-1, 0, 0, 0),
+                            q(h, 0, 0, h),           q(1, 0.5e-7f, 0, 0),  q(2, 0, 0, 0),
+                            q(1e-20f, 0, 1e-20f, 0), q(0, 3e20f, 0, 3e20f)};
+  const float angles[] = {0.0f,      1e-7f,     -1e-7f, 3.14159265f, 1e3f,
+                          -99999.0f, 100001.0f, 1e6f,   -3e7f,       1e30f};
   for (std::size_t i = 0; i < points.size(); ++i) {
     each.rots.push_back(pool[i % std::size(pool)]);
     const float a = angles[i % std::size(angles)];
-    eachAa.aa.push_back(i % 13 == 0 ? glm::vec4(0, 0, 0, 0) : glm::vec4(glm::vec3(rnd.direction()), a));
+    eachAa.aa.push_back(i % 13 == 0 ? glm::vec4(0, 0, 0, 0)
+                                    : glm::vec4(glm::vec3(rnd.direction()), a));
   }
   checkPointCase<P>("rotate_quat_each edge quaternions", each, true);
   checkPointCase<P>("rotate_axis_angle_each edge and large angles", eachAa, true);
@@ -308,13 +329,15 @@ TYPED_TEST(CpuFastPoints, NonFiniteElements) {
         expectOnlyBadElement<P>(std::string(name(k)) + " non-finite point", c, bad);
       }
     }
-    for (const glm::quat& r : {q(0, 0, 0, 0), q(kNaN, 0, 0, 0), q(1, kInf, 0, 0), q(1, 0, -kInf, kNaN)}) {
+    for (const glm::quat& r :
+         {q(0, 0, 0, 0), q(kNaN, 0, 0, 0), q(1, kInf, 0, 0), q(1, 0, -kInf, kNaN)}) {
       auto c = randomPointCase<P>(PointKernel::RotateEach, 37, 1410 + bad);
       c.rots[bad] = r;
       expectOnlyBadElement<P>("rotate_quat_each degenerate quaternion", c, bad);
     }
-    for (const glm::vec4& a : {glm::vec4(0, 0, 0, 1), glm::vec4(kNaN, 0, 1, 1), glm::vec4(0, 0, 1, kInf),
-                               glm::vec4(1, 0, 0, kNaN), glm::vec4(0, 1, 0, -kInf)}) {
+    for (const glm::vec4& a :
+         {glm::vec4(0, 0, 0, 1), glm::vec4(kNaN, 0, 1, 1), glm::vec4(0, 0, 1, kInf),
+          glm::vec4(1, 0, 0, kNaN), glm::vec4(0, 1, 0, -kInf)}) {
       auto c = randomPointCase<P>(PointKernel::RodriguesEach, 37, 1420 + bad);
       c.aa[bad] = a;
       expectOnlyBadElement<P>("rotate_axis_angle_each degenerate axis-angle", c, bad);
@@ -393,8 +416,8 @@ void checkSlerpEach(const std::string& label, const SlerpBatch& b, SlerpPath pat
   EXPECT_EQ(countDifferent(inPlace1, out), 0u) << label << ": in place (out = q1) differs";
   SlerpAccuracy acc{label};
   for (std::size_t i = 0; i < n; ++i) {
-    acc.add(i, out[i], ref[i], slerpExact(b.q0[i], b.q1[i], b.t[i], path == SlerpPath::Shortest), b.t[i],
-            path == SlerpPath::Shortest ? 1.0 : directConditioning(b.q0[i], b.q1[i]));
+    acc.add(i, out[i], ref[i], slerpExact(b.q0[i], b.q1[i], b.t[i], path == SlerpPath::Shortest),
+            b.t[i], path == SlerpPath::Shortest ? 1.0 : directConditioning(b.q0[i], b.q1[i]));
   }
   if (report) {
     acc.report();
@@ -410,7 +433,8 @@ SlerpBatch randomSlerps(std::size_t n, std::uint64_t seed, SlerpPath path) {
   while (b.t.size() < n) {
     auto [a, c] = rnd.slerpPair(1e-7, path == SlerpPath::Shortest ? kPi : 2 * kPi);
     if (path == SlerpPath::Direct) {
-      const double dot = double(a.x) * c.x + double(a.y) * c.y + double(a.z) * c.z + double(a.w) * c.w;
+      const double dot =
+          double(a.x) * c.x + double(a.y) * c.y + double(a.z) * c.z + double(a.w) * c.w;
       if (dot < minDot) continue;  // kernels_test's limit for direct paths: 3pi/4
     }
     b.add(a, c, float(rnd.uniform(-0.5, 1.5)));
@@ -441,8 +465,8 @@ TEST(CpuFastSlerp, EachRandomDirect) {
 
 TEST(CpuFastSlerp, EachOddSizes) {
   for (std::size_t n : kSizes) {
-    checkSlerpEach("slerp_each N=" + std::to_string(n), randomSlerps(n, 1603 + n, SlerpPath::Shortest),
-                   SlerpPath::Shortest, false);
+    checkSlerpEach("slerp_each N=" + std::to_string(n),
+                   randomSlerps(n, 1603 + n, SlerpPath::Shortest), SlerpPath::Shortest, false);
   }
 }
 
@@ -499,21 +523,23 @@ TEST(CpuFastSlerp, EachNonFiniteElements) {
   for (SlerpPath path : {SlerpPath::Shortest, SlerpPath::Direct}) {
     fast().slerp(b.q0, b.q1, b.t, out, path);
     for (std::size_t i = 0; i < out.size(); ++i) {
-      const bool finite = std::isfinite(out[i].x) && std::isfinite(out[i].y) && std::isfinite(out[i].z) &&
-                          std::isfinite(out[i].w);
+      const bool finite = std::isfinite(out[i].x) && std::isfinite(out[i].y) &&
+                          std::isfinite(out[i].z) && std::isfinite(out[i].w);
       EXPECT_EQ(finite, std::find(bad.begin(), bad.end(), i) == bad.end()) << "element " << i;
     }
   }
 }
 
 void checkSlerpArc(const std::string& label, const glm::quat& a, const glm::quat& b,
-                   const std::vector<float>& t, SlerpPath path, bool report, double vsReference = 0) {
+                   const std::vector<float>& t, SlerpPath path, bool report,
+                   double vsReference = 0) {
   std::vector<glm::quat> out(t.size()), ref(t.size());
   fast().slerp(a, b, t, out, path);
   reference().slerp(a, b, t, ref, path);
   if (vsReference > 0) {  // far extrapolation: compared with the reference only
     double worst = 0;
-    for (std::size_t i = 0; i < t.size(); ++i) worst = std::max(worst, rotationAngleBetween(toDouble(out[i]), toDouble(ref[i])) / 2);
+    for (std::size_t i = 0; i < t.size(); ++i)
+      worst = std::max(worst, rotationAngleBetween(toDouble(out[i]), toDouble(ref[i])) / 2);
     std::printf("[ measured ] %s: fast vs reference max %.3g rad\n", label.c_str(), worst);
     EXPECT_LE(worst, vsReference) << label;
     return;
@@ -536,7 +562,8 @@ TEST(CpuFastSlerp, ArcRandom) {
   for (auto& u : t) u = float(rnd.uniform(-0.5, 1.5));
   for (double angle : {1e-7, 1e-4, 0.5, 2.0, kPi - 1e-6}) {
     auto [a, b] = rnd.slerpPair(angle, angle);
-    checkSlerpArc("cpu-fast slerp_arc rotation angle " + std::to_string(angle), a, b, t, SlerpPath::Shortest, true);
+    checkSlerpArc("cpu-fast slerp_arc rotation angle " + std::to_string(angle), a, b, t,
+                  SlerpPath::Shortest, true);
   }
   auto [a, b] = rnd.slerpPair(4.0, 4.0);
   checkSlerpArc("cpu-fast slerp_arc direct, rotation angle 4", a, b, t, SlerpPath::Direct, true);
@@ -554,7 +581,8 @@ TEST(CpuFastSlerp, ArcOddSizesAndEdges) {
   const glm::quat a = rnd.unitQuat();
   checkSlerpArc("slerp_arc identical", a, a, t, SlerpPath::Shortest, false);
   checkSlerpArc("slerp_arc antipodal", a, q(-a.w, -a.x, -a.y, -a.z), t, SlerpPath::Shortest, false);
-  checkSlerpArc("slerp_arc non-unit", q(2, 0, 0, 0), q(0, 0, 0, 0.001f), t, SlerpPath::Shortest, false);
+  checkSlerpArc("slerp_arc non-unit", q(2, 0, 0, 0), q(0, 0, 0, 0.001f), t, SlerpPath::Shortest,
+                false);
   // Far extrapolation: t Omega beyond 1e5 rad takes the scalar sin; the float arc's own error
   // (t times that of Omega) is the same for both, so the fast path is held to the reference.
   auto [c0, c1] = rnd.slerpPair(4.0, 4.0);
@@ -566,7 +594,8 @@ TEST(CpuFastSlerp, ArcOddSizesAndEdges) {
   bad[17] = kInf;
   std::vector<glm::quat> out(bad.size());
   fast().slerp(a, c1, bad, out);
-  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(std::isfinite(out[i].w), i != 3 && i != 17) << i;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    EXPECT_EQ(std::isfinite(out[i].w), i != 3 && i != 17) << i;
 }
 
 // ---------------------------------------------------------------- compose
@@ -592,13 +621,15 @@ void checkCompose(const std::string& label, const std::vector<glm::quat>& a,
     const glm::quat& bi = right ? b[0] : b[i];
     const glm::dquat exact = composeExact(a[i], bi);
     const glm::dquat r = toDouble(out[i]);
-    const double e = std::max({std::abs(r.x - exact.x), std::abs(r.y - exact.y), std::abs(r.z - exact.z),
-                               std::abs(r.w - exact.w)}) /
+    const double e = std::max({std::abs(r.x - exact.x), std::abs(r.y - exact.y),
+                               std::abs(r.z - exact.z), std::abs(r.w - exact.w)}) /
                      (glm::length(toDouble(a[i])) * glm::length(toDouble(bi)) * kEps);
     stats.add(e, i);
-    if (!(e <= kComposeBoundEps) && failures++ < 5) ADD_FAILURE() << label << " element " << i << ": " << e << " eps|a||b|";
+    if (!(e <= kComposeBoundEps) && failures++ < 5)
+      ADD_FAILURE() << label << " element " << i << ": " << e << " eps|a||b|";
   }
-  if (report) std::printf("[ measured ] %s: %s\n", label.c_str(), stats.summary("eps*|a||b|").c_str());
+  if (report)
+    std::printf("[ measured ] %s: %s\n", label.c_str(), stats.summary("eps*|a||b|").c_str());
   EXPECT_EQ(failures, 0u) << label;
 }
 
@@ -628,8 +659,8 @@ TEST(CpuFastCompose, OddSizesAndNonFinite) {
   std::vector<glm::quat> out(a.size());
   fast().compose(a, b, out);
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const bool finite = std::isfinite(out[i].x) && std::isfinite(out[i].y) && std::isfinite(out[i].z) &&
-                        std::isfinite(out[i].w);
+    const bool finite = std::isfinite(out[i].x) && std::isfinite(out[i].y) &&
+                        std::isfinite(out[i].z) && std::isfinite(out[i].w);
     EXPECT_EQ(finite, i != 3 && i != 35) << i;
   }
 }
@@ -706,7 +737,8 @@ TEST(CpuFastDispatch, EveryTargetGivesTheSameBits) {
   ForcedTargets restore;
   const auto targets = hwy::SupportedAndGeneratedTargets();  // best first
   ASSERT_FALSE(targets.empty());
-  std::printf("[ target   ] dispatching to %s (%s); this CPU runs:", cpufast::targetName(), cpufast::instructionSet());
+  std::printf("[ target   ] dispatching to %s (%s); this CPU runs:", cpufast::targetName(),
+              cpufast::instructionSet());
   for (auto t : targets) std::printf(" %s", hwy::TargetName(t));
   std::printf("\n");
   std::optional<std::vector<float>> first;
@@ -720,10 +752,11 @@ TEST(CpuFastDispatch, EveryTargetGivesTheSameBits) {
     }
     std::size_t diff = 0;
     for (std::size_t i = 0; i < bits.size(); ++i) diff += !sameFloat(bits[i], (*first)[i]);
-    EXPECT_EQ(diff, 0u) << hwy::TargetName(t) << " differs from " << hwy::TargetName(targets.front()) << " in "
-                        << diff << " of " << bits.size() << " floats";
-    std::printf("[ target   ] %s: %zu floats, %zu differ from %s\n", hwy::TargetName(t), bits.size(), diff,
-                hwy::TargetName(targets.front()));
+    EXPECT_EQ(diff, 0u) << hwy::TargetName(t) << " differs from "
+                        << hwy::TargetName(targets.front()) << " in " << diff << " of "
+                        << bits.size() << " floats";
+    std::printf("[ target   ] %s: %zu floats, %zu differ from %s\n", hwy::TargetName(t),
+                bits.size(), diff, hwy::TargetName(targets.front()));
   }
 }
 
@@ -731,8 +764,10 @@ TEST(CpuFastDispatch, DescribeSaysTargetAndThreads) {
   Engine e = makeEngine(Backend::CpuFast, 3);
   EXPECT_EQ(e.backend(), Backend::CpuFast);
   EXPECT_EQ(e.device(), nullptr);
-  EXPECT_EQ(e.describe(), std::string("CPU fast path (") + cpufast::instructionSet() + ", 3 threads)");
-  EXPECT_EQ(makeEngine(Backend::CpuFast, 1).describe(), std::string("CPU fast path (") + cpufast::instructionSet() + ", 1 thread)");
+  EXPECT_EQ(e.describe(),
+            std::string("CPU fast path (") + cpufast::instructionSet() + ", 3 threads)");
+  EXPECT_EQ(makeEngine(Backend::CpuFast, 1).describe(),
+            std::string("CPU fast path (") + cpufast::instructionSet() + ", 1 thread)");
   std::printf("[ target   ] %s\n", fast().describe().c_str());
   EXPECT_THROW(makeEngine(Backend::CpuFast, 100000), Error);
 }
@@ -788,12 +823,14 @@ TEST(CpuFastAuto, HardwareGpuOrTheCpuFastPath) {
   try {
     devices = listDevices();
   } catch (const Error& e) {
-    GTEST_SKIP() << "no Vulkan driver here (covered by NoDriverMeansTheCpuFastPathSilently): " << e.what();
+    GTEST_SKIP() << "no Vulkan driver here (covered by NoDriverMeansTheCpuFastPathSilently): "
+                 << e.what();
   }
   const DeviceInfo* chosen = nullptr;
   for (const auto& d : devices) chosen = d.chosen ? &d : chosen;
-  const bool hardware = chosen && (chosen->type == "discrete GPU" || chosen->type == "integrated GPU" ||
-                                   chosen->type == "virtual GPU");
+  const bool hardware =
+      chosen && (chosen->type == "discrete GPU" || chosen->type == "integrated GPU" ||
+                 chosen->type == "virtual GPU");
   const auto choice = resolveBackend();
   Engine e;
   std::printf("[ auto     ] %s\n", e.describe().c_str());

@@ -8,6 +8,7 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "cpufast/bandwidth.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
+
 #include "hwy/highway.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -39,7 +40,9 @@ namespace vkrot::cpufast {
 HWY_EXPORT(ScaleRange);
 
 void streamInPlace(ThreadPool& pool, float* data, std::size_t n, float factor) {
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(ScaleRange)(data, factor, b, e); });
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(ScaleRange)(data, factor, b, e);
+  });
 }
 
 Bandwidth measureInPlaceBandwidth(ThreadPool& pool, std::size_t bytes, int repeats) {
@@ -51,7 +54,8 @@ Bandwidth measureInPlaceBandwidth(ThreadPool& pool, std::size_t bytes, int repea
   for (int r = 0; r < std::max(1, repeats); ++r) {
     const auto start = std::chrono::steady_clock::now();
     streamInPlace(pool, buffer.get(), n);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (best.seconds == 0.0 || s < best.seconds) best = {2.0 * double(n * sizeof(float)) / s, s};
   }
   return best;

@@ -36,8 +36,8 @@
 namespace vkrot::cpufast {
 
 // p' = rotateUnit(unit, p) for every point (unit: a unit quaternion, normalised by the caller).
-void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float* out,
-                std::size_t n, std::uint32_t stride);
+void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float* out, std::size_t n,
+                std::uint32_t stride);
 // p'[i] = rotate(q[i], p[i]): rotation by q[i]/|q[i]|; a zero or non-finite q[i] gives NaN.
 void rotateEach(ThreadPool& pool, const glm::quat* q, const float* in, float* out, std::size_t n,
                 std::uint32_t stride);

@@ -48,28 +48,46 @@ HWY_INLINE VF Permute2(VF a, const std::int32_t* idx, VF b) {
   return VF{_mm512_permutex2var_ps(a.raw, _mm512_load_si512(idx), b.raw)};
 }
 // Three vectors of packed xyz (48 floats) <-> x, y, z. First from A and B, then with C.
-alignas(64) inline constexpr std::int32_t kDe3X1[16] = {0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0};
-alignas(64) inline constexpr std::int32_t kDe3X2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29};
-alignas(64) inline constexpr std::int32_t kDe3Y1[16] = {1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0};
-alignas(64) inline constexpr std::int32_t kDe3Y2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30};
-alignas(64) inline constexpr std::int32_t kDe3Z1[16] = {2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0};
-alignas(64) inline constexpr std::int32_t kDe3Z2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31};
+alignas(64) inline constexpr std::int32_t kDe3X1[16] = {0,  3,  6,  9, 12, 15, 18, 21,
+                                                        24, 27, 30, 0, 0,  0,  0,  0};
+alignas(64) inline constexpr std::int32_t kDe3X2[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                        8, 9, 10, 17, 20, 23, 26, 29};
+alignas(64) inline constexpr std::int32_t kDe3Y1[16] = {1,  4,  7,  10, 13, 16, 19, 22,
+                                                        25, 28, 31, 0,  0,  0,  0,  0};
+alignas(64) inline constexpr std::int32_t kDe3Y2[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                        8, 9, 10, 18, 21, 24, 27, 30};
+alignas(64) inline constexpr std::int32_t kDe3Z1[16] = {2,  5,  8, 11, 14, 17, 20, 23,
+                                                        26, 29, 0, 0,  0,  0,  0,  0};
+alignas(64) inline constexpr std::int32_t kDe3Z2[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                        8, 9, 16, 19, 22, 25, 28, 31};
 // Output vector v, lane m holds component (16v + m) % 3 of point (16v + m) / 3: x or y from
 // (x, y) first, then z.
-alignas(64) inline constexpr std::int32_t kIn3A1[16] = {0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5};
-alignas(64) inline constexpr std::int32_t kIn3A2[16] = {0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15};
-alignas(64) inline constexpr std::int32_t kIn3B1[16] = {21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26};
-alignas(64) inline constexpr std::int32_t kIn3B2[16] = {0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15};
-alignas(64) inline constexpr std::int32_t kIn3C1[16] = {0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0};
-alignas(64) inline constexpr std::int32_t kIn3C2[16] = {26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31};
+alignas(64) inline constexpr std::int32_t kIn3A1[16] = {0, 16, 0,  1, 17, 0,  2, 18,
+                                                        0, 3,  19, 0, 4,  20, 0, 5};
+alignas(64) inline constexpr std::int32_t kIn3A2[16] = {0,  1, 16, 3,  4,  17, 6,  7,
+                                                        18, 9, 10, 19, 12, 13, 20, 15};
+alignas(64) inline constexpr std::int32_t kIn3B1[16] = {21, 0,  6, 22, 0,  7, 23, 0,
+                                                        8,  24, 0, 9,  25, 0, 10, 26};
+alignas(64) inline constexpr std::int32_t kIn3B2[16] = {0, 21, 2,  3,  22, 5,  6,  23,
+                                                        8, 9,  24, 11, 12, 25, 14, 15};
+alignas(64) inline constexpr std::int32_t kIn3C1[16] = {0,  11, 27, 0,  12, 28, 0,  13,
+                                                        29, 0,  14, 30, 0,  15, 31, 0};
+alignas(64) inline constexpr std::int32_t kIn3C2[16] = {26, 1,  2,  27, 4,  5,  28, 7,
+                                                        8,  29, 10, 11, 30, 13, 14, 31};
 // Four vectors of xyzw (64 floats) <-> x, y, z, w: pairs of vectors to (x|y) and (z|w) halves,
 // then halves of two pairs to whole components; the store goes back the same way.
-alignas(64) inline constexpr std::int32_t kDe4XY[16] = {0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29};
-alignas(64) inline constexpr std::int32_t kDe4ZW[16] = {2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31};
-alignas(64) inline constexpr std::int32_t kLo8[16] = {0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23};
-alignas(64) inline constexpr std::int32_t kHi8[16] = {8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31};
-alignas(64) inline constexpr std::int32_t kIn4Lo[16] = {0, 8, 16, 24, 1, 9, 17, 25, 2, 10, 18, 26, 3, 11, 19, 27};
-alignas(64) inline constexpr std::int32_t kIn4Hi[16] = {4, 12, 20, 28, 5, 13, 21, 29, 6, 14, 22, 30, 7, 15, 23, 31};
+alignas(64) inline constexpr std::int32_t kDe4XY[16] = {0, 4, 8, 12, 16, 20, 24, 28,
+                                                        1, 5, 9, 13, 17, 21, 25, 29};
+alignas(64) inline constexpr std::int32_t kDe4ZW[16] = {2, 6, 10, 14, 18, 22, 26, 30,
+                                                        3, 7, 11, 15, 19, 23, 27, 31};
+alignas(64) inline constexpr std::int32_t kLo8[16] = {0,  1,  2,  3,  4,  5,  6,  7,
+                                                      16, 17, 18, 19, 20, 21, 22, 23};
+alignas(64) inline constexpr std::int32_t kHi8[16] = {8,  9,  10, 11, 12, 13, 14, 15,
+                                                      24, 25, 26, 27, 28, 29, 30, 31};
+alignas(64) inline constexpr std::int32_t kIn4Lo[16] = {0, 8,  16, 24, 1, 9,  17, 25,
+                                                        2, 10, 18, 26, 3, 11, 19, 27};
+alignas(64) inline constexpr std::int32_t kIn4Hi[16] = {4, 12, 20, 28, 5, 13, 21, 29,
+                                                        6, 14, 22, 30, 7, 15, 23, 31};
 }  // namespace detail
 
 HWY_INLINE void LoadXyz(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z) {
@@ -89,7 +107,8 @@ HWY_INLINE void StoreXyz(DF d, VF x, VF y, VF z, float* HWY_RESTRICT p) {
 
 HWY_INLINE void LoadXyzw(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z, VF& w) {
   using detail::Permute2;
-  const VF a = hn::LoadU(d, p), b = hn::LoadU(d, p + 16), c = hn::LoadU(d, p + 32), e = hn::LoadU(d, p + 48);
+  const VF a = hn::LoadU(d, p), b = hn::LoadU(d, p + 16), c = hn::LoadU(d, p + 32),
+           e = hn::LoadU(d, p + 48);
   const VF xy0 = Permute2(a, detail::kDe4XY, b), zw0 = Permute2(a, detail::kDe4ZW, b);
   const VF xy1 = Permute2(c, detail::kDe4XY, e), zw1 = Permute2(c, detail::kDe4ZW, e);
   x = Permute2(xy0, detail::kLo8, xy1);
@@ -113,7 +132,9 @@ HWY_INLINE void StoreXyzw(DF d, VF x, VF y, VF z, VF w, float* HWY_RESTRICT p) {
 HWY_INLINE void LoadXyz(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z) {
   hn::LoadInterleaved3(d, p, x, y, z);
 }
-HWY_INLINE void StoreXyz(DF d, VF x, VF y, VF z, float* HWY_RESTRICT p) { hn::StoreInterleaved3(x, y, z, d, p); }
+HWY_INLINE void StoreXyz(DF d, VF x, VF y, VF z, float* HWY_RESTRICT p) {
+  hn::StoreInterleaved3(x, y, z, d, p);
+}
 HWY_INLINE void LoadXyzw(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z, VF& w) {
   hn::LoadInterleaved4(d, p, x, y, z, w);
 }
@@ -133,7 +154,9 @@ HWY_INLINE void Cross(VF ax, VF ay, VF az, VF bx, VF by, VF bz, VF& cx, VF& cy, 
 }
 
 // dot3 / dot4, summed left to right.
-HWY_INLINE VF Dot3(VF ax, VF ay, VF az, VF bx, VF by, VF bz) { return (ax * bx + ay * by) + az * bz; }
+HWY_INLINE VF Dot3(VF ax, VF ay, VF az, VF bx, VF by, VF bz) {
+  return (ax * bx + ay * by) + az * bz;
+}
 HWY_INLINE VF Dot4(VF ax, VF ay, VF az, VF aw, VF bx, VF by, VF bz, VF bw) {
   return ((ax * bx + ay * by) + az * bz) + aw * bw;
 }
@@ -189,6 +212,15 @@ HWY_INLINE void Normalize4(DF d, VF& x, VF& y, VF& z, VF& w) {
 
 // ---------------------------------------------------------------- trigonometry
 
+// c[0] z^(N-1) + ... + c[N-1] by Horner's rule, (c[0] z + c[1]) z + ... (x - c and x + (-c)
+// round the same, so the reference's subtractions of constants are additions of negatives).
+template <class D, std::size_t N>
+HWY_INLINE hn::Vec<D> Horner(D d, hn::Vec<D> z, const hn::TFromD<D> (&c)[N]) {
+  hn::Vec<D> p = hn::Set(d, c[0]);
+  for (std::size_t i = 1; i < N; ++i) p = p * z + hn::Set(d, c[i]);
+  return p;
+}
+
 // Arguments beyond this take the scalar path: the Cody-Waite reduction below is exact for
 // |x| / (pi/2) < 2^16 (j * kPio2Hi then fits 49 bits).
 inline constexpr float kReduceLimit = 1e5f;
@@ -206,15 +238,16 @@ HWY_INLINE void SinCosOmcDouble(DD dd, hn::Vec<DD> x, hn::Vec<DD>& s, hn::Vec<DD
   const VD shifted = x * hn::Set(dd, 0.63661977236758134308) + kMagic;
   const VD j = shifted - kMagic;
   const auto q = hn::BitCast(di, shifted);  // low bits: j mod 4 (also for negative j)
-  const VD r = (x - j * hn::Set(dd, 1.57079632673412561417e+00)) - j * hn::Set(dd, 6.07710050650619224932e-11);
+  const VD r = (x - j * hn::Set(dd, 1.57079632673412561417e+00)) -
+               j * hn::Set(dd, 6.07710050650619224932e-11);
   const VD z = r * r;
-  const VD ps = (((hn::Set(dd, -2.5052108385441719e-8) * z + hn::Set(dd, 2.7557319223985891e-6)) * z +
-                  hn::Set(dd, -1.9841269841269841e-4)) * z + hn::Set(dd, 8.3333333333333333e-3)) * z +
-                hn::Set(dd, -1.6666666666666667e-1);
+  const VD ps = Horner(dd, z,
+                       {-2.5052108385441719e-8, 2.7557319223985891e-6, -1.9841269841269841e-4,
+                        8.3333333333333333e-3, -1.6666666666666667e-1});
   const VD sr = r + (r * z) * ps;
-  const VD pc = ((((hn::Set(dd, -2.0876756987868099e-9) * z + hn::Set(dd, 2.7557319223985891e-7)) * z +
-                   hn::Set(dd, -2.4801587301587302e-5)) * z + hn::Set(dd, 1.3888888888888889e-3)) * z +
-                 hn::Set(dd, -4.1666666666666667e-2)) * z + hn::Set(dd, 0.5);
+  const VD pc = Horner(dd, z,
+                       {-2.0876756987868099e-9, 2.7557319223985891e-7, -2.4801587301587302e-5,
+                        1.3888888888888889e-3, -4.1666666666666667e-2, 0.5});
   const VD omcr = z * pc;  // 1 - cos r
   const VD cr = hn::Set(dd, 1.0) - omcr;
   const auto odd = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 1)));
@@ -272,29 +305,12 @@ HWY_INLINE void SinCosOmc(DF d, VF x, VF& s, VF& c, VF& omc) {
   }
 }
 
-// sin x alone, as SinCosOmc.
+// sin x alone, as SinCosOmc (the compiler drops the unused cos and 1 - cos).
 template <class DD>
 HWY_INLINE hn::Vec<DD> SinDouble(DD dd, hn::Vec<DD> x) {
-  using VD = hn::Vec<DD>;
-  const hn::RebindToSigned<DD> di;
-  const VD kMagic = hn::Set(dd, 6755399441055744.0);
-  const VD shifted = x * hn::Set(dd, 0.63661977236758134308) + kMagic;
-  const VD j = shifted - kMagic;
-  const auto q = hn::BitCast(di, shifted);
-  const VD r = (x - j * hn::Set(dd, 1.57079632673412561417e+00)) - j * hn::Set(dd, 6.07710050650619224932e-11);
-  const VD z = r * r;
-  const VD ps = (((hn::Set(dd, -2.5052108385441719e-8) * z + hn::Set(dd, 2.7557319223985891e-6)) * z +
-                  hn::Set(dd, -1.9841269841269841e-4)) * z + hn::Set(dd, 8.3333333333333333e-3)) * z +
-                hn::Set(dd, -1.6666666666666667e-1);
-  const VD sr = r + (r * z) * ps;
-  const VD pc = ((((hn::Set(dd, -2.0876756987868099e-9) * z + hn::Set(dd, 2.7557319223985891e-7)) * z +
-                   hn::Set(dd, -2.4801587301587302e-5)) * z + hn::Set(dd, 1.3888888888888889e-3)) * z +
-                 hn::Set(dd, -4.1666666666666667e-2)) * z + hn::Set(dd, 0.5);
-  const VD cr = hn::Set(dd, 1.0) - z * pc;
-  const auto odd = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 1)));
-  const auto half = hn::RebindMask(dd, hn::TestBit(q, hn::Set(di, 2)));
-  const VD base = hn::IfThenElse(odd, cr, sr);
-  return hn::IfThenElse(half, hn::Neg(base), base);
+  hn::Vec<DD> s, c, omc;
+  SinCosOmcDouble(dd, x, s, c, omc);
+  return s;
 }
 
 HWY_NOINLINE inline VF SinLarge(DF d, VF x, VF s) {
@@ -317,9 +333,9 @@ HWY_NOINLINE inline VF SinLarge(DF d, VF x, VF s) {
 HWY_INLINE VF Sin(DF d, VF x) {
   const MF nearZero = hn::Abs(x) <= hn::Set(d, 1.57079632679489661923f);
   const VF z = x * x;
-  const VF p = ((((hn::Set(d, 1.6059043836821613e-10f) * z + hn::Set(d, -2.5052108385441719e-8f)) * z +
-                    hn::Set(d, 2.7557319223985891e-6f)) * z + hn::Set(d, -1.9841269841269841e-4f)) * z +
-                  hn::Set(d, 8.3333333333333333e-3f)) * z + hn::Set(d, -1.6666666666666667e-1f);
+  const VF p = Horner(d, z,
+                      {1.6059043836821613e-10f, -2.5052108385441719e-8f, 2.7557319223985891e-6f,
+                       -1.9841269841269841e-4f, 8.3333333333333333e-3f, -1.6666666666666667e-1f});
   const VF s = x + (x * z) * p;
   if (HWY_LIKELY(hn::AllTrue(d, nearZero))) return s;
 #if HWY_TARGET == HWY_SCALAR
@@ -328,7 +344,8 @@ HWY_INLINE VF Sin(DF d, VF x) {
 #else
   const hn::Half<DF> dh;
   const hn::Rebind<double, decltype(dh)> dd;
-  const auto xl = hn::PromoteTo(dd, hn::LowerHalf(dh, x)), xu = hn::PromoteTo(dd, hn::UpperHalf(dh, x));
+  const auto xl = hn::PromoteTo(dd, hn::LowerHalf(dh, x)),
+             xu = hn::PromoteTo(dd, hn::UpperHalf(dh, x));
   VF r = hn::Combine(d, hn::DemoteTo(dh, SinDouble(dd, xu)), hn::DemoteTo(dh, SinDouble(dd, xl)));
 #endif
   if (HWY_UNLIKELY(!hn::AllFalse(d, hn::Abs(x) > hn::Set(d, kReduceLimit)))) r = SinLarge(d, x, r);
@@ -338,8 +355,8 @@ HWY_INLINE VF Sin(DF d, VF x) {
 // quat_atan_core: atan z for |z| <= tan(pi/8), Cephes' atanf polynomial, as in quat.glsl.
 HWY_INLINE VF AtanCore(DF d, VF z) {
   const VF z2 = z * z;
-  const VF p = ((hn::Set(d, 8.05374449538e-2f) * z2 - hn::Set(d, 1.38776856032e-1f)) * z2 +
-                hn::Set(d, 1.99777106478e-1f)) * z2 - hn::Set(d, 3.33329491539e-1f);
+  const VF p =
+      Horner(d, z2, {8.05374449538e-2f, -1.38776856032e-1f, 1.99777106478e-1f, -3.33329491539e-1f});
   return z + z * z2 * p;
 }
 
@@ -378,8 +395,8 @@ HWY_INLINE void ForEachVector(DF d, std::size_t begin, std::size_t end, const Bl
 // chain of dependent operations is long (divisions, square roots, polynomials) interleave the
 // stages of independent vectors so that out-of-order execution can overlap them.
 template <int kUnroll, class BlockK, class Block, class Tail>
-HWY_INLINE void ForEachVectorUnrolled(DF d, std::size_t begin, std::size_t end, const BlockK& blockK,
-                                      const Block& block, const Tail& tail) {
+HWY_INLINE void ForEachVectorUnrolled(DF d, std::size_t begin, std::size_t end,
+                                      const BlockK& blockK, const Block& block, const Tail& tail) {
   const std::size_t n = hn::Lanes(d);
   std::size_t i = begin;
   for (; i + kUnroll * n <= end; i += kUnroll * n) blockK(i);

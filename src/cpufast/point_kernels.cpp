@@ -12,7 +12,10 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "cpufast/point_kernels.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
+// (Order matters: foreach_target re-includes this file once per target, then highway.h and the
+// per-target headers.)
 #include "hwy/highway.h"
+
 #include "cpufast/math-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -67,21 +70,23 @@ HWY_INLINE void PointLoop(DF d, const PointArgs& a, const float* aux, std::size_
 template <int kStride>
 void RotateUnitImpl(const RotateUnitArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
-  const VF vx = hn::Set(d, a.qx), vy = hn::Set(d, a.qy), vz = hn::Set(d, a.qz), w = hn::Set(d, a.qw);
+  const VF vx = hn::Set(d, a.qx), vy = hn::Set(d, a.qy), vz = hn::Set(d, a.qz),
+           w = hn::Set(d, a.qw);
   const VF two = hn::Set(d, 2.0f);
   PointLoop<kStride>(d, a.points, nullptr, begin, end,
-                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
-    Points p = LoadPoints<kStride>(d, in);
-    // rotateUnit: t = 2 (v x p); p + w t + v x t.
-    VF cx, cy, cz, ux, uy, uz;
-    Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
-    const VF tx = cx * two, ty = cy * two, tz = cz * two;
-    Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
-    p.x = (p.x + tx * w) + ux;
-    p.y = (p.y + ty * w) + uy;
-    p.z = (p.z + tz * w) + uz;
-    StorePoints<kStride>(d, p, out);
-  });
+                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out)
+                         VKROT_LAMBDA_INLINE {
+                           Points p = LoadPoints<kStride>(d, in);
+                           // rotateUnit: t = 2 (v x p); p + w t + v x t.
+                           VF cx, cy, cz, ux, uy, uz;
+                           Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
+                           const VF tx = cx * two, ty = cy * two, tz = cz * two;
+                           Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
+                           p.x = (p.x + tx * w) + ux;
+                           p.y = (p.y + ty * w) + uy;
+                           p.z = (p.z + tz * w) + uz;
+                           StorePoints<kStride>(d, p, out);
+                         });
 }
 
 template <int kStride>
@@ -91,20 +96,21 @@ void RotateEachImpl(const RotateEachArgs& a, std::size_t begin, std::size_t end)
   PointLoop<kStride>(d, a.points, a.quats, begin, end,
                      [&](const float* HWY_RESTRICT in, const float* HWY_RESTRICT quats,
                          float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
-    Points p = LoadPoints<kStride>(d, in);
-    VF sx, sy, sz, sw;
-    LoadXyzw(d, quats, sx, sy, sz, sw);
-    // rotate: s = q safeScale(q); t = (2 / dot4(s, s)) (s.xyz x p); p + s.w t + s.xyz x t.
-    const VF k = two / SafeScaled4(d, sx, sy, sz, sw);
-    VF cx, cy, cz, ux, uy, uz;
-    Cross(sx, sy, sz, p.x, p.y, p.z, cx, cy, cz);
-    const VF tx = cx * k, ty = cy * k, tz = cz * k;
-    Cross(sx, sy, sz, tx, ty, tz, ux, uy, uz);
-    p.x = (p.x + tx * sw) + ux;
-    p.y = (p.y + ty * sw) + uy;
-    p.z = (p.z + tz * sw) + uz;
-    StorePoints<kStride>(d, p, out);
-  });
+                       Points p = LoadPoints<kStride>(d, in);
+                       VF sx, sy, sz, sw;
+                       LoadXyzw(d, quats, sx, sy, sz, sw);
+                       // rotate: s = q safeScale(q); t = (2 / dot4(s, s)) (s.xyz x p); p + s.w t +
+                       // s.xyz x t.
+                       const VF k = two / SafeScaled4(d, sx, sy, sz, sw);
+                       VF cx, cy, cz, ux, uy, uz;
+                       Cross(sx, sy, sz, p.x, p.y, p.z, cx, cy, cz);
+                       const VF tx = cx * k, ty = cy * k, tz = cz * k;
+                       Cross(sx, sy, sz, tx, ty, tz, ux, uy, uz);
+                       p.x = (p.x + tx * sw) + ux;
+                       p.y = (p.y + ty * sw) + uy;
+                       p.z = (p.z + tz * sw) + uz;
+                       StorePoints<kStride>(d, p, out);
+                     });
 }
 
 // rodriguesRotate(k, c, s, omc, p) = (p c + (k x p) s) + k (dot3(k, p) omc).
@@ -123,11 +129,12 @@ void RodriguesImpl(const RodriguesArgs& a, std::size_t begin, std::size_t end) {
   const VF kx = hn::Set(d, a.kx), ky = hn::Set(d, a.ky), kz = hn::Set(d, a.kz);
   const VF c = hn::Set(d, a.c), s = hn::Set(d, a.s), omc = hn::Set(d, a.omc);
   PointLoop<kStride>(d, a.points, nullptr, begin, end,
-                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
-    Points p = LoadPoints<kStride>(d, in);
-    Rodrigues(kx, ky, kz, c, s, omc, p);
-    StorePoints<kStride>(d, p, out);
-  });
+                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out)
+                         VKROT_LAMBDA_INLINE {
+                           Points p = LoadPoints<kStride>(d, in);
+                           Rodrigues(kx, ky, kz, c, s, omc, p);
+                           StorePoints<kStride>(d, p, out);
+                         });
 }
 
 template <int kStride>
@@ -138,26 +145,27 @@ void RodriguesEachImpl(const RodriguesEachArgs& a, std::size_t begin, std::size_
   PointLoop<kStride>(d, a.points, a.axisAngles, begin, end,
                      [&](const float* HWY_RESTRICT in, const float* HWY_RESTRICT aa,
                          float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
-    const Points p0 = LoadPoints<kStride>(d, in);
-    VF ax, ay, az, angle;
-    LoadXyzw(d, aa, ax, ay, az, angle);
-    // rodriguesRotate(axis, angle, p): k = a / |a| with a = axis safeScale(axis); a zero axis
-    // gives p for angle 0 and NaN otherwise (the general path's 0 * Inf gives that NaN).
-    const MF zeroAxis = hn::And(hn::And(ax == zero, ay == zero), az == zero);
-    const VF n = hn::Sqrt(SafeScaled3(d, ax, ay, az));
-    const VF kx = ax / n, ky = ay / n, kz = az / n;
-    VF s, c, omc;
-    SinCosOmc(d, angle, s, c, omc);
-    Points p = p0;
-    Rodrigues(kx, ky, kz, c, s, omc, p);
-    if (HWY_UNLIKELY(!hn::AllFalse(d, zeroAxis))) {
-      const MF keep = hn::And(zeroAxis, angle == zero);
-      p.x = hn::IfThenElse(keep, p0.x, hn::IfThenElse(zeroAxis, nan, p.x));
-      p.y = hn::IfThenElse(keep, p0.y, hn::IfThenElse(zeroAxis, nan, p.y));
-      p.z = hn::IfThenElse(keep, p0.z, hn::IfThenElse(zeroAxis, nan, p.z));
-    }
-    StorePoints<kStride>(d, p, out);
-  });
+                       const Points p0 = LoadPoints<kStride>(d, in);
+                       VF ax, ay, az, angle;
+                       LoadXyzw(d, aa, ax, ay, az, angle);
+                       // rodriguesRotate(axis, angle, p): k = a / |a| with a = axis
+                       // safeScale(axis); a zero axis gives p for angle 0 and NaN otherwise (the
+                       // general path's 0 * Inf gives that NaN).
+                       const MF zeroAxis = hn::And(hn::And(ax == zero, ay == zero), az == zero);
+                       const VF n = hn::Sqrt(SafeScaled3(d, ax, ay, az));
+                       const VF kx = ax / n, ky = ay / n, kz = az / n;
+                       VF s, c, omc;
+                       SinCosOmc(d, angle, s, c, omc);
+                       Points p = p0;
+                       Rodrigues(kx, ky, kz, c, s, omc, p);
+                       if (HWY_UNLIKELY(!hn::AllFalse(d, zeroAxis))) {
+                         const MF keep = hn::And(zeroAxis, angle == zero);
+                         p.x = hn::IfThenElse(keep, p0.x, hn::IfThenElse(zeroAxis, nan, p.x));
+                         p.y = hn::IfThenElse(keep, p0.y, hn::IfThenElse(zeroAxis, nan, p.y));
+                         p.z = hn::IfThenElse(keep, p0.z, hn::IfThenElse(zeroAxis, nan, p.z));
+                       }
+                       StorePoints<kStride>(d, p, out);
+                     });
 }
 
 }  // namespace
@@ -174,7 +182,9 @@ void RodriguesRange(const RodriguesArgs& a, std::size_t begin, std::size_t end) 
 void RodriguesEachRange(const RodriguesEachArgs& a, std::size_t begin, std::size_t end) {
   a.points.stride == 3 ? RodriguesEachImpl<3>(a, begin, end) : RodriguesEachImpl<4>(a, begin, end);
 }
-std::int64_t DispatchedTarget() { return HWY_TARGET; }
+std::int64_t DispatchedTarget() {
+  return HWY_TARGET;
+}
 
 }  // namespace vkrot::cpufast::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
@@ -188,32 +198,41 @@ HWY_EXPORT(RodriguesRange);
 HWY_EXPORT(RodriguesEachRange);
 HWY_EXPORT(DispatchedTarget);
 
-
-void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float* out,
-                std::size_t n, std::uint32_t stride) {
+void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float* out, std::size_t n,
+                std::uint32_t stride) {
   const RotateUnitArgs a{{in, out, stride}, unit.x, unit.y, unit.z, unit.w};
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(RotateUnitRange)(a, b, e); });
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(RotateUnitRange)(a, b, e);
+  });
 }
 
 void rotateEach(ThreadPool& pool, const glm::quat* q, const float* in, float* out, std::size_t n,
                 std::uint32_t stride) {
   const RotateEachArgs a{{in, out, stride}, reinterpret_cast<const float*>(q)};
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(RotateEachRange)(a, b, e); });
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(RotateEachRange)(a, b, e);
+  });
 }
 
 void rodrigues(ThreadPool& pool, const glm::vec3& k, float c, float s, float omc, const float* in,
                float* out, std::size_t n, std::uint32_t stride) {
   const RodriguesArgs a{{in, out, stride}, k.x, k.y, k.z, c, s, omc};
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(RodriguesRange)(a, b, e); });
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(RodriguesRange)(a, b, e);
+  });
 }
 
 void rodriguesEach(ThreadPool& pool, const glm::vec4* axisAngle, const float* in, float* out,
                    std::size_t n, std::uint32_t stride) {
   const RodriguesEachArgs a{{in, out, stride}, reinterpret_cast<const float*>(axisAngle)};
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(RodriguesEachRange)(a, b, e); });
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(RodriguesEachRange)(a, b, e);
+  });
 }
 
-const char* targetName() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(DispatchedTarget)()); }
+const char* targetName() {
+  return hwy::TargetName(HWY_DYNAMIC_DISPATCH(DispatchedTarget)());
+}
 
 const char* instructionSet() {
   switch (HWY_DYNAMIC_DISPATCH(DispatchedTarget)()) {

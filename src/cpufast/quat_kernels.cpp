@@ -11,7 +11,10 @@
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "cpufast/quat_kernels.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
+// (Order matters: foreach_target re-includes this file once per target, then highway.h and the
+// per-target headers.)
 #include "hwy/highway.h"
+
 #include "cpufast/math-inl.h"
 
 HWY_BEFORE_NAMESPACE();
@@ -74,18 +77,22 @@ HWY_INLINE void SlerpVectors(DF d, bool shortest, const float* HWY_RESTRICT q0,
     for (int k = 0; k < K; ++k) {
       // b = -b where dot(a, b) < 0: flip the sign bits.
       const VF sign = hn::IfThenElseZero(
-          Dot4(a[k].x, a[k].y, a[k].z, a[k].w, b[k].x, b[k].y, b[k].z, b[k].w) < hn::Zero(d), hn::Set(d, -0.0f));
-      b[k] = {hn::Xor(b[k].x, sign), hn::Xor(b[k].y, sign), hn::Xor(b[k].z, sign), hn::Xor(b[k].w, sign)};
+          Dot4(a[k].x, a[k].y, a[k].z, a[k].w, b[k].x, b[k].y, b[k].z, b[k].w) < hn::Zero(d),
+          hn::Set(d, -0.0f));
+      b[k] = {hn::Xor(b[k].x, sign), hn::Xor(b[k].y, sign), hn::Xor(b[k].z, sign),
+              hn::Xor(b[k].w, sign)};
     }
   }
   for (int k = 0; k < K; ++k) {
     const VF dx = b[k].x - a[k].x, dy = b[k].y - a[k].y, dz = b[k].z - a[k].z, dw = b[k].w - a[k].w;
     const VF sx = b[k].x + a[k].x, sy = b[k].y + a[k].y, sz = b[k].z + a[k].z, sw = b[k].w + a[k].w;
-    omega[k] = hn::Set(d, 2.0f) * Atan2NonNegative(d, hn::Sqrt(Dot4(dx, dy, dz, dw, dx, dy, dz, dw)),
-                                                   hn::Sqrt(Dot4(sx, sy, sz, sw, sx, sy, sz, sw)));
+    omega[k] =
+        hn::Set(d, 2.0f) * Atan2NonNegative(d, hn::Sqrt(Dot4(dx, dy, dz, dw, dx, dy, dz, dw)),
+                                            hn::Sqrt(Dot4(sx, sy, sz, sw, sx, sy, sz, sw)));
   }
   for (int k = 0; k < K; ++k) {
-    SlerpWeights(d, omega[k], hn::Set(d, 1.0f) / omega[k], omega[k] < hn::Set(d, 1e-30f), t[k], w0[k], w1[k]);
+    SlerpWeights(d, omega[k], hn::Set(d, 1.0f) / omega[k], omega[k] < hn::Set(d, 1e-30f), t[k],
+                 w0[k], w1[k]);
   }
   for (int k = 0; k < K; ++k) StoreQuats(d, Blend(d, w0[k], a[k], w1[k], b[k]), out + 4 * n * k);
 }
@@ -96,8 +103,12 @@ void SlerpEachRange(const SlerpEachArgs& a, std::size_t begin, std::size_t end) 
   const DF d;
   ForEachVectorUnrolled<kUnroll>(
       d, begin, end,
-      [&](std::size_t i) VKROT_LAMBDA_INLINE { SlerpVectors<kUnroll>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
-      [&](std::size_t i) VKROT_LAMBDA_INLINE { SlerpVectors<1>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        SlerpVectors<kUnroll>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i);
+      },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        SlerpVectors<1>(d, a.shortest, a.q0 + 4 * i, a.q1 + 4 * i, a.t + i, a.out + 4 * i);
+      },
       [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float q0[4 * kMaxLanes] = {}, q1[4 * kMaxLanes] = {}, t[kMaxLanes] = {};
         alignas(64) float out[4 * kMaxLanes];
@@ -120,13 +131,18 @@ void SlerpArcRange(const SlerpArcArgs& a, std::size_t begin, std::size_t end) {
   const auto vectors = [&]<int K>(std::integral_constant<int, K>, const float* HWY_RESTRICT tp,
                                   float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     VF w0[K], w1[K];
-    for (int k = 0; k < K; ++k) SlerpWeights(d, omega, invOmega, tiny, hn::LoadU(d, tp + n * k), w0[k], w1[k]);
+    for (int k = 0; k < K; ++k)
+      SlerpWeights(d, omega, invOmega, tiny, hn::LoadU(d, tp + n * k), w0[k], w1[k]);
     for (int k = 0; k < K; ++k) StoreQuats(d, Blend(d, w0[k], qa, w1[k], qb), out + 4 * n * k);
   };
   ForEachVectorUnrolled<kUnroll>(
       d, begin, end,
-      [&](std::size_t i) VKROT_LAMBDA_INLINE { vectors(std::integral_constant<int, kUnroll>(), a.t + i, a.out + 4 * i); },
-      [&](std::size_t i) VKROT_LAMBDA_INLINE { vectors(std::integral_constant<int, 1>(), a.t + i, a.out + 4 * i); },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        vectors(std::integral_constant<int, kUnroll>(), a.t + i, a.out + 4 * i);
+      },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        vectors(std::integral_constant<int, 1>(), a.t + i, a.out + 4 * i);
+      },
       [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float t[kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(t, a.t + i, count * sizeof(float));
@@ -152,7 +168,9 @@ void ComposeEachRange(const ComposeArgs& a, std::size_t begin, std::size_t end) 
   const DF d;
   ForEachVector(
       d, begin, end,
-      [&](std::size_t i) VKROT_LAMBDA_INLINE { StoreProduct(d, LoadQuats(d, a.a + 4 * i), LoadQuats(d, a.b + 4 * i), a.out + 4 * i); },
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        StoreProduct(d, LoadQuats(d, a.a + 4 * i), LoadQuats(d, a.b + 4 * i), a.out + 4 * i);
+      },
       [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float qa[4 * kMaxLanes] = {}, qb[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(qa, a.a + 4 * i, 4 * count * sizeof(float));
@@ -166,7 +184,9 @@ void ComposeRightRange(const ComposeArgs& a, std::size_t begin, std::size_t end)
   const DF d;
   const Quats b{hn::Set(d, a.b[0]), hn::Set(d, a.b[1]), hn::Set(d, a.b[2]), hn::Set(d, a.b[3])};
   ForEachVector(
-      d, begin, end, [&](std::size_t i) VKROT_LAMBDA_INLINE { StoreProduct(d, LoadQuats(d, a.a + 4 * i), b, a.out + 4 * i); },
+      d, begin, end,
+      [&](std::size_t i)
+          VKROT_LAMBDA_INLINE { StoreProduct(d, LoadQuats(d, a.a + 4 * i), b, a.out + 4 * i); },
       [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
         alignas(64) float qa[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
         std::memcpy(qa, a.a + 4 * i, 4 * count * sizeof(float));
@@ -188,27 +208,40 @@ HWY_EXPORT(ComposeRightRange);
 
 void slerpEach(ThreadPool& pool, const glm::quat* q0, const glm::quat* q1, const float* t,
                glm::quat* out, std::size_t n, ref::SlerpPath path) {
-  const SlerpEachArgs a{reinterpret_cast<const float*>(q0), reinterpret_cast<const float*>(q1), t, reinterpret_cast<float*>(out), path == ref::SlerpPath::Shortest};
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(SlerpEachRange)(a, b, e); });
+  const SlerpEachArgs a{reinterpret_cast<const float*>(q0), reinterpret_cast<const float*>(q1), t,
+                        reinterpret_cast<float*>(out), path == ref::SlerpPath::Shortest};
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(SlerpEachRange)(a, b, e);
+  });
 }
 
 void slerpArc(ThreadPool& pool, const ref::SlerpArc<float>& arc, const float* t, glm::quat* out,
               std::size_t n) {
-  const SlerpArcArgs a{{arc.a.x, arc.a.y, arc.a.z, arc.a.w}, {arc.b.x, arc.b.y, arc.b.z, arc.b.w},
-                       arc.omega, t, reinterpret_cast<float*>(out)};
-  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(SlerpArcRange)(a, b, e); });
+  const SlerpArcArgs a{{arc.a.x, arc.a.y, arc.a.z, arc.a.w},
+                       {arc.b.x, arc.b.y, arc.b.z, arc.b.w},
+                       arc.omega,
+                       t,
+                       reinterpret_cast<float*>(out)};
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(SlerpArcRange)(a, b, e);
+  });
 }
 
 void composeEach(ThreadPool& pool, const glm::quat* a, const glm::quat* b, glm::quat* out,
                  std::size_t n) {
-  const ComposeArgs args{reinterpret_cast<const float*>(a), reinterpret_cast<const float*>(b), reinterpret_cast<float*>(out)};
-  forRange(pool, n, [&](std::size_t s, std::size_t e) { HWY_DYNAMIC_DISPATCH(ComposeEachRange)(args, s, e); });
+  const ComposeArgs args{reinterpret_cast<const float*>(a), reinterpret_cast<const float*>(b),
+                         reinterpret_cast<float*>(out)};
+  forRange(pool, n, [&](std::size_t s, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(ComposeEachRange)(args, s, e);
+  });
 }
 
 void composeRight(ThreadPool& pool, const glm::quat* a, const glm::quat& b, glm::quat* out,
                   std::size_t n) {
   const ComposeArgs args{reinterpret_cast<const float*>(a), &b.x, reinterpret_cast<float*>(out)};
-  forRange(pool, n, [&](std::size_t s, std::size_t e) { HWY_DYNAMIC_DISPATCH(ComposeRightRange)(args, s, e); });
+  forRange(pool, n, [&](std::size_t s, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(ComposeRightRange)(args, s, e);
+  });
 }
 
 }  // namespace vkrot::cpufast

@@ -38,8 +38,8 @@ class ThreadPool {
   template <class F>
   void parallelFor(std::size_t n, std::size_t chunk, const F& f) {
     parallelFor(
-        n, chunk, [](const void* c, std::size_t b, std::size_t e) { (*static_cast<const F*>(c))(b, e); },
-        &f);
+        n, chunk,
+        [](const void* c, std::size_t b, std::size_t e) { (*static_cast<const F*>(c))(b, e); }, &f);
   }
 
  private:
