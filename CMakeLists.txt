@@ -46,11 +46,13 @@ include(cmake/Shaders.cmake)
 
 add_subdirectory(shaders)
 add_subdirectory(src/cpu)
+add_subdirectory(src/cpufast)
 add_subdirectory(src/gpu)
 add_subdirectory(src/engine)
 add_subdirectory(src/io)
 add_subdirectory(src/pointcloud)
 add_subdirectory(src/cli)
+add_subdirectory(bench)
 
 if(VKROT_FUZZ)
   add_subdirectory(fuzz)

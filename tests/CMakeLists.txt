@@ -31,6 +31,10 @@ vkrot_add_test(transforms_test LIBS vkrot_gpu_test_support SOURCES transforms_te
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 
+# The CPU fast path (no Vulkan device needed): every kernel against the float and double
+# references, thread counts, forced SIMD targets, and how Backend::Auto chooses.
+vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_test.cpp)
+
 # The vkrot tool's text formats, flag values and all-or-nothing output (no Vulkan).
 vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
   SOURCES text_format_test.cpp)
