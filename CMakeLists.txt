@@ -52,8 +52,6 @@ add_subdirectory(src/engine)
 add_subdirectory(src/io)
 add_subdirectory(src/pointcloud)
 add_subdirectory(src/cli)
-add_subdirectory(bench)
-
 if(VKROT_FUZZ)
   add_subdirectory(fuzz)
 endif()
