@@ -143,8 +143,10 @@ Backend backendOf(const CommonOptions& common) {
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (name == "vulkan") return Backend::Vulkan;
   if (name == "cpu") return Backend::Cpu;
+  if (name == "cpu-fast") return Backend::CpuFast;
+  if (name == "auto") return Backend::Auto;
   throw UsageError("--backend: " + quoteToken(common.backend) +
-                   " is not a backend; use vulkan or cpu");
+                   " is not a backend; use vulkan, cpu, cpu-fast or auto");
 }
 
 Engine makeEngine(Backend backend, const CommonOptions& common) {
@@ -642,10 +644,19 @@ int runSlerp(const SlerpOptions& o) {
 
 int runDevices(const DevicesOptions& o) {
   const Backend backend = backendOf(o.common);
-  if (backend == Backend::Cpu) {
+  if (backend == Backend::Cpu || backend == Backend::CpuFast) {
     const Engine engine = makeEngine(backend, o.common);
-    std::printf("backend cpu: %s; no Vulkan device is used\n", engine.describe().c_str());
+    std::printf("backend %s: %s; no Vulkan device is used\n", toString(backend),
+                engine.describe().c_str());
     return kExitOk;
+  }
+  {
+    EngineOptions autoOptions;
+    autoOptions.backend = Backend::Auto;
+    autoOptions.device = o.common.device;
+    const BackendChoice choice = resolveBackend(autoOptions);
+    std::printf("--backend auto would use: %s (%s)\n", toString(choice.backend),
+                choice.reason.c_str());
   }
   std::string selector;
   const char* env = std::getenv("VKROT_DEVICE");

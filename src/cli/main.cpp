@@ -140,8 +140,9 @@ void addCommon(CLI::App& command, CommonOptions& common) {
   command
       .add_option("--backend", common.backend,
                   "vulkan: compute shaders on a Vulkan device; cpu: the scalar CPU reference "
-                  "(needs no Vulkan driver)")
-      ->type_name("vulkan|cpu")
+                  "(needs no Vulkan driver); cpu-fast: the SIMD, multi-threaded CPU path; auto: "
+                  "a hardware GPU when there is one, else cpu-fast")
+      ->type_name("vulkan|cpu|cpu-fast|auto")
       ->capture_default_str();
 }
 
