@@ -14,8 +14,16 @@ set(VKROT_KERNELS
   compose_each.comp
   compose_right.comp)
 
+# Variants for devices of type CPU (lavapipe), chosen per kernel by src/gpu/kernel.cpp; they share
+# cpu_point_kernel.glsl. Kernels without one run their plain form everywhere.
+set(VKROT_CPU_KERNELS
+  rotate_quat_cpu.comp
+  rotate_quat_each_cpu.comp
+  rotate_axis_angle_cpu.comp
+  rotate_axis_angle_each_cpu.comp)
+
 add_custom_target(vkrot_shaders)
-foreach(kernel IN LISTS VKROT_KERNELS)
+foreach(kernel IN LISTS VKROT_KERNELS VKROT_CPU_KERNELS)
   vkrot_add_shader(vkrot_shaders ${kernel})
 endforeach()
 add_dependencies(vkrot_spirv vkrot_shaders)

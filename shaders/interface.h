@@ -25,10 +25,16 @@ VKROT_CONST uint kBindingIn0 = 1;
 VKROT_CONST uint kBindingIn1 = 2;
 VKROT_CONST uint kBindingIn2 = 3;
 VKROT_CONST uint kMaxBindings = 4;
+// The CPU-device variants (*_cpu.comp) also read inputs in0, in1, in2 through RGBA32F uniform
+// texel buffers over the same ranges (vectorised fetches on llvmpipe; see cpu_kernel.glsl).
+VKROT_CONST uint kBindingTexelIn0 = 4;
+VKROT_CONST uint kBindingTexelIn1 = 5;
+VKROT_CONST uint kBindingTexelIn2 = 6;
 
 // Specialization constants.
 VKROT_CONST uint kSpecWorkgroupSize = 0;  // local_size_x
 VKROT_CONST uint kSpecPointStride = 1;    // floats per point: 3 (packed xyz) or 4 (xyzw)
+VKROT_CONST uint kSpecPointsPerInvocation = 2;  // *_cpu variants: consecutive elements per invocation
 
 VKROT_CONST uint kDefaultWorkgroupSize = 64;
 

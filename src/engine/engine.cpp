@@ -4,6 +4,7 @@
 #include <string>
 
 #include "engine/cpu_backend.hpp"
+#include "engine/engine_access.hpp"
 #include "engine/uniforms.hpp"
 #include "gpu/runtime.hpp"
 
@@ -111,11 +112,17 @@ Engine::Engine(const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
     runtime.maxStorageBufferRange = options.maxStorageBufferRange;
     runtime.maxWorkGroupCount = options.maxWorkGroupCount;
     runtime.workgroupSize = options.workgroupSize;
+    runtime.pipelineCacheDir = options.pipelineCacheDir;
+    runtime.forcePlainKernels = options.forcePlainKernels;
+    runtime.forceStaging = options.forceStaging;
+    runtime.hostImport = options.hostImport;
     impl_->gpu = std::make_unique<gpu::Runtime>(runtime);
   }
 }
 
 Engine::~Engine() = default;
+
+gpu::Runtime* EngineAccess::runtime(Engine& engine) { return engine.impl_->gpu.get(); }
 Engine::Engine(Engine&&) noexcept = default;
 Engine& Engine::operator=(Engine&&) noexcept = default;
 

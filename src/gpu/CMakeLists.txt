@@ -5,7 +5,9 @@ add_library(vkrot_gpu STATIC
   buffer.cpp
   commands.cpp
   context.cpp
+  descriptors.cpp
   kernel.cpp
+  pipeline_cache.cpp
   runtime.cpp
   spirv_registry.cpp
   vk_error.cpp)

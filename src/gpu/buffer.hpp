@@ -1,7 +1,8 @@
-// Host-visible storage buffers that the kernels read and write directly.
+// Device buffers: host-visible (mapped), device-local, or imported from the caller's memory.
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include <vulkan/vulkan_raii.hpp>
@@ -10,21 +11,34 @@
 
 namespace vkrot::gpu {
 
-// A storage buffer in host-visible memory, persistently mapped. Prefers coherent + cached
-// memory (fast reads back on the host); flush()/invalidate() are no-ops when it is coherent.
+enum class MemoryKind {
+  HostVisible,  // persistently mapped; prefers coherent + cached memory (fast reads back)
+  DeviceLocal,  // prefers memory the host cannot see (a discrete GPU's own memory)
+};
+
+// A buffer with every usage vkrot needs (kBufferUsage) and its own memory.
 class Buffer {
  public:
-  // Throws Error(Kind::Vulkan) when the memory cannot be had.
-  Buffer(const Context& context, vk::DeviceSize bytes);
+  // Throws Error(Kind::Vulkan) when no memory type fits; allocation failures propagate as
+  // vk::SystemError (and can be injected at FaultPoint::AllocateMemory).
+  Buffer(const Context& context, vk::DeviceSize bytes, MemoryKind kind = MemoryKind::HostVisible);
+
+  // The buffer *is* the host memory [host, host + bytes) (VK_EXT_external_memory_host): both
+  // must be multiples of context.hostImportAlignment(). nullopt when the device refuses it, or
+  // offers only non-coherent memory for it (the caller then copies instead). The memory must
+  // stay allocated for the lifetime of the returned buffer.
+  static std::optional<Buffer> importHost(const Context& context, void* host, vk::DeviceSize bytes);
 
   vk::Buffer handle() const { return *buffer_; }
   vk::DeviceSize size() const { return size_; }
-  std::byte* mapped() const { return mapped_; }
-  // Makes host writes of [0, bytes) visible to the device / device writes visible to the host.
+  std::byte* mapped() const { return mapped_; }  // nullptr unless HostVisible
+  // Makes host writes of [0, bytes) visible to the device / device writes visible to the host
+  // (HostVisible only; no-ops when the memory is coherent).
   void flush(vk::DeviceSize bytes) const;
   void invalidate(vk::DeviceSize bytes) const;
 
  private:
+  Buffer(const Context& context, vk::DeviceSize bytes, void* importFrom);
   void syncRange(vk::DeviceSize bytes, bool toDevice) const;
 
   const vk::raii::Device* device_;
@@ -42,8 +56,10 @@ class Buffer {
 // least `bytes` each.
 class BufferSlot {
  public:
-  // Ensures there are at least `segments` buffers of at least `bytes` each.
-  void reserve(const Context& context, std::size_t segments, vk::DeviceSize bytes);
+  // Ensures there are at least `segments` buffers of at least `bytes` each. Returns true when a
+  // buffer was (re)allocated, i.e. handles seen before may have been destroyed.
+  bool reserve(const Context& context, std::size_t segments, vk::DeviceSize bytes,
+               MemoryKind kind = MemoryKind::HostVisible);
   const Buffer& segment(std::size_t i) const { return buffers_[i]; }
 
  private:

@@ -1,7 +1,5 @@
 #include "gpu/commands.hpp"
 
-#include <algorithm>
-#include <array>
 #include <limits>
 
 #include "gpu/vk_error.hpp"
@@ -19,38 +17,18 @@ Commands::Commands(const Context& context)
   commands_ = std::move(buffers.front());
 }
 
-void Commands::begin(std::uint32_t sets) {
-  sets = std::max<std::uint32_t>(sets, 1);
-  if (sets > descriptorCapacity_) {
-    const std::uint32_t capacity = std::max(sets, descriptorCapacity_ * 2);
-    const vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer,
-                                      capacity * iface::kMaxBindings);
-    descriptors_ = nullptr;  // the old pool's sets are no longer referenced by any command
-    descriptors_ = vk::raii::DescriptorPool(
-        context_->device(), vk::DescriptorPoolCreateInfo({}, capacity, size));
-    descriptorCapacity_ = capacity;
-  } else {
-    descriptors_.reset();
-  }
+void Commands::begin() {
   commands_.reset();
   commands_.begin(vk::CommandBufferBeginInfo(vk::CommandBufferUsageFlagBits::eOneTimeSubmit));
+  bound_ = nullptr;
 }
 
-void Commands::dispatch(const Kernel& kernel, std::span<const vk::DescriptorBufferInfo> buffers,
+void Commands::dispatch(const Kernel& kernel, vk::DescriptorSet set,
                         const iface::PushConstants& push, std::uint32_t groups) {
-  const vk::DescriptorSetLayout layout = *kernel.setLayout();
-  const vk::DescriptorSetAllocateInfo allocate(*descriptors_, layout);
-  // Sets are freed all at once by the pool reset in begin(); not owned individually.
-  const vk::DescriptorSet set =
-      (*context_->device()).allocateDescriptorSets(allocate, *context_->device().getDispatcher()).front();
-  std::array<vk::WriteDescriptorSet, iface::kMaxBindings> writes;
-  for (std::uint32_t b = 0; b < kernel.bindings(); ++b) {
-    writes[b] = vk::WriteDescriptorSet(set, b, 0, 1, vk::DescriptorType::eStorageBuffer, nullptr,
-                                       &buffers[b]);
+  if (bound_ != &kernel) {
+    commands_.bindPipeline(vk::PipelineBindPoint::eCompute, *kernel.pipeline());
+    bound_ = &kernel;
   }
-  context_->device().updateDescriptorSets(
-      vk::ArrayProxy<const vk::WriteDescriptorSet>(kernel.bindings(), writes.data()), nullptr);
-  commands_.bindPipeline(vk::PipelineBindPoint::eCompute, *kernel.pipeline());
   commands_.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *kernel.layout(), 0, set, nullptr);
   commands_.pushConstants<iface::PushConstants>(*kernel.layout(), vk::ShaderStageFlagBits::eCompute,
                                                 0, push);
@@ -58,16 +36,51 @@ void Commands::dispatch(const Kernel& kernel, std::span<const vk::DescriptorBuff
   commands_.dispatch(groups, 1, 1);
 }
 
+void Commands::copy(vk::Buffer src, vk::DeviceSize srcOffset, vk::Buffer dst,
+                    vk::DeviceSize dstOffset, vk::DeviceSize bytes) {
+  commands_.copyBuffer(src, dst, vk::BufferCopy(srcOffset, dstOffset, bytes));
+}
+
+void Commands::prepareEvents(std::size_t n) {
+  while (events_.size() < n) events_.emplace_back(context_->device(), vk::EventCreateInfo());
+  for (std::size_t i = 0; i < n; ++i) events_[i].reset();
+}
+
+void Commands::setEvent(std::size_t event, vk::PipelineStageFlags stage) {
+  commands_.setEvent(*events_[event], stage);
+}
+
+void Commands::waitEvent(std::size_t event, vk::PipelineStageFlags src, vk::PipelineStageFlags dst,
+                         const vk::MemoryBarrier& memory) {
+  commands_.waitEvents(*events_[event], src, dst, memory, nullptr, nullptr);
+}
+
+void Commands::barrier(vk::PipelineStageFlags src, vk::PipelineStageFlags dst,
+                       const vk::MemoryBarrier& memory) {
+  commands_.pipelineBarrier(src, dst, {}, memory, nullptr, nullptr);
+}
+
 void Commands::submitAndWait() {
-  // The host reads the results after the fence: make the shader writes visible to host reads.
-  const vk::MemoryBarrier toHost(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
-  commands_.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader,
-                            vk::PipelineStageFlagBits::eHost, {}, toHost, nullptr, nullptr);
+  // The host reads the results after the fence: make the device's writes visible to host reads.
+  using S = vk::PipelineStageFlagBits;
+  using A = vk::AccessFlagBits;
+  const vk::MemoryBarrier toHost(A::eShaderWrite | A::eTransferWrite, A::eHostRead);
+  commands_.pipelineBarrier(S::eComputeShader | S::eTransfer, S::eHost, {}, toHost, nullptr, nullptr);
+  submit();
+}
+
+void Commands::submitEmptyAndWait() {
+  commands_.reset();
+  commands_.begin(vk::CommandBufferBeginInfo(vk::CommandBufferUsageFlagBits::eOneTimeSubmit));
+  submit();
+}
+
+void Commands::submit() {
   commands_.end();
   context_->device().resetFences(*fence_);
   const vk::CommandBuffer buffer = *commands_;
-  // Host writes to mapped memory made before vkQueueSubmit are visible to the device without a
-  // barrier (the submission's implicit host-write ordering).
+  // Host writes to mapped (or imported) memory made before vkQueueSubmit are visible to the
+  // device without a barrier (the submission's implicit host-write ordering).
   checkFault(FaultPoint::Submit);
   context_->queue().submit(vk::SubmitInfo({}, {}, buffer), *fence_);
   const auto result =

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <vulkan/vulkan_raii.hpp>
 
@@ -10,27 +11,41 @@
 
 namespace vkrot::gpu {
 
-// Reused from call to call: the pool, command buffer and fence are made once, the descriptor
-// pool grows to the largest number of chunks seen.
+// Reused from call to call: the pool, command buffer, fence and events are made once (events
+// grow to the most a call has needed).
 class Commands {
  public:
   explicit Commands(const Context& context);
 
-  // Starts a call that will record up to `sets` dispatches (resets the previous call's state).
-  void begin(std::uint32_t sets);
-  // A descriptor set for `kernel` whose bindings point at the given buffer ranges.
-  void dispatch(const Kernel& kernel, std::span<const vk::DescriptorBufferInfo> buffers,
-                const iface::PushConstants& push, std::uint32_t groups);
-  // Ends recording, submits once and waits for the device to finish.
+  // Starts recording a call (resets the previous call's command buffer).
+  void begin();
+  // Binds `kernel` with `set` and its push constants, and dispatches `groups` workgroups.
+  void dispatch(const Kernel& kernel, vk::DescriptorSet set, const iface::PushConstants& push,
+                std::uint32_t groups);
+  void copy(vk::Buffer src, vk::DeviceSize srcOffset, vk::Buffer dst, vk::DeviceSize dstOffset,
+            vk::DeviceSize bytes);
+  // Events 0 .. n-1 of this call, unsignalled (reset on the host: the previous call is done).
+  void prepareEvents(std::size_t n);
+  void setEvent(std::size_t event, vk::PipelineStageFlags stage);
+  // Waits for `event`; `memory` makes writes before it visible to the accesses after it.
+  void waitEvent(std::size_t event, vk::PipelineStageFlags src, vk::PipelineStageFlags dst,
+                 const vk::MemoryBarrier& memory);
+  void barrier(vk::PipelineStageFlags src, vk::PipelineStageFlags dst, const vk::MemoryBarrier& memory);
+  // Ends recording, submits once and waits for the device to finish; device writes (shader or
+  // transfer) are then visible to the host.
   void submitAndWait();
+  // Submits an empty command buffer and waits: the floor of any call (bench/vk_probe).
+  void submitEmptyAndWait();
 
  private:
+  void submit();
+
   const Context* context_;
   vk::raii::CommandPool pool_;
   vk::raii::CommandBuffer commands_{nullptr};
   vk::raii::Fence fence_;
-  vk::raii::DescriptorPool descriptors_{nullptr};
-  std::uint32_t descriptorCapacity_ = 0;  // sets in descriptors_
+  std::vector<vk::raii::Event> events_;
+  const Kernel* bound_ = nullptr;  // pipeline bound in this call
 };
 
 }  // namespace vkrot::gpu

@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cstdlib>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "gpu/vk_error.hpp"
 #include "vkrot/error.hpp"
@@ -189,6 +191,20 @@ std::optional<std::uint32_t> choose(const std::vector<DeviceInfo>& devices,
   return best;
 }
 
+// Whether buffers can be bound to imported host memory (VK_EXT_external_memory_host) with the
+// usage vkrot gives every buffer.
+bool hostImportUsable(const vk::raii::PhysicalDevice& pd) {
+  bool listed = false;
+  for (const auto& e : pd.enumerateDeviceExtensionProperties()) {
+    if (std::string_view(e.extensionName.data()) == VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME) listed = true;
+  }
+  if (!listed) return false;
+  const auto properties = pd.getExternalBufferProperties(vk::PhysicalDeviceExternalBufferInfo(
+      {}, kBufferUsage, vk::ExternalMemoryHandleTypeFlagBits::eHostAllocationEXT));
+  return bool(properties.externalMemoryProperties.externalMemoryFeatures &
+              vk::ExternalMemoryFeatureFlagBits::eImportable);
+}
+
 }  // namespace
 
 std::string effectiveSelector(const std::string& requested) {
@@ -285,12 +301,27 @@ Context::Context(const ContextOptions& options)
     physicalDevice_ = std::move(physical[*chosen]);
     info_ = devices[*chosen];
     info_.chosen = true;
-    limits_ = physicalDevice_.getProperties().limits;
+    properties_ = physicalDevice_.getProperties();
+    limits_ = properties_.limits;
     queueFamily_ = *computeQueueFamily(physicalDevice_);
+
+    // Optional capabilities, enabled only where the device offers them: 64-bit integers (the
+    // CPU-device kernels store u64vec4) and importing host memory (zero-copy calls).
+    std::vector<const char*> extensions;
+    vk::PhysicalDeviceFeatures features;
+    shaderInt64_ = physicalDevice_.getFeatures().shaderInt64;
+    features.shaderInt64 = shaderInt64_;
+    if (hostImportUsable(physicalDevice_)) {
+      extensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
+      auto chain = physicalDevice_.getProperties2<vk::PhysicalDeviceProperties2,
+                                                  vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>();
+      hostImportAlignment_ =
+          chain.get<vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>().minImportedHostPointerAlignment;
+    }
 
     const float priority = 1.0f;
     vk::DeviceQueueCreateInfo queueInfo({}, queueFamily_, 1, &priority);
-    vk::DeviceCreateInfo deviceInfo({}, queueInfo);
+    vk::DeviceCreateInfo deviceInfo({}, queueInfo, {}, extensions, &features);
     device_ = vk::raii::Device(physicalDevice_, deviceInfo);
     queue_ = device_.getQueue(queueFamily_, 0);
   });

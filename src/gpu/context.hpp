@@ -22,6 +22,12 @@ struct ContextOptions {
   std::function<void(const ValidationMessage&)> onValidationMessage;
 };
 
+// The usage of every buffer vkrot makes: bound as storage buffers and (CPU-device kernels) as
+// uniform texel buffers, and copied to and from (staging).
+inline constexpr vk::BufferUsageFlags kBufferUsage =
+    vk::BufferUsageFlagBits::eStorageBuffer | vk::BufferUsageFlagBits::eUniformTexelBuffer |
+    vk::BufferUsageFlagBits::eTransferSrc | vk::BufferUsageFlagBits::eTransferDst;
+
 // The effective selector: `requested` if non-empty, else the VKROT_DEVICE environment variable.
 std::string effectiveSelector(const std::string& requested);
 
@@ -47,7 +53,14 @@ class Context {
   std::uint32_t queueFamily() const { return queueFamily_; }
   const DeviceInfo& info() const { return info_; }
   const vk::PhysicalDeviceLimits& limits() const { return limits_; }
+  // vendorID, deviceID, driverVersion, pipelineCacheUUID, deviceType, ...
+  const vk::PhysicalDeviceProperties& properties() const { return properties_; }
   bool validationEnabled() const { return validation_; }
+  // shaderInt64 is enabled (the device has it).
+  bool shaderInt64() const { return shaderInt64_; }
+  // VK_EXT_external_memory_host is enabled: host pointers aligned to this many bytes can be
+  // imported as device memory. 0 when the device cannot.
+  vk::DeviceSize hostImportAlignment() const { return hostImportAlignment_; }
 
  private:
   struct Messenger;  // holds the callback; its address is the messenger's user data
@@ -61,8 +74,11 @@ class Context {
   vk::raii::Device device_{nullptr};
   vk::raii::Queue queue_{nullptr};
   DeviceInfo info_;
+  vk::PhysicalDeviceProperties properties_;
   vk::PhysicalDeviceLimits limits_;
   bool validation_ = false;
+  bool shaderInt64_ = false;
+  vk::DeviceSize hostImportAlignment_ = 0;
 };
 
 }  // namespace vkrot::gpu

@@ -1,6 +1,7 @@
 #include "gpu/kernel.hpp"
 
 #include <array>
+#include <string>
 #include <vector>
 
 namespace vkrot::gpu {
@@ -17,10 +18,53 @@ constexpr std::array<KernelSpec, kKernelCount> kSpecs{{
     {"compose_right", 2},
 }};
 
-vk::raii::DescriptorSetLayout makeSetLayout(const vk::raii::Device& device, std::uint32_t n) {
+// The kernels that have a CPU-device variant (<name>_cpu.comp, shaders/cpu_point_kernel.glsl):
+// how many inputs it reads as texels, points per invocation for packed xyz and xyzw (whole
+// texels, whole 32-byte stores), and its workgroup size. Measured with bench/vk_probe: 256
+// invocations per workgroup beat 64 by ~10% on lavapipe (fewer workgroups to hand out to the
+// threads), 8 resp. 4 points per invocation beat 2 (fewer, wider accesses).
+struct CpuTuning {
+  KernelId id;
+  std::uint32_t texelInputs;
+  std::uint32_t perInvocation[2];
+  std::uint32_t workgroupSize;
+};
+constexpr CpuTuning kCpuTunings[] = {
+    {KernelId::RotateQuat, 1, {8, 4}, 256},
+    {KernelId::RotateQuatEach, 2, {8, 4}, 256},
+    {KernelId::RotateAxisAngle, 1, {8, 4}, 256},
+    {KernelId::RotateAxisAngleEach, 2, {8, 4}, 256},
+};
+
+struct VariantTables {
+  std::array<std::string, kKernelCount> cpuNames;
+  std::array<KernelVariant, kKernelCount> gpu, cpu;
+
+  VariantTables() {
+    for (std::size_t i = 0; i < kKernelCount; ++i) {
+      const auto id = static_cast<KernelId>(i);
+      gpu[i] = KernelVariant{id, kSpecs[i].name, spirv(id)};
+      cpu[i] = gpu[i];
+    }
+    for (const auto& t : kCpuTunings) {
+      const auto i = static_cast<std::size_t>(t.id);
+      if (cpuSpirv(t.id).empty()) continue;
+      cpuNames[i] = std::string(kSpecs[i].name) + "_cpu";
+      cpu[i] = KernelVariant{t.id, cpuNames[i].c_str(), cpuSpirv(t.id), t.texelInputs,
+                             {t.perInvocation[0], t.perInvocation[1]}, t.workgroupSize};
+    }
+  }
+};
+
+vk::raii::DescriptorSetLayout makeSetLayout(const vk::raii::Device& device, std::uint32_t n,
+                                            std::uint32_t texelInputs) {
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
   for (std::uint32_t b = 0; b < n; ++b) {
     bindings.emplace_back(b, vk::DescriptorType::eStorageBuffer, 1,
+                          vk::ShaderStageFlagBits::eCompute);
+  }
+  for (std::uint32_t t = 0; t < texelInputs; ++t) {
+    bindings.emplace_back(iface::kBindingTexelIn0 + t, vk::DescriptorType::eUniformTexelBuffer, 1,
                           vk::ShaderStageFlagBits::eCompute);
   }
   return vk::raii::DescriptorSetLayout(device, vk::DescriptorSetLayoutCreateInfo({}, bindings));
@@ -38,20 +82,31 @@ vk::raii::PipelineLayout makeLayout(const vk::raii::Device& device,
 
 const KernelSpec& kernelSpec(KernelId id) { return kSpecs.at(static_cast<std::size_t>(id)); }
 
-Kernel::Kernel(const Context& context, const vk::raii::PipelineCache& cache, KernelId id,
-               std::uint32_t pointStride, std::uint32_t workgroupSize)
-    : id_(id),
-      bindings_(kernelSpec(id).bindings),
+const KernelVariant& kernelVariant(KernelId id, DeviceClass device) {
+  static const VariantTables tables;
+  const auto i = static_cast<std::size_t>(id);
+  return device == DeviceClass::Cpu ? tables.cpu.at(i) : tables.gpu.at(i);
+}
+
+Kernel::Kernel(const Context& context, const vk::raii::PipelineCache& cache,
+               const KernelVariant& variant, std::uint32_t pointStride, std::uint32_t workgroupSize)
+    : variant_(&variant),
+      bindings_(kernelSpec(variant.id).bindings),
       workgroupSize_(workgroupSize),
-      setLayout_(makeSetLayout(context.device(), bindings_)),
+      perInvocation_(variant.elementsPerInvocation(pointStride)),
+      setLayout_(makeSetLayout(context.device(), bindings_, variant.texelInputs)),
       layout_(makeLayout(context.device(), setLayout_)),
       module_(context.device(),
-              vk::ShaderModuleCreateInfo({}, spirv(id).size_bytes(), spirv(id).data())),
+              vk::ShaderModuleCreateInfo({}, variant.spirv.size_bytes(), variant.spirv.data())),
       pipeline_(nullptr) {
-  const std::array<std::uint32_t, 2> values{workgroupSize, pointStride};
-  const std::array<vk::SpecializationMapEntry, 2> entries{
+  // Constants a kernel does not declare are ignored (the plain kernels have no points per
+  // invocation).
+  const std::array<std::uint32_t, 3> values{workgroupSize, pointStride, perInvocation_};
+  const std::array<vk::SpecializationMapEntry, 3> entries{
       vk::SpecializationMapEntry(iface::kSpecWorkgroupSize, 0, sizeof(std::uint32_t)),
       vk::SpecializationMapEntry(iface::kSpecPointStride, sizeof(std::uint32_t),
+                                 sizeof(std::uint32_t)),
+      vk::SpecializationMapEntry(iface::kSpecPointsPerInvocation, 2 * sizeof(std::uint32_t),
                                  sizeof(std::uint32_t))};
   const vk::SpecializationInfo specialization(entries.size(), entries.data(), sizeof(values),
                                               values.data());

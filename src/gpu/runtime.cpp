@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstring>
 #include <numeric>
-#include <vector>
 
 #include "gpu/vk_error.hpp"
 
@@ -12,63 +11,136 @@ namespace {
 
 // Upper bound on one device buffer (a "segment"); calls larger than this use several.
 constexpr std::uint64_t kMaxSegmentBytes = std::uint64_t(1) << 30;
-
-std::uint64_t maxAllocation(const Context& context) {
-  auto chain = context.physicalDevice()
-                   .getProperties2<vk::PhysicalDeviceProperties2,
-                                   vk::PhysicalDeviceMaintenance3Properties>();
-  return std::min<std::uint64_t>(
-      kMaxSegmentBytes, chain.get<vk::PhysicalDeviceMaintenance3Properties>().maxMemoryAllocationSize);
-}
+// Arrays smaller than this are copied through the persistent mapped buffers even where they
+// could be imported: an import costs a memory object, a buffer and one-call descriptor sets,
+// which bench/vk_probe measured at tens of microseconds on lavapipe, the price of copying a few
+// hundred KiB.
+constexpr std::uint64_t kImportMinBytes = std::uint64_t(256) << 10;
+// Staged path: bytes of the widest binding per chunk (so that the copies of one chunk overlap
+// the kernel of another), and how many chunks' device buffers are in flight.
+constexpr std::uint64_t kStagingChunkBytes = std::uint64_t(32) << 20;
+constexpr std::uint32_t kRing = 3;
 
 std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
 
+using Stage = vk::PipelineStageFlagBits;
+using Access = vk::AccessFlagBits;
+constexpr vk::PipelineStageFlags kCopyOrKernel = Stage::eTransfer | Stage::eComputeShader;
+
 }  // namespace
+
+// How one call is run.
+struct Runtime::Plan {
+  const KernelVariant* variant = nullptr;
+  const Kernel* main = nullptr;
+  const Kernel* tail = nullptr;  // the plain kernel, for the points a tuned one does not take
+  std::uint32_t bindings = 0;
+  std::uint64_t perInvocation = 1;
+  std::uint64_t blockGranule = 1;  // the main kernel takes multiples of this many elements
+  std::uint64_t count = 0, chunk = 0, chunks = 0;
+  int alias = -1;  // the input binding the output shares (in place), or -1
+  std::array<std::uint32_t, iface::kMaxBindings> elementBytes{};
+};
+
+// Where binding b's host array is on the device's side: an imported buffer that is the caller's
+// memory (the array starts at `offset` in it), or persistent mapped segments.
+struct Runtime::Source {
+  const Buffer* imported = nullptr;
+  vk::DeviceSize offset = 0;
+  const BufferSlot* mapped = nullptr;
+  std::uint64_t segmentElements = 0;
+  std::uint32_t elementBytes = 0;
+
+  BufferRange range(std::uint64_t first, std::uint64_t n) const {
+    if (imported) return {imported->handle(), offset + first * elementBytes, n * elementBytes};
+    const std::uint64_t s = first / segmentElements;
+    return {mapped->segment(s).handle(), (first - s * segmentElements) * elementBytes,
+            n * elementBytes};
+  }
+};
 
 Runtime::Runtime(const RuntimeOptions& options)
     : context_(options.context),
+      deviceClass_(context_.properties().deviceType == vk::PhysicalDeviceType::eCpu &&
+                           context_.shaderInt64() && !options.forcePlainKernels
+                       ? DeviceClass::Cpu
+                       : DeviceClass::Gpu),
+      staged_(options.forceStaging ||
+              context_.properties().deviceType == vk::PhysicalDeviceType::eDiscreteGpu),
       maxRange_(context_.limits().maxStorageBufferRange),
       maxGroups_(context_.limits().maxComputeWorkGroupCount[0]),
-      workgroupSize_(options.workgroupSize ? options.workgroupSize : iface::kDefaultWorkgroupSize),
-      cache_(context_.device(), vk::PipelineCacheCreateInfo()),
+      workgroupSize_(options.workgroupSize),
+      maxAllocation_(0),
+      hostImport_(options.hostImport && context_.hostImportAlignment() > 0),
+      cache_(context_, options.pipelineCacheDir),
+      descriptors_(context_),
       commands_(context_) {
   if (options.maxStorageBufferRange) maxRange_ = std::min(maxRange_, options.maxStorageBufferRange);
   if (options.maxWorkGroupCount) maxGroups_ = std::min(maxGroups_, options.maxWorkGroupCount);
   const auto& limits = context_.limits();
-  if (workgroupSize_ > limits.maxComputeWorkGroupSize[0] ||
-      workgroupSize_ > limits.maxComputeWorkGroupInvocations) {
+  const std::uint32_t deviceMax =
+      std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations);
+  if (workgroupSize_ > deviceMax) {
     throw Error(Error::Kind::InvalidArgument,
-                "workgroup size " + std::to_string(workgroupSize_) + " exceeds the device's limit of " +
-                    std::to_string(std::min(limits.maxComputeWorkGroupSize[0],
-                                            limits.maxComputeWorkGroupInvocations)));
+                "workgroup size " + std::to_string(workgroupSize_) +
+                    " exceeds the device's limit of " + std::to_string(deviceMax));
   }
+  auto chain = context_.physicalDevice()
+                   .getProperties2<vk::PhysicalDeviceProperties2,
+                                   vk::PhysicalDeviceMaintenance3Properties>();
+  maxAllocation_ = std::min<std::uint64_t>(
+      kMaxSegmentBytes, chain.get<vk::PhysicalDeviceMaintenance3Properties>().maxMemoryAllocationSize);
+  imports_.reserve(iface::kMaxBindings);  // Source keeps pointers into it
 }
 
-const Kernel& Runtime::kernel(KernelId id, std::uint32_t stride) {
-  const auto key = std::make_pair(id, stride);
+const KernelVariant& Runtime::variant(KernelId id) const { return kernelVariant(id, deviceClass_); }
+
+std::uint32_t Runtime::workgroupSize(const KernelVariant& v) const {
+  if (workgroupSize_) return workgroupSize_;
+  const auto& limits = context_.limits();
+  return std::min({v.workgroupSize, limits.maxComputeWorkGroupSize[0],
+                   limits.maxComputeWorkGroupInvocations});
+}
+
+const Kernel& Runtime::kernel(const KernelVariant& v, std::uint32_t stride) {
+  const auto key = std::make_pair(&v, stride);
   auto it = kernels_.find(key);
   if (it == kernels_.end()) {
-    it = kernels_.try_emplace(key, context_, cache_, id, stride, workgroupSize_).first;
+    it = kernels_.try_emplace(key, context_, cache_.cache(), v, stride, workgroupSize(v)).first;
+    cache_.markChanged();
   }
   return it->second;
 }
 
 std::size_t Runtime::chunkElements(const Dispatch& d) const {
+  return chunkElements(d, variant(d.kernel), staged_);
+}
+
+std::size_t Runtime::chunkElements(const Dispatch& d, const KernelVariant& v, bool staged) const {
+  const auto& limits = context_.limits();
   const auto bindings = kernelSpec(d.kernel).bindings;
-  const std::uint64_t align = context_.limits().minStorageBufferOffsetAlignment;
-  std::uint64_t limit = std::uint64_t(maxGroups_) * workgroupSize_;
-  std::uint64_t granule = 1;  // chunk starts must be aligned offsets in every binding
+  std::uint64_t align = limits.minStorageBufferOffsetAlignment;
+  if (v.texelInputs) align = std::lcm(align, limits.minTexelBufferOffsetAlignment);
+  const std::uint64_t perInvocation = v.elementsPerInvocation(d.pointStride);
+  std::uint64_t limit = std::uint64_t(maxGroups_) * workgroupSize(v) * perInvocation;
+  std::uint64_t granule = perInvocation;  // chunk starts: aligned offsets in every binding, and
+  std::uint64_t widest = 1;               // whole blocks of the main kernel
   for (std::uint32_t b = 0; b < bindings; ++b) {
     const std::uint64_t bytes = d.arrays[b].elementBytes;
     limit = std::min(limit, maxRange_ / bytes);
+    if (b >= iface::kBindingIn0 && b < iface::kBindingIn0 + v.texelInputs) {
+      limit = std::min(limit, std::uint64_t(limits.maxTexelBufferElements) * 16 / bytes);
+    }
     granule = std::lcm(granule, align / std::gcd(align, bytes));
+    widest = std::max(widest, bytes);
   }
+  if (staged) limit = std::min(limit, std::max<std::uint64_t>(kStagingChunkBytes / widest, granule));
   const std::uint64_t chunk = limit / granule * granule;
   if (chunk == 0) {
     throw Error(Error::Kind::InvalidArgument,
                 "the device limits (maxStorageBufferRange " + std::to_string(maxRange_) +
                     " bytes, maxComputeWorkGroupCount " + std::to_string(maxGroups_) +
-                    ") are too small for one aligned chunk of kernel " + kernelSpec(d.kernel).name);
+                    ") are too small for one aligned chunk of kernel " + v.name);
   }
   return static_cast<std::size_t>(chunk);
 }
@@ -81,78 +153,242 @@ void Runtime::run(const Dispatch& d) {
   }
   if (d.count == 0) return;
   try {
-    translateVulkanErrors(std::string("running kernel ") + kernelSpec(d.kernel).name + " on '" +
-                              context_.info().name + "'",
-                          [&] { runChecked(d); });
+    translateVulkanErrors(
+        [&] {
+          return std::string("running kernel ") + kernelSpec(d.kernel).name + " on '" +
+                 context_.info().name + "'";
+        },
+        [&] { runChecked(d); });
   } catch (const Error& e) {
+    descriptors_.forget();  // a failed call may have replaced buffers that kept sets refer to
     if (e.vkResult() == static_cast<std::int32_t>(vk::Result::eErrorDeviceLost)) lost_ = true;
     throw;
   }
 }
 
 void Runtime::runChecked(const Dispatch& d) {
-  const Kernel& k = kernel(d.kernel, d.pointStride);
-  const std::uint32_t bindings = k.bindings();
-  const std::uint64_t count = d.count;
-  const std::uint64_t chunk = chunkElements(d);
-  const std::uint64_t chunks = ceilDiv(count, chunk);
-
-  std::uint64_t widest = 0;
-  for (std::uint32_t b = 0; b < bindings; ++b) widest = std::max<std::uint64_t>(widest, d.arrays[b].elementBytes);
-  const std::uint64_t segmentElements =
-      std::max<std::uint64_t>(1, maxAllocation(context_) / (chunk * widest)) * chunk;
-  const std::uint64_t segments = ceilDiv(count, segmentElements);
-
+  Plan plan;
+  plan.variant = &variant(d.kernel);
+  plan.main = &kernel(*plan.variant, d.pointStride);
+  plan.perInvocation = plan.main->elementsPerInvocation();
+  plan.bindings = plan.main->bindings();
+  plan.count = d.count;
+  plan.chunk = chunkElements(d, *plan.variant, staged_);
+  plan.chunks = ceilDiv(plan.count, plan.chunk);
+  for (std::uint32_t b = 0; b < plan.bindings; ++b) plan.elementBytes[b] = d.arrays[b].elementBytes;
+  if (plan.perInvocation > 1) {
+    // Blocks of the main kernel also keep the tail's offsets aligned.
+    const std::uint64_t align = std::lcm<std::uint64_t>(context_.limits().minStorageBufferOffsetAlignment,
+                                                        context_.limits().minTexelBufferOffsetAlignment);
+    plan.blockGranule = plan.perInvocation;
+    for (std::uint32_t b = 0; b < plan.bindings; ++b) {
+      plan.blockGranule = std::lcm(plan.blockGranule, align / std::gcd<std::uint64_t>(align, plan.elementBytes[b]));
+    }
+    // Only the last chunk can end in a partial block (chunks are whole blocks).
+    if (plan.count % plan.blockGranule != 0) {
+      plan.tail = &kernel(kernelVariant(d.kernel, DeviceClass::Gpu), d.pointStride);
+    }
+  }
   // In place: the output shares the device buffer of the input it aliases.
-  int alias = -1;
-  for (std::uint32_t b = 1; b < bindings; ++b) {
-    if (d.arrays[iface::kBindingOut].write == d.arrays[b].read) alias = static_cast<int>(b);
-  }
-  const std::uint32_t outSlot = alias >= 0 ? static_cast<std::uint32_t>(alias) : iface::kBindingOut;
-
-  for (std::uint32_t b = 0; b < bindings; ++b) {
-    if (b == iface::kBindingOut && alias >= 0) continue;
-    slots_[b].reserve(context_, segments, std::min(count, segmentElements) * d.arrays[b].elementBytes);
+  for (std::uint32_t b = 1; b < plan.bindings; ++b) {
+    if (d.arrays[iface::kBindingOut].write == d.arrays[b].read) plan.alias = static_cast<int>(b);
   }
 
-  for (std::uint32_t b = 1; b < bindings; ++b) {
-    const auto bytes = d.arrays[b].elementBytes;
+  last_ = CallInfo{plan.variant->name, staged_, 0, static_cast<std::uint32_t>(plan.chunks), 0, 0};
+  const auto writesBefore = descriptors_.writes();
+  descriptors_.beginCall();
+  imports_.clear();
+  // The caller may free its arrays once the call returns: no import outlives the call.
+  struct ReleaseImports {
+    std::vector<Buffer>& imports;
+    ~ReleaseImports() { imports.clear(); }
+  } release{imports_};
+
+  std::array<Source, iface::kMaxBindings> sources;
+  prepareSources(d, plan, sources);
+  commands_.begin();
+  if (staged_) {
+    runStaged(d, plan, sources);
+  } else {
+    runDirect(d, plan, sources);
+  }
+
+  const Source& out = sources[iface::kBindingOut];
+  if (!out.imported) {
+    const auto bytes = plan.elementBytes[iface::kBindingOut];
+    auto* dst = static_cast<std::byte*>(d.arrays[iface::kBindingOut].write);
+    for (std::uint64_t first = 0, s = 0; first < plan.count; first += out.segmentElements, ++s) {
+      const std::uint64_t n = std::min(out.segmentElements, plan.count - first);
+      const Buffer& segment = out.mapped->segment(s);
+      segment.invalidate(n * bytes);
+      std::memcpy(dst + first * bytes, segment.mapped(), n * bytes);
+    }
+  }
+  last_.descriptorWrites = static_cast<std::uint32_t>(descriptors_.writes() - writesBefore);
+  cache_.save();
+}
+
+void Runtime::prepareSources(const Dispatch& d, const Plan& plan,
+                             std::array<Source, iface::kMaxBindings>& sources) {
+  const auto& limits = context_.limits();
+  const vk::DeviceSize importAlign = context_.hostImportAlignment();
+  const std::uint64_t offsetAlign =
+      std::lcm<std::uint64_t>(limits.minStorageBufferOffsetAlignment, limits.minTexelBufferOffsetAlignment);
+  std::uint64_t widest = 0;
+  for (std::uint32_t b = 0; b < plan.bindings; ++b) widest = std::max<std::uint64_t>(widest, plan.elementBytes[b]);
+  const std::uint64_t segmentElements =
+      std::max<std::uint64_t>(1, maxAllocation_ / (plan.chunk * widest)) * plan.chunk;
+  const std::uint64_t segments = ceilDiv(plan.count, segmentElements);
+
+  // Imports the pages holding the array (rounded out to whole pages: the kernels only touch the
+  // array's own bytes, and the pages are the caller's, so the rounding reaches no memory that is
+  // not mapped). Needs the array's start to be a valid descriptor offset in the imported buffer.
+  auto tryImport = [&](const void* host, std::uint64_t bytes, Source& source) {
+    if (!hostImport_ || bytes < kImportMinBytes) return false;
+    const auto address = reinterpret_cast<std::uintptr_t>(host);
+    if (address % offsetAlign != 0) return false;
+    const std::uintptr_t begin = address / importAlign * importAlign;
+    const std::uintptr_t end = ceilDiv(address + bytes, importAlign) * importAlign;
+    if (end - begin > maxAllocation_) return false;
+    auto buffer = Buffer::importHost(context_, reinterpret_cast<void*>(begin), end - begin);
+    if (!buffer) return false;
+    imports_.push_back(std::move(*buffer));
+    source.imported = &imports_.back();
+    source.offset = address - begin;
+    ++last_.importedArrays;
+    return true;
+  };
+
+  bool replaced = false;
+  auto map = [&](std::uint32_t b, Source& source) {
+    replaced |= slots_[b].reserve(context_, segments,
+                                  std::min(plan.count, segmentElements) * plan.elementBytes[b]);
+    source.mapped = &slots_[b];
+    source.segmentElements = segmentElements;
+  };
+
+  for (std::uint32_t b = 1; b < plan.bindings; ++b) {
+    Source& source = sources[b];
+    source.elementBytes = plan.elementBytes[b];
+    const std::uint64_t bytes = plan.count * plan.elementBytes[b];
+    if (tryImport(d.arrays[b].read, bytes, source)) continue;
+    map(b, source);
     const auto* src = static_cast<const std::byte*>(d.arrays[b].read);
-    for (std::uint64_t s = 0; s < segments; ++s) {
-      const std::uint64_t first = s * segmentElements;
-      const std::uint64_t n = std::min(segmentElements, count - first);
-      std::memcpy(slots_[b].segment(s).mapped(), src + first * bytes, n * bytes);
-      slots_[b].segment(s).flush(n * bytes);
+    for (std::uint64_t first = 0, s = 0; first < plan.count; first += segmentElements, ++s) {
+      const std::uint64_t n = std::min(segmentElements, plan.count - first);
+      std::memcpy(slots_[b].segment(s).mapped(), src + first * source.elementBytes, n * source.elementBytes);
+      slots_[b].segment(s).flush(n * source.elementBytes);
     }
   }
-
-  commands_.begin(static_cast<std::uint32_t>(chunks));
-  std::array<vk::DescriptorBufferInfo, iface::kMaxBindings> ranges;
-  iface::PushConstants push = d.push;
-  for (std::uint64_t c = 0; c < chunks; ++c) {
-    const std::uint64_t first = c * chunk;
-    const std::uint64_t n = std::min(chunk, count - first);
-    const std::uint64_t s = first / segmentElements;
-    const std::uint64_t offset = first - s * segmentElements;
-    for (std::uint32_t b = 0; b < bindings; ++b) {
-      const std::uint32_t slot = b == iface::kBindingOut ? outSlot : b;
-      const auto bytes = d.arrays[b].elementBytes;
-      ranges[b] = vk::DescriptorBufferInfo(slots_[slot].segment(s).handle(), offset * bytes, n * bytes);
+  Source& out = sources[iface::kBindingOut];
+  if (plan.alias >= 0) {
+    out = sources[static_cast<std::size_t>(plan.alias)];
+  } else {
+    out.elementBytes = plan.elementBytes[iface::kBindingOut];
+    if (!tryImport(d.arrays[iface::kBindingOut].write, plan.count * out.elementBytes, out)) {
+      map(iface::kBindingOut, out);
     }
-    push.count = static_cast<std::uint32_t>(n);
-    commands_.dispatch(k, std::span(ranges.data(), bindings), push,
-                       static_cast<std::uint32_t>(ceilDiv(n, k.workgroupSize())));
+  }
+  if (replaced) descriptors_.forget();
+}
+
+void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n,
+                            std::span<const BufferRange> ranges, bool keep) {
+  const std::uint64_t body = plan.tail ? n / plan.blockGranule * plan.blockGranule : n;
+  iface::PushConstants push = d.push;
+  if (body > 0) {
+    push.count = static_cast<std::uint32_t>(body);
+    const std::uint64_t invocations = ceilDiv(body, plan.perInvocation);
+    commands_.dispatch(*plan.main, descriptors_.set(*plan.main, ranges, keep), push,
+                       static_cast<std::uint32_t>(ceilDiv(invocations, plan.main->workgroupSize())));
+    ++last_.dispatches;
+  }
+  if (body < n) {
+    // The last few points, which do not fill a block of the tuned kernel: the plain kernel over
+    // the rest of the same ranges.
+    std::array<BufferRange, iface::kMaxBindings> rest;
+    for (std::uint32_t b = 0; b < plan.bindings; ++b) {
+      rest[b] = {ranges[b].buffer, ranges[b].offset + body * plan.elementBytes[b],
+                 (n - body) * plan.elementBytes[b]};
+    }
+    push.count = static_cast<std::uint32_t>(n - body);
+    commands_.dispatch(*plan.tail, descriptors_.set(*plan.tail, std::span(rest.data(), plan.bindings), keep),
+                       push, static_cast<std::uint32_t>(ceilDiv(n - body, plan.tail->workgroupSize())));
+    ++last_.dispatches;
+  }
+}
+
+void Runtime::runDirect(const Dispatch& d, const Plan& plan,
+                        const std::array<Source, iface::kMaxBindings>& sources) {
+  bool keep = true;  // sets over imported (one-call) buffers are not kept
+  for (std::uint32_t b = 0; b < plan.bindings; ++b) keep = keep && !sources[b].imported;
+  std::array<BufferRange, iface::kMaxBindings> ranges;
+  for (std::uint64_t c = 0; c < plan.chunks; ++c) {
+    const std::uint64_t first = c * plan.chunk;
+    const std::uint64_t n = std::min(plan.chunk, plan.count - first);
+    for (std::uint32_t b = 0; b < plan.bindings; ++b) ranges[b] = sources[b].range(first, n);
+    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), keep);
   }
   commands_.submitAndWait();
+}
 
-  const auto bytes = d.arrays[iface::kBindingOut].elementBytes;
-  auto* dst = static_cast<std::byte*>(d.arrays[iface::kBindingOut].write);
-  for (std::uint64_t s = 0; s < segments; ++s) {
-    const std::uint64_t first = s * segmentElements;
-    const std::uint64_t n = std::min(segmentElements, count - first);
-    slots_[outSlot].segment(s).invalidate(n * bytes);
-    std::memcpy(dst + first * bytes, slots_[outSlot].segment(s).mapped(), n * bytes);
+void Runtime::runStaged(const Dispatch& d, const Plan& plan,
+                        const std::array<Source, iface::kMaxBindings>& sources) {
+  // A ring of device-local buffers, kRing chunks deep, per binding (in place: the output uses its
+  // input's). Chunk c: copy in -> kernel -> copy out, ordered by events so that chunk c's kernel
+  // runs while chunk c+1 is copied in and chunk c-1 copied out:
+  //   copy-in(c) waits for copy-out(c - kRing) (its ring slot is free again);
+  //   kernel(c) waits for copy-in(c) (event in[c]);
+  //   copy-out(c) waits for kernel(c) (a barrier: later copies may wait for it too, they are
+  //   recorded after kernel(c+1) was).
+  const std::uint64_t ring = std::min<std::uint64_t>(kRing, plan.chunks);
+  bool replaced = false;
+  for (std::uint32_t b = 0; b < plan.bindings; ++b) {
+    if (b == iface::kBindingOut && plan.alias >= 0) continue;
+    replaced |= deviceRing_[b].reserve(context_, ring, plan.chunk * plan.elementBytes[b],
+                                       MemoryKind::DeviceLocal);
   }
+  if (replaced) descriptors_.forget();
+  const std::uint32_t outRing =
+      plan.alias >= 0 ? static_cast<std::uint32_t>(plan.alias) : iface::kBindingOut;
+  auto deviceRange = [&](std::uint32_t b, std::uint64_t c, std::uint64_t n) {
+    const std::uint32_t r = b == iface::kBindingOut ? outRing : b;
+    return BufferRange{deviceRing_[r].segment(c % ring).handle(), 0, n * plan.elementBytes[b]};
+  };
+  auto chunkSize = [&](std::uint64_t c) { return std::min(plan.chunk, plan.count - c * plan.chunk); };
+  auto inEvent = [](std::uint64_t c) { return 2 * c; };
+  auto outEvent = [](std::uint64_t c) { return 2 * c + 1; };
+  // Writes by copies and kernels before an event, made visible to what waits for it.
+  const vk::MemoryBarrier toKernel(Access::eTransferWrite | Access::eShaderWrite,
+                                   Access::eShaderRead | Access::eShaderWrite);
+  const vk::MemoryBarrier toCopyIn(Access::eTransferWrite | Access::eShaderWrite, Access::eTransferWrite);
+  const vk::MemoryBarrier toCopyOut(Access::eShaderWrite, Access::eTransferRead);
+
+  auto process = [&](std::uint64_t c) {
+    const std::uint64_t n = chunkSize(c);
+    commands_.waitEvent(inEvent(c), kCopyOrKernel, Stage::eComputeShader, toKernel);
+    std::array<BufferRange, iface::kMaxBindings> ranges;
+    for (std::uint32_t b = 0; b < plan.bindings; ++b) ranges[b] = deviceRange(b, c, n);
+    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), true);
+    commands_.barrier(Stage::eComputeShader, Stage::eTransfer, toCopyOut);
+    const BufferRange dst = sources[iface::kBindingOut].range(c * plan.chunk, n);
+    commands_.copy(ranges[iface::kBindingOut].buffer, 0, dst.buffer, dst.offset, dst.size);
+    commands_.setEvent(outEvent(c), kCopyOrKernel);
+  };
+
+  commands_.prepareEvents(2 * plan.chunks);
+  for (std::uint64_t c = 0; c < plan.chunks; ++c) {
+    const std::uint64_t n = chunkSize(c);
+    if (c >= ring) commands_.waitEvent(outEvent(c - ring), kCopyOrKernel, Stage::eTransfer, toCopyIn);
+    for (std::uint32_t b = 1; b < plan.bindings; ++b) {
+      const BufferRange src = sources[b].range(c * plan.chunk, n);
+      commands_.copy(src.buffer, src.offset, deviceRange(b, c, n).buffer, 0, src.size);
+    }
+    commands_.setEvent(inEvent(c), kCopyOrKernel);
+    if (c >= 1) process(c - 1);
+  }
+  process(plan.chunks - 1);
+  commands_.submitAndWait();
 }
 
 }  // namespace vkrot::gpu

@@ -5,9 +5,13 @@
 #include "compose_right.spv.h"
 #include "gpu/kernel.hpp"
 #include "rotate_axis_angle.spv.h"
+#include "rotate_axis_angle_cpu.spv.h"
 #include "rotate_axis_angle_each.spv.h"
+#include "rotate_axis_angle_each_cpu.spv.h"
 #include "rotate_quat.spv.h"
+#include "rotate_quat_cpu.spv.h"
 #include "rotate_quat_each.spv.h"
+#include "rotate_quat_each_cpu.spv.h"
 #include "slerp_arc.spv.h"
 #include "slerp_each.spv.h"
 
@@ -25,6 +29,16 @@ std::span<const std::uint32_t> spirv(KernelId id) {
       kComposeRightSpirv,
   }};
   return modules.at(static_cast<std::size_t>(id));
+}
+
+std::span<const std::uint32_t> cpuSpirv(KernelId id) {
+  switch (id) {
+    case KernelId::RotateQuat: return kRotateQuatCpuSpirv;
+    case KernelId::RotateQuatEach: return kRotateQuatEachCpuSpirv;
+    case KernelId::RotateAxisAngle: return kRotateAxisAngleCpuSpirv;
+    case KernelId::RotateAxisAngleEach: return kRotateAxisAngleEachCpuSpirv;
+    default: return {};
+  }
 }
 
 }  // namespace vkrot::gpu

@@ -2,6 +2,7 @@
 // runs out of memory and cannot lose its device, so those paths are exercised by injection).
 #pragma once
 
+#include <concepts>
 #include <string>
 #include <utility>
 
@@ -23,6 +24,19 @@ decltype(auto) translateVulkanErrors(const std::string& what, Fn&& fn) {
   } catch (const vk::SystemError& e) {
     const auto result = static_cast<vk::Result>(e.code().value());
     throw Error(Error::Kind::Vulkan, describeFailure(what, result), e.code().value());
+  }
+}
+
+// The same, with `what` a callable giving the description, built only when something failed
+// (so that a successful call allocates no string).
+template <class What, class Fn>
+  requires std::invocable<What&>
+decltype(auto) translateVulkanErrors(What&& what, Fn&& fn) {
+  try {
+    return std::forward<Fn>(fn)();
+  } catch (const vk::SystemError& e) {
+    const auto result = static_cast<vk::Result>(e.code().value());
+    throw Error(Error::Kind::Vulkan, describeFailure(what(), result), e.code().value());
   }
 }
 

@@ -62,10 +62,20 @@ struct EngineOptions {
   // of warning and error severity go to onValidationMessage (default: printed to stderr).
   bool validation = false;
   std::function<void(const ValidationMessage&)> onValidationMessage;
+  // Directory of the on-disk Vulkan pipeline cache (one file per device and driver version,
+  // read when the Engine starts, written after it creates pipelines), so that later processes
+  // start warm. Empty: $VKROT_CACHE_DIR, else $XDG_CACHE_HOME/vkrot, else ~/.cache/vkrot.
+  // "-": no file.
+  std::string pipelineCacheDir;
   // Testing knobs: lower the device's limits to force calls to be split (0: the device's own).
   std::uint64_t maxStorageBufferRange = 0;  // bytes per binding per dispatch
   std::uint32_t maxWorkGroupCount = 0;      // workgroups per dispatch
-  std::uint32_t workgroupSize = 0;          // invocations per workgroup (0: 64)
+  // Invocations per workgroup (0: each kernel's own: 64, or 256 for the CPU-device kernels).
+  std::uint32_t workgroupSize = 0;
+  // Testing knobs for the device paths (results are the same, bit for bit, on one device):
+  bool forcePlainKernels = false;  // the portable kernels even where a device-tuned one exists
+  bool forceStaging = false;       // the discrete-GPU path (device-local copies) on any device
+  bool hostImport = true;          // let kernels use the caller's memory in place where possible
 };
 
 // A read-write view of points: glm::vec3 (packed xyz) or glm::vec4 (xyzw) elements.
@@ -114,10 +124,13 @@ class ConstPointSpan {
 };
 
 // Owns a compute device (Backend::Vulkan) or stands for the CPU reference (Backend::Cpu) and
-// runs vkrot's kernels. Each call is synchronous: it validates, copies the data to the device,
-// records all its chunks into one command buffer, submits once, waits, and copies back. Calls
-// larger than the device's maxStorageBufferRange or maxComputeWorkGroupCount are split into
-// chunks automatically. An Engine is not thread-safe; use one per thread.
+// runs vkrot's kernels. Each call is synchronous: it validates, gets the data to the device,
+// records all its chunks into one command buffer, submits once, waits, and gets the results
+// back. On CPU devices and integrated GPUs the kernels work on the caller's arrays in place
+// where the device can import them (large arrays, 16-byte aligned), else through mapped buffers;
+// on discrete GPUs the data is staged through device-local memory. Calls larger than the
+// device's maxStorageBufferRange or maxComputeWorkGroupCount are split into chunks
+// automatically. An Engine is not thread-safe; use one per thread.
 class Engine {
  public:
   // Creates the instance and device (Vulkan) — Error(Kind::NoDevice) says why none could be
@@ -168,6 +181,7 @@ class Engine {
   struct Impl;
 
  private:
+  friend struct EngineAccess;  // tests and bench/vk_probe (src/engine/engine_access.hpp)
   std::unique_ptr<Impl> impl_;
 };
 
