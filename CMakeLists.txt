@@ -16,6 +16,7 @@ endif()
 option(VKROT_WERROR "Treat compiler warnings as errors" OFF)
 option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VKROT_BUILD_TESTS "Build the test suite" ON)
+option(VKROT_BUILD_PROBE "Build bench/vk_probe, the Vulkan kernel probe (not run by ctest)" ON)
 
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -40,4 +41,11 @@ add_subdirectory(src/cli)
 if(VKROT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# Plain vs device-tuned kernels, memory paths and fixed costs in one run; see bench/vk_probe.cpp.
+if(VKROT_BUILD_PROBE)
+  add_executable(vk_probe bench/vk_probe.cpp)
+  target_link_libraries(vk_probe PRIVATE vkrot vkrot_gpu vkrot_warnings)
+  target_include_directories(vk_probe PRIVATE "${PROJECT_SOURCE_DIR}/src")
 endif()

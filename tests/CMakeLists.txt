@@ -19,7 +19,21 @@ vkrot_add_test(reference_test LIBS vkrot_reference GTest::gtest_main
 add_library(vkrot_gpu_test_support STATIC support/gpu_environment.cpp)
 target_include_directories(vkrot_gpu_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(vkrot_gpu_test_support PUBLIC vkrot GTest::gtest PRIVATE vkrot_warnings)
-vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support SOURCES kernels_test.cpp)
+vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES kernels_test.cpp)
+# The same kernel tests again on the other device paths (tests/support/gpu_environment.hpp): the
+# plain kernels where the device has tuned ones, and the staged (discrete-GPU) path, the latter
+# under synchronization validation.
+set(vkrot_syncval "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT")
+gtest_discover_tests(kernels_test TEST_PREFIX "plain." DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_PLAIN_KERNELS=1")
+gtest_discover_tests(kernels_test TEST_PREFIX "staged." DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1;${vkrot_syncval}")
+
+# The device paths (kernel variants, host import, staging, descriptor reuse, pipeline cache),
+# under synchronization validation.
+add_executable(paths_test paths_test.cpp)
+target_link_libraries(paths_test PRIVATE vkrot_gpu_test_support vkrot_gpu vkrot_warnings GTest::gtest GTest::gmock)
+gtest_discover_tests(paths_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "${vkrot_syncval}")
 
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)

@@ -20,6 +20,11 @@ constexpr std::uint64_t kImportMinBytes = std::uint64_t(256) << 10;
 // the kernel of another), and how many chunks' device buffers are in flight.
 constexpr std::uint64_t kStagingChunkBytes = std::uint64_t(32) << 20;
 constexpr std::uint32_t kRing = 3;
+// A call smaller than this that does not fill whole blocks of a tuned kernel runs the plain one
+// alone: each dispatch costs lavapipe a hand-off to its compute threads (~20 us here, as much
+// as the whole submit), more than the tuned kernel saves on a few thousand points
+// (bench/vk_probe, "small calls").
+constexpr std::uint64_t kPlainBelow = 2048;
 
 std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
 
@@ -186,7 +191,16 @@ void Runtime::runChecked(const Dispatch& d) {
     }
     // Only the last chunk can end in a partial block (chunks are whole blocks).
     if (plan.count % plan.blockGranule != 0) {
-      plan.tail = &kernel(kernelVariant(d.kernel, DeviceClass::Gpu), d.pointStride);
+      const KernelVariant& plain = kernelVariant(d.kernel, DeviceClass::Gpu);
+      plan.tail = &kernel(plain, d.pointStride);
+      if (plan.count < kPlainBelow) {
+        plan.variant = &plain;
+        plan.main = plan.tail;
+        plan.tail = nullptr;
+        plan.perInvocation = plan.blockGranule = 1;
+        plan.chunk = chunkElements(d, plain, staged_);
+        plan.chunks = ceilDiv(plan.count, plan.chunk);
+      }
     }
   }
   // In place: the output shares the device buffer of the input it aliases.
@@ -296,24 +310,30 @@ void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n
                             std::span<const BufferRange> ranges, bool keep) {
   const std::uint64_t body = plan.tail ? n / plan.blockGranule * plan.blockGranule : n;
   iface::PushConstants push = d.push;
+  // Each dispatch is bound to exactly the elements it touches, so that the two dispatches of a
+  // chunk work on disjoint ranges (no barrier between them, and nothing for the validation layer
+  // to flag).
+  std::array<BufferRange, iface::kMaxBindings> part;
+  auto slice = [&](std::uint64_t first, std::uint64_t count) {
+    for (std::uint32_t b = 0; b < plan.bindings; ++b) {
+      part[b] = {ranges[b].buffer, ranges[b].offset + first * plan.elementBytes[b],
+                 count * plan.elementBytes[b]};
+    }
+    return std::span<const BufferRange>(part.data(), plan.bindings);
+  };
   if (body > 0) {
     push.count = static_cast<std::uint32_t>(body);
     const std::uint64_t invocations = ceilDiv(body, plan.perInvocation);
-    commands_.dispatch(*plan.main, descriptors_.set(*plan.main, ranges, keep), push,
+    commands_.dispatch(*plan.main, descriptors_.set(*plan.main, slice(0, body), keep), push,
                        static_cast<std::uint32_t>(ceilDiv(invocations, plan.main->workgroupSize())));
     ++last_.dispatches;
   }
   if (body < n) {
-    // The last few points, which do not fill a block of the tuned kernel: the plain kernel over
-    // the rest of the same ranges.
-    std::array<BufferRange, iface::kMaxBindings> rest;
-    for (std::uint32_t b = 0; b < plan.bindings; ++b) {
-      rest[b] = {ranges[b].buffer, ranges[b].offset + body * plan.elementBytes[b],
-                 (n - body) * plan.elementBytes[b]};
-    }
+    // The last few points, which do not fill a block of the tuned kernel: the plain kernel.
+    const auto rest = slice(body, n - body);
     push.count = static_cast<std::uint32_t>(n - body);
-    commands_.dispatch(*plan.tail, descriptors_.set(*plan.tail, std::span(rest.data(), plan.bindings), keep),
-                       push, static_cast<std::uint32_t>(ceilDiv(n - body, plan.tail->workgroupSize())));
+    commands_.dispatch(*plan.tail, descriptors_.set(*plan.tail, rest, keep), push,
+                       static_cast<std::uint32_t>(ceilDiv(n - body, plan.tail->workgroupSize())));
     ++last_.dispatches;
   }
 }

@@ -1,7 +1,9 @@
 #include "support/gpu_environment.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <string>
 
 namespace vkrot::test {
 namespace {
@@ -32,12 +34,31 @@ std::vector<ValidationMessage> GpuEnvironment::takeMessages() {
   return std::exchange(state().messages, {});
 }
 
+namespace {
+bool envFlag(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::string(v) != "0";
+}
+}  // namespace
+
 EngineOptions GpuEnvironment::options() {
   EngineOptions options;
   options.backend = Backend::Vulkan;
   options.validation = state().validation;
   options.onValidationMessage = &GpuEnvironment::record;
+  options.pipelineCacheDir = "-";  // tests leave no files behind (PipelineCacheTest uses its own)
+  options.forcePlainKernels = envFlag("VKROT_TEST_PLAIN_KERNELS");
+  options.forceStaging = envFlag("VKROT_TEST_STAGING");
+  options.hostImport = !envFlag("VKROT_TEST_NO_IMPORT");
   return options;
+}
+
+std::string GpuEnvironment::paths() {
+  const auto o = options();
+  std::string s = o.forcePlainKernels ? "plain kernels" : "device-tuned kernels";
+  s += o.forceStaging ? ", staged" : ", direct";
+  s += o.hostImport ? ", host import allowed" : ", no host import";
+  return s;
 }
 
 void GpuEnvironment::SetUp() {
@@ -45,8 +66,8 @@ void GpuEnvironment::SetUp() {
   s.validation = validationLayerAvailable();
   try {
     s.engine = std::make_unique<Engine>(options());
-    std::printf("[ device   ] %s; validation layer %s\n", s.engine->describe().c_str(),
-                s.validation ? "on" : "NOT INSTALLED");
+    std::printf("[ device   ] %s; validation layer %s; %s\n", s.engine->describe().c_str(),
+                s.validation ? "on" : "NOT INSTALLED", paths().c_str());
   } catch (const std::exception& e) {
     s.error = e.what();
     std::printf("[ device   ] none: %s\n", e.what());

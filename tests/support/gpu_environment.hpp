@@ -28,8 +28,13 @@ class GpuEnvironment : public ::testing::Environment {
   static std::vector<ValidationMessage> takeMessages();
   // The callback every Engine made by the tests should use, so messages reach takeMessages().
   static void record(const ValidationMessage& message);
-  // EngineOptions with the same device, validation and callback as the shared engine.
+  // EngineOptions with the same device, validation and callback as the shared engine, and the
+  // paths the environment asks for: VKROT_TEST_PLAIN_KERNELS=1 (forcePlainKernels),
+  // VKROT_TEST_STAGING=1 (forceStaging), VKROT_TEST_NO_IMPORT=1 (hostImport off). ctest runs
+  // the kernel tests once per path (tests/CMakeLists.txt).
   static EngineOptions options();
+  // Those paths, in words.
+  static std::string paths();
 };
 
 // Fixture for tests that use the device: fails when there is no device (never skips) and fails
