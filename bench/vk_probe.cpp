@@ -35,8 +35,10 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-// Runs each of `runs` `reps` times, interleaved; returns their medians.
-std::vector<double> timeInterleaved(const std::vector<std::function<void()>>& runs, int reps) {
+// Runs each of `runs` `reps` times, interleaved; returns their medians (and, in `minima`, their
+// fastest runs: on a busy machine the better estimate of what a short call itself costs).
+std::vector<double> timeInterleaved(const std::vector<std::function<void()>>& runs, int reps,
+                                    std::vector<double>* minima = nullptr) {
   std::vector<std::vector<double>> times(runs.size());
   for (const auto& run : runs) run();  // warm-up: pipelines, buffers, first-touch page faults
   for (int r = 0; r < reps; ++r) {
@@ -48,6 +50,10 @@ std::vector<double> timeInterleaved(const std::vector<std::function<void()>>& ru
   }
   std::vector<double> medians;
   for (auto& t : times) medians.push_back(median(t));
+  if (minima) {
+    minima->clear();
+    for (auto& t : times) minima->push_back(*std::min_element(t.begin(), t.end()));
+  }
   return medians;
 }
 
@@ -201,17 +207,20 @@ void smallCalls(Engines& e, int reps) {
   std::vector<glm::vec4> p4(64, glm::vec4(1, 2, 3, 4));
   std::vector<glm::vec3> p3(64, glm::vec3(1, 2, 3));
   const glm::quat q = vkrot::ref::quatFromWxyz(0.5f, 0.5f, 0.5f, 0.5f);
+  std::vector<double> m;
   const auto t = timeInterleaved(
       {[&] { commands.submitEmptyAndWait(); }, [&] { e.tuned.rotate(q, p4); },
        [&] { e.plain.rotate(q, p4); }, [&] { e.tuned.rotate(q, p3); }},
-      reps);
-  std::printf("empty submit + fence wait          %7.1f us\n", t[0] * 1e6);
-  std::printf("64-point rotate, xyzw, tuned       %7.1f us  = %.2fx the empty submit  [%s]\n", t[1] * 1e6,
-              t[1] / t[0], describeCall(e.tuned).c_str());
-  std::printf("64-point rotate, xyzw, plain       %7.1f us  = %.2fx\n", t[2] * 1e6, t[2] / t[0]);
+      reps, &m);
+  std::printf("                                   median            fastest\n");
+  std::printf("empty submit + fence wait          %7.1f us          %7.1f us\n", t[0] * 1e6, m[0] * 1e6);
+  std::printf("64-point rotate, xyzw, tuned       %7.1f us = %.2fx  %7.1f us = %.2fx the empty submit  [%s]\n",
+              t[1] * 1e6, t[1] / t[0], m[1] * 1e6, m[1] / m[0], describeCall(e.tuned).c_str());
+  std::printf("64-point rotate, xyzw, plain       %7.1f us = %.2fx  %7.1f us = %.2fx\n", t[2] * 1e6,
+              t[2] / t[0], m[2] * 1e6, m[2] / m[0]);
   e.tuned.rotate(q, p3);
-  std::printf("64-point rotate, packed, tuned     %7.1f us  = %.2fx  [%s]\n", t[3] * 1e6, t[3] / t[0],
-              describeCall(e.tuned).c_str());
+  std::printf("64-point rotate, packed, tuned     %7.1f us = %.2fx  %7.1f us = %.2fx  [%s]\n", t[3] * 1e6,
+              t[3] / t[0], m[3] * 1e6, m[3] / m[0], describeCall(e.tuned).c_str());
 }
 
 }  // namespace

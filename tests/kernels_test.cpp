@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/engine_access.hpp"
 #include "support/checks.hpp"
 #include "support/double_reference.hpp"
 #include "support/gpu_environment.hpp"
@@ -53,6 +54,18 @@ std::vector<P> specialPoints() {
     points.push_back(makePoint<P>({0, 0, s}, 3));
     points.push_back(makePoint<P>({s, -s, s}, 4));
   }
+  return points;
+}
+
+// Edge cases and random points, special ones first, in a batch that is not a whole number of
+// the CPU-device kernels' blocks: the tuned kernel takes the special points, the plain one the
+// last few (small calls run the plain kernel alone; see kPlainBelow in src/gpu/runtime.cpp).
+constexpr std::size_t kEdgeBatch = 3003;
+
+template <class P>
+std::vector<P> withSpecialPointsFirst(RandomData& rnd, std::size_t n) {
+  auto points = specialPoints<P>();
+  for (const auto& p : randomPoints<P>(rnd, n - points.size())) points.push_back(p);
   return points;
 }
 
@@ -107,6 +120,30 @@ void checkNonFiniteElement(const std::string& label, std::vector<P> in, std::siz
   }
 }
 
+// ---------------------------------------------------------------- which kernels are under test
+
+class KernelVariants : public GpuTest {};
+
+TEST_F(KernelVariants, AreTheOnesThisRunIsFor) {
+  // This binary runs once per device path (tests/CMakeLists.txt); make sure each run really
+  // exercises the kernels it is meant to: the device-tuned variants of the rotate kernels on a
+  // CPU device, the plain ones when forced.
+  auto* runtime = EngineAccess::runtime(gpu());
+  ASSERT_NE(runtime, nullptr);
+  std::vector<glm::vec4> points(kBatch, glm::vec4(1, 2, 3, 4));
+  gpu().rotate(q(1, 0, 0, 0), points);
+  const std::string variant = runtime->lastCall().variant;
+  std::printf("[ variant  ] rotate_quat ran as %s (%s)\n", variant.c_str(), GpuEnvironment::paths().c_str());
+  const bool tuned = runtime->deviceClass() == gpu::DeviceClass::Cpu;
+  EXPECT_EQ(variant, tuned ? "rotate_quat_cpu" : "rotate_quat");
+  if (GpuEnvironment::options().forcePlainKernels) {
+    EXPECT_FALSE(tuned);
+  }
+  EXPECT_EQ(runtime->lastCall().staged, GpuEnvironment::options().forceStaging ||
+                                            runtime->context().properties().deviceType ==
+                                                vk::PhysicalDeviceType::eDiscreteGpu);
+}
+
 // ---------------------------------------------------------------- rotate by one quaternion
 
 template <class P>
@@ -132,8 +169,7 @@ TYPED_TEST(PointKernels, RotateUniformRandom) {
 TYPED_TEST(PointKernels, RotateUniformEdgeQuaternions) {
   using P = TypeParam;
   RandomData rnd(102);
-  auto in = randomPoints<P>(rnd, 1000);
-  for (const auto& p : specialPoints<P>()) in.push_back(p);
+  auto in = withSpecialPointsFirst<P>(rnd, kEdgeBatch);
   const float h = float(std::sqrt(0.5));
   const float tiny = 0.5e-7f;  // quaternion of a 1e-7 rad rotation: sin(0.5e-7)
   const std::vector<std::pair<const char*, glm::quat>> cases{
@@ -165,7 +201,7 @@ TYPED_TEST(PointKernels, RotateUniformNonFiniteElement) {
   RandomData rnd(103);
   const glm::quat rot = rnd.unitQuat();
   for (float bad : {kNaN, kInf, -kInf}) {
-    auto in = randomPoints<P>(rnd, 300);
+    auto in = randomPoints<P>(rnd, kEdgeBatch);
     in[150].y = bad;
     checkNonFiniteElement<P>("rotate_quat non-finite point", in, 150, rotateUniform<P>(rot),
                              [&](std::size_t i) { return rotateExact(rot, glm::vec3(xyz(in[i]))); });
@@ -176,7 +212,7 @@ TYPED_TEST(PointKernels, RotateUniformSizes) {
   using P = TypeParam;
   RandomData rnd(104);
   const glm::quat rot = rnd.unitQuat();
-  for (std::size_t n : {0u, 1u, 63u, 64u, 65u, 255u, 256u, 257u}) {
+  for (std::size_t n : {0u, 1u, 63u, 64u, 65u, 255u, 256u, 257u, 2047u, 2048u, 2051u, 2056u, 2057u, 4101u}) {
     const auto in = randomPoints<P>(rnd, n);
     checkPointKernel<P>("rotate_quat N=" + std::to_string(n), in, rotateUniform<P>(rot),
                         [&](std::size_t i) { return rotateExact(rot, glm::vec3(xyz(in[i]))); },
@@ -213,8 +249,7 @@ TYPED_TEST(PointKernels, RotateEachRandom) {
 TYPED_TEST(PointKernels, RotateEachEdgeCases) {
   using P = TypeParam;
   RandomData rnd(202);
-  auto in = randomPoints<P>(rnd, 500);
-  for (const auto& p : specialPoints<P>()) in.push_back(p);
+  auto in = withSpecialPointsFirst<P>(rnd, kEdgeBatch);
   const float h = float(std::sqrt(0.5));
   const glm::quat pool[] = {q(1, 0, 0, 0), q(0, 1, 0, 0), q(0, 0, 1, 0), q(0, 0, 0, 1),
                             q(-1, 0, 0, 0), q(h, 0, 0, h), q(1, 0.5e-7f, 0, 0),
@@ -228,7 +263,7 @@ TYPED_TEST(PointKernels, RotateEachEdgeCases) {
 TYPED_TEST(PointKernels, RotateEachDegenerateElement) {
   using P = TypeParam;
   RandomData rnd(203);
-  const auto in = randomPoints<P>(rnd, 300);
+  const auto in = randomPoints<P>(rnd, kEdgeBatch);
   for (const glm::quat bad : {q(0, 0, 0, 0), q(kNaN, 0, 0, 0), q(1, kInf, 0, 0), q(1, 0, -kInf, kNaN)}) {
     std::vector<glm::quat> rots(in.size());
     for (auto& r : rots) r = rnd.unitQuat();
@@ -265,8 +300,7 @@ TYPED_TEST(PointKernels, RodriguesUniformRandom) {
 TYPED_TEST(PointKernels, RodriguesUniformEdgeCases) {
   using P = TypeParam;
   RandomData rnd(302);
-  auto in = randomPoints<P>(rnd, 1000);
-  for (const auto& p : specialPoints<P>()) in.push_back(p);
+  auto in = withSpecialPointsFirst<P>(rnd, kEdgeBatch);
   const std::vector<std::tuple<const char*, glm::dvec3, double>> cases{
       {"zero angle", {0, 0, 1}, 0.0},
       {"zero axis, zero angle", {0, 0, 0}, 0.0},
@@ -293,7 +327,7 @@ TYPED_TEST(PointKernels, RodriguesUniformNonFiniteElement) {
   using P = TypeParam;
   RandomData rnd(303);
   const glm::dvec3 axis = rnd.direction();
-  auto in = randomPoints<P>(rnd, 300);
+  auto in = randomPoints<P>(rnd, kEdgeBatch);
   in[0].x = kNaN;
   checkNonFiniteElement<P>("rotate_axis_angle non-finite point", in, 0, rodriguesUniform<P>(axis, 1.0),
                            [&](std::size_t i) { return rodriguesExact(axis, 1.0, glm::vec3(xyz(in[i]))); });
@@ -334,7 +368,7 @@ TYPED_TEST(PointKernels, RodriguesEachRandom) {
 TYPED_TEST(PointKernels, RodriguesEachDegenerateElement) {
   using P = TypeParam;
   RandomData rnd(402);
-  const auto in = randomPoints<P>(rnd, 300);
+  const auto in = randomPoints<P>(rnd, kEdgeBatch);
   std::vector<glm::vec4> aa(in.size());
   for (auto& a : aa) a = glm::vec4(glm::vec3(rnd.direction()), float(rnd.uniform(-3, 3)));
   aa[10] = glm::vec4(0, 0, 0, 0);  // zero axis, zero angle: unchanged (and checked as such)
