@@ -16,11 +16,11 @@
 //     texels and writes whole 32-byte blocks: packed xyz in groups of 8 points (6 texels, 3
 //     stores), xyzw in groups of 2 (2 texels, 1 store) — POINTS_PER_INVOCATION must be a multiple
 //     of 8 resp. 2;
-//   * has no tail code and no bounds check: llvmpipe does not branch around an `if`, it runs both
-//     sides under a lane mask, so a per-point tail loop here would cost every invocation its lane
-//     loops, and even a bare early return slows packed xyz by 10-20% (the lane mask it sets). The
-//     host dispatches whole workgroups of whole blocks and gives the rest of a call (fewer points
-//     than one workgroup takes) to the plain kernel in a second dispatch.
+//   * reads the push constants before the divergent bounds check (after it they become gathers);
+//   * has no tail code: llvmpipe does not branch around an `if`, it runs both sides under a lane
+//     mask, so a per-point tail loop here would cost every invocation its lane loops. pc.count
+//     must be a multiple of POINTS_PER_INVOCATION; the host gives the remaining points of a call
+//     to the plain kernel in a second dispatch.
 // The arithmetic is the plain kernel's; only FMA contraction may differ. A GPU wants the opposite
 // (one element per lane, coalesced), which is why only devices of type CPU get these variants.
 #ifndef VKROT_CPU_POINT_KERNEL_GLSL
@@ -73,11 +73,11 @@ void cpu_full_block(uint first) {
 }
 
 void main() {
+  const uint count = pc.count;
   kernel_uniforms();
-  // No bounds check: the host dispatches whole workgroups of whole blocks only (pc.count ==
-  // workgroups * workgroup size * POINTS_PER_INVOCATION). Without the divergent return no lane
-  // mask is ever set, which bench/vk_probe's predecessor measured 10-20% faster for packed xyz.
-  cpu_full_block(gl_GlobalInvocationID.x * POINTS_PER_INVOCATION);
+  const uint first = gl_GlobalInvocationID.x * POINTS_PER_INVOCATION;
+  if (first + POINTS_PER_INVOCATION > count) return;
+  cpu_full_block(first);
 }
 
 #endif  // VKROT_CPU_POINT_KERNEL_GLSL

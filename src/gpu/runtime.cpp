@@ -42,7 +42,6 @@ struct Runtime::Plan {
   std::uint32_t bindings = 0;
   std::uint64_t perInvocation = 1;
   std::uint64_t blockGranule = 1;  // the main kernel takes multiples of this many elements
-                                   // (tuned: whole workgroups of whole blocks)
   std::uint64_t count = 0, chunk = 0, chunks = 0;
   int alias = -1;  // the input binding the output shares (in place), or -1
   std::array<std::uint32_t, iface::kMaxBindings> elementBytes{};
@@ -119,32 +118,18 @@ const Kernel& Runtime::kernel(const KernelVariant& v, std::uint32_t stride) {
 }
 
 std::size_t Runtime::chunkElements(const Dispatch& d) const {
-  const KernelVariant& v = variant(d.kernel);
-  if (chunkLimit(d, v, staged_) == 0) return chunkElements(d, kernelVariant(d.kernel, DeviceClass::Gpu), staged_);
-  return chunkElements(d, v, staged_);
+  return chunkElements(d, variant(d.kernel), staged_);
 }
 
 std::size_t Runtime::chunkElements(const Dispatch& d, const KernelVariant& v, bool staged) const {
-  const std::uint64_t chunk = chunkLimit(d, v, staged);
-  if (chunk == 0) {
-    throw Error(Error::Kind::InvalidArgument,
-                "the device limits (maxStorageBufferRange " + std::to_string(maxRange_) +
-                    " bytes, maxComputeWorkGroupCount " + std::to_string(maxGroups_) +
-                    ") are too small for one aligned chunk of kernel " + v.name);
-  }
-  return static_cast<std::size_t>(chunk);
-}
-
-std::uint64_t Runtime::chunkLimit(const Dispatch& d, const KernelVariant& v, bool staged) const {
   const auto& limits = context_.limits();
   const auto bindings = kernelSpec(d.kernel).bindings;
   std::uint64_t align = limits.minStorageBufferOffsetAlignment;
   if (v.texelInputs) align = std::lcm(align, limits.minTexelBufferOffsetAlignment);
   const std::uint64_t perInvocation = v.elementsPerInvocation(d.pointStride);
   std::uint64_t limit = std::uint64_t(maxGroups_) * workgroupSize(v) * perInvocation;
-  // Chunk starts: aligned offsets in every binding, and whole workgroups of a tuned kernel.
-  std::uint64_t granule = perInvocation > 1 ? perInvocation * workgroupSize(v) : 1;
-  std::uint64_t widest = 1;
+  std::uint64_t granule = perInvocation;  // chunk starts: aligned offsets in every binding, and
+  std::uint64_t widest = 1;               // whole blocks of the main kernel
   for (std::uint32_t b = 0; b < bindings; ++b) {
     const std::uint64_t bytes = d.arrays[b].elementBytes;
     limit = std::min(limit, maxRange_ / bytes);
@@ -155,7 +140,14 @@ std::uint64_t Runtime::chunkLimit(const Dispatch& d, const KernelVariant& v, boo
     widest = std::max(widest, bytes);
   }
   if (staged) limit = std::min(limit, std::max<std::uint64_t>(kStagingChunkBytes / widest, granule));
-  return limit / granule * granule;
+  const std::uint64_t chunk = limit / granule * granule;
+  if (chunk == 0) {
+    throw Error(Error::Kind::InvalidArgument,
+                "the device limits (maxStorageBufferRange " + std::to_string(maxRange_) +
+                    " bytes, maxComputeWorkGroupCount " + std::to_string(maxGroups_) +
+                    ") are too small for one aligned chunk of kernel " + v.name);
+  }
+  return static_cast<std::size_t>(chunk);
 }
 
 void Runtime::run(const Dispatch& d) {
@@ -182,11 +174,6 @@ void Runtime::run(const Dispatch& d) {
 void Runtime::runChecked(const Dispatch& d) {
   Plan plan;
   plan.variant = &variant(d.kernel);
-  // A tuned kernel needs room for one whole workgroup of blocks within the limits (tests lower
-  // them drastically); else the plain kernel runs.
-  if (plan.variant->elementsPerInvocation(d.pointStride) > 1 && chunkLimit(d, *plan.variant, staged_) == 0) {
-    plan.variant = &kernelVariant(d.kernel, DeviceClass::Gpu);
-  }
   plan.main = &kernel(*plan.variant, d.pointStride);
   plan.perInvocation = plan.main->elementsPerInvocation();
   plan.bindings = plan.main->bindings();
@@ -195,11 +182,10 @@ void Runtime::runChecked(const Dispatch& d) {
   plan.chunks = ceilDiv(plan.count, plan.chunk);
   for (std::uint32_t b = 0; b < plan.bindings; ++b) plan.elementBytes[b] = d.arrays[b].elementBytes;
   if (plan.perInvocation > 1) {
-    // The tuned kernels check no bounds: they get whole workgroups of whole blocks, a granule
-    // that also keeps the plain kernel's offsets for the rest aligned.
+    // Blocks of the main kernel also keep the tail's offsets aligned.
     const std::uint64_t align = std::lcm<std::uint64_t>(context_.limits().minStorageBufferOffsetAlignment,
                                                         context_.limits().minTexelBufferOffsetAlignment);
-    plan.blockGranule = plan.perInvocation * plan.main->workgroupSize();
+    plan.blockGranule = plan.perInvocation;
     for (std::uint32_t b = 0; b < plan.bindings; ++b) {
       plan.blockGranule = std::lcm(plan.blockGranule, align / std::gcd<std::uint64_t>(align, plan.elementBytes[b]));
     }

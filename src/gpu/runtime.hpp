@@ -90,7 +90,6 @@ class Runtime {
   const Kernel& kernel(const KernelVariant& variant, std::uint32_t stride);
   std::uint32_t workgroupSize(const KernelVariant& variant) const;
   std::size_t chunkElements(const Dispatch& d, const KernelVariant& v, bool staged) const;
-  std::uint64_t chunkLimit(const Dispatch& d, const KernelVariant& v, bool staged) const;  // 0: none fits
   void runChecked(const Dispatch& dispatch);
   void prepareSources(const Dispatch& d, const Plan& plan, std::array<Source, iface::kMaxBindings>& sources);
   void dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n,
