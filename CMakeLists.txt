@@ -18,6 +18,7 @@ option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(VKROT_BUILD_TESTS "Build the test suite" ON)
 option(VKROT_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only; see scripts/fuzz.sh)" OFF)
 option(VKROT_BUILD_BENCH "Build the benchmark (vkrot_bench; see BENCHMARKS.md)" ON)
+option(VKROT_BUILD_PROBE "Build bench/vk_probe, the Vulkan kernel probe (not run by ctest)" ON)
 
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -64,4 +65,11 @@ endif()
 # After the tests, so that the benchmark's smoke test is registered with ctest.
 if(VKROT_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# Plain vs device-tuned kernels, memory paths and fixed costs in one run; see bench/vk_probe.cpp.
+if(VKROT_BUILD_PROBE)
+  add_executable(vk_probe bench/vk_probe.cpp)
+  target_link_libraries(vk_probe PRIVATE vkrot vkrot_gpu vkrot_warnings)
+  target_include_directories(vk_probe PRIVATE "${PROJECT_SOURCE_DIR}/src")
 endif()

@@ -5,6 +5,7 @@
 
 #include "cpufast/cpufast.hpp"
 #include "engine/cpu_backend.hpp"
+#include "engine/engine_access.hpp"
 #include "engine/uniforms.hpp"
 #include "gpu/context.hpp"
 #include "gpu/runtime.hpp"
@@ -159,6 +160,10 @@ std::unique_ptr<gpu::Runtime> makeRuntime(const EngineOptions& options) {
   runtime.maxStorageBufferRange = options.maxStorageBufferRange;
   runtime.maxWorkGroupCount = options.maxWorkGroupCount;
   runtime.workgroupSize = options.workgroupSize;
+  runtime.pipelineCacheDir = options.pipelineCacheDir;
+  runtime.forcePlainKernels = options.forcePlainKernels;
+  runtime.forceStaging = options.forceStaging;
+  runtime.hostImport = options.hostImport;
   return std::make_unique<gpu::Runtime>(runtime);
 }
 
@@ -188,6 +193,8 @@ Engine::Engine(const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
 }
 
 Engine::~Engine() = default;
+
+gpu::Runtime* EngineAccess::runtime(Engine& engine) { return engine.impl_->gpu.get(); }
 Engine::Engine(Engine&&) noexcept = default;
 Engine& Engine::operator=(Engine&&) noexcept = default;
 
