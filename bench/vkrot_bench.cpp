@@ -430,7 +430,7 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines,
     vkrot::gpu::Commands commands(context);
     const auto submitRecorded = [&](int passes) {
       for (int i = 0; i < passes; ++i) {
-        commands.begin(1);
+        commands.begin();
         commands.submitAndWait();
       }
     };
