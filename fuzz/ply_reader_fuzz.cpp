@@ -35,7 +35,10 @@ Values pass(io::ByteSource& source, const fuzz::Knobs& k, io::PlyWriter* (*makeW
   while (reader.read(chunk, k.chunk)) {
     v.counts[chunk.element()] += chunk.size();
     if (chunk.hasPositions()) {
-      for (glm::dvec3& p : chunk.positions) p.x += shift;
+      // -0 + 0 is +0: a zero shift must leave the values untouched, sign of zero included.
+      if (shift != 0.0) {
+        for (glm::dvec3& p : chunk.positions) p.x += shift;
+      }
       for (const std::string& name : reader.points().scalarNames) chunk.scalar(name, scalar);
       v.positions.insert(v.positions.end(), chunk.positions.begin(), chunk.positions.end());
       v.normals.insert(v.normals.end(), chunk.normals.begin(), chunk.normals.end());

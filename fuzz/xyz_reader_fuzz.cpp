@@ -23,7 +23,10 @@ std::vector<glm::dvec3> pass(io::ByteSource& source, const fuzz::Knobs& k, doubl
   io::Chunk chunk;
   std::vector<double> scalar;
   while (reader.read(chunk, k.chunk)) {
-    for (glm::dvec3& p : chunk.positions) p.x += shift;
+    // -0 + 0 is +0: a zero shift must leave the values untouched, sign of zero included.
+    if (shift != 0.0) {
+      for (glm::dvec3& p : chunk.positions) p.x += shift;
+    }
     for (const std::string& name : reader.points().scalarNames) {
       try {
         chunk.scalar(name, scalar);
