@@ -337,8 +337,15 @@ TEST_F(cliRotate, CpuBackendNeedsNoVulkanDriver) {
   ASSERT_EQ(cpu.code, 0) << cpu.err;
   expectRotated(cpu.out, points, axisAngleReference({0, 1, 0}, -90 * kDeg));
   EXPECT_THAT(cpu.err, HasSubstr("CPU reference"));
+  // The default, auto, falls back to the CPU fast path and says why under --verbose.
+  const auto automatic = run({"rotate", "--axis-angle-deg", "0,1,0,-90", in, "-v"}, noDriver);
+  ASSERT_EQ(automatic.code, 0) << automatic.err;
+  expectRotated(automatic.out, points, axisAngleReference({0, 1, 0}, -90 * kDeg));
+  EXPECT_THAT(automatic.err, HasSubstr("CPU fast path"));
+  EXPECT_THAT(automatic.err, HasSubstr("no Vulkan driver"));
   // The same without a driver on the Vulkan backend: exit 4 and a message, no output.
-  const auto vulkan = run({"rotate", "--axis-angle-deg", "0,1,0,-90", in}, noDriver);
+  const auto vulkan =
+      run({"rotate", "--backend", "vulkan", "--axis-angle-deg", "0,1,0,-90", in}, noDriver);
   EXPECT_EQ(vulkan.code, 4);
   EXPECT_EQ(vulkan.out, "");
   EXPECT_THAT(vulkan.err, StartsWith("vkrot: "));
@@ -361,7 +368,8 @@ TEST_F(cliRotate, StatsDescribeTheRun) {
   const auto points = randomPoints(500, 9);
   const std::string in = file("sample.xyz", pointsText(points));
   const auto r = run(
-      {"rotate", "--axis-angle-deg", "0,0,1,30", "--check", "--stats", in, "-o", "rotated.xyz"});
+      {"rotate", "--axis-angle-deg", "0,0,1,30", "--check", "--stats", in, "-o", "rotated.xyz",
+       "--backend", "vulkan"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "");
   expectRotated(contents("rotated.xyz"), points, axisAngleReference({0, 0, 1}, 30 * kDeg));
@@ -442,7 +450,7 @@ TEST_F(cliSlerp, OneArcPrintsOneQuaternionPerT) {
   ASSERT_EQ(r2.code, 0) << r2.err;
   expectSlerp(r2.out, slerpReference(q0, q1, ts, SlerpPath::Shortest));
   EXPECT_THAT(r2.err, HasSubstr("6 values of t on one arc"));
-  EXPECT_THAT(r2.err, HasSubstr("max |engine - reference|"));
+  EXPECT_THAT(r2.err, HasSubstr("max angle to the exact (double) slerp"));
   EXPECT_THAT(r2.err, HasSubstr(": ok"));
 }
 

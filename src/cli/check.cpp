@@ -40,20 +40,37 @@ PointDeviation comparePoints(std::span<const glm::vec3> in, std::span<const glm:
   return d;
 }
 
-template <class F>
-QuatDeviation compareQuats(std::span<const glm::quat> out, F&& reference) {
+// The bound factor of one element (see QuatDeviation).
+double slerpBoundFactor(const glm::dquat& a, const glm::dquat& b, double t, ref::SlerpPath path) {
+  double factor = std::max(1.0, std::max(std::fabs(t), std::fabs(1 - t)) / 1.5);
+  const double dot = glm::dot(glm::normalize(a), glm::normalize(b));
+  if (path == ref::SlerpPath::Direct && dot < 0) {
+    factor *= 2 / std::sqrt(std::max(1e-300, 1 - dot * dot));
+  }
+  return factor;
+}
+
+QuatDeviation compareQuats(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
+                           std::span<const float> t, std::span<const glm::quat> out,
+                           ref::SlerpPath path) {
   QuatDeviation d;
   d.count = out.size();
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const glm::dvec4 a(out[i].x, out[i].y, out[i].z, out[i].w);
-    const glm::quat r = reference(i);
-    const glm::dvec4 b(r.x, r.y, r.z, r.w);
-    const double abs = glm::length(a - b);
-    const double angle = 2 * std::atan2(abs, glm::length(a + b));
-    d.maxAbs = std::max(d.maxAbs, abs);
-    d.maxNormEps = std::max(d.maxNormEps, std::fabs(glm::length(a) - 1) / FLT_EPSILON);
-    if (!(angle <= d.maxAngle)) {
-      d.maxAngle = angle;
+    const glm::dquat a = toDouble(q0.size() == 1 ? q0[0] : q0[i]);
+    const glm::dquat b = toDouble(q1.size() == 1 ? q1[0] : q1[i]);
+    const glm::dquat exact = ref::slerp(a, b, static_cast<double>(t[i]), path);
+    const glm::dvec4 e(exact.x, exact.y, exact.z, exact.w);
+    const glm::dvec4 r(out[i].x, out[i].y, out[i].z, out[i].w);
+    const double length = glm::length(r);
+    glm::dvec4 u = r / length;
+    if (glm::dot(u, e) < 0) u = -u;  // q and -q are the same rotation
+    const double angle = 2 * std::atan2(glm::length(u - e), glm::length(u + e));
+    const double use = angle / (kSlerpBoundAngle * slerpBoundFactor(a, b, t[i], path));
+    d.maxAngle = std::max(d.maxAngle, angle);
+    d.maxNormEps = std::max(d.maxNormEps, std::fabs(length - 1) / FLT_EPSILON);
+    // `!(use <= max)` also catches a NaN.
+    if (!(use <= d.maxBoundUse)) {
+      d.maxBoundUse = use;
       d.worst = i;
     }
   }
@@ -85,16 +102,13 @@ PointDeviation checkRotateAxisAngle(const glm::dvec3& axis, double angle,
 
 QuatDeviation checkSlerpArc(const glm::quat& q0, const glm::quat& q1, std::span<const float> t,
                             std::span<const glm::quat> out, ref::SlerpPath path) {
-  const auto arcD = ref::slerpArc(toDouble(q0), toDouble(q1), path);
-  const ref::SlerpArc<float> arc{toFloat(arcD.a), toFloat(arcD.b), static_cast<float>(arcD.omega),
-                                 static_cast<float>(arcD.sincOmega)};
-  return compareQuats(out, [&](std::size_t i) { return ref::slerpOnArc(arc, t[i]); });
+  return compareQuats(std::span(&q0, 1), std::span(&q1, 1), t, out, path);
 }
 
 QuatDeviation checkSlerpEach(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
                              std::span<const float> t, std::span<const glm::quat> out,
                              ref::SlerpPath path) {
-  return compareQuats(out, [&](std::size_t i) { return ref::slerp(q0[i], q1[i], t[i], path); });
+  return compareQuats(q0, q1, t, out, path);
 }
 
 }  // namespace vkrot::cli

@@ -36,22 +36,24 @@ PointDeviation checkRotate(const glm::quat& q, std::span<const glm::vec3> in,
 PointDeviation checkRotateAxisAngle(const glm::dvec3& axis, double angle,
                                     std::span<const glm::vec3> in, std::span<const glm::vec3> out);
 
+// Slerp is checked against the exact result: ref::slerp in double on the same float inputs, so
+// the figure is the engine's own error, comparable with the documented bound. The bound is
+// 4e-7 rad of sphere angle for t in [-0.5, 1.5], growing in proportion to max(|t|, |1 - t|) / 1.5
+// beyond (the error of the arc angle is multiplied by t), and by 2 / sin(Omega) on a direct path
+// longer than pi/2 (the tests' conditioning, engine.hpp).
 struct QuatDeviation {
   std::size_t count = 0;
-  double maxAbs = 0;      // max |engine - reference| (4-vector norm)
-  double maxAngle = 0;    // max angle between them, 2 atan2(|a - b|, |a + b|), radians
-  double maxNormEps = 0;  // max | |engine| - 1 | / FLT_EPSILON
-  std::size_t worst = 0;  // index of the element with maxAngle
-  bool withinBound() const {
-    return maxAngle <= kSlerpBoundAngle && maxNormEps <= kSlerpBoundNormEps;
-  }
+  double maxAngle = 0;      // max sphere angle to the exact slerp, 2 atan2(|a - b|, |a + b|)
+  double maxBoundUse = 0;   // max of angle / that element's bound; <= 1 passes
+  double maxNormEps = 0;    // max | |engine| - 1 | / FLT_EPSILON
+  std::size_t worst = 0;    // index of the element with maxBoundUse
+  bool withinBound() const { return maxBoundUse <= 1 && maxNormEps <= kSlerpBoundNormEps; }
 };
 
-// Reference of Engine::slerp(q0, q1, t, out): the arc set up in double, rounded to float, then
-// ref::slerpOnArc in float.
+// Engine::slerp(q0, q1, t, out) with one arc, against the exact slerp of q0 -> q1.
 QuatDeviation checkSlerpArc(const glm::quat& q0, const glm::quat& q1, std::span<const float> t,
                             std::span<const glm::quat> out, ref::SlerpPath path);
-// Reference of the element-wise Engine::slerp: ref::slerp in float.
+// The element-wise Engine::slerp, against the exact slerp of each pair.
 QuatDeviation checkSlerpEach(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
                              std::span<const float> t, std::span<const glm::quat> out,
                              ref::SlerpPath path);

@@ -595,10 +595,9 @@ int runSlerp(const SlerpOptions& o) {
   const double checkSeconds = clock.lap();
   std::string checkText;
   if (o.check) {
-    checkText = "max " + std::string(deviationLabel(engine)) + " = " +
-                printf1("%.3g", deviation.maxAbs) + ", angle " +
-                printf1("%.3g", deviation.maxAngle) + " rad (bound " +
-                printf1("%g", kSlerpBoundAngle) + "), max ||q| - 1| " +
+    checkText = "max angle to the exact (double) slerp " + printf1("%.3g", deviation.maxAngle) +
+                " rad, " + printf1("%.0f", 100 * deviation.maxBoundUse) + "% of its bound (" +
+                printf1("%g", kSlerpBoundAngle) + " rad for t in [-0.5, 1.5]), max ||q| - 1| " +
                 printf1("%.3g", deviation.maxNormEps) + " FLT_EPSILON (bound " +
                 printf1("%g", kSlerpBoundNormEps) + "): ";
     if (!deviation.withinBound()) {

@@ -33,7 +33,7 @@ struct FlagValue {
 
 struct CommonOptions {
   std::string device;              // --device; empty: VKROT_DEVICE, else automatic
-  std::string backend = "vulkan";  // --backend: "vulkan" or "cpu"
+  std::string backend = "auto";  // --backend: "vulkan", "cpu", "cpu-fast" or "auto"
 };
 
 struct DevicesOptions {

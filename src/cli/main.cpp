@@ -380,8 +380,8 @@ int run(int argc, char** argv) {
                     "input lines and output quaternions in x y z w order (scalar last) "
                     "instead of w x y z");
   slerpCmd.add_flag("--check", slerp.check,
-                    "also interpolate with the scalar CPU reference and report the largest "
-                    "deviation; exit 1 and write nothing if it exceeds the documented bound");
+                    "also compute the exact slerp in double and report the largest angle "
+                    "error; exit 1 and write nothing if it exceeds the documented bound");
   slerpCmd.add_flag("-v,--verbose,--stats", slerp.stats,
                     "print to stderr what was done: backend and device, count, times");
   addOutput(slerpCmd, slerp.input, slerp.output);
