@@ -1,5 +1,6 @@
 // The rigid-transform (transform_rigid.comp) and de-skew (deskew.comp) kernels on the Vulkan
-// device, against the float CPU backend and a long-double reference of the double poses
+// device and on the CPU fast path (src/cpufast), against the float CPU backend and a
+// long-double reference of the double poses
 // (tests/support/double_reference.hpp), over seeded batches of >= 1 M points per layout, with
 // the bounds Engine::transform / transformInterpolated state; their edge cases; argument
 // checks; splitting into chunks; and far-from-origin data through Pose::offsetFor.
@@ -8,8 +9,8 @@
 //   transform:              |p' - (R p + t)| <= 8 eps |p| + eps |t|
 //   transformInterpolated:  <= (8e-7 + 8.5 eps) |p| + 1.5 eps |t0| + 2 eps |tau| |t1 - t0|
 //   ... rotateOnly:         <= (8e-7 + 8 eps) |p|
-// The device and the CPU backend must each meet the bound against the exact value, and agree
-// with each other within it.
+// The device, the CPU fast path and the CPU backend must each meet the bound against the exact
+// value, and agree with the CPU backend within it.
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -45,6 +47,17 @@ Engine& cpuEngine() {
   static Engine engine = [] {
     EngineOptions options;
     options.backend = Backend::Cpu;
+    return Engine(options);
+  }();
+  return engine;
+}
+
+// Three threads, so that the 2^20-point batches are split unevenly between them.
+Engine& fastEngine() {
+  static Engine engine = [] {
+    EngineOptions options;
+    options.backend = Backend::CpuFast;
+    options.threads = 3;
     return Engine(options);
   }();
   return engine;
@@ -179,29 +192,37 @@ struct BoundCheck {
   }
 };
 
-// Runs `run` (engine, in, out) out of place and in place on the device and out of place on the
-// CPU backend; checks that in place equals out of place bit for bit and that w is copied
-// through; returns the device and CPU results.
+// The results of one call on each backend.
+template <class P>
+struct Results {
+  std::vector<P> dev, cpu, fast;
+};
+
+// Runs `run` (engine, in, out) out of place and in place on the device and on the CPU fast
+// path, and out of place on the CPU backend; checks that in place equals out of place bit for
+// bit and that w is copied through; returns the device, CPU and fast-path results.
 template <class P, class Run>
-std::pair<std::vector<P>, std::vector<P>> runBoth(const std::string& label,
-                                                  const std::vector<P>& in, Run&& run) {
-  std::vector<P> dev(in.size()), cpu(in.size()), inPlace = in;
-  run(*GpuEnvironment::engine(), ConstPointSpan(std::span<const P>(in)),
-      PointSpan(std::span<P>(dev)));
-  run(cpuEngine(), ConstPointSpan(std::span<const P>(in)), PointSpan(std::span<P>(cpu)));
-  run(*GpuEnvironment::engine(), ConstPointSpan(std::span<const P>(inPlace)),
-      PointSpan(std::span<P>(inPlace)));
-  // (memcmp's pointers must not be null, even for 0 bytes: empty vectors are skipped.)
-  EXPECT_TRUE(in.empty() || std::memcmp(inPlace.data(), dev.data(), dev.size() * sizeof(P)) == 0)
-      << label << ": in-place result differs from out-of-place";
+Results<P> runBoth(const std::string& label, const std::vector<P>& in, Run&& run) {
+  Results<P> r{std::vector<P>(in.size()), std::vector<P>(in.size()), std::vector<P>(in.size())};
+  run(cpuEngine(), ConstPointSpan(std::span<const P>(in)), PointSpan(std::span<P>(r.cpu)));
+  for (auto [engine, out, name] : {std::tuple{GpuEnvironment::engine(), &r.dev, "device"},
+                                   std::tuple{&fastEngine(), &r.fast, "cpu-fast"}}) {
+    std::vector<P> inPlace = in;
+    run(*engine, ConstPointSpan(std::span<const P>(in)), PointSpan(std::span<P>(*out)));
+    run(*engine, ConstPointSpan(std::span<const P>(inPlace)), PointSpan(std::span<P>(inPlace)));
+    // (memcmp's pointers must not be null, even for 0 bytes: empty vectors are skipped.)
+    EXPECT_TRUE(in.empty() ||
+                std::memcmp(inPlace.data(), out->data(), out->size() * sizeof(P)) == 0)
+        << label << ": " << name << ": in-place result differs from out-of-place";
+  }
   if constexpr (sizeof(P) == 16) {
     std::size_t bad = 0;
     for (std::size_t i = 0; i < in.size(); ++i) {
-      bad += std::memcmp(&dev[i].w, &in[i].w, 4) != 0 || std::memcmp(&cpu[i].w, &in[i].w, 4) != 0;
+      for (const auto* v : {&r.dev, &r.cpu, &r.fast}) bad += std::memcmp(&(*v)[i].w, &in[i].w, 4) != 0;
     }
     EXPECT_EQ(bad, 0u) << label << ": w was not copied through";
   }
-  return {std::move(dev), std::move(cpu)};
+  return r;
 }
 
 auto rigid(const Pose& pose) {
@@ -229,18 +250,23 @@ auto deskew(const Pose& start, const Pose& end, const std::vector<float>& tau, b
 template <class P>
 void checkRigid(const std::string& label, const std::vector<P>& in, const Pose& pose,
                 bool report = true) {
-  auto [dev, cpu] = runBoth<P>(label, in, rigid(pose));
-  BoundCheck acc{label, "eps*(|p|+|t|)"};
+  auto [dev, cpu, fast] = runBoth<P>(label, in, rigid(pose));
+  BoundCheck acc{label, "eps*(|p|+|t|)"}, accFast{label + " [cpu-fast as device]", "eps*(|p|+|t|)"};
   const double nt = glm::length(pose.translation);
   for (std::size_t i = 0; i < in.size(); ++i) {
     const glm::dvec3 p = xyz(in[i]);
-    acc.add(i, xyz(dev[i]), xyz(cpu[i]), rigidExact(pose.rotation, pose.translation, p),
-            rigidBound(p, pose.translation), kEps * (glm::length(p) + nt));
+    const glm::dvec3 exact = rigidExact(pose.rotation, pose.translation, p);
+    acc.add(i, xyz(dev[i]), xyz(cpu[i]), exact, rigidBound(p, pose.translation),
+            kEps * (glm::length(p) + nt));
+    accFast.add(i, xyz(fast[i]), xyz(cpu[i]), exact, rigidBound(p, pose.translation),
+                kEps * (glm::length(p) + nt));
   }
   if (report) {
     acc.report();
+    accFast.report();
   } else {
     EXPECT_EQ(acc.failures, 0u) << label;
+    EXPECT_EQ(accFast.failures, 0u) << label << " (cpu-fast)";
   }
 }
 
@@ -252,8 +278,9 @@ template <class P>
 void checkDeskew(const std::string& label, const std::vector<P>& in, const Pose& start,
                  const Pose& end, const std::vector<float>& tau, bool rotateOnly,
                  bool report = true, DeskewBoundFn bound = {}) {
-  auto [dev, cpu] = runBoth<P>(label, in, deskew(start, end, tau, rotateOnly));
-  BoundCheck acc{label, rotateOnly ? "|p|" : "(|p|+|t0|+|tau||t1-t0|)"};
+  auto [dev, cpu, fast] = runBoth<P>(label, in, deskew(start, end, tau, rotateOnly));
+  const char* unit = rotateOnly ? "|p|" : "(|p|+|t0|+|tau||t1-t0|)";
+  BoundCheck acc{label, unit}, accFast{label + " [cpu-fast as device]", unit};
   const double nt0 = glm::length(start.translation);
   const double nd = glm::length(end.translation - start.translation);
   for (std::size_t i = 0; i < in.size(); ++i) {
@@ -264,11 +291,14 @@ void checkDeskew(const std::string& label, const std::vector<P>& in, const Pose&
     const double b = bound ? bound(p, u) : deskewBound(p, start, end, u, rotateOnly);
     const double scale = rotateOnly ? glm::length(p) : glm::length(p) + nt0 + std::abs(u) * nd;
     acc.add(i, xyz(dev[i]), xyz(cpu[i]), exact, b, scale);
+    accFast.add(i, xyz(fast[i]), xyz(cpu[i]), exact, b, scale);
   }
   if (report) {
     acc.report();
+    accFast.report();
   } else {
     EXPECT_EQ(acc.failures, 0u) << label;
+    EXPECT_EQ(accFast.failures, 0u) << label << " (cpu-fast)";
   }
 }
 
@@ -368,8 +398,9 @@ TYPED_TEST(TransformKernels, RigidNonFiniteElement) {
   for (float bad : {kNaN, kInf, -kInf}) {
     auto in = randomPoints<P>(rnd, 300);
     in[150].y = bad;
-    auto [dev, cpu] = runBoth<P>("transform_rigid non-finite point", in, rigid(pose));
+    auto [dev, cpu, fast] = runBoth<P>("transform_rigid non-finite point", in, rigid(pose));
     expectOnlyElementNonFinite<P>("transform_rigid non-finite point", dev, cpu, 150);
+    expectOnlyElementNonFinite<P>("transform_rigid non-finite point (cpu-fast)", fast, cpu, 150);
     in[150].y = 0;
     checkRigid<P>("transform_rigid next to a non-finite point", in, pose, false);
   }
@@ -537,11 +568,14 @@ TYPED_TEST(TransformKernels, DeskewNonFiniteElement) {
       auto tau = goodTau;
       in[100].z = bad;
       tau[200] = bad;
-      auto [dev, cpu] = runBoth<P>("deskew non-finite", in, deskew(start, end, tau, rotateOnly));
+      auto [dev, cpu, fast] =
+          runBoth<P>("deskew non-finite", in, deskew(start, end, tau, rotateOnly));
       for (std::size_t i = 0; i < in.size(); ++i) {
         const bool expectFinite = i != 100 && i != 200;
         EXPECT_EQ(allFinite(xyz(dev[i])), expectFinite)
             << "device, element " << i << ", bad " << bad;
+        EXPECT_EQ(allFinite(xyz(fast[i])), expectFinite)
+            << "cpu-fast, element " << i << ", bad " << bad;
         EXPECT_EQ(allFinite(xyz(cpu[i])), expectFinite) << "CPU, element " << i << ", bad " << bad;
       }
     }
@@ -662,6 +696,50 @@ TYPED_TEST(TransformKernels, FarFromOriginDeskew) {
 }
 
 // ================================================================== chunks and arguments
+
+// The CPU fast path computes every element on its own: the thread count and where a call
+// starts (the position of an element within its SIMD vector) change no bit.
+TYPED_TEST(TransformKernels, FastPathSameBitsForEveryThreadCountAndPosition) {
+  using P = TypeParam;
+  RandomData rnd(1450);
+  const std::size_t n = 300007;  // split over the threads, partial vectors at the ends
+  const auto in = randomPoints<P>(rnd, n);
+  const auto tau = randomTau(rnd, n);
+  const Pose start = randomPose(rnd, 1, 10);
+  const Pose end = endPose(rnd, start, 0.4, 2.0);
+  auto engineWith = [](unsigned threads) {
+    EngineOptions options;
+    options.backend = Backend::CpuFast;
+    options.threads = threads;
+    return Engine(options);
+  };
+  Engine one = engineWith(1), two = engineWith(2), three = engineWith(3);
+  for (int kernel = 0; kernel < 3; ++kernel) {
+    SCOPED_TRACE(kernel == 0 ? "transform" : kernel == 1 ? "deskew" : "deskew rotateOnly");
+    auto call = [&](Engine& e, std::size_t offset, std::size_t m) {
+      std::vector<P> out(m);
+      const ConstPointSpan src(std::span<const P>(in).subspan(offset, m));
+      if (kernel == 0) {
+        e.transform(start, src, PointSpan(std::span<P>(out)));
+      } else {
+        e.transformInterpolated(start, end, std::span<const float>(tau).subspan(offset, m), src,
+                                PointSpan(std::span<P>(out)), kernel == 2);
+      }
+      return out;
+    };
+    const auto r1 = call(one, 0, n);
+    for (Engine* e : {&two, &three}) {
+      const auto r = call(*e, 0, n);
+      EXPECT_EQ(0, std::memcmp(r.data(), r1.data(), n * sizeof(P))) << e->describe();
+    }
+    for (std::size_t offset : {1u, 2u, 3u, 5u, 17u}) {
+      const std::size_t m = 1000;
+      const auto r = call(two, offset, m);
+      EXPECT_EQ(0, std::memcmp(r.data(), r1.data() + offset, m * sizeof(P))) << "offset " << offset;
+    }
+  }
+}
+
 
 class TransformChunks : public GpuTest {};
 

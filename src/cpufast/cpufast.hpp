@@ -5,8 +5,9 @@
 //
 // The formulas are the scalar reference's (src/cpu/reference.cpp), operation for operation, with
 // no FMA contraction (-ffp-contract=off) and no approximate reciprocals, so that:
-//   * rotateUnit, rotateEach, rodrigues, composeEach and composeRight give the very bits of the
-//     float reference (vkrot::ref, Backend::Cpu);
+//   * rotateUnit, transformRigid, rotateEach, rodrigues, composeEach and composeRight give the
+//     very bits of the float reference (vkrot::ref, Backend::Cpu); deskew applies its rotations
+//     with the reference's bits, the rotations being slerpArc's;
 //   * rodriguesEach, slerpEach and slerpArc replace the C library's sin/cos by polynomials
 //     (rodriguesEach: reduction and series in double, <= 0.51 ULP; slerp: a float series for
 //     |x| <= pi/2, <= 2.04 ULP, the double path beyond), the slerp angle's atan2 is quat.glsl's
@@ -38,6 +39,15 @@ namespace vkrot::cpufast {
 // p' = rotateUnit(unit, p) for every point (unit: a unit quaternion, normalised by the caller).
 void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float* out, std::size_t n,
                 std::uint32_t stride);
+// p' = transformRigid(unit, t, p) = rotateUnit(unit, p) + t for every point.
+void transformRigid(ThreadPool& pool, const glm::quat& unit, const glm::vec3& t, const float* in,
+                    float* out, std::size_t n, std::uint32_t stride);
+// De-skew: p' = rotateUnit(q_i, p) + (t0 + tau[i] dt), q_i the slerp on `arc` at tau[i] (the
+// fast slerpArc below); rotateOnly leaves out the translation (ref::deskewPoint / deskewRotate,
+// with the fast path's slerp).
+void deskew(ThreadPool& pool, const ref::SlerpArc<float>& arc, const glm::vec3& t0,
+            const glm::vec3& dt, const float* tau, bool rotateOnly, const float* in, float* out,
+            std::size_t n, std::uint32_t stride);
 // p'[i] = rotate(q[i], p[i]): rotation by q[i]/|q[i]|; a zero or non-finite q[i] gives NaN.
 void rotateEach(ThreadPool& pool, const glm::quat* q, const float* in, float* out, std::size_t n,
                 std::uint32_t stride);
@@ -54,6 +64,8 @@ void slerpEach(ThreadPool& pool, const glm::quat* q0, const glm::quat* q1, const
 // out[i] = slerpOnArc(arc, t[i]).
 void slerpArc(ThreadPool& pool, const ref::SlerpArc<float>& arc, const float* t, glm::quat* out,
               std::size_t n);
+// The same for a range small enough for one thread, on the calling thread.
+void slerpArcSerial(const ref::SlerpArc<float>& arc, const float* t, glm::quat* out, std::size_t n);
 // out[i] = a[i]·b[i]; out may be a or b.
 void composeEach(ThreadPool& pool, const glm::quat* a, const glm::quat* b, glm::quat* out,
                  std::size_t n);

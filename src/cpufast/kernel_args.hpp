@@ -19,6 +19,22 @@ struct RotateUnitArgs {
   float qx, qy, qz, qw;
 };
 
+struct TransformRigidArgs {
+  PointArgs points;
+  float qx, qy, qz, qw;
+  float tx, ty, tz;
+};
+
+// De-skew after the per-point rotations are known: p' = rotateUnit(quats[i], p) (+ t0 + tau[i] dt
+// unless rotateOnly).
+struct DeskewArgs {
+  PointArgs points;
+  const float* quats;  // unit, x, y, z, w per point
+  const float* tau;
+  float t0[3], dt[3];
+  bool rotateOnly;
+};
+
 struct RotateEachArgs {
   PointArgs points;
   const float* quats;  // x, y, z, w per point

@@ -90,6 +90,76 @@ void RotateUnitImpl(const RotateUnitArgs& a, std::size_t begin, std::size_t end)
 }
 
 template <int kStride>
+void TransformRigidImpl(const TransformRigidArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  const VF vx = hn::Set(d, a.qx), vy = hn::Set(d, a.qy), vz = hn::Set(d, a.qz),
+           w = hn::Set(d, a.qw);
+  const VF two = hn::Set(d, 2.0f);
+  const VF ox = hn::Set(d, a.tx), oy = hn::Set(d, a.ty), oz = hn::Set(d, a.tz);
+  PointLoop<kStride>(d, a.points, nullptr, begin, end,
+                     [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out)
+                         VKROT_LAMBDA_INLINE {
+                           Points p = LoadPoints<kStride>(d, in);
+                           // transformRigid: rotateUnit(q, p) + t.
+                           VF cx, cy, cz, ux, uy, uz;
+                           Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
+                           const VF tx = cx * two, ty = cy * two, tz = cz * two;
+                           Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
+                           p.x = ((p.x + tx * w) + ux) + ox;
+                           p.y = ((p.y + ty * w) + uy) + oy;
+                           p.z = ((p.z + tz * w) + uz) + oz;
+                           StorePoints<kStride>(d, p, out);
+                         });
+}
+
+// The de-skew's second half: each point rotated by its own unit quaternion (rotateUnit, no
+// normalisation), then translated by t0 + tau dt (deskewPoint's add3(t0, scaled(dt, tau))).
+// a.quats and a.tau are indexed from `begin` (the caller computes the rotations per range).
+template <int kStride>
+void DeskewImpl(const DeskewArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  const VF two = hn::Set(d, 2.0f);
+  const VF t0x = hn::Set(d, a.t0[0]), t0y = hn::Set(d, a.t0[1]), t0z = hn::Set(d, a.t0[2]);
+  const VF dtx = hn::Set(d, a.dt[0]), dty = hn::Set(d, a.dt[1]), dtz = hn::Set(d, a.dt[2]);
+  const auto compute = [&](const float* HWY_RESTRICT in, const float* HWY_RESTRICT quats,
+                           const float* HWY_RESTRICT tau, float* HWY_RESTRICT out)
+                           VKROT_LAMBDA_INLINE {
+                             Points p = LoadPoints<kStride>(d, in);
+                             VF vx, vy, vz, w;
+                             LoadXyzw(d, quats, vx, vy, vz, w);
+                             VF cx, cy, cz, ux, uy, uz;
+                             Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
+                             const VF tx = cx * two, ty = cy * two, tz = cz * two;
+                             Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
+                             p.x = (p.x + tx * w) + ux;
+                             p.y = (p.y + ty * w) + uy;
+                             p.z = (p.z + tz * w) + uz;
+                             if (!a.rotateOnly) {
+                               const VF u = hn::LoadU(d, tau);
+                               p.x = p.x + (t0x + dtx * u);
+                               p.y = p.y + (t0y + dty * u);
+                               p.z = p.z + (t0z + dtz * u);
+                             }
+                             StorePoints<kStride>(d, p, out);
+                           };
+  ForEachVector(
+      d, begin, end,
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        compute(a.points.in + kStride * i, a.quats + 4 * (i - begin), a.tau + (i - begin),
+                a.points.out + kStride * i);
+      },
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
+        alignas(64) float in[4 * kMaxLanes] = {}, q[4 * kMaxLanes] = {}, tau[kMaxLanes] = {};
+        alignas(64) float out[4 * kMaxLanes];
+        std::memcpy(in, a.points.in + kStride * i, kStride * count * sizeof(float));
+        std::memcpy(q, a.quats + 4 * (i - begin), 4 * count * sizeof(float));
+        std::memcpy(tau, a.tau + (i - begin), count * sizeof(float));
+        compute(in, q, tau, out);
+        std::memcpy(a.points.out + kStride * i, out, kStride * count * sizeof(float));
+      });
+}
+
+template <int kStride>
 void RotateEachImpl(const RotateEachArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   const VF two = hn::Set(d, 2.0f);
@@ -173,6 +243,13 @@ void RodriguesEachImpl(const RodriguesEachArgs& a, std::size_t begin, std::size_
 void RotateUnitRange(const RotateUnitArgs& a, std::size_t begin, std::size_t end) {
   a.points.stride == 3 ? RotateUnitImpl<3>(a, begin, end) : RotateUnitImpl<4>(a, begin, end);
 }
+void TransformRigidRange(const TransformRigidArgs& a, std::size_t begin, std::size_t end) {
+  a.points.stride == 3 ? TransformRigidImpl<3>(a, begin, end)
+                       : TransformRigidImpl<4>(a, begin, end);
+}
+void DeskewRange(const DeskewArgs& a, std::size_t begin, std::size_t end) {
+  a.points.stride == 3 ? DeskewImpl<3>(a, begin, end) : DeskewImpl<4>(a, begin, end);
+}
 void RotateEachRange(const RotateEachArgs& a, std::size_t begin, std::size_t end) {
   a.points.stride == 3 ? RotateEachImpl<3>(a, begin, end) : RotateEachImpl<4>(a, begin, end);
 }
@@ -193,6 +270,8 @@ HWY_AFTER_NAMESPACE();
 namespace vkrot::cpufast {
 
 HWY_EXPORT(RotateUnitRange);
+HWY_EXPORT(TransformRigidRange);
+HWY_EXPORT(DeskewRange);
 HWY_EXPORT(RotateEachRange);
 HWY_EXPORT(RodriguesRange);
 HWY_EXPORT(RodriguesEachRange);
@@ -203,6 +282,32 @@ void rotateUnit(ThreadPool& pool, const glm::quat& unit, const float* in, float*
   const RotateUnitArgs a{{in, out, stride}, unit.x, unit.y, unit.z, unit.w};
   forRange(pool, n, [&](std::size_t b, std::size_t e) {
     HWY_DYNAMIC_DISPATCH(RotateUnitRange)(a, b, e);
+  });
+}
+
+void transformRigid(ThreadPool& pool, const glm::quat& unit, const glm::vec3& t, const float* in,
+                    float* out, std::size_t n, std::uint32_t stride) {
+  const TransformRigidArgs a{{in, out, stride}, unit.x, unit.y, unit.z, unit.w, t.x, t.y, t.z};
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    HWY_DYNAMIC_DISPATCH(TransformRigidRange)(a, b, e);
+  });
+}
+
+void deskew(ThreadPool& pool, const ref::SlerpArc<float>& arc, const glm::vec3& t0,
+            const glm::vec3& dt, const float* tau, bool rotateOnly, const float* in, float* out,
+            std::size_t n, std::uint32_t stride) {
+  // Per block of points: their slerped rotations into a buffer on the stack (hot in L1), then
+  // the points.
+  constexpr std::size_t kBlock = 1024;
+  forRange(pool, n, [&](std::size_t b, std::size_t e) {
+    alignas(64) glm::quat q[kBlock];
+    for (std::size_t s = b; s < e; s += kBlock) {
+      const std::size_t m = std::min(kBlock, e - s);
+      slerpArcSerial(arc, tau + s, q, m);
+      const DeskewArgs a{{in, out, stride}, reinterpret_cast<const float*>(q), tau + s,
+                         {t0.x, t0.y, t0.z}, {dt.x, dt.y, dt.z}, rotateOnly};
+      HWY_DYNAMIC_DISPATCH(DeskewRange)(a, s, s + m);
+    }
   });
 }
 

@@ -227,6 +227,15 @@ void slerpArc(ThreadPool& pool, const ref::SlerpArc<float>& arc, const float* t,
   });
 }
 
+void slerpArcSerial(const ref::SlerpArc<float>& arc, const float* t, glm::quat* out, std::size_t n) {
+  const SlerpArcArgs a{{arc.a.x, arc.a.y, arc.a.z, arc.a.w},
+                       {arc.b.x, arc.b.y, arc.b.z, arc.b.w},
+                       arc.omega,
+                       t,
+                       reinterpret_cast<float*>(out)};
+  HWY_DYNAMIC_DISPATCH(SlerpArcRange)(a, 0, n);
+}
+
 void composeEach(ThreadPool& pool, const glm::quat* a, const glm::quat* b, glm::quat* out,
                  std::size_t n) {
   const ComposeArgs args{reinterpret_cast<const float*>(a), reinterpret_cast<const float*>(b),

@@ -137,17 +137,6 @@ struct Engine::Impl {
       cpu();
     }
   }
-
-  // For kernels the fast path has no SIMD version of yet (transform, transformInterpolated):
-  // the CPU fast path runs the scalar reference.
-  template <class Cpu>
-  void run(const Dispatch& d, Cpu&& cpu) {
-    if (gpu) {
-      gpu->run(d);
-    } else {
-      cpu();
-    }
-  }
 };
 
 namespace {
@@ -243,7 +232,9 @@ void Engine::transform(const Pose& pose, ConstPointSpan in, PointSpan out) {
   Dispatch d = pointDispatch(KernelId::TransformRigid, in, out);
   d.push.p0 = toVec4(r.q);
   d.push.p1 = {r.t.x, r.t.y, r.t.z, 0.0f};
-  impl_->run(d, [&] { engine::cpuTransformRigid(r.q, r.t, in, out); });
+  impl_->run(d, [&] { engine::cpuTransformRigid(r.q, r.t, in, out); }, [&](auto& pool) {
+    cpufast::transformRigid(pool, r.q, r.t, in.data(), out.data(), in.size(), in.stride());
+  });
 }
 
 // ---- per-point interpolation between two poses (de-skew)
@@ -269,7 +260,11 @@ void Engine::transformInterpolated(const Pose& start, const Pose& end, std::span
   d.push.p4 = {k.dt.x, k.dt.y, k.dt.z, 0.0f};
   d.push.flags = rotateOnly ? iface::kFlagRotateOnly : 0u;
   d.arrays[iface::kBindingIn1] = {tau.data(), nullptr, sizeof(float)};
-  impl_->run(d, [&] { engine::cpuDeskew(k.arc, k.t0, k.dt, tau, rotateOnly, in, out); });
+  impl_->run(d, [&] { engine::cpuDeskew(k.arc, k.t0, k.dt, tau, rotateOnly, in, out); },
+             [&](auto& pool) {
+               cpufast::deskew(pool, k.arc, k.t0, k.dt, tau.data(), rotateOnly, in.data(),
+                               out.data(), in.size(), in.stride());
+             });
 }
 
 // ---- rotate by one quaternion per point
