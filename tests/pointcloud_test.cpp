@@ -305,6 +305,45 @@ TEST_F(PointcloudJob, BadInputLeavesNoOutputAndNamesTheOffset) {
   EXPECT_EQ(files(), (std::vector<std::string>{"in.ply", "out.ply"}));
 }
 
+// Results that float32 cannot hold: the point that overflows is named, nothing is written.
+TEST_F(PointcloudJob, ResultsBeyondFloatRangeAreRejectedWithTheVertex) {
+  struct Case {
+    const char* what;
+    glm::dvec3 point;
+    RigidSpec spec;
+    const char* message;
+  };
+  RigidSpec turn;  // 45 degrees about z: (3e38, 3e38, 0) -> (0, 4.2e38, 0) on the device
+  turn.rotation = vkrot::ref::fromAxisAngle(glm::dvec3(0, 0, 1), std::acos(-1.0) / 4);
+  RigidSpec push;  // the device's residual is 0; the shifted float32 result overflows
+  push.translation = glm::dvec3(1e38, 0, 0);
+  const Case cases[] = {
+      {"device overflow", {3e38, 3e38, 0}, turn, "not finite"},
+      {"float32 property overflow", {3.3e38, 0, 0}, push, "does not fit its float32"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    PlyFile f = cloud("binary_little_endian", 600, 21);
+    f.elements[0].rows[517][0] = c.point.x;
+    f.elements[0].rows[517][1] = c.point.y;
+    f.elements[0].rows[517][2] = c.point.z;
+    JobOptions job;
+    job.transform = c.spec;
+    for (Engine* e : {&gpu(), &cpu()}) {
+      fs::remove(path("out.ply"));
+      try {
+        runJob(*e, vkrot::test::plyText(f), job);
+        ADD_FAILURE() << "no error on " << e->describe();
+      } catch (const Error& err) {
+        EXPECT_EQ(err.kind(), Error::Kind::Input);
+        EXPECT_THAT(err.what(), HasSubstr("vertex 517"));
+        EXPECT_THAT(err.what(), HasSubstr(c.message));
+      }
+      EXPECT_EQ(files(), (std::vector<std::string>{"in.ply"}));
+    }
+  }
+}
+
 TEST_F(PointcloudJob, PlyToXyzKeepsPointsAndNormals) {
   const std::string text = vkrot::test::plyText(cloud("binary_little_endian", 20, 8));
   JobOptions job;

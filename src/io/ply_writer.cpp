@@ -6,6 +6,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include "io/number_text.hpp"
 #include "io/ply.hpp"
@@ -150,16 +151,28 @@ struct PlyWriter::Impl {
     }
   }
 
+  // Stores positions (or normals) of `n` records whose x, y, z share the storage type T.
   template <class T>
   static void patchTyped(std::byte* rec, std::size_t n, std::size_t stride,
                          const std::array<std::size_t, 3>& off, const glm::dvec3* values) {
+    const std::size_t o0 = off[0], o1 = off[1], o2 = off[2];
     for (std::size_t i = 0; i < n; ++i, rec += stride) {
-      for (int c = 0; c < 3; ++c) {
-        const double v = values[i][c];
-        if (!sameBits(static_cast<double>(detail::loadRaw<T>(rec + off[c])), v)) {
-          detail::storeRaw(rec + off[c], static_cast<T>(v));
+      const glm::dvec3 v = values[i];
+      // An unchanged finite value stores its own bits again (float -> double -> float is
+      // exact); only a NaN, whose payload a conversion may change, is compared first.
+      if constexpr (std::is_same_v<T, float>) {
+        if (v.x != v.x || v.y != v.y || v.z != v.z) {
+          for (int c = 0; c < 3; ++c) {
+            if (!sameBits(static_cast<double>(detail::loadRaw<T>(rec + off[c])), v[c])) {
+              detail::storeRaw(rec + off[c], static_cast<T>(v[c]));
+            }
+          }
+          continue;
         }
       }
+      detail::storeRaw(rec + o0, static_cast<T>(v.x));
+      detail::storeRaw(rec + o1, static_cast<T>(v.y));
+      detail::storeRaw(rec + o2, static_cast<T>(v.z));
     }
   }
 

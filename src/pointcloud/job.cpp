@@ -10,6 +10,7 @@
 #include <cstring>
 #include <deque>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -351,6 +352,7 @@ struct Work {
   JobStats& stats;
 
   bool doubleData = false;  // any of x, y, z stored wider than float32
+  std::array<bool, 3> float32{false, false, false};  // x, y, z stored as float32
   std::vector<glm::vec3> r, normals, reference;
   std::vector<glm::dvec3> offsets;
   std::vector<float> tau;
@@ -360,8 +362,21 @@ struct Work {
     throw Error(Error::Kind::Input, inputName + ": " + chunk.where(i) + ": " + what);
   }
 
+  // Whether the device's result r is finite and the output position p fits the position
+  // properties (float32 ones: float(p) finite, i.e. |p| below 2^128 - 2^103, where rounding
+  // reaches infinity). Branch-free, so that the loops that call it stay cheap.
+  bool fits(const glm::vec3& rr, const glm::dvec3& p) const {
+    constexpr float kMaxFloat = std::numeric_limits<float>::max();
+    constexpr double kFloatOverflow = 0x1.ffffffp+127;  // 2^128 - 2^103
+    bool ok = (std::fabs(rr.x) <= kMaxFloat) & (std::fabs(rr.y) <= kMaxFloat) &
+              (std::fabs(rr.z) <= kMaxFloat);
+    for (int c = 0; c < 3; ++c) ok &= !float32[c] | (std::fabs(p[c]) < kFloatOverflow);
+    return ok;
+  }
+
   void process(io::Chunk& chunk) {
     if (!chunk.hasPositions() || chunk.size() == 0) return;
+    bool finite = true;
     const std::size_t n = chunk.size();
     const std::size_t blocks = (n + kOffsetBlock - 1) / kOffsetBlock;
     offsets.resize(blocks);
@@ -399,7 +414,10 @@ struct Work {
       for (std::size_t b = 0; b < blocks; ++b) {
         const glm::dvec3 out = rigid->offsetFor(offsets[b]).outputOffset;
         const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-        for (std::size_t i = begin; i < end; ++i) chunk.positions[i] = out + glm::dvec3(r[i]);
+        for (std::size_t i = begin; i < end; ++i) {
+          chunk.positions[i] = out + glm::dvec3(r[i]);
+          finite &= fits(r[i], chunk.positions[i]);
+        }
       }
       if (chunk.hasNormals()) rotateOnDevice(engine, normals);
     } else {
@@ -418,6 +436,7 @@ struct Work {
         const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
         for (std::size_t i = begin; i < end; ++i) {
           chunk.positions[i] = deskewHost->at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
+          finite &= fits(r[i], chunk.positions[i]);
         }
       }
       if (chunk.hasNormals()) {
@@ -425,7 +444,8 @@ struct Work {
       }
     }
 
-    for (std::size_t i = 0; i < n; ++i) {
+    // Only when some point failed: find the first and say which check it failed.
+    for (std::size_t i = 0; !finite && i < n; ++i) {
       for (int c = 0; c < 3; ++c) {
         if (!std::isfinite(r[i][c])) {
           badPoint(chunk, i, "the transformed point is not finite (coordinates too large for float32)");
@@ -539,9 +559,10 @@ JobStats run(Engine& engine, const JobOptions& options) {
   stats.inputFormat = formatName(*reader);
 
   Work work{engine, options, source.name(), layout, {}, {}, deskew, {}, {}, {}, stats,
-            false, {}, {}, {}, {}, {}, {}};
-  for (const io::ScalarType t : layout.positionTypes) {
-    if (t != io::ScalarType::Float32) work.doubleData = true;
+            false, {}, {}, {}, {}, {}, {}, {}};
+  for (int c = 0; c < 3; ++c) {
+    work.float32[c] = layout.positionTypes[c] == io::ScalarType::Float32;
+    if (!work.float32[c]) work.doubleData = true;
   }
   if (reader->format() == io::FileFormat::Xyz) work.doubleData = false;  // see chooseOffset
   if (rigidSpec) {

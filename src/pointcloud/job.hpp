@@ -98,7 +98,7 @@ struct JobOptions {
   std::variant<RigidSpec, DeskewSpec> transform;
   // Points per chunk (also records per chunk of other elements). Small values exercise chunk
   // boundaries; the default keeps a chunk near 25 MB.
-  std::size_t chunkPoints = std::size_t{1} << 18;
+  std::size_t chunkPoints = std::size_t{1} << 16;
   // Also transform every chunk with the CPU reference and measure the deviation (rigid only).
   bool check = false;
   std::function<void(const Progress&)> progress;
