@@ -3,11 +3,14 @@
 # then runs each for the given number of seconds (default 60) from the seed corpus in
 # fuzz/corpus/. Fails on any finding (crash, sanitizer report, broken round-trip invariant,
 # timeout or out-of-memory); the input that triggered it is left as build-fuzz/<target>-crash-*.
+# The mutation seed is fixed (FUZZ_SEED, default 1) so that a CI run explores the same inputs
+# each time and a finding reproduces; FUZZ_SEED=0 lets libFuzzer pick one (longer local runs).
 #   scripts/fuzz.sh [seconds]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds=${1:-60}
+seed=${FUZZ_SEED:-1}
 dir=build-fuzz
 cmake -S . -B "$dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DVKROT_FUZZ=ON -DVKROT_BUILD_TESTS=OFF -DVKROT_WERROR=ON >/dev/null
@@ -20,7 +23,7 @@ for format in ply xyz; do
   work="$dir/corpus-$format"  # new inputs go here; the committed seeds are only read
   mkdir -p "$work"
   echo "== $target for ${seconds}s"
-  "$dir/fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  "$dir/fuzz/$target" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -artifact_prefix="$dir/$target-" \
     "$work" "fuzz/corpus/$format"
 done

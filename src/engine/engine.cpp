@@ -229,6 +229,16 @@ void Engine::transform(const Pose& pose, PointSpan points) {
 void Engine::transform(const Pose& pose, ConstPointSpan in, PointSpan out) {
   checkPoints("transform", in, out);
   const auto r = engine::rigidParams(pose, "transform: the pose's");
+  if (r.t == glm::vec3(0.0f)) {
+    // A pure rotation: the rotate kernel, the same formula without the + 0 (which only turned
+    // -0 into +0), and on lavapipe its device-tuned form.
+    Dispatch d = pointDispatch(KernelId::RotateQuat, in, out);
+    d.push.p0 = toVec4(r.q);
+    impl_->run(d, [&] { engine::cpuRotateUnit(r.q, in, out); }, [&](auto& pool) {
+      cpufast::rotateUnit(pool, r.q, in.data(), out.data(), in.size(), in.stride());
+    });
+    return;
+  }
   Dispatch d = pointDispatch(KernelId::TransformRigid, in, out);
   d.push.p0 = toVec4(r.q);
   d.push.p1 = {r.t.x, r.t.y, r.t.z, 0.0f};

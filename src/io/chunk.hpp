@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -22,6 +23,23 @@ namespace detail {
 
 struct ElementLayout;
 
+// An allocator whose resize() leaves new bytes uninitialised (they are overwritten at once), so
+// that a chunk refilled to its former size costs no memset.
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+  UninitializedAllocator() = default;
+  template <class U>
+  UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 // Internal: what the readers fill in and the writers read. Not for the pipeline: use Chunk's
 // members and accessors.
 struct ChunkStore {
@@ -32,7 +50,7 @@ struct ChunkStore {
   bool hasNormals = false;
   bool xyz = false;                                     // an XYZ chunk (else PLY)
   std::shared_ptr<const ElementLayout> layout;          // PLY: the element's layout
-  std::vector<std::byte> data;                          // PLY: records in host byte order
+  std::vector<std::byte, UninitializedAllocator<std::byte>> data;  // PLY: records, host order
   std::vector<std::uint64_t> offsets;  // PLY with lists: size + 1 record starts in data
   // Ascii PLY: the text of every value (list counts included) in order, back to back, and the
   // end of each in text. XYZ: the chunk's input text, byte-exact.

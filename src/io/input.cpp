@@ -30,6 +30,23 @@ bool Input::more() {
   return true;
 }
 
+std::size_t Input::readInto(std::byte* dst, std::size_t n) {
+  std::size_t got = std::min(n, available());
+  std::memcpy(dst, buffer_.data() + pos_, got);
+  pos_ += got;
+  if (got == n) return got;
+  // The buffer is empty now: restart it at the current offset, after the direct reads.
+  base_ += pos_;
+  pos_ = end_ = 0;
+  while (got < n && !eof_) {
+    const std::size_t k = source_->read(dst + got, n - got);
+    if (k == 0) eof_ = true;
+    got += k;
+    base_ += k;
+  }
+  return got;
+}
+
 bool Input::fill(std::size_t n) {
   while (available() < n) {
     if (pos_ > 0 && buffer_.size() - pos_ < n) {

@@ -27,6 +27,10 @@ class Input {
   bool fill(std::size_t n);
   // Reads one more block (growing the buffer if it is full); false at the end of the input.
   bool more();
+  // Moves the next `n` bytes to dst: the buffered ones first, the rest read from the source
+  // straight into dst (no copy through the buffer). Returns how many arrived: n, or fewer
+  // when the input ends first.
+  std::size_t readInto(std::byte* dst, std::size_t n);
   // Whether nothing is left: no buffered byte and the source is exhausted.
   bool atEnd() { return available() == 0 && !more(); }
 

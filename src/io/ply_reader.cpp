@@ -183,8 +183,16 @@ struct PlyReader::Impl {
   void readFixed(ChunkStore& s, std::size_t n) {
     const ElementLayout& l = *s.layout;
     const std::size_t stride = l.stride;
-    if (input->totalSize()) s.data.reserve(n * stride);  // checked against the size already
     std::size_t got = 0;
+    if (input->totalSize()) {
+      // The size was checked against the file's: read the records straight into the chunk.
+      const std::uint64_t start = input->offset();
+      const std::size_t at = s.data.size();
+      s.data.resize(at + n * stride);
+      const std::size_t bytes = input->readInto(s.data.data() + at, n * stride);
+      if (bytes < n * stride) truncated(record + bytes / stride, start + bytes / stride * stride);
+      got = n;
+    }
     while (got < n) {
       if (!input->fill(stride)) truncated(record + got, input->offset());
       const std::size_t k = std::min(n - got, input->available() / stride);

@@ -231,7 +231,8 @@ class Engine {
   // bound less the 0.5 eps |p| below; measured 3.3 eps |p| over 2^20 points on lavapipe);
   // rounding t costs (eps/2) |t| and the final addition (eps/2) |p'| <= (eps/2)(|p| + |t|).
   // Far from the origin, shift by an offset in double first (Pose::offsetFor). For a float q,
-  // transform(Pose{q in double, 0}) gives the same values as rotate(q). Error(InvalidArgument)
+  // transform(Pose{q in double, 0}) gives the same values as rotate(q) (a zero translation
+  // runs the rotate kernel). Error(InvalidArgument)
   // for a zero or non-finite rotation or a translation that is not finite in float; otherwise
   // as rotate.
   void transform(const Pose& pose, PointSpan points);
