@@ -871,16 +871,22 @@ TEST_F(cliFiles, PlyThroughPipesInAnyEncoding) {
 TEST_F(cliFiles, DeskewAnXyzColumnWithAGivenTimeRange) {
   // Rotation from identity to 90 deg about z over t in [0, 10]: the point at t = 5 turns by 45.
   const std::string in = file("scan.xyz", "x y z t\n1 0 0 0\n1 0 0 5\n1 0 0 10\n");
-  const auto r = run({"rotate", "--start-quat-wxyz", "1,0,0,0", "--end-quat-wxyz",
-                      "0.70710678118654752,0,0,0.70710678118654752", "--end-translate", "0,0,2",
-                      "--time-property", "t", "--time-range", "0,10", in});
-  ASSERT_EQ(r.code, 0) << r.err;
-  const auto rows = numbersByLine(r.out.substr(r.out.find('\n') + 1));
-  ASSERT_EQ(rows.size(), 3u);
-  const double h = std::sqrt(0.5);
-  const std::vector<glm::dvec3> want = {{1, 0, 0}, {h, h, 1}, {0, 1, 2}};
-  for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_LE(glm::length(glm::dvec3(rows[i][0], rows[i][1], rows[i][2]) - want[i]), 1e-6) << i;
+  for (const char* backend : {"vulkan", "cpu-fast", "cpu"}) {
+    SCOPED_TRACE(backend);
+    // --check compares with the CPU reference and reports the de-skew bound.
+    const auto r = run({"rotate", "--start-quat-wxyz", "1,0,0,0", "--end-quat-wxyz",
+                        "0.70710678118654752,0,0,0.70710678118654752", "--end-translate", "0,0,2",
+                        "--time-property", "t", "--time-range", "0,10", in, "--backend", backend,
+                        "--check"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("bound 14.7: ok"));
+    const auto rows = numbersByLine(r.out.substr(r.out.find('\n') + 1));
+    ASSERT_EQ(rows.size(), 3u);
+    const double h = std::sqrt(0.5);
+    const std::vector<glm::dvec3> want = {{1, 0, 0}, {h, h, 1}, {0, 1, 2}};
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_LE(glm::length(glm::dvec3(rows[i][0], rows[i][1], rows[i][2]) - want[i]), 1e-6) << i;
+    }
   }
 }
 

@@ -257,6 +257,19 @@ TEST_F(PointcloudJob, DeskewMatchesTheCpuReferenceAndDouble) {
     }
     RecordProperty(offset == 0 ? "deskew_max_error_origin" : "deskew_max_error_4e6",
                    std::to_string(worst));
+    // --check: the same output, and the device's distance from the CPU reference measured
+    // within the de-skew bound.
+    job.check = true;
+    vkrot::pointcloud::JobStats stats;
+    writeFile(path("in.ply"), text);
+    job.input = path("in.ply");
+    job.output = path("checked.ply");
+    stats = vkrot::pointcloud::run(gpu(), job);
+    JobOptions plain = job;
+    plain.check = false;
+    EXPECT_EQ(readFile(path("checked.ply")), runJob(gpu(), text, plain));
+    EXPECT_LE(stats.checkMaxRel, vkrot::pointcloud::kDeskewCheckBoundEps);
+    EXPECT_LT(stats.checkWorst, in.positions.size());
   }
 }
 

@@ -449,7 +449,7 @@ int runRotate(const RotateOptions& o) {
     checkText = "max " + std::string(deviationLabel(engine)) + " = " +
                 printf1("%.3g", stats.checkMaxAbs) + " absolute, " +
                 printf1("%.3g", stats.checkMaxRel) + " FLT_EPSILON*|p|; bound " +
-                printf1("%g", pointcloud::kCheckBoundEps) + ": ok";
+                printf1("%.3g", pointcloud::checkBoundEps(std::holds_alternative<pointcloud::DeskewSpec>(job.transform))) + ": ok";
   }
   if (o.stats) {
     Report report("vkrot rotate: " + count(stats.points, "point") + " by " + description);

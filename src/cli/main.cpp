@@ -343,9 +343,10 @@ int run(int argc, char** argv) {
   rotateCmd.add_option("--chunk-points", rotate.chunkPoints, "points per chunk (expert)")
       ->group("");
   rotateCmd.add_flag("--check", rotate.check,
-                     "also rotate with the scalar CPU reference and report the largest "
+                     "also transform with the scalar CPU reference and report the largest "
                      "deviation |gpu - cpu| (absolute, and in FLT_EPSILON*|p|); exit 1 and write "
-                     "nothing if it exceeds the documented 8 FLT_EPSILON*|p|");
+                     "nothing if it exceeds the documented 8 FLT_EPSILON*|p| (de-skew: "
+                     "8 FLT_EPSILON*|p| + 8e-7 |p|)");
   rotateCmd.add_flag("-v,--verbose,--stats", rotate.stats,
                      "print to stderr what was done: backend and device, number of points, "
                      "times of read+parse, engine setup, rotation, check and write");

@@ -430,7 +430,14 @@ struct Work {
         }
         tau[i] = static_cast<float>((times[i] - t0) / span);
       }
+      if (cpu) reference = r;
       engine.transformInterpolated(deskew->start, deskew->end, tau, r, /*rotateOnly=*/true);
+      if (cpu) {
+        const auto start = Clock::now();
+        cpu->transformInterpolated(deskew->start, deskew->end, tau, reference, true);
+        compare(chunk);
+        stats.checkSeconds += secondsSince(start);
+      }
       for (std::size_t b = 0; b < blocks; ++b) {
         const DeskewHost::Offset off = deskewHost->prepare(offsets[b]);
         const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
@@ -464,8 +471,6 @@ struct Work {
   void compare(const io::Chunk& chunk) {
     const std::size_t n = r.size();
     for (std::size_t i = 0; i < n; ++i) {
-      const glm::dvec3 p = glm::dvec3(chunk.positions[i]);
-      (void)p;
       const double abs = glm::length(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
       const double scale = std::max(glm::length(glm::dvec3(r[i])), std::ldexp(1.0, -100));
       const double rel = abs / (FLT_EPSILON * scale);
@@ -475,10 +480,11 @@ struct Work {
         stats.checkWorst = chunk.firstRecord() + i;
       }
     }
-    if (stats.checkMaxRel > kCheckBoundEps) {
+    const double bound = checkBoundEps(deskew != nullptr);
+    if (stats.checkMaxRel > bound) {
       throw CheckFailed("--check failed: " + inputName + ": " + chunk.where(stats.checkWorst - chunk.firstRecord()) +
                         ": |engine - CPU reference| is " + std::to_string(stats.checkMaxRel) +
-                        " FLT_EPSILON*|p|, beyond the bound " + std::to_string(kCheckBoundEps) +
+                        " FLT_EPSILON*|p|, beyond the bound " + std::to_string(bound) +
                         "; nothing was written");
     }
   }
@@ -517,7 +523,6 @@ JobStats run(Engine& engine, const JobOptions& options) {
   JobStats stats;
   const auto* rigidSpec = std::get_if<RigidSpec>(&options.transform);
   const auto* deskew = std::get_if<DeskewSpec>(&options.transform);
-  if (deskew && options.check) badJob("--check covers rigid transforms only, not de-skew");
 
   // The first pass, when the transform needs the data.
   const bool needCentroid = rigidSpec && rigidSpec->centerAtCentroid;

@@ -132,8 +132,14 @@ struct JobStats {
 // Bound asserted by --check for the rigid path: transform's 8 FLT_EPSILON |r| with zero local
 // translation (engine.hpp).
 inline constexpr double kCheckBoundEps = 8.0;
+// The same for de-skew, whose device part is transformInterpolated's rotateOnly form: each of
+// the two results is within (8e-7 + 8 FLT_EPSILON) |r| of the exact rotation (engine.hpp), the
+// bound on their distance the tests use too.
+inline constexpr double kDeskewCheckBoundEps = 8.0 + 8e-7 / 1.1920928955078125e-7;
+// The bound --check asserts for a job.
+inline double checkBoundEps(bool deskew) { return deskew ? kDeskewCheckBoundEps : kCheckBoundEps; }
 
-// --check found a chunk farther from the CPU reference than kCheckBoundEps; nothing was
+// --check found a chunk farther from the CPU reference than checkBoundEps; nothing was
 // committed.
 class CheckFailed : public std::runtime_error {
  public:
