@@ -7,7 +7,8 @@
 //
 // For each operation and N it prints one table: the in-place stream limit on 1 thread and on all
 // threads, the glm and Eigen loops, vkrot's scalar reference (Backend::Cpu), every usable Vulkan
-// device and, once the library has it, Backend::CpuFast. Before timing, every path runs once on a
+// device (on a CPU device such as lavapipe also with the plain one-point-per-invocation kernels,
+// the baseline of the device-tuned ones) and Backend::CpuFast. Before timing, every path runs once on a
 // small batch and is compared with vkrot::ref in double, so nothing wrong is timed as fast.
 // Then the Vulkan fixed costs: Engine creation, the first call of each kernel (cold and warm
 // pipeline cache), a 64-point call, and an empty submit + fence wait below the Engine.
@@ -151,44 +152,22 @@ struct EnginePath {
   std::shared_ptr<vkrot::Engine> engine;
 };
 
-// Backend::CpuFast and Backend::Auto are being added to the library on another branch. They are
-// detected at compile time, so their rows appear by themselves once the enum has them.
-template <class B = vkrot::Backend>
-void addOptionalEngines(std::vector<EnginePath>& engines, std::vector<std::string>& notes) {
-  if constexpr (requires { B::CpuFast; }) {
-    vkrot::EngineOptions options;
-    options.backend = B::CpuFast;
-    try {
-      auto engine = std::make_shared<vkrot::Engine>(options);
-      engines.push_back(
-          {"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
-    } catch (const vkrot::Error& e) {
-      notes.push_back(std::string("Backend::CpuFast could not be created: ") + e.what());
-    }
-  } else {
-    notes.push_back(
-        "this build of the library has no Backend::CpuFast, so there are no CPU fast-path rows "
-        "(vkrot_bench adds them by itself once the enum has it)");
+// The CPU fast path as a row, and what Backend::Auto picks, as a note.
+void addCpuEngines(std::vector<EnginePath>& engines, std::vector<std::string>& notes) {
+  vkrot::EngineOptions options;
+  options.backend = vkrot::Backend::CpuFast;
+  try {
+    auto engine = std::make_shared<vkrot::Engine>(options);
+    engines.push_back(
+        {"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
+  } catch (const vkrot::Error& e) {
+    notes.push_back(std::string("Backend::CpuFast could not be created: ") + e.what());
   }
-  if constexpr (requires { B::Auto; }) {
-    vkrot::EngineOptions options;
-    options.backend = B::Auto;
-    try {
-      notes.push_back("Backend::Auto picks: " + vkrot::Engine(options).describe());
-    } catch (const vkrot::Error& e) {
-      notes.push_back(std::string("Backend::Auto could not be created: ") + e.what());
-    }
-  }
-}
-
-// Sets EngineOptions::pipelineCacheDir where the library has it (another branch adds it).
-template <class Options>
-bool setPipelineCacheDir(Options& options, const std::string& dir) {
-  if constexpr (requires { options.pipelineCacheDir = dir; }) {
-    options.pipelineCacheDir = dir;
-    return true;
-  } else {
-    return false;
+  options.backend = vkrot::Backend::Auto;
+  try {
+    notes.push_back("Backend::Auto picks: " + vkrot::Engine(options).describe());
+  } catch (const vkrot::Error& e) {
+    notes.push_back(std::string("Backend::Auto could not be created: ") + e.what());
   }
 }
 
@@ -333,16 +312,9 @@ std::string makeTempDir(const std::string& prefix) {
 void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines,
                        const TimingOptions& timing, Report& report) {
   const std::string selector = std::to_string(device.index);
-  std::string cacheDir;
-  vkrot::EngineOptions probe;
-  const bool diskCache = setPipelineCacheDir(probe, std::string("/nonexistent"));
-  if (diskCache) cacheDir = makeTempDir("vkrot-bench-pipeline-cache-");
-  const std::string coldNote =
-      diskCache ? "first Engine in this process, empty pipelineCacheDir"
-                : "first Engine in this process; the library has no on-disk pipeline cache yet";
-  const std::string warmNote =
-      diskCache ? "a later Engine on the pipelineCacheDir the previous one wrote"
-                : "a later Engine in the same process: in-process and Mesa caches only";
+  const std::string cacheDir = makeTempDir("vkrot-bench-pipeline-cache-");
+  const std::string coldNote = "first Engine in this process, empty pipelineCacheDir";
+  const std::string warmNote = "a later Engine on the pipelineCacheDir the previous one wrote";
 
   std::vector<double> creation;
   std::map<Op, std::vector<double>> first;
@@ -351,7 +323,7 @@ void measureFixedCosts(const vkrot::DeviceInfo& device, int warmEngines,
     vkrot::EngineOptions options;
     options.backend = vkrot::Backend::Vulkan;
     options.device = selector;
-    setPipelineCacheDir(options, cacheDir);
+    options.pipelineCacheDir = cacheDir;
     last.reset();  // the previous Engine is gone (and has saved its cache) before the next starts
     const double t0 = nowSeconds();
     auto engine = std::make_unique<vkrot::Engine>(options);
@@ -606,7 +578,7 @@ int run(int argc, char** argv) {
     engines.push_back({"vkrot-cpu", "vkrot Backend::Cpu (scalar reference)", RowKind::Reference, 1,
                        std::make_shared<vkrot::Engine>(options)});
   }
-  addOptionalEngines(engines, report.notes);
+  addCpuEngines(engines, report.notes);
   printHeader(std::cout, report);
 
   for (const auto& d : devices) {
@@ -626,6 +598,14 @@ int run(int argc, char** argv) {
       engines.push_back({"vkrot-vulkan-" + std::to_string(d.index),
                          "vkrot Vulkan [" + std::to_string(d.index) + "] " + shortName,
                          RowKind::Vkrot, 0, std::make_shared<vkrot::Engine>(options)});
+      if (d.type == "CPU") {
+        // The baseline the device-tuned kernels are measured against on a CPU device.
+        options.forcePlainKernels = true;
+        engines.push_back({"vkrot-vulkan-plain-" + std::to_string(d.index),
+                           "vkrot Vulkan [" + std::to_string(d.index) + "] " + shortName +
+                               ", plain one-point-per-invocation kernels",
+                           RowKind::Reference, 0, std::make_shared<vkrot::Engine>(options)});
+      }
     } catch (const std::exception& e) {
       report.notes.push_back("FAILED on Vulkan device " + std::to_string(d.index) + " (" + d.name +
                              "): " + e.what());
