@@ -2,6 +2,7 @@
 // directory). Results are checked against the double-precision reference computed here, on the
 // float inputs this test wrote, with the engine's documented bounds.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,9 +10,11 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -24,6 +27,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "io/point_stream.hpp"
+#include "support/io_helpers.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference.hpp"
 
@@ -51,6 +56,8 @@ struct RunOptions {
   std::optional<std::string> stdinText;  // else /dev/null
   bool stdinNeverEnds = false;           // stdin a pipe kept open: reading it would hang
   std::map<std::string, std::string> env;
+  // RLIMIT_FSIZE for the tool (SIGXFSZ ignored, so a write past it fails with EFBIG).
+  std::optional<rlim_t> fileSizeLimit;
 };
 
 std::string readFile(const fs::path& p) {
@@ -104,6 +111,11 @@ Result runVkrot(const std::vector<std::string>& args, const fs::path& cwd,
     const int out = ::open(outPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int err = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (in < 0 || out < 0 || err < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(126);
+    if (options.fileSizeLimit) {
+      const struct rlimit limit {*options.fileSizeLimit, *options.fileSizeLimit};
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(126);
+      ::signal(SIGXFSZ, SIG_IGN);
+    }
     ::dup2(in, 0);
     ::dup2(out, 1);
     ::dup2(err, 2);
@@ -884,6 +896,89 @@ TEST_F(cliFiles, DeskewAnXyzColumnWithAGivenTimeRange) {
   }
 }
 
+// XYZ text written as PLY: the points read back with vkrot's PLY reader, each within
+// 8 FLT_EPSILON |p| of the rotation in double (the device's float result is stored as float
+// unchanged: float32 text in, float properties out).
+void expectPlyRotated(const std::string& ply, const std::vector<glm::vec3>& points,
+                      const std::function<glm::dvec3(const glm::dvec3&)>& reference) {
+  EXPECT_THAT(ply, HasSubstr("\nelement vertex " + std::to_string(points.size()) +
+                             "\nproperty float x\nproperty float y\nproperty float z\n"
+                             "end_header\n"));
+  const auto got = vkrot::test::readAll(ply, 1 << 16).positions;
+  ASSERT_EQ(got.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 p(points[i]);
+    ASSERT_LE(glm::length(got[i] - reference(p)), kRotateTolerance * glm::length(p)) << "point " << i;
+  }
+}
+
+TEST_F(cliFiles, XyzToPlyFromStdinAndFromAFile) {
+  const auto points = randomPoints(300'000, 31);
+  const std::string text = pointsText(points);
+  RunOptions piped;
+  piped.stdinText = text;
+  const auto reference = quatReference(0.9, 0.1, -0.3, 0.2);
+  const auto toStdout = run({"rotate", "--quat-wxyz", "0.9,0.1,-0.3,0.2", "--format", "binary"},
+                            piped);
+  ASSERT_EQ(toStdout.code, 0) << toStdout.err;
+  EXPECT_THAT(toStdout.out, StartsWith("ply\nformat binary_little_endian 1.0\n"
+                                       "comment written by vkrot from XYZ text on standard input\n"));
+  expectPlyRotated(toStdout.out, points, reference);
+
+  const std::string in = file("in.xyz", text);
+  for (const char* format : {"binary_big_endian", "ascii"}) {
+    SCOPED_TRACE(format);
+    const auto toFile = run({"rotate", "--quat-wxyz", "0.9,0.1,-0.3,0.2", "--format", format, in,
+                             "-o", "out.ply", "--stats"});
+    ASSERT_EQ(toFile.code, 0) << toFile.err;
+    EXPECT_THAT(toFile.err, HasSubstr(std::string("xyz -> ply ") + format));
+    EXPECT_THAT(contents("out.ply"), StartsWith(std::string("ply\nformat ") + format + " 1.0\n" +
+                                                "comment written by vkrot from the XYZ file in.xyz\n"));
+    expectPlyRotated(contents("out.ply"), points, reference);
+  }
+  EXPECT_EQ(files(), (std::vector<std::string>{"in.xyz", "out.ply"}));
+}
+
+TEST_F(cliFiles, XyzToPlyErrorsLeaveNoOutput) {
+  std::string text = "x y z intensity\n";
+  for (int i = 0; i < 50'000; ++i) text += std::to_string(i) + " 1 2 " + std::to_string(i % 7) + "\n";
+  const std::string good = file("in.xyz", text);
+  const std::string bad = file("bad.xyz", text + "1 2 3 high\n");
+  const std::vector<std::string> args = {"rotate", "--axis-angle-deg", "0,0,1,30", "--format",
+                                         "binary", "--backend", "cpu"};
+  auto with = [&](std::vector<std::string> more) {
+    std::vector<std::string> all = args;
+    all.insert(all.end(), more.begin(), more.end());
+    return all;
+  };
+  // Bad data after 50,000 good lines: nothing reaches standard output or an -o target.
+  const auto toStdout = run(with({bad}));
+  EXPECT_EQ(toStdout.code, 3);
+  EXPECT_EQ(toStdout.err, "vkrot: bad.xyz: line 50002: column \"intensity\" is \"high\", not a number\n");
+  EXPECT_EQ(toStdout.out, "");
+  file("target.ply", "keep me");
+  const auto toFile = run(with({bad, "-o", "target.ply"}));
+  EXPECT_EQ(toFile.code, 3);
+  EXPECT_EQ(contents("target.ply"), "keep me");
+  // A full disk when the PLY is written.
+  const auto full = run(with({good, "-o", "/dev/full"}));
+  EXPECT_EQ(full.code, 1);
+  EXPECT_THAT(full.err, HasSubstr("No space left on device"));
+  // The temporary file cannot grow (a file size limit stands in for a full $TMPDIR).
+  fs::create_directory(work_ / "spool");
+  RunOptions limited;
+  limited.fileSizeLimit = 256 * 1024;  // the spool needs 32 bytes a point: 1.6 MB
+  limited.env["TMPDIR"] = (work_ / "spool").string();
+  const auto spoolFull = run(with({good, "-o", "new.ply"}), limited);
+  EXPECT_EQ(spoolFull.code, 1);
+  EXPECT_THAT(spoolFull.err, HasSubstr("a temporary file in " + (work_ / "spool").string() +
+                                       ": write failed: File too large"));
+  EXPECT_EQ(std::count(spoolFull.err.begin(), spoolFull.err.end(), '\n'), 1) << spoolFull.err;
+  EXPECT_FALSE(exists("new.ply"));
+  EXPECT_TRUE(fs::is_empty(work_ / "spool"));
+  EXPECT_EQ(files(), (std::vector<std::string>{"bad.xyz", "in.xyz", "spool", "target.ply"}));
+}
+
 // ---- help
 
 using cliHelp = Cli;
@@ -903,7 +998,7 @@ TEST_F(cliHelp, EveryCommandDocumentsEveryFlag) {
       {"rotate",
        {"--quat-wxyz", "--quat-xyzw", "--axis-angle-deg", "--axis-angle-rad", "--check",
         "-v,--verbose,--stats", "-o,--output", "--device", "--backend", "--help", "x y z", "'#'",
-        "Exit codes", "W,X,Y,Z", "X,Y,Z,W", "FIRST", "LAST"}},
+        "Exit codes", "W,X,Y,Z", "X,Y,Z,W", "FIRST", "LAST", "Written as PLY", "$TMPDIR"}},
       {"slerp",
        {"--from-wxyz", "--from-xyzw", "--to-wxyz", "--to-xyzw", "--t", "--direct", "--xyzw",
         "--check", "-v,--verbose,--stats", "-o,--output", "--device", "--backend", "--help",

@@ -1,6 +1,7 @@
 // vkrot_io's XYZ / CSV reader and writer: separators, extra columns and every other byte passed
 // through, header lines, comments and blank lines in place, CRLF, chunk boundaries, pipes, format
-// recognition, and bad lines named by number.
+// recognition, bad lines named by number, and XYZ written as PLY (expected bytes from
+// support/ply_files.hpp, which encodes values itself).
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -9,9 +10,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "io/ply.hpp"
 #include "io/point_stream.hpp"
 #include "io/xyz.hpp"
 #include "support/io_helpers.hpp"
+#include "support/ply_files.hpp"
 #include "vkrot/error.hpp"
 
 namespace {
@@ -24,6 +27,8 @@ using vkrot::test::errorOf;
 using vkrot::test::kFile;
 using vkrot::test::kPipe;
 using vkrot::test::kTrickle;
+using vkrot::test::PlyElem;
+using vkrot::test::PlyFile;
 using vkrot::test::readAll;
 
 void quarterTurn(Chunk& chunk) {
@@ -178,6 +183,119 @@ TEST(XyzErrors, BadLinesAreNamed) {
   ASSERT_TRUE(reader.read(chunk, 10));
   std::vector<double> t;
   EXPECT_THAT([&] { chunk.scalar("t", t); }, ::testing::ThrowsMessage<Error>(HasSubstr("line 3: column \"t\" is missing")));
+}
+
+// ---- XYZ written as PLY
+
+using vkrot::io::PlyFormat;
+
+// XYZ text with a header naming two columns after x, y, z, an unnamed column on one line,
+// comments, blank lines and CRLF, all of whose coordinates are float32 text.
+const std::string kNamedColumns =
+    "# scanner export\n"
+    "x y z intensity t\n"
+    "1 2 3 0.5 100 unnamed\n"
+    "\n"
+    "-4.25,0.125,8,7,101.000001\r\n"
+    "# between points\n"
+    "0.1\t0.2\t0.3\t-1\t1e-300\n";
+
+// The PLY file the writer should make of kNamedColumns after quarterTurn, built by the tests'
+// own encoder: x y z in `xyzType`, then the two named columns as double.
+PlyFile expectedPly(const std::string& format, const char* xyzType,
+                    const std::vector<std::vector<double>>& xyz) {
+  PlyFile f;
+  f.format = format;
+  f.comments = {"comment written by vkrot from the XYZ file test.ply"};
+  PlyElem v{"vertex",
+            {{xyzType, "x"}, {xyzType, "y"}, {xyzType, "z"}, {"double", "intensity"},
+             {"double", "t"}},
+            {}};
+  const double columns[][2] = {{0.5, 100}, {7, 101.000001}, {-1, 1e-300}};
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    v.rows.push_back({xyz[i][0], xyz[i][1], xyz[i][2], columns[i][0], columns[i][1]});
+  }
+  f.elements = {v};
+  return f;
+}
+
+TEST(XyzToPly, BinaryBytesAsTheTestsEncoderWritesThem) {
+  // quarterTurn of each point: (-y, x, z).
+  const std::vector<std::vector<double>> turned = {{-2, 1, 3}, {-0.125, -4.25, 8}, {-0.2, 0.1, 0.3}};
+  for (const PlyFormat format : {PlyFormat::BinaryLittleEndian, PlyFormat::BinaryBigEndian}) {
+    const std::string name(vkrot::io::plyFormatName(format));
+    for (std::size_t n : {1, 2, 1000}) {
+      for (const auto feed : {kFile, kTrickle}) {
+        SCOPED_TRACE(name + ", chunks of " + std::to_string(n));
+        const std::string out =
+            convert(kNamedColumns, {.plyFormat = format}, n, quarterTurn, feed);
+        EXPECT_EQ(out, vkrot::test::plyText(expectedPly(name, "float", turned)));
+      }
+    }
+  }
+}
+
+TEST(XyzToPly, OneCoordinateThatIsNotFloatTextMakesEveryCoordinateDouble) {
+  std::string text = kNamedColumns;
+  text.replace(text.find("0.125"), 5, "0.1250000001");
+  const std::vector<std::vector<double>> turned = {
+      {-2, 1, 3}, {-0.1250000001, -4.25, 8}, {-0.2, 0.1, 0.3}};
+  const std::string out = convert(text, {.plyFormat = PlyFormat::BinaryBigEndian}, 2, quarterTurn);
+  EXPECT_EQ(out, vkrot::test::plyText(expectedPly("binary_big_endian", "double", turned)));
+  // A new value beyond float range also needs double.
+  auto huge = [](Chunk& c) { for (auto& p : c.positions) p *= 1e300; };
+  const auto big = readAll(convert("1 2 3\n", {.plyFormat = PlyFormat::Ascii}, 10, huge));
+  ASSERT_EQ(big.positions.size(), 1u);
+  EXPECT_EQ(big.positions[0], glm::dvec3(1e300, 2e300, 3e300));
+}
+
+TEST(XyzToPly, AsciiValueForValue) {
+  const std::string out = convert(kNamedColumns, {.plyFormat = PlyFormat::Ascii}, 2, quarterTurn);
+  const std::string header = vkrot::test::plyHeader(expectedPly("ascii", "float", {}));
+  // The header's count is the point count, known only at the end.
+  std::string withCount = header;
+  withCount.replace(withCount.find("vertex 0"), 8, "vertex 3");
+  ASSERT_EQ(out.substr(0, withCount.size()), withCount);
+  // Shortest text of each value: float for x y z, double for the columns.
+  EXPECT_EQ(out.substr(withCount.size()),
+            "-2 1 3 0.5 100\n-0.125 -4.25 8 7 101.000001\n-0.2 0.1 0.3 -1 1e-300\n");
+}
+
+TEST(XyzToPly, NoHeaderNoColumnsAndNoPoints) {
+  const auto out = convert("1 2 3 4 5\n", {.plyFormat = PlyFormat::Ascii});
+  EXPECT_EQ(out, "ply\nformat ascii 1.0\ncomment written by vkrot from the XYZ file test.ply\n"
+                 "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+                 "end_header\n1 2 3\n");
+  const auto none = convert("# nothing\n", {.plyFormat = PlyFormat::BinaryLittleEndian});
+  EXPECT_THAT(none, HasSubstr("element vertex 0\n"));
+  EXPECT_THAT(none, ::testing::EndsWith("end_header\n"));
+}
+
+TEST(XyzToPly, BadColumnsAndSpoolDirectoryAreNamed) {
+  const vkrot::io::WriteOptions ply{.plyFormat = PlyFormat::BinaryLittleEndian};
+  auto errorWith = [&](const std::string& text, const vkrot::io::WriteOptions& options,
+                       Error::Kind kind) -> std::string {
+    try {
+      convert(text, options, 2);
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), kind) << e.what();
+      return e.what();
+    }
+    ADD_FAILURE() << "no error";
+    return {};
+  };
+  EXPECT_EQ(errorWith("x y z i\n1 2 3 4\n1 2 3 4\n5 6 7 four\n", ply, Error::Kind::Input),
+            "test.ply: line 4: column \"i\" is \"four\", not a number");
+  EXPECT_EQ(errorWith("x y z i\n1 2 3 4\n5 6 7\n", ply, Error::Kind::Input),
+            "test.ply: line 3: column \"i\" is missing");
+  EXPECT_THAT(errorWith("a b c x\n1 2 3 4\n", ply, Error::Kind::Input),
+              HasSubstr("test.ply: the header line's column 4, \"x\", repeats a PLY property name"));
+  EXPECT_THAT(errorWith("x y z i i\n1 2 3 4 5\n", ply, Error::Kind::Input),
+              HasSubstr("column 5, \"i\", repeats"));
+  vkrot::io::WriteOptions nowhere = ply;
+  nowhere.spoolDirectory = "/nonexistent/vkrot-spool";
+  EXPECT_EQ(errorWith("1 2 3\n", nowhere, Error::Kind::Io),
+            "cannot create a temporary file in /nonexistent/vkrot-spool: No such file or directory");
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 // wrote; untouched bytes against the input's bytes, located here from the layout the test built.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cfloat>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -91,10 +93,11 @@ class PointcloudJob : public vkrot::test::GpuTest {
     return names;
   }
 
-  // Writes `text` to in.ply, runs the job with it into out.ply, returns out.ply's bytes.
-  std::string runJob(Engine& engine, const std::string& text, JobOptions job) {
-    writeFile(path("in.ply"), text);
-    job.input = path("in.ply");
+  // Writes `text` to `input` (in.ply), runs the job with it into out.ply, returns out.ply's bytes.
+  std::string runJob(Engine& engine, const std::string& text, JobOptions job,
+                     const std::string& input = "in.ply") {
+    writeFile(path(input), text);
+    job.input = path(input);
     job.output = path("out.ply");
     vkrot::pointcloud::run(engine, job);
     return readFile(path("out.ply"));
@@ -320,6 +323,149 @@ TEST_F(PointcloudJob, PlyToXyzKeepsPointsAndNormals) {
     EXPECT_EQ(glm::vec3(glm::dvec3(v[0], v[1], v[2])), glm::vec3(in.positions[i]));
     EXPECT_EQ(glm::vec3(glm::dvec3(v[3], v[4], v[5])), glm::vec3(in.normals[i]));
   }
+}
+
+// ---- XYZ text written as PLY
+
+// An XYZ file of n points: a header naming intensity and time after x, y, z, an unnamed sixth
+// column on every third line, comments, blank lines and CRLF line ends here and there. The
+// coordinates are float32 values printed as their shortest text (so the PLY gets float x, y, z),
+// or with `offset` != 0 doubles near (offset, -offset, 0) printed as shortest doubles.
+struct XyzCloud {
+  std::string text;
+  std::vector<glm::dvec3> points;
+  std::vector<double> intensity, time;
+};
+
+XyzCloud xyzCloud(std::size_t n, unsigned seed, double offset = 0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> coord(-50, 50);
+  auto print = [](auto v) {
+    char buf[32];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+  };
+  XyzCloud c;
+  c.text = "# exported for vkrot's tests\nx y z intensity time\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    glm::dvec3 p(coord(rng), coord(rng), coord(rng));
+    std::string line;
+    if (offset == 0) {
+      const glm::vec3 f(p);
+      p = glm::dvec3(f);
+      line = print(f.x) + " " + print(f.y) + "," + print(f.z);
+    } else {
+      p += glm::dvec3(offset, -offset, 0);
+      line = print(p.x) + "\t" + print(p.y) + "\t" + print(p.z);
+    }
+    c.points.push_back(p);
+    c.intensity.push_back(static_cast<double>(i % 1000) * 0.5);
+    c.time.push_back(1.7e9 + static_cast<double>(i) * 1e-4);
+    line += " " + print(c.intensity.back()) + " " + print(c.time.back());
+    if (i % 3 == 0) line += " unnamed";
+    c.text += line + (i % 7 == 0 ? "\r\n" : "\n");
+    if (i % 100 == 0) c.text += "# a comment\n\n";
+  }
+  return c;
+}
+
+// The named scalar of every vertex of a PLY file, read with vkrot's reader.
+std::vector<double> plyScalar(const std::string& text, const std::string& name) {
+  vkrot::io::MemorySource source(text);
+  vkrot::io::PlyReader reader(source);
+  std::vector<double> all, some;
+  vkrot::io::Chunk chunk;
+  while (reader.read(chunk, 4096)) {
+    if (!chunk.hasPositions()) continue;
+    chunk.scalar(name, some);
+    all.insert(all.end(), some.begin(), some.end());
+  }
+  return all;
+}
+
+TEST_F(PointcloudJob, XyzToEveryPlyEncodingReadsBackTransformed) {
+  const XyzCloud in = xyzCloud(1000, 11);
+  const std::pair<OutputFormat, const char*> formats[] = {
+      {OutputFormat::PlyAscii, "ascii"},
+      {OutputFormat::PlyBinaryLittleEndian, "binary_little_endian"},
+      {OutputFormat::PlyBinaryBigEndian, "binary_big_endian"}};
+  for (Engine* engine : {&cpu(), &gpu()}) {
+    for (const auto& [format, name] : formats) {
+      SCOPED_TRACE(name);
+      JobOptions job;
+      job.transform = someRotation();
+      job.format = format;
+      job.chunkPoints = 333;
+      const std::string out = runJob(*engine, in.text, job, "in.xyz");
+      const std::string header = out.substr(0, out.find("end_header\n") + 11);
+      EXPECT_EQ(header, std::string("ply\nformat ") + name + " 1.0\n" +
+                            "comment written by vkrot from the XYZ file " + path("in.xyz") +
+                            "\nelement vertex 1000\nproperty float x\nproperty float y\n"
+                            "property float z\nproperty double intensity\n"
+                            "property double time\nend_header\n");
+      // Each point within 8 eps |p| + eps |t| of R p + t in double, plus float output rounding.
+      expectTransformed(in.points, readAll(out).positions, someRotation().resolve());
+      EXPECT_EQ(plyScalar(out, "intensity"), in.intensity);  // doubles, exactly
+      EXPECT_EQ(plyScalar(out, "time"), in.time);
+    }
+  }
+}
+
+TEST_F(PointcloudJob, XyzDoublesFarFromTheOriginBecomeDoublePly) {
+  const XyzCloud in = xyzCloud(2000, 12, 4e6);
+  RigidSpec spec = someRotation();
+  spec.center = glm::dvec3(4e6, -4e6, 0);
+  JobOptions job;
+  job.transform = spec;
+  job.format = OutputFormat::PlyBinaryLittleEndian;
+  const std::string out = runJob(gpu(), in.text, job, "in.xyz");
+  EXPECT_THAT(out, HasSubstr("\nproperty double x\nproperty double y\nproperty double z\n"));
+  const auto got = readAll(out).positions;
+  ASSERT_EQ(got.size(), in.points.size());
+  const Pose pose = spec.resolve();
+  double worst = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    worst = std::max(worst, glm::length(got[i] - pose.apply(in.points[i])));
+  }
+  RecordProperty("max_error_m", std::to_string(worst));
+  EXPECT_LE(worst, 1e-4) << "metres";  // ~8 eps * 87 m (a run's extent), as for double PLY
+}
+
+TEST_F(PointcloudJob, XyzToPlyWithABadColumnLeavesNoOutput) {
+  XyzCloud in = xyzCloud(3000, 13);
+  // A column value that is not a number, far into the input (after chunks were spooled).
+  const std::size_t at = in.text.find(" 250 1700000000.25");  // intensity, time of point 2500
+  ASSERT_NE(at, std::string::npos);
+  in.text.replace(at, 5, " loud ");
+  const auto line = 1 + std::count(in.text.begin(), in.text.begin() + static_cast<long>(at), '\n');
+  writeFile(path("out.ply"), "keep me");
+  JobOptions job;
+  job.transform = someRotation();
+  job.format = OutputFormat::PlyBinaryBigEndian;
+  job.chunkPoints = 256;
+  try {
+    runJob(cpu(), in.text, job, "in.xyz");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::Input);
+    EXPECT_EQ(std::string(e.what()), path("in.xyz") + ": line " + std::to_string(line) +
+                                         ": column \"intensity\" is \"loud\", not a number");
+  }
+  EXPECT_EQ(readFile(path("out.ply")), "keep me");
+  EXPECT_EQ(files(), (std::vector<std::string>{"in.xyz", "out.ply"}));
+}
+
+TEST_F(PointcloudJob, XyzToPlyOf300kPointsInSmallChunks) {
+  const XyzCloud in = xyzCloud(300'000, 14);
+  JobOptions job;
+  job.transform = someRotation();
+  job.format = OutputFormat::PlyBinaryLittleEndian;
+  job.chunkPoints = 10'000;
+  const std::string out = runJob(gpu(), in.text, job, "in.xyz");
+  EXPECT_THAT(out, HasSubstr("\nelement vertex 300000\n"));
+  // 3 floats and 2 doubles per point after the header.
+  EXPECT_EQ(out.size() - (out.find("end_header\n") + 11), 300'000u * 28);
+  expectTransformed(in.points, readAll(out).positions, someRotation().resolve());
+  EXPECT_EQ(plyScalar(out, "time"), in.time);
 }
 
 }  // namespace

@@ -60,7 +60,12 @@ constexpr const char* kRotateFooter =
     "        any other columns (kept); blank lines and lines starting with '#' are kept; an\n"
     "        optional header line ('x,y,z,time') names the columns. Changed coordinates of\n"
     "        float32 values are printed as the shortest text that round-trips float32, others\n"
-    "        as the shortest that round-trips double.\n"
+    "        as the shortest that round-trips double. Written as PLY (--format ascii or\n"
+    "        binary*): one vertex element, x, y, z as float when every input coordinate is\n"
+    "        float32 text, else double; each column the header line names becomes a double\n"
+    "        property (it must be a number on every line); unnamed columns, comments and\n"
+    "        blank lines are dropped. The points wait in an unnamed temporary file in $TMPDIR\n"
+    "        (else /tmp) until their count, which the PLY header needs first, is known.\n"
     "Output has the input's format unless --format says otherwise. It is written to a\n"
     "temporary file beside OUT and renamed over it on success: on an error no output file\n"
     "remains and an existing OUT is untouched. Standard output streams: if an error comes\n"
@@ -335,7 +340,7 @@ int run(int argc, char** argv) {
       "output format (default: the input's format and PLY encoding): a PLY encoding ascii, "
       "binary (= binary_little_endian), binary_little_endian, binary_big_endian, or xyz "
       "(text 'x y z [nx ny nz]' per line; from PLY only the points and normals are kept). "
-      "XYZ input cannot become PLY");
+      "XYZ input becomes PLY through a temporary file in $TMPDIR (else /tmp)");
   formatOption->type_name("FORMAT");
   rotateCmd.add_flag("--progress", rotate.progress,
                      "print progress (points done / total, MB/s) to stderr; on by default when "

@@ -14,8 +14,10 @@ add_library(vkrot_io STATIC
   ply_writer.cpp
   point_stream.cpp
   scalar_type.cpp
+  temp_file.cpp
   text_util.cpp
-  xyz.cpp)
+  xyz.cpp
+  xyz_to_ply.cpp)
 target_include_directories(vkrot_io PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
 target_link_libraries(vkrot_io PUBLIC glm::glm PRIVATE vkrot_warnings)
 

@@ -1,6 +1,7 @@
 #include "io/number_text.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <system_error>
@@ -96,6 +97,16 @@ std::size_t formatScalar(const std::byte* src, ScalarType type, char* dst) {
     case ScalarType::Float64: return formatWith(loadRaw<double>(src), dst);
   }
   return 0;
+}
+
+bool printsAsFloat(double v) {
+  const auto f = static_cast<float>(v);
+  if (!std::isfinite(f)) return false;
+  char text[kMaxNumberText];
+  const std::size_t n = formatWith(f, text);
+  double back = 0;
+  std::from_chars(text, text + n, back);
+  return back == v;
 }
 
 std::size_t formatDouble(double v, bool asFloat, char* dst) {

@@ -25,6 +25,10 @@ inline constexpr std::size_t kMaxNumberText = 32;
 // Prints the value at src (host byte order) into dst; returns the number of characters.
 std::size_t formatScalar(const std::byte* src, ScalarType type, char* dst);
 
+// Whether v is what a float32 writer prints: finite as a float, and the shortest text of
+// float(v) reads back as v itself (so 0.1 is float data, 4000000.12 is not).
+bool printsAsFloat(double v);
+
 // Prints v as the shortest text that reads back as the same double (or float, when asFloat:
 // the text of float(v)); returns the number of characters.
 std::size_t formatDouble(double v, bool asFloat, char* dst);

@@ -6,6 +6,7 @@
 #include "io/input.hpp"
 #include "io/ply.hpp"
 #include "io/xyz.hpp"
+#include "io/xyz_to_ply.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::io {
@@ -28,6 +29,10 @@ std::unique_ptr<PointWriter> openWriter(ByteSink& out, const PointReader& reader
     PlyHeader header = ply->header();
     if (options.plyFormat) header.format = *options.plyFormat;
     return std::make_unique<PlyWriter>(out, std::move(header));
+  }
+  const auto* xyz = dynamic_cast<const XyzReader*>(&reader);
+  if (xyz && options.plyFormat) {
+    return std::make_unique<XyzToPlyWriter>(out, *xyz, *options.plyFormat, options.spoolDirectory);
   }
   return std::make_unique<XyzWriter>(out, options.xyzTextType, options.xyzFloatWhereInputIsFloat);
 }

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "io/byte_stream.hpp"
 #include "io/chunk.hpp"
@@ -46,8 +47,12 @@ struct ReadOptions {
 
 // Options for openWriter().
 struct WriteOptions {
-  // PLY: the encoding to write; nullopt keeps the input's (then records pass through byte for byte).
+  // PLY: the encoding to write; nullopt keeps the input's (then records pass through byte for
+  // byte). Set for XYZ input, the output is PLY in this encoding (XyzToPlyWriter).
   std::optional<PlyFormat> plyFormat;
+  // XYZ input written as PLY: the directory of the temporary file the points wait in until
+  // their count is known; empty: $TMPDIR, else /tmp.
+  std::string spoolDirectory = {};
   // XYZ: how changed coordinates are printed: Float64 (shortest text that reads back as the same
   // double) or Float32 (rounded to float, shortest text that reads back as that float).
   ScalarType xyzTextType = ScalarType::Float64;
@@ -90,7 +95,8 @@ class PointWriter {
 std::unique_ptr<PointReader> openReader(ByteSource& in, const ReadOptions& options = {});
 
 // A writer of the same format as `reader`'s file, with its header (PLY: possibly another
-// encoding, per `options`). `out` must outlive the writer.
+// encoding, per `options`), or for XYZ input with `options.plyFormat` set a PLY writer
+// (XyzToPlyWriter). `out` must outlive the writer.
 std::unique_ptr<PointWriter> openWriter(ByteSink& out, const PointReader& reader,
                                         const WriteOptions& options = {});
 

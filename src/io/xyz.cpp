@@ -2,7 +2,6 @@
 // numbers into the original text.
 #include "io/xyz.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -219,6 +218,7 @@ XyzReader& XyzReader::operator=(XyzReader&&) noexcept = default;
 
 const std::string& XyzReader::headerLine() const { return impl_->header; }
 const std::vector<std::string>& XyzReader::columns() const { return *impl_->columns; }
+const std::string& XyzReader::sourceName() const { return impl_->input->name(); }
 const PointLayout& XyzReader::points() const { return impl_->points; }
 bool XyzReader::read(Chunk& chunk, std::size_t maxRecords) {
   return impl_->read(chunk, maxRecords);
@@ -230,19 +230,9 @@ struct XyzWriter::Impl {
   bool floatWhereInputIsFloat;
   std::string buffer;
 
-  // Whether each value is what a float32 writer would have printed: the shortest text of
-  // float(v) reads back as v itself (so "0.1" is float data, "4000000.12" is not).
+  // Whether each value is what a float32 writer would have printed (detail::printsAsFloat).
   static bool isFloat(const glm::dvec3& v) {
-    for (int c = 0; c < 3; ++c) {
-      const auto f = static_cast<float>(v[c]);
-      if (!std::isfinite(f)) return false;
-      char text[32];
-      const auto end = std::to_chars(text, text + sizeof text, f).ptr;
-      double back = 0;
-      std::from_chars(text, end, back);
-      if (back != v[c]) return false;
-    }
-    return true;
+    return detail::printsAsFloat(v.x) && detail::printsAsFloat(v.y) && detail::printsAsFloat(v.z);
   }
 
   void put(std::string_view text) {

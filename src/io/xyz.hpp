@@ -41,6 +41,8 @@ class XyzReader final : public PointReader {
   const std::string& headerLine() const;
   // The header's fields (empty without a header).
   const std::vector<std::string>& columns() const;
+  // The source's name, as messages give it ("scan.xyz", "<stdin>").
+  const std::string& sourceName() const;
 
   FileFormat format() const override { return FileFormat::Xyz; }
   const PointLayout& points() const override;

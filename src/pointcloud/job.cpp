@@ -189,10 +189,8 @@ std::unique_ptr<io::PointWriter> openWriter(io::ByteSink& out, const io::PointRe
     case OutputFormat::PlyAscii:
     case OutputFormat::PlyBinaryLittleEndian:
     case OutputFormat::PlyBinaryBigEndian:
-      if (!ply) {
-        badJob("cannot write XYZ text input as PLY (a PLY header needs the point count before "
-               "the points); convert PLY to XYZ, or keep XYZ");
-      }
+      // XYZ input: io::XyzToPlyWriter keeps the points in a temporary file until their count
+      // is known.
       options.plyFormat = format == OutputFormat::PlyAscii ? io::PlyFormat::Ascii
                           : format == OutputFormat::PlyBinaryLittleEndian
                               ? io::PlyFormat::BinaryLittleEndian
