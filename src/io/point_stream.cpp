@@ -32,7 +32,7 @@ std::unique_ptr<PointWriter> openWriter(ByteSink& out, const PointReader& reader
   }
   const auto* xyz = dynamic_cast<const XyzReader*>(&reader);
   if (xyz && options.plyFormat) {
-    return std::make_unique<XyzToPlyWriter>(out, *xyz, *options.plyFormat, options.spoolDirectory);
+    return makeXyzToPlyWriter(out, *xyz, *options.plyFormat, options.spoolDirectory);
   }
   return std::make_unique<XyzWriter>(out, options.xyzTextType, options.xyzFloatWhereInputIsFloat);
 }

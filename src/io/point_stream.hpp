@@ -48,7 +48,7 @@ struct ReadOptions {
 // Options for openWriter().
 struct WriteOptions {
   // PLY: the encoding to write; nullopt keeps the input's (then records pass through byte for
-  // byte). Set for XYZ input, the output is PLY in this encoding (XyzToPlyWriter).
+  // byte). Set for XYZ input, the output is PLY in this encoding (makeXyzToPlyWriter).
   std::optional<PlyFormat> plyFormat;
   // XYZ input written as PLY: the directory of the temporary file the points wait in until
   // their count is known; empty: $TMPDIR, else /tmp.
@@ -96,7 +96,7 @@ std::unique_ptr<PointReader> openReader(ByteSource& in, const ReadOptions& optio
 
 // A writer of the same format as `reader`'s file, with its header (PLY: possibly another
 // encoding, per `options`), or for XYZ input with `options.plyFormat` set a PLY writer
-// (XyzToPlyWriter). `out` must outlive the writer.
+// (makeXyzToPlyWriter). `out` must outlive the writer.
 std::unique_ptr<PointWriter> openWriter(ByteSink& out, const PointReader& reader,
                                         const WriteOptions& options = {});
 

@@ -24,7 +24,7 @@ namespace {
 constexpr std::size_t kBlockRecords = std::size_t{1} << 16;
 
 [[noreturn]] void misuse(const std::string& what) {
-  throw Error(Error::Kind::InvalidArgument, "XyzToPlyWriter: " + what);
+  throw Error(Error::Kind::InvalidArgument, "XYZ-to-PLY writer: " + what);
 }
 
 // The comment line naming the input; control characters (a newline in a file name would end
@@ -38,43 +38,30 @@ std::string sourceComment(const std::string& name) {
   return line;
 }
 
-}  // namespace
-
-struct XyzToPlyWriter::Impl {
-  ByteSink* sink;
-  PlyFormat format;
-  std::string sourceName;
-  std::vector<std::string> columns;  // named columns after x, y, z: the extra properties
-  detail::TempFile spool;
-  FileSink spoolOut;
-  std::vector<double> records;  // one chunk's points, packed: x, y, z, then each column
-  std::vector<double> column;
-  std::uint64_t count = 0;
-  bool asFloat = true;
-
-  Impl(ByteSink& out, const XyzReader& reader, PlyFormat f, const std::string& spoolDirectory)
-      : sink(&out),
-        format(f),
-        sourceName(reader.sourceName()),
-        columns(reader.points().scalarNames),
-        spool(spoolDirectory),
-        spoolOut(spool.fd(), spool.name()) {
+class XyzToPlyWriter final : public PointWriter {
+ public:
+  XyzToPlyWriter(ByteSink& out, const XyzReader& reader, PlyFormat format,
+                 const std::string& spoolDirectory)
+      : sink_(out),
+        format_(format),
+        sourceName_(reader.sourceName()),
+        columns_(reader.points().scalarNames),
+        spool_(spoolDirectory),
+        spoolOut_(spool_.fd(), spool_.name()) {
     std::vector<std::string> names = {"x", "y", "z"};
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      if (std::find(names.begin(), names.end(), columns[k]) != names.end()) {
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      if (std::find(names.begin(), names.end(), columns_[k]) != names.end()) {
         throw Error(Error::Kind::Input,
-                    sourceName + ": the header line's column " + std::to_string(k + 4) + ", " +
-                        detail::quoted(columns[k]) +
+                    sourceName_ + ": the header line's column " + std::to_string(k + 4) + ", " +
+                        detail::quoted(columns_[k]) +
                         ", repeats a PLY property name (the first three columns become x, y, "
                         "z): rename it to write PLY");
       }
-      names.push_back(columns[k]);
+      names.push_back(columns_[k]);
     }
   }
 
-  std::size_t stride() const { return 3 + columns.size(); }
-
-  void write(const Chunk& chunk) {
+  void write(const Chunk& chunk) override {
     const ChunkStore& s = ChunkAccess::store(chunk);
     if (!s.xyz) misuse("a PLY chunk given to the XYZ-to-PLY writer");
     if (chunk.positions.size() != s.size) {
@@ -83,57 +70,29 @@ struct XyzToPlyWriter::Impl {
     }
     if (s.size == 0) return;
     const std::size_t n = stride();
-    records.resize(s.size * n);
+    records_.resize(s.size * n);
     for (std::size_t i = 0; i < s.size; ++i) {
       for (int c = 0; c < 3; ++c) {
         const double v = chunk.positions[i][c];
-        records[i * n + c] = v;
-        asFloat = asFloat && detail::printsAsFloat(s.readPositions[i][c]) &&
-                  std::isfinite(static_cast<float>(v));
+        records_[i * n + c] = v;
+        asFloat_ = asFloat_ && detail::printsAsFloat(s.readPositions[i][c]) &&
+                   std::isfinite(static_cast<float>(v));
       }
     }
-    for (std::size_t k = 0; k < columns.size(); ++k) {
-      chunk.scalar(columns[k], column);  // Error(Input) with the line for a non-number
-      for (std::size_t i = 0; i < s.size; ++i) records[i * n + 3 + k] = column[i];
+    for (std::size_t k = 0; k < columns_.size(); ++k) {
+      chunk.scalar(columns_[k], column_);  // Error(Input) naming the line for a non-number
+      for (std::size_t i = 0; i < s.size; ++i) records_[i * n + 3 + k] = column_[i];
     }
-    spoolOut.write(reinterpret_cast<const std::byte*>(records.data()),
-                   records.size() * sizeof(double));
-    count += s.size;
+    spoolOut_.write(reinterpret_cast<const std::byte*>(records_.data()),
+                    records_.size() * sizeof(double));
+    count_ += s.size;
   }
 
-  PlyHeader header() const {
-    PlyHeader h;
-    h.format = format;
-    h.comments.push_back({sourceComment(sourceName), 0});
-    PlyElement vertex{"vertex", count, {}};
-    const ScalarType xyzType = asFloat ? ScalarType::Float32 : ScalarType::Float64;
-    for (const char* name : {"x", "y", "z"}) {
-      vertex.properties.push_back({name, xyzType, {}, {}, {}});
-    }
-    for (const std::string& name : columns) {
-      vertex.properties.push_back({name, ScalarType::Float64, {}, {}, {}});
-    }
-    h.elements.push_back(std::move(vertex));
-    return h;
-  }
-
-  // Reads exactly `bytes` bytes of the temporary file.
-  void readBack(FileSource& in, std::byte* dst, std::size_t bytes) const {
-    while (bytes > 0) {
-      const std::size_t got = in.read(dst, bytes);
-      if (got == 0) {
-        throw Error(Error::Kind::Io, spool.name() + ": ended before the points written to it");
-      }
-      dst += got;
-      bytes -= got;
-    }
-  }
-
-  void finish() {
+  void finish() override {
     const PlyHeader h = header();
-    PlyWriter writer(*sink, h);
-    spool.rewind();
-    FileSource in(spool.fd(), spool.name());
+    PlyWriter writer(sink_, h);
+    spool_.rewind();
+    FileSource in(spool_.fd(), spool_.name());
     // The records are built in their output types already, so the PLY writer takes them as it
     // takes any element it passes through (hasPositions stays false: nothing to patch).
     Chunk chunk;
@@ -142,9 +101,9 @@ struct XyzToPlyWriter::Impl {
     const std::size_t outStride = s.layout->stride;
     const std::size_t n = stride();
     std::vector<double> block;
-    for (std::uint64_t done = 0; done < count;) {
+    for (std::uint64_t done = 0; done < count_;) {
       const auto size =
-          static_cast<std::size_t>(std::min<std::uint64_t>(kBlockRecords, count - done));
+          static_cast<std::size_t>(std::min<std::uint64_t>(kBlockRecords, count_ - done));
       block.resize(size * n);
       readBack(in, reinterpret_cast<std::byte*>(block.data()), block.size() * sizeof(double));
       s.firstRecord = done;
@@ -154,7 +113,7 @@ struct XyzToPlyWriter::Impl {
         std::byte* p = s.data.data() + i * outStride;
         const double* r = block.data() + i * n;
         for (int c = 0; c < 3; ++c) {
-          if (asFloat) {
+          if (asFloat_) {
             detail::storeRaw(p, static_cast<float>(r[c]));
             p += sizeof(float);
           } else {
@@ -169,20 +128,56 @@ struct XyzToPlyWriter::Impl {
     }
     writer.finish();
   }
+
+ private:
+  std::size_t stride() const { return 3 + columns_.size(); }
+
+  PlyHeader header() const {
+    PlyHeader h;
+    h.format = format_;
+    h.comments.push_back({sourceComment(sourceName_), 0});
+    PlyElement vertex{"vertex", count_, {}};
+    const ScalarType xyzType = asFloat_ ? ScalarType::Float32 : ScalarType::Float64;
+    for (const char* name : {"x", "y", "z"}) {
+      vertex.properties.push_back({name, xyzType, {}, {}, {}});
+    }
+    for (const std::string& name : columns_) {
+      vertex.properties.push_back({name, ScalarType::Float64, {}, {}, {}});
+    }
+    h.elements.push_back(std::move(vertex));
+    return h;
+  }
+
+  // Reads exactly `bytes` bytes of the temporary file.
+  void readBack(FileSource& in, std::byte* dst, std::size_t bytes) const {
+    while (bytes > 0) {
+      const std::size_t got = in.read(dst, bytes);
+      if (got == 0) {
+        throw Error(Error::Kind::Io, spool_.name() + ": ended before the points written to it");
+      }
+      dst += got;
+      bytes -= got;
+    }
+  }
+
+  ByteSink& sink_;
+  PlyFormat format_;
+  std::string sourceName_;
+  std::vector<std::string> columns_;  // named columns after x, y, z: the extra properties
+  detail::TempFile spool_;
+  FileSink spoolOut_;            // appends to spool_
+  std::vector<double> records_;  // one chunk's points, packed: x, y, z, then each column
+  std::vector<double> column_;
+  std::uint64_t count_ = 0;
+  bool asFloat_ = true;  // every input coordinate float32 text, every new one a finite float
 };
 
-XyzToPlyWriter::XyzToPlyWriter(ByteSink& out, const XyzReader& reader, PlyFormat format,
-                               const std::string& spoolDirectory)
-    : impl_(std::make_unique<Impl>(out, reader, format, spoolDirectory)) {}
-XyzToPlyWriter::~XyzToPlyWriter() = default;
-XyzToPlyWriter::XyzToPlyWriter(XyzToPlyWriter&&) noexcept = default;
-XyzToPlyWriter& XyzToPlyWriter::operator=(XyzToPlyWriter&&) noexcept = default;
+}  // namespace
 
-void XyzToPlyWriter::write(const Chunk& chunk) {
-  impl_->write(chunk);
-}
-void XyzToPlyWriter::finish() {
-  impl_->finish();
+std::unique_ptr<PointWriter> makeXyzToPlyWriter(ByteSink& out, const XyzReader& reader,
+                                                PlyFormat format,
+                                                const std::string& spoolDirectory) {
+  return std::make_unique<XyzToPlyWriter>(out, reader, format, spoolDirectory);
 }
 
 }  // namespace vkrot::io

@@ -19,35 +19,22 @@
 #include <string>
 
 #include "io/byte_stream.hpp"
-#include "io/chunk.hpp"
 #include "io/point_stream.hpp"
 #include "io/xyz.hpp"
 
 namespace vkrot::io {
 
-class XyzToPlyWriter final : public PointWriter {
- public:
-  // Takes the column names from `reader` and creates the temporary file in `spoolDirectory`
-  // (empty: $TMPDIR, else /tmp). Throws Error(Kind::Input) when a named column would repeat a
-  // PLY property name (x, y, z or another column), Error(Kind::Io) when no temporary file can be
-  // made. `out` must outlive the writer; nothing reaches it before finish().
-  XyzToPlyWriter(ByteSink& out, const XyzReader& reader, PlyFormat format,
-                 const std::string& spoolDirectory = {});
-  // Move-only. Destroying a writer without finish() writes nothing.
-  ~XyzToPlyWriter() override;
-  XyzToPlyWriter(XyzToPlyWriter&&) noexcept;
-  XyzToPlyWriter& operator=(XyzToPlyWriter&&) noexcept;
-
-  // Adds the chunk's points to the temporary file. Throws Error(Kind::Input) for a named column
-  // that is missing or not a number, Error(Kind::Io) when the temporary file cannot grow (disk
-  // full), Error(Kind::InvalidArgument) for a PLY chunk or resized positions.
-  void write(const Chunk& chunk) override;
-  // Writes the header and every point to `out`, then flushes it.
-  void finish() override;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
+// A writer of `reader`'s points as PLY in `format`: write() adds each chunk's points to the
+// temporary file, made in `spoolDirectory` (empty: $TMPDIR, else /tmp); finish() writes the header
+// and every point to `out`, then flushes it — nothing reaches `out` before, and a writer
+// destroyed without finish() writes nothing. `out` must outlive the writer.
+//
+// Throws Error(Kind::Input) when a named column would repeat a PLY property name (x, y, z or
+// another column) and, from write(), for a named column that is missing or not a number;
+// Error(Kind::Io) when the temporary file cannot be made or grow (disk full);
+// Error(Kind::InvalidArgument) from write() for a PLY chunk or resized positions.
+std::unique_ptr<PointWriter> makeXyzToPlyWriter(ByteSink& out, const XyzReader& reader,
+                                                PlyFormat format,
+                                                const std::string& spoolDirectory = {});
 
 }  // namespace vkrot::io

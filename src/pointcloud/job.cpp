@@ -189,7 +189,7 @@ std::unique_ptr<io::PointWriter> openWriter(io::ByteSink& out, const io::PointRe
     case OutputFormat::PlyAscii:
     case OutputFormat::PlyBinaryLittleEndian:
     case OutputFormat::PlyBinaryBigEndian:
-      // XYZ input: io::XyzToPlyWriter keeps the points in a temporary file until their count
+      // XYZ input: io::makeXyzToPlyWriter keeps the points in a temporary file until their count
       // is known.
       options.plyFormat = format == OutputFormat::PlyAscii ? io::PlyFormat::Ascii
                           : format == OutputFormat::PlyBinaryLittleEndian
