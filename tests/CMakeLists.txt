@@ -49,7 +49,7 @@ vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_
 # references, thread counts, forced SIMD targets, and how Backend::Auto chooses.
 vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_test.cpp)
 
-# The vkrot tool's text formats, flag values and all-or-nothing output (no Vulkan).
+# The vkrot tool's text formats, flag values, whole-file input and row output (no Vulkan).
 vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
   SOURCES text_format_test.cpp)
 
@@ -58,9 +58,10 @@ vkrot_add_test(cli_test LIBS vkrot vkrot_io GTest::gtest_main SOURCES cli_test.c
 target_compile_definitions(cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(cli_test vkrot_cli)
 
-# Point-cloud files (vkrot_io): PLY in all three encodings and XYZ/CSV text, streamed in chunks.
+# Point-cloud files (vkrot_io): PLY in all three encodings and XYZ/CSV text, streamed in chunks,
+# and the all-or-nothing output file.
 vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
-  SOURCES io_ply_test.cpp io_xyz_test.cpp)
+  SOURCES io_ply_test.cpp io_xyz_test.cpp io_output_file_test.cpp)
 
 # vkrot_pointcloud's file-to-file jobs on the CPU reference and the Vulkan device: every PLY
 # encoding, byte-exact passthrough, normals, far-from-origin doubles, de-skew, chunk boundaries.

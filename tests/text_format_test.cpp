@@ -1,5 +1,5 @@
-// The vkrot tool's text formats, flag values and all-or-nothing output (src/cli), without Vulkan.
-#include <sys/stat.h>
+// The vkrot tool's text formats, flag values, whole-file input and row output (src/cli), without
+// Vulkan.
 #include <unistd.h>
 
 #include <bit>
@@ -8,11 +8,9 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +19,8 @@
 
 #include "flags.hpp"
 #include "io.hpp"
+#include "io/output_file.hpp"
+#include "support/temp_dir.hpp"
 #include "text_format.hpp"
 #include "vkrot/error.hpp"
 
@@ -326,42 +326,8 @@ TEST(textFlags, ParsesFloatLists) {
 
 // ---- files
 
-class textIo : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string pattern = (std::filesystem::temp_directory_path() / "vkrot-text-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::string path(const char* name) const { return (dir_ / name).string(); }
-  static std::string contents(const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  static void write(const std::string& p, const std::string& text) {
-    std::ofstream(p, std::ios::binary) << text;
-  }
-  std::size_t fileCount() const {
-    return static_cast<std::size_t>(std::distance(std::filesystem::directory_iterator(dir_),
-                                                  std::filesystem::directory_iterator()));
-  }
-
-  std::filesystem::path dir_;
-};
-
-std::string ioError(auto&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), Error::Kind::Io);
-    return e.what();
-  }
-  return {};
-}
+using textIo = vkrot::test::TempDirTest;
+using vkrot::test::ioError;
 
 TEST_F(textIo, ReadsAWholeFile) {
   const std::string text(3'000'000, 'x');
@@ -383,13 +349,15 @@ TEST_F(textIo, ReadErrorsNameTheFileAndTheReason) {
   EXPECT_EQ(inputName("a.xyz"), "a.xyz");
 }
 
-TEST_F(textIo, OutputAppearsOnlyOnCommit) {
+TEST_F(textIo, RowsReachTheOutputFileOnlyOnCommit) {
   const std::string target = path("out.xyz");
   {
-    Output out(target);
-    out.write("1 2 3\n");
+    io::OutputFile out(target);
+    RowWriter rows(out);
+    rows.write("1 2 3\n");
     const float row[3] = {0.5f, -0.0f, 1e-45f};
-    out.writeRow(row);
+    rows.writeRow(row);
+    rows.flush();
     EXPECT_FALSE(std::filesystem::exists(target));
     out.commit();
     EXPECT_EQ(out.bytesWritten(), 19u);
@@ -398,58 +366,31 @@ TEST_F(textIo, OutputAppearsOnlyOnCommit) {
   EXPECT_EQ(fileCount(), 1u);  // no temporary file left
 }
 
-TEST_F(textIo, UncommittedOutputLeavesTheTargetUntouched) {
-  const std::string target = path("out.xyz");
-  write(target, "keep\n");
-  {
-    Output out(target);
-    out.write(std::string(3 << 20, 'y'));  // more than the buffer: the temporary file grows
+TEST_F(textIo, RowsAreHandedOverInBlocksAndAllOnFlush) {
+  // A sink that records the size of every write.
+  struct Sizes : io::ByteSink {
+    std::vector<std::size_t> writes;
+    std::string text;
+    void write(const std::byte* data, std::size_t size) override {
+      writes.push_back(size);
+      text.append(reinterpret_cast<const char*>(data), size);
+    }
+  } sink;
+  RowWriter rows(sink);
+  std::string expected;
+  const float row[4] = {0.1f, -2.5f, 3e38f, 1.17549435e-38f};
+  for (int i = 0; i < 100'000; ++i) {
+    rows.writeRow(row);
+    expected += "0.1 -2.5 3e+38 1.1754944e-38\n";
   }
-  EXPECT_EQ(contents(target), "keep\n");
-  EXPECT_EQ(fileCount(), 1u);
-  {
-    Output out(path("new.xyz"));
-    out.write("x");
+  EXPECT_EQ(sink.writes.size(), 2u);  // 2.9 MB: two full blocks so far, the rest buffered
+  rows.flush();
+  EXPECT_EQ(sink.text, expected);
+  for (std::size_t i = 0; i + 1 < sink.writes.size(); ++i) {
+    // A block is full but for the worst case of one more row (each float at its longest).
+    EXPECT_GT(sink.writes[i], (std::size_t{1} << 20) - 4 * (kMaxFloatChars + 1) - 1);
+    EXPECT_LE(sink.writes[i], std::size_t{1} << 20);
   }
-  EXPECT_FALSE(std::filesystem::exists(path("new.xyz")));
-  EXPECT_EQ(fileCount(), 1u);
-}
-
-TEST_F(textIo, ReplacingKeepsTheTargetsMode) {
-  const std::string target = path("out.xyz");
-  write(target, "old\n");
-  ASSERT_EQ(::chmod(target.c_str(), 0640), 0);
-  Output out(target);
-  out.write("new\n");
-  out.commit();
-  EXPECT_EQ(contents(target), "new\n");
-  struct stat st {};
-  ASSERT_EQ(::stat(target.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 07777, 0640u);
-}
-
-TEST_F(textIo, ReplacesWhatASymlinkPointsTo) {
-  write(path("real.xyz"), "old\n");
-  std::filesystem::create_symlink(path("real.xyz"), path("link.xyz"));
-  Output out(path("link.xyz"));
-  out.write("new\n");
-  out.commit();
-  EXPECT_TRUE(std::filesystem::is_symlink(path("link.xyz")));
-  EXPECT_EQ(contents(path("real.xyz")), "new\n");
-}
-
-TEST_F(textIo, WritesDevicesInPlace) {
-  Output out("/dev/null");
-  out.write("discarded\n");
-  out.commit();
-}
-
-TEST_F(textIo, WriteErrorsNameTheFileAndTheReason) {
-  const std::string inMissingDir = path("no/such/dir/out.xyz");
-  EXPECT_EQ(ioError([&] { Output out(inMissingDir); }),
-            "cannot write '" + inMissingDir + "': No such file or directory");
-  EXPECT_EQ(ioError([&] { Output out(dir_.string()); }),
-            "cannot write '" + dir_.string() + "': Is a directory");
 }
 
 }  // namespace

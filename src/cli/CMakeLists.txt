@@ -1,4 +1,4 @@
-# The vkrot command-line tool. Text formats, flag values and file I/O live in a small library the
+# The vkrot command-line tool. Text formats, flag values and file input live in a small library the
 # tests link; the commands and main() only in the executable. The CLI sees vkrot/engine.hpp and
 # vkrot/reference.hpp, never a Vulkan handle.
 find_package(CLI11 CONFIG REQUIRED)
@@ -8,7 +8,8 @@ add_library(vkrot_cli_text STATIC
   io.cpp
   text_format.cpp)
 target_include_directories(vkrot_cli_text PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(vkrot_cli_text PUBLIC vkrot_reference glm::glm PRIVATE vkrot_warnings)
+# vkrot_io for io::OutputFile, the all-or-nothing output shared with vkrot_pointcloud.
+target_link_libraries(vkrot_cli_text PUBLIC vkrot_reference vkrot_io glm::glm PRIVATE vkrot_warnings)
 
 add_executable(vkrot_cli
   check.cpp

@@ -19,6 +19,7 @@
 #include "flags.hpp"
 #include "io.hpp"
 #include "text_format.hpp"
+#include "io/output_file.hpp"
 #include "pointcloud/job.hpp"
 #include "vkrot/engine.hpp"
 
@@ -158,7 +159,7 @@ Engine makeEngine(Backend backend, const CommonOptions& common) {
 
 // Reading a terminal looks like a hang; say what is expected.
 void readInputHint(const std::string& path, const char* what) {
-  if (isStdStream(path) && ::isatty(STDIN_FILENO)) {
+  if (io::isStdStream(path) && ::isatty(STDIN_FILENO)) {
     std::fprintf(stderr, "vkrot: reading %s from standard input (end with Ctrl-D)\n", what);
   }
 }
@@ -606,12 +607,15 @@ int runSlerp(const SlerpOptions& o) {
     checkText += "ok";
   }
 
-  Output output(o.output);
+  // Created only now that every row is known: standard output then gets all or nothing.
+  io::OutputFile output(o.output);
+  RowWriter rows(output);
   for (const glm::quat& q : out) {
     const float wxyz[4] = {q.w, q.x, q.y, q.z};
     const float xyzw[4] = {q.x, q.y, q.z, q.w};
-    output.writeRow(o.xyzw ? xyzw : wxyz);
+    rows.writeRow(o.xyzw ? xyzw : wxyz);
   }
+  rows.flush();
   output.commit();
   const double writeSeconds = clock.lap();
 

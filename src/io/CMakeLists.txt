@@ -9,6 +9,7 @@ add_library(vkrot_io STATIC
   chunk.cpp
   input.cpp
   number_text.cpp
+  output_file.cpp
   ply_header.cpp
   ply_reader.cpp
   ply_writer.cpp

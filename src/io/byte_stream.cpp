@@ -32,6 +32,8 @@ std::optional<std::uint64_t> bytesLeft(int fd) {
 
 }  // namespace
 
+bool isStdStream(std::string_view path) { return path.empty() || path == "-"; }
+
 FileSource::FileSource(const std::filesystem::path& path) {
   if (path == "-") {
     fd_ = STDIN_FILENO;

@@ -10,8 +10,12 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 namespace vkrot::io {
+
+// Whether a path given by a user means standard input / output: empty or "-".
+bool isStdStream(std::string_view path);
 
 // A forward-only source of bytes.
 class ByteSource {

@@ -15,14 +15,16 @@
 #include <thread>
 #include <vector>
 
+#include "io/output_file.hpp"
 #include "io/ply.hpp"
 #include "io/point_stream.hpp"
-#include "pointcloud/output_file.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::pointcloud {
 namespace {
 
+using io::isStdStream;
+using io::OutputFile;
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t) {

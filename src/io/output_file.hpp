@@ -1,4 +1,5 @@
-// All-or-nothing output for file-to-file jobs, as an io::ByteSink the writers stream into.
+// All-or-nothing output, as a ByteSink: what the point-cloud writers stream into (vkrot_pointcloud)
+// and what the vkrot tool's text output goes to (src/cli).
 #pragma once
 
 #include <cstddef>
@@ -7,19 +8,18 @@
 
 #include "io/byte_stream.hpp"
 
-namespace vkrot::pointcloud {
-
-// Whether `path` means standard input / output: empty or "-".
-bool isStdStream(const std::string& path);
+namespace vkrot::io {
 
 // Output that appears complete or not at all. To a file: written to a temporary file in the
 // target's directory (".NAME.tmp-XXXXXX", with the target's mode) and renamed over the target by
 // commit(); if commit() is never reached, the destructor removes the temporary file and the
 // target is untouched. A target that exists and is not a regular file (a terminal, /dev/null, a
-// pipe) is written directly. Standard output streams: bytes go out as the writers hand them over,
-// so after an error some output may already have been written (startedStreaming() says so).
+// pipe) is written directly. Standard output ("-" or empty: isStdStream) streams: bytes go out as
+// they are handed over, unbuffered (callers buffer), so after an error some output may already
+// have been written (startedStreaming() says so); a caller that must write all or nothing there
+// creates the OutputFile only once everything has been computed.
 // Errors throw Error(Kind::Io) naming the file and the OS reason.
-class OutputFile final : public io::ByteSink {
+class OutputFile final : public ByteSink {
  public:
   explicit OutputFile(const std::string& path);
   ~OutputFile() override;
@@ -47,4 +47,4 @@ class OutputFile final : public io::ByteSink {
   std::uint64_t written_ = 0;
 };
 
-}  // namespace vkrot::pointcloud
+}  // namespace vkrot::io

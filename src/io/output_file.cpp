@@ -1,4 +1,4 @@
-#include "pointcloud/output_file.hpp"
+#include "io/output_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,7 +11,7 @@
 
 #include "vkrot/error.hpp"
 
-namespace vkrot::pointcloud {
+namespace vkrot::io {
 namespace {
 
 [[noreturn]] void ioError(const std::string& what, const std::string& name, int err) {
@@ -31,8 +31,6 @@ void splitPath(const std::string& path, std::string& dir, std::string& base) {
 }
 
 }  // namespace
-
-bool isStdStream(const std::string& path) { return path.empty() || path == "-"; }
 
 OutputFile::OutputFile(const std::string& path) {
   if (isStdStream(path)) {
@@ -110,4 +108,4 @@ void OutputFile::commit() {
   }
 }
 
-}  // namespace vkrot::pointcloud
+}  // namespace vkrot::io
