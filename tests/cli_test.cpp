@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cfloat>
 #include <charconv>
 #include <chrono>
@@ -28,7 +30,10 @@
 #include <gtest/gtest.h>
 
 #include "io/point_stream.hpp"
+#include "support/double_reference.hpp"
 #include "support/io_helpers.hpp"
+#include "support/ply_files.hpp"
+#include "support/ply_shapes.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference.hpp"
 
@@ -978,6 +983,142 @@ TEST_F(cliFiles, XyzToPlyErrorsLeaveNoOutput) {
   EXPECT_TRUE(fs::is_empty(work_ / "spool"));
   EXPECT_EQ(files(), (std::vector<std::string>{"bad.xyz", "in.xyz", "spool", "target.ply"}));
 }
+
+// ---- PLY files in the header shapes of common writers (support/ply_shapes.hpp), through the tool
+
+struct WriterShape {
+  const char* name;
+  vkrot::test::PlyFile (*make)();
+  const char* convertTo;  // another encoding to write it in
+};
+
+void PrintTo(const WriterShape& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class cliWriterShape : public Cli, public ::testing::WithParamInterface<WriterShape> {};
+
+// Where x, y, z, nx, ny, nz are in a vertex row (the shapes' vertices have no list property).
+std::array<std::size_t, 6> pointColumns(const vkrot::test::PlyElem& vertex) {
+  std::array<std::size_t, 6> at{};
+  const char* names[] = {"x", "y", "z", "nx", "ny", "nz"};
+  for (std::size_t c = 0; c < 6; ++c) {
+    const auto it = std::find_if(vertex.props.begin(), vertex.props.end(),
+                                 [&](const auto& p) { return p.name == names[c]; });
+    EXPECT_NE(it, vertex.props.end()) << names[c];
+    at[c] = static_cast<std::size_t>(it - vertex.props.begin());
+  }
+  return at;
+}
+
+// The shape with seeded random positions (|x|, |y|, |z| < 50) and unit normals, stored exactly
+// in their property types, so that the transform changes every one of them.
+vkrot::test::PlyFile scattered(vkrot::test::PlyFile f, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> coord(-50, 50);
+  vkrot::test::PlyElem& vertex = f.elements.at(0);
+  EXPECT_EQ(vertex.name, "vertex");
+  const auto at = pointColumns(vertex);
+  const bool isFloat = vertex.props[at[0]].type == "float";
+  for (auto& row : vertex.rows) {
+    glm::dvec3 p(coord(rng), coord(rng), coord(rng));
+    glm::dvec3 n = glm::normalize(glm::dvec3(coord(rng), coord(rng), coord(rng)));
+    if (isFloat) {
+      p = glm::dvec3(glm::vec3(p));
+      n = glm::dvec3(glm::vec3(n));
+    }
+    for (int c = 0; c < 3; ++c) {
+      row[at[c]] = p[c];
+      row[at[3 + c]] = n[c];
+    }
+  }
+  return f;
+}
+
+// Runs `vkrot rotate` with a rotation and translation on `in` (written to in.ply), to
+// `outFormat`, and checks the output against the test's own encoding and decoding
+// (support/ply_files.hpp): the header, comments and obj_info lines as the input's (but for the
+// format line); every element, face and untouched property value for value, and byte for byte
+// when the binary encoding is unchanged; positions within 9 eps |p| + 2 eps (|t| + |p'|) of
+// R p + t and normals within 10 eps of R n, R p + t computed in long double.
+void expectRotatedShape(const vkrot::test::PlyFile& in, const std::string& outFormat,
+                        const std::string& out) {
+  vkrot::test::PlyFile shape = in;
+  shape.format = outFormat;
+  shape.trailingSpace = false;
+  const std::string header = vkrot::test::plyHeader(shape);
+  ASSERT_EQ(out.substr(0, header.size()), header);
+  const auto inRows = vkrot::test::plyRows(in, in.format, vkrot::test::plyBody(in));
+  const auto outRows = vkrot::test::plyRows(in, outFormat, out.substr(header.size()));
+  ASSERT_EQ(outRows.size(), inRows.size());
+  const auto at = pointColumns(in.elements[0]);
+  const double s = std::sin(20 * kDeg), n = std::sqrt(14.0);
+  const auto q = vkrot::ref::quatFromWxyz(std::cos(20 * kDeg), s / n, 2 * s / n, 3 * s / n);
+  const glm::dvec3 t(1.5, -2, 30);
+  for (std::size_t e = 0; e < inRows.size(); ++e) {
+    ASSERT_EQ(outRows[e].size(), inRows[e].size()) << in.elements[e].name;
+    for (std::size_t r = 0; r < inRows[e].size(); ++r) {
+      const auto& want = inRows[e][r];
+      const auto& got = outRows[e][r];
+      ASSERT_EQ(got.size(), want.size());
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        const bool moved = e == 0 && std::find(at.begin(), at.end(), k) != at.end();
+        if (!moved) {
+          EXPECT_EQ(got[k], want[k]) << in.elements[e].name << " " << r << " value " << k;
+        }
+      }
+      if (e != 0) continue;
+      const glm::dvec3 p(want[at[0]], want[at[1]], want[at[2]]);
+      const glm::dvec3 nrm(want[at[3]], want[at[4]], want[at[5]]);
+      const glm::dvec3 exact = vkrot::test::rigidExact(q, t, p);
+      const glm::dvec3 exactNormal = vkrot::test::rigidExact(q, glm::dvec3(0.0), nrm);
+      const double bound = 9 * FLT_EPSILON * glm::length(p) +
+                           2 * FLT_EPSILON * (glm::length(t) + glm::length(exact));
+      EXPECT_LE(glm::length(glm::dvec3(got[at[0]], got[at[1]], got[at[2]]) - exact), bound)
+          << "vertex " << r;
+      EXPECT_LE(glm::length(glm::dvec3(got[at[3]], got[at[4]], got[at[5]]) - exactNormal),
+                10 * FLT_EPSILON * glm::length(nrm))
+          << "normal " << r;
+    }
+  }
+  if (outFormat == in.format && outFormat != "ascii") {
+    // Byte for byte: the input with only its positions and normals replaced by the output's.
+    vkrot::test::PlyFile expected = in;
+    for (std::size_t r = 0; r < expected.elements[0].rows.size(); ++r) {
+      for (const std::size_t k : at) expected.elements[0].rows[r][k] = outRows[0][r][k];
+    }
+    EXPECT_EQ(out, vkrot::test::plyText(expected));
+  }
+}
+
+TEST_P(cliWriterShape, KeepsEverythingButThePointsAndRotatesThose) {
+  const WriterShape& c = GetParam();
+  const vkrot::test::PlyFile in = scattered(c.make(), 41);
+  file("in.ply", vkrot::test::plyText(in));
+  const std::vector<std::string> transform = {"rotate", "--axis-angle-deg", "1,2,3,40",
+                                              "--translate", "1.5,-2,30", "in.ply"};
+  for (const std::string& format : {in.format, std::string(c.convertTo)}) {
+    SCOPED_TRACE(in.format + " -> " + format);
+    std::vector<std::string> args = transform;
+    args.insert(args.end(), {"-o", "out.ply"});
+    if (format != in.format) args.insert(args.end(), {"--format", format});
+    const auto r = run(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    expectRotatedShape(in, format, contents("out.ply"));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    cli, cliWriterShape,
+    ::testing::Values(
+        WriterShape{"Blender", vkrot::test::blenderMesh, "ascii"},
+        WriterShape{"MeshLabVcg", vkrot::test::meshlabVcgMesh, "binary_big_endian"},
+        WriterShape{"PclBinary", [] { return vkrot::test::pclPointNormal("binary_little_endian"); },
+                    "binary_big_endian"},
+        WriterShape{"PclAscii", [] { return vkrot::test::pclPointNormal("ascii"); },
+                    "binary_little_endian"},
+        WriterShape{"Open3d", vkrot::test::open3dPointCloud, "ascii"},
+        WriterShape{"CloudCompare", vkrot::test::cloudCompareCloud, "binary_little_endian"}));
 
 // ---- help
 

@@ -1,6 +1,6 @@
-// Builds PLY files for the io tests, independently of vkrot_io: values are encoded with explicit
-// shifts in the requested byte order and printed with printf, so the reader is checked against
-// bytes the test made itself.
+// Builds PLY files for the tests, and decodes them back, independently of vkrot_io: values are
+// encoded with explicit shifts in the requested byte order and printed with printf, so vkrot's
+// reader and writer are checked against bytes the test made (and reads) itself.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +34,7 @@ struct PlyFile {
   std::vector<std::string> comments;  // whole lines, written after the format line
   std::vector<PlyElem> elements;
   std::string eol = "\n";  // header line end
+  bool trailingSpace = false;  // ascii: a space after every value, the last of a line too (VCG)
 };
 
 inline int typeSize(const std::string& t) {
@@ -128,12 +129,90 @@ inline std::string plyBody(const PlyFile& f) {
         }
       }
       if (k != row.size()) throw std::invalid_argument("plyBody: row length mismatch");
-      if (ascii) out += '\n';
+      if (ascii) out += f.trailingSpace && !row.empty() ? " \n" : "\n";
     }
   }
   return out;
 }
 
 inline std::string plyText(const PlyFile& f) { return plyHeader(f) + plyBody(f); }
+
+inline bool isSignedType(const std::string& t) {
+  return t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+}
+
+// The value of type t whose bits are the low bytes of `bits`.
+inline double valueOf(const std::string& t, std::uint64_t bits) {
+  if (t == "float" || t == "float32") {
+    const auto u = static_cast<std::uint32_t>(bits);
+    float v;
+    std::memcpy(&v, &u, 4);
+    return v;
+  }
+  if (t == "double" || t == "float64") {
+    double v;
+    std::memcpy(&v, &bits, 8);
+    return v;
+  }
+  const int n = typeSize(t);
+  if (isSignedType(t) && n < 8 && (bits >> (8 * n - 1)) & 1) {
+    return static_cast<double>(static_cast<std::int64_t>(bits | (~std::uint64_t{0} << (8 * n))));
+  }
+  return static_cast<double>(bits);
+}
+
+// The inverse of plyBody: the rows of every element of `layout` (its names, properties and
+// record counts; its rows' values are not used) decoded from `body` in `format`, each row as
+// plyBody takes it (a list: its length, then its items). Throws std::invalid_argument when the
+// body is short or has bytes left over.
+inline std::vector<std::vector<std::vector<double>>> plyRows(const PlyFile& layout,
+                                                             const std::string& format,
+                                                             const std::string& body) {
+  std::vector<std::vector<std::vector<double>>> out;
+  const bool ascii = format == "ascii";
+  const bool big = format == "binary_big_endian";
+  std::size_t pos = 0;
+  auto value = [&](const std::string& type) {
+    if (ascii) {
+      const std::size_t start = body.find_first_not_of(" \t\r\n", pos);
+      if (start == std::string::npos) throw std::invalid_argument("plyRows: body too short");
+      std::size_t end = body.find_first_of(" \t\r\n", start);
+      if (end == std::string::npos) end = body.size();
+      pos = end;
+      return std::stod(body.substr(start, end - start));
+    }
+    const int n = typeSize(type);
+    if (pos + static_cast<std::size_t>(n) > body.size()) {
+      throw std::invalid_argument("plyRows: body too short");
+    }
+    std::uint64_t bits = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto byte = static_cast<std::uint64_t>(static_cast<unsigned char>(body[pos + i]));
+      bits |= byte << (8 * (big ? n - 1 - i : i));
+    }
+    pos += static_cast<std::size_t>(n);
+    return valueOf(type, bits);
+  };
+  for (const PlyElem& e : layout.elements) {
+    out.emplace_back();
+    for (std::size_t r = 0; r < e.rows.size(); ++r) {
+      std::vector<double> row;
+      for (const PlyProp& p : e.props) {
+        if (p.countType.empty()) {
+          row.push_back(value(p.type));
+        } else {
+          row.push_back(value(p.countType));
+          const auto n = static_cast<std::size_t>(row.back());
+          for (std::size_t i = 0; i < n; ++i) row.push_back(value(p.type));
+        }
+      }
+      out.back().push_back(row);
+    }
+  }
+  const bool rest = ascii ? body.find_first_not_of(" \t\r\n", pos) != std::string::npos
+                          : pos != body.size();
+  if (rest) throw std::invalid_argument("plyRows: bytes after the last element");
+  return out;
+}
 
 }  // namespace vkrot::test
