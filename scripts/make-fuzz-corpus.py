@@ -80,6 +80,10 @@ files["xyz/csv_header.csv"] = b"x,y,z,intensity,time\n1,2,3,40,0.5\n4, 5, 6,41,0
 files["xyz/cloudcompare.txt"] = b"//X Y Z Rf Gf Bf\n1.5 2.5 3.5 0.1 0.2 0.3\n"
 files["xyz/comments_crlf.xyz"] = b"# scan\r\n\r\n1 2 3 rest of line\r\n# mid\r\n4 5 6\r\n"
 files["xyz/no_final_newline.xyz"] = b"1 2 3\n4 5 6"
+# Double text (map coordinates) and a named column; the last line makes the input's hash pick the
+# unshifted pass that is also written as PLY (fuzz_knobs.hpp: variant & 7 == 2).
+files["xyz/map_doubles_to_ply.xyz"] = (b"x y z intensity\n4000000.12 -3999999.5 12.25 7\n"
+                                       b"4000001.5 -3999998 12 8.5\n# seed 7\n")
 
 for name, data in files.items():
     path = os.path.join(root, name)
