@@ -47,7 +47,9 @@ std::vector<glm::dvec3> pass(io::ByteSource& source, const fuzz::Knobs& k, doubl
   return all;
 }
 
-bool sameValue(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+bool sameValue(double a, double b) {
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
 
 // Whether v is what a float32 writer prints: the shortest text of float(v) reads back as v.
 bool floatText(double v) {
@@ -60,7 +62,8 @@ bool floatText(double v) {
   return back == v;
 }
 
-void checkAsPly(std::string_view input, const fuzz::Knobs& k, const std::vector<glm::dvec3>& points) {
+void checkAsPly(std::string_view input, const fuzz::Knobs& k,
+                const std::vector<glm::dvec3>& points) {
   const auto format = static_cast<io::PlyFormat>((k.variant >> 3) % 3);
   io::StringSink ply;
   std::vector<std::string> names;
