@@ -2,16 +2,21 @@
 // directory). Results are checked against the double-precision reference computed here, on the
 // float inputs this test wrote, with the engine's documented bounds.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cfloat>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -24,6 +29,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "io/point_stream.hpp"
+#include "support/double_reference.hpp"
+#include "support/io_helpers.hpp"
+#include "support/ply_files.hpp"
+#include "support/ply_shapes.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference.hpp"
 
@@ -51,6 +61,8 @@ struct RunOptions {
   std::optional<std::string> stdinText;  // else /dev/null
   bool stdinNeverEnds = false;           // stdin a pipe kept open: reading it would hang
   std::map<std::string, std::string> env;
+  // RLIMIT_FSIZE for the tool (SIGXFSZ ignored, so a write past it fails with EFBIG).
+  std::optional<rlim_t> fileSizeLimit;
 };
 
 std::string readFile(const fs::path& p) {
@@ -104,6 +116,11 @@ Result runVkrot(const std::vector<std::string>& args, const fs::path& cwd,
     const int out = ::open(outPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int err = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (in < 0 || out < 0 || err < 0 || ::chdir(cwd.c_str()) != 0) ::_exit(126);
+    if (options.fileSizeLimit) {
+      const struct rlimit limit {*options.fileSizeLimit, *options.fileSizeLimit};
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(126);
+      ::signal(SIGXFSZ, SIG_IGN);
+    }
     ::dup2(in, 0);
     ::dup2(out, 1);
     ::dup2(err, 2);
@@ -890,6 +907,225 @@ TEST_F(cliFiles, DeskewAnXyzColumnWithAGivenTimeRange) {
   }
 }
 
+// XYZ text written as PLY: the points read back with vkrot's PLY reader, each within
+// 8 FLT_EPSILON |p| of the rotation in double (the device's float result is stored as float
+// unchanged: float32 text in, float properties out).
+void expectPlyRotated(const std::string& ply, const std::vector<glm::vec3>& points,
+                      const std::function<glm::dvec3(const glm::dvec3&)>& reference) {
+  EXPECT_THAT(ply, HasSubstr("\nelement vertex " + std::to_string(points.size()) +
+                             "\nproperty float x\nproperty float y\nproperty float z\n"
+                             "end_header\n"));
+  const auto got = vkrot::test::readAll(ply, 1 << 16).positions;
+  ASSERT_EQ(got.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 p(points[i]);
+    ASSERT_LE(glm::length(got[i] - reference(p)), kRotateTolerance * glm::length(p)) << "point " << i;
+  }
+}
+
+TEST_F(cliFiles, XyzToPlyFromStdinAndFromAFile) {
+  const auto points = randomPoints(300'000, 31);
+  const std::string text = pointsText(points);
+  RunOptions piped;
+  piped.stdinText = text;
+  const auto reference = quatReference(0.9, 0.1, -0.3, 0.2);
+  const auto toStdout = run({"rotate", "--quat-wxyz", "0.9,0.1,-0.3,0.2", "--format", "binary"},
+                            piped);
+  ASSERT_EQ(toStdout.code, 0) << toStdout.err;
+  EXPECT_THAT(toStdout.out, StartsWith("ply\nformat binary_little_endian 1.0\n"
+                                       "comment written by vkrot from XYZ text on standard input\n"));
+  expectPlyRotated(toStdout.out, points, reference);
+
+  const std::string in = file("in.xyz", text);
+  for (const char* format : {"binary_big_endian", "ascii"}) {
+    SCOPED_TRACE(format);
+    const auto toFile = run({"rotate", "--quat-wxyz", "0.9,0.1,-0.3,0.2", "--format", format, in,
+                             "-o", "out.ply", "--stats"});
+    ASSERT_EQ(toFile.code, 0) << toFile.err;
+    EXPECT_THAT(toFile.err, HasSubstr(std::string("xyz -> ply ") + format));
+    EXPECT_THAT(contents("out.ply"), StartsWith(std::string("ply\nformat ") + format + " 1.0\n" +
+                                                "comment written by vkrot from the XYZ file in.xyz\n"));
+    expectPlyRotated(contents("out.ply"), points, reference);
+  }
+  EXPECT_EQ(files(), (std::vector<std::string>{"in.xyz", "out.ply"}));
+}
+
+TEST_F(cliFiles, XyzToPlyErrorsLeaveNoOutput) {
+  std::string text = "x y z intensity\n";
+  for (int i = 0; i < 50'000; ++i) text += std::to_string(i) + " 1 2 " + std::to_string(i % 7) + "\n";
+  const std::string good = file("in.xyz", text);
+  const std::string bad = file("bad.xyz", text + "1 2 3 high\n");
+  const std::vector<std::string> args = {"rotate", "--axis-angle-deg", "0,0,1,30", "--format",
+                                         "binary", "--backend", "cpu"};
+  auto with = [&](std::vector<std::string> more) {
+    std::vector<std::string> all = args;
+    all.insert(all.end(), more.begin(), more.end());
+    return all;
+  };
+  // Bad data after 50,000 good lines: nothing reaches standard output or an -o target.
+  const auto toStdout = run(with({bad}));
+  EXPECT_EQ(toStdout.code, 3);
+  EXPECT_EQ(toStdout.err, "vkrot: bad.xyz: line 50002: column \"intensity\" is \"high\", not a number\n");
+  EXPECT_EQ(toStdout.out, "");
+  file("target.ply", "keep me");
+  const auto toFile = run(with({bad, "-o", "target.ply"}));
+  EXPECT_EQ(toFile.code, 3);
+  EXPECT_EQ(contents("target.ply"), "keep me");
+  // A full disk when the PLY is written.
+  const auto full = run(with({good, "-o", "/dev/full"}));
+  EXPECT_EQ(full.code, 1);
+  EXPECT_THAT(full.err, HasSubstr("No space left on device"));
+  // The temporary file cannot grow (a file size limit stands in for a full $TMPDIR).
+  fs::create_directory(work_ / "spool");
+  RunOptions limited;
+  limited.fileSizeLimit = 256 * 1024;  // the spool needs 32 bytes a point: 1.6 MB
+  limited.env["TMPDIR"] = (work_ / "spool").string();
+  const auto spoolFull = run(with({good, "-o", "new.ply"}), limited);
+  EXPECT_EQ(spoolFull.code, 1);
+  EXPECT_THAT(spoolFull.err, HasSubstr("a temporary file in " + (work_ / "spool").string() +
+                                       ": write failed: File too large"));
+  EXPECT_EQ(std::count(spoolFull.err.begin(), spoolFull.err.end(), '\n'), 1) << spoolFull.err;
+  EXPECT_FALSE(exists("new.ply"));
+  EXPECT_TRUE(fs::is_empty(work_ / "spool"));
+  EXPECT_EQ(files(), (std::vector<std::string>{"bad.xyz", "in.xyz", "spool", "target.ply"}));
+}
+
+// ---- PLY files in the header shapes of common writers (support/ply_shapes.hpp), through the tool
+
+struct WriterShape {
+  const char* name;
+  vkrot::test::PlyFile (*make)();
+  const char* convertTo;  // another encoding to write it in
+};
+
+void PrintTo(const WriterShape& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class cliWriterShape : public Cli, public ::testing::WithParamInterface<WriterShape> {};
+
+// Where x, y, z, nx, ny, nz are in a vertex row (the shapes' vertices have no list property).
+std::array<std::size_t, 6> pointColumns(const vkrot::test::PlyElem& vertex) {
+  std::array<std::size_t, 6> at{};
+  const char* names[] = {"x", "y", "z", "nx", "ny", "nz"};
+  for (std::size_t c = 0; c < 6; ++c) {
+    const auto it = std::find_if(vertex.props.begin(), vertex.props.end(),
+                                 [&](const auto& p) { return p.name == names[c]; });
+    EXPECT_NE(it, vertex.props.end()) << names[c];
+    at[c] = static_cast<std::size_t>(it - vertex.props.begin());
+  }
+  return at;
+}
+
+// The shape with seeded random positions (|x|, |y|, |z| < 50) and unit normals, stored exactly
+// in their property types, so that the transform changes every one of them.
+vkrot::test::PlyFile scattered(vkrot::test::PlyFile f, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> coord(-50, 50);
+  vkrot::test::PlyElem& vertex = f.elements.at(0);
+  EXPECT_EQ(vertex.name, "vertex");
+  const auto at = pointColumns(vertex);
+  const bool isFloat = vertex.props[at[0]].type == "float";
+  for (auto& row : vertex.rows) {
+    glm::dvec3 p(coord(rng), coord(rng), coord(rng));
+    glm::dvec3 n = glm::normalize(glm::dvec3(coord(rng), coord(rng), coord(rng)));
+    if (isFloat) {
+      p = glm::dvec3(glm::vec3(p));
+      n = glm::dvec3(glm::vec3(n));
+    }
+    for (int c = 0; c < 3; ++c) {
+      row[at[c]] = p[c];
+      row[at[3 + c]] = n[c];
+    }
+  }
+  return f;
+}
+
+// Runs `vkrot rotate` with a rotation and translation on `in` (written to in.ply), to
+// `outFormat`, and checks the output against the test's own encoding and decoding
+// (support/ply_files.hpp): the header, comments and obj_info lines as the input's (but for the
+// format line); every element, face and untouched property value for value, and byte for byte
+// when the binary encoding is unchanged; positions within 9 eps |p| + 2 eps (|t| + |p'|) of
+// R p + t and normals within 10 eps of R n, R p + t computed in long double.
+void expectRotatedShape(const vkrot::test::PlyFile& in, const std::string& outFormat,
+                        const std::string& out) {
+  vkrot::test::PlyFile shape = in;
+  shape.format = outFormat;
+  shape.trailingSpace = false;
+  const std::string header = vkrot::test::plyHeader(shape);
+  ASSERT_EQ(out.substr(0, header.size()), header);
+  const auto inRows = vkrot::test::plyRows(in, in.format, vkrot::test::plyBody(in));
+  const auto outRows = vkrot::test::plyRows(in, outFormat, out.substr(header.size()));
+  ASSERT_EQ(outRows.size(), inRows.size());
+  const auto at = pointColumns(in.elements[0]);
+  const double s = std::sin(20 * kDeg), n = std::sqrt(14.0);
+  const auto q = vkrot::ref::quatFromWxyz(std::cos(20 * kDeg), s / n, 2 * s / n, 3 * s / n);
+  const glm::dvec3 t(1.5, -2, 30);
+  for (std::size_t e = 0; e < inRows.size(); ++e) {
+    ASSERT_EQ(outRows[e].size(), inRows[e].size()) << in.elements[e].name;
+    for (std::size_t r = 0; r < inRows[e].size(); ++r) {
+      const auto& want = inRows[e][r];
+      const auto& got = outRows[e][r];
+      ASSERT_EQ(got.size(), want.size());
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        const bool moved = e == 0 && std::find(at.begin(), at.end(), k) != at.end();
+        if (!moved) {
+          EXPECT_EQ(got[k], want[k]) << in.elements[e].name << " " << r << " value " << k;
+        }
+      }
+      if (e != 0) continue;
+      const glm::dvec3 p(want[at[0]], want[at[1]], want[at[2]]);
+      const glm::dvec3 nrm(want[at[3]], want[at[4]], want[at[5]]);
+      const glm::dvec3 exact = vkrot::test::rigidExact(q, t, p);
+      const glm::dvec3 exactNormal = vkrot::test::rigidExact(q, glm::dvec3(0.0), nrm);
+      const double bound = 9 * FLT_EPSILON * glm::length(p) +
+                           2 * FLT_EPSILON * (glm::length(t) + glm::length(exact));
+      EXPECT_LE(glm::length(glm::dvec3(got[at[0]], got[at[1]], got[at[2]]) - exact), bound)
+          << "vertex " << r;
+      EXPECT_LE(glm::length(glm::dvec3(got[at[3]], got[at[4]], got[at[5]]) - exactNormal),
+                10 * FLT_EPSILON * glm::length(nrm))
+          << "normal " << r;
+    }
+  }
+  if (outFormat == in.format && outFormat != "ascii") {
+    // Byte for byte: the input with only its positions and normals replaced by the output's.
+    vkrot::test::PlyFile expected = in;
+    for (std::size_t r = 0; r < expected.elements[0].rows.size(); ++r) {
+      for (const std::size_t k : at) expected.elements[0].rows[r][k] = outRows[0][r][k];
+    }
+    EXPECT_EQ(out, vkrot::test::plyText(expected));
+  }
+}
+
+TEST_P(cliWriterShape, KeepsEverythingButThePointsAndRotatesThose) {
+  const WriterShape& c = GetParam();
+  const vkrot::test::PlyFile in = scattered(c.make(), 41);
+  file("in.ply", vkrot::test::plyText(in));
+  const std::vector<std::string> transform = {"rotate", "--axis-angle-deg", "1,2,3,40",
+                                              "--translate", "1.5,-2,30", "in.ply"};
+  for (const std::string& format : {in.format, std::string(c.convertTo)}) {
+    SCOPED_TRACE(in.format + " -> " + format);
+    std::vector<std::string> args = transform;
+    args.insert(args.end(), {"-o", "out.ply"});
+    if (format != in.format) args.insert(args.end(), {"--format", format});
+    const auto r = run(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    expectRotatedShape(in, format, contents("out.ply"));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    cli, cliWriterShape,
+    ::testing::Values(
+        WriterShape{"Blender", vkrot::test::blenderMesh, "ascii"},
+        WriterShape{"MeshLabVcg", vkrot::test::meshlabVcgMesh, "binary_big_endian"},
+        WriterShape{"PclBinary", [] { return vkrot::test::pclPointNormal("binary_little_endian"); },
+                    "binary_big_endian"},
+        WriterShape{"PclAscii", [] { return vkrot::test::pclPointNormal("ascii"); },
+                    "binary_little_endian"},
+        WriterShape{"Open3d", vkrot::test::open3dPointCloud, "ascii"},
+        WriterShape{"CloudCompare", vkrot::test::cloudCompareCloud, "binary_little_endian"}));
+
 // ---- help
 
 using cliHelp = Cli;
@@ -909,7 +1145,7 @@ TEST_F(cliHelp, EveryCommandDocumentsEveryFlag) {
       {"rotate",
        {"--quat-wxyz", "--quat-xyzw", "--axis-angle-deg", "--axis-angle-rad", "--check",
         "-v,--verbose,--stats", "-o,--output", "--device", "--backend", "--help", "x y z", "'#'",
-        "Exit codes", "W,X,Y,Z", "X,Y,Z,W", "FIRST", "LAST"}},
+        "Exit codes", "W,X,Y,Z", "X,Y,Z,W", "FIRST", "LAST", "Written as PLY", "$TMPDIR"}},
       {"slerp",
        {"--from-wxyz", "--from-xyzw", "--to-wxyz", "--to-xyzw", "--t", "--direct", "--xyzw",
         "--check", "-v,--verbose,--stats", "-o,--output", "--device", "--backend", "--help",

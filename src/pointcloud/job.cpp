@@ -16,14 +16,16 @@
 #include <thread>
 #include <vector>
 
+#include "io/output_file.hpp"
 #include "io/ply.hpp"
 #include "io/point_stream.hpp"
-#include "pointcloud/output_file.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::pointcloud {
 namespace {
 
+using io::isStdStream;
+using io::OutputFile;
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t) {
@@ -190,10 +192,8 @@ std::unique_ptr<io::PointWriter> openWriter(io::ByteSink& out, const io::PointRe
     case OutputFormat::PlyAscii:
     case OutputFormat::PlyBinaryLittleEndian:
     case OutputFormat::PlyBinaryBigEndian:
-      if (!ply) {
-        badJob("cannot write XYZ text input as PLY (a PLY header needs the point count before "
-               "the points); convert PLY to XYZ, or keep XYZ");
-      }
+      // XYZ input: io::makeXyzToPlyWriter keeps the points in a temporary file until their count
+      // is known.
       options.plyFormat = format == OutputFormat::PlyAscii ? io::PlyFormat::Ascii
                           : format == OutputFormat::PlyBinaryLittleEndian
                               ? io::PlyFormat::BinaryLittleEndian
