@@ -1,30 +1,46 @@
 #!/usr/bin/env bash
-# Installs what is needed, builds vkrot with warnings as errors, and runs the whole test suite
-# under ctest on lavapipe (or the default Vulkan device) with the validation layer on.
-#   scripts/test.sh               60 s of libFuzzer per file reader (scripts/fuzz.sh), then the
-#                                 suite in a RelWithDebInfo build (build-test/)
-#   scripts/test.sh --sanitize    the same suite built with ASan + UBSan (build-asan/)
+# Installs what is needed, builds vkrot with warnings as errors, and runs every test on lavapipe
+# (or the default Vulkan device) with the validation layer on:
+#   scripts/test.sh               all of it, as CI does (about 20 minutes on 2 cores):
+#                                 1. the suite under ctest in a RelWithDebInfo build (build-test/)
+#                                 2. 60 s of libFuzzer per file reader (scripts/fuzz.sh)
+#                                 3. the suite again built with ASan + UBSan (build-asan/)
+#   scripts/test.sh --suite       1 only (a few minutes: for development)
+#   scripts/test.sh --sanitize    3 only
+# Any failure stops the run with a non-zero exit; ctest's summary is the last word of each suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-dir=build-test
-flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON)
-if [[ "${1:-}" == "--sanitize" ]]; then
-  dir=build-asan
-  flags+=(-DVKROT_SANITIZE=ON)
-  # lavapipe's JIT and the loader keep a few allocations for the process lifetime.
-  export ASAN_OPTIONS=detect_leaks=0
-  export UBSAN_OPTIONS=print_stacktrace=1
-fi
+mode=${1:-all}
+case "$mode" in
+  all | --suite | --sanitize) ;;
+  *) echo "usage: scripts/test.sh [--suite | --sanitize]" >&2; exit 2 ;;
+esac
 
 scripts/install-deps.sh
-cmake -S . -B "$dir" -G Ninja "${flags[@]}" >/dev/null
-cmake --build "$dir"
-echo "== Vulkan devices the suite will see (VKROT_DEVICE=${VKROT_DEVICE:-<automatic>}):"
-"$dir/vkrot" devices || true
-if [[ "${1:-}" != "--sanitize" ]]; then
-  # The file readers under libFuzzer (ASan + UBSan), 60 s each; any finding fails. Before ctest,
-  # so that ctest's summary is the run's last word.
+
+# Builds and runs the suite in build dir $1 with extra CMake flags $2...
+suite() {
+  local dir=$1
+  shift
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON "$@" >/dev/null
+  cmake --build "$dir"
+  echo "== Vulkan devices the suite will see (VKROT_DEVICE=${VKROT_DEVICE:-<automatic>}):"
+  "$dir/vkrot" devices || true
+  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+}
+
+if [[ "$mode" != --sanitize ]]; then
+  echo "== the suite"
+  suite build-test
+fi
+if [[ "$mode" == all ]]; then
+  echo "== the file readers under libFuzzer"
   scripts/fuzz.sh 60
 fi
-ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+if [[ "$mode" != --suite ]]; then
+  echo "== the suite under ASan + UBSan"
+  # lavapipe's JIT and the loader keep a few allocations for the process lifetime.
+  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    suite build-asan -DVKROT_SANITIZE=ON
+fi

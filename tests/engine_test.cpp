@@ -177,7 +177,9 @@ TEST_F(ChunkTest, EveryKernelGivesTheSameBitsWhenSplit) {
       t[i] = float(rnd.uniform(-0.5, 1.5));
     }
     auto same = [](const auto& a, const auto& b, const char* what) {
-      EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0]))) << what;
+      // (memcmp's pointers must not be null, even for 0 bytes: empty vectors are skipped.)
+      EXPECT_TRUE(a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0)
+          << what;
     };
     auto both = [&](auto&& run, auto out, const char* what) {
       auto a = out, b = out;

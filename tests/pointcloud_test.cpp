@@ -139,7 +139,8 @@ TEST_F(PointcloudJob, EveryEncodingToEveryEncodingAndBack) {
   const OutputFormat outs[] = {OutputFormat::PlyAscii, OutputFormat::PlyBinaryLittleEndian,
                                OutputFormat::PlyBinaryBigEndian};
   for (Engine* engine : {&cpu(), &gpu()}) {
-    for (const char* from : formats) {
+    for (std::size_t j = 0; j < 3; ++j) {
+      const char* from = formats[j];
       const std::string text = vkrot::test::plyText(cloud(from, 300, 1));
       const auto original = readAll(text);
       for (std::size_t k = 0; k < 3; ++k) {
@@ -155,8 +156,10 @@ TEST_F(PointcloudJob, EveryEncodingToEveryEncodingAndBack) {
         RigidSpec inverse = someRotation();
         inverse.inverse = true;
         back.transform = inverse;
-        back.format = outs[&from - formats];
-        const auto returned = readAll(runJob(*engine, out, back));
+        back.format = outs[j];
+        const std::string returnedText = runJob(*engine, out, back);
+        EXPECT_THAT(returnedText, HasSubstr(std::string("format ") + from + " 1.0"));
+        const auto returned = readAll(returnedText);
         for (std::size_t i = 0; i < original.positions.size(); ++i) {
           ASSERT_LE(glm::length(returned.positions[i] - original.positions[i]),
                     40 * FLT_EPSILON * (glm::length(original.positions[i]) + 30))

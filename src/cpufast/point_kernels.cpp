@@ -48,6 +48,18 @@ HWY_INLINE void StorePoints(DF d, const Points& r, float* HWY_RESTRICT p) {
   }
 }
 
+// rotateUnit(q, p) for unit quaternions (v, w) in place: t = 2 (v x p); p + w t + v x t.
+HWY_INLINE void RotateUnit(DF d, VF vx, VF vy, VF vz, VF w, Points& p) {
+  const VF two = hn::Set(d, 2.0f);
+  VF cx, cy, cz, ux, uy, uz;
+  Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
+  const VF tx = cx * two, ty = cy * two, tz = cz * two;
+  Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
+  p.x = (p.x + tx * w) + ux;
+  p.y = (p.y + ty * w) + uy;
+  p.z = (p.z + tz * w) + uz;
+}
+
 // Runs compute(in, aux, out) (one vector of points; aux: one xyzw quadruple per point, or null)
 // over [begin, end) of a point array, the last partial vector through zero-padded buffers.
 template <int kStride, class Compute>
@@ -72,42 +84,30 @@ void RotateUnitImpl(const RotateUnitArgs& a, std::size_t begin, std::size_t end)
   const DF d;
   const VF vx = hn::Set(d, a.qx), vy = hn::Set(d, a.qy), vz = hn::Set(d, a.qz),
            w = hn::Set(d, a.qw);
-  const VF two = hn::Set(d, 2.0f);
   PointLoop<kStride>(d, a.points, nullptr, begin, end,
                      [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out)
                          VKROT_LAMBDA_INLINE {
                            Points p = LoadPoints<kStride>(d, in);
-                           // rotateUnit: t = 2 (v x p); p + w t + v x t.
-                           VF cx, cy, cz, ux, uy, uz;
-                           Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
-                           const VF tx = cx * two, ty = cy * two, tz = cz * two;
-                           Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
-                           p.x = (p.x + tx * w) + ux;
-                           p.y = (p.y + ty * w) + uy;
-                           p.z = (p.z + tz * w) + uz;
+                           RotateUnit(d, vx, vy, vz, w, p);
                            StorePoints<kStride>(d, p, out);
                          });
 }
 
+// transformRigid: rotateUnit(q, p) + t.
 template <int kStride>
 void TransformRigidImpl(const TransformRigidArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   const VF vx = hn::Set(d, a.qx), vy = hn::Set(d, a.qy), vz = hn::Set(d, a.qz),
            w = hn::Set(d, a.qw);
-  const VF two = hn::Set(d, 2.0f);
   const VF ox = hn::Set(d, a.tx), oy = hn::Set(d, a.ty), oz = hn::Set(d, a.tz);
   PointLoop<kStride>(d, a.points, nullptr, begin, end,
                      [&](const float* HWY_RESTRICT in, const float*, float* HWY_RESTRICT out)
                          VKROT_LAMBDA_INLINE {
                            Points p = LoadPoints<kStride>(d, in);
-                           // transformRigid: rotateUnit(q, p) + t.
-                           VF cx, cy, cz, ux, uy, uz;
-                           Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
-                           const VF tx = cx * two, ty = cy * two, tz = cz * two;
-                           Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
-                           p.x = ((p.x + tx * w) + ux) + ox;
-                           p.y = ((p.y + ty * w) + uy) + oy;
-                           p.z = ((p.z + tz * w) + uz) + oz;
+                           RotateUnit(d, vx, vy, vz, w, p);
+                           p.x = p.x + ox;
+                           p.y = p.y + oy;
+                           p.z = p.z + oz;
                            StorePoints<kStride>(d, p, out);
                          });
 }
@@ -118,7 +118,6 @@ void TransformRigidImpl(const TransformRigidArgs& a, std::size_t begin, std::siz
 template <int kStride>
 void DeskewImpl(const DeskewArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
-  const VF two = hn::Set(d, 2.0f);
   const VF t0x = hn::Set(d, a.t0[0]), t0y = hn::Set(d, a.t0[1]), t0z = hn::Set(d, a.t0[2]);
   const VF dtx = hn::Set(d, a.dt[0]), dty = hn::Set(d, a.dt[1]), dtz = hn::Set(d, a.dt[2]);
   const auto compute = [&](const float* HWY_RESTRICT in, const float* HWY_RESTRICT quats,
@@ -127,13 +126,7 @@ void DeskewImpl(const DeskewArgs& a, std::size_t begin, std::size_t end) {
                              Points p = LoadPoints<kStride>(d, in);
                              VF vx, vy, vz, w;
                              LoadXyzw(d, quats, vx, vy, vz, w);
-                             VF cx, cy, cz, ux, uy, uz;
-                             Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
-                             const VF tx = cx * two, ty = cy * two, tz = cz * two;
-                             Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
-                             p.x = (p.x + tx * w) + ux;
-                             p.y = (p.y + ty * w) + uy;
-                             p.z = (p.z + tz * w) + uz;
+                             RotateUnit(d, vx, vy, vz, w, p);
                              if (!a.rotateOnly) {
                                const VF u = hn::LoadU(d, tau);
                                p.x = p.x + (t0x + dtx * u);
