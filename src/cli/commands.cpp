@@ -90,9 +90,18 @@ std::string throughput(std::uint64_t n, double seconds) {
   return ", " + bytes(static_cast<std::uint64_t>(static_cast<double>(n) / seconds)) + "/s";
 }
 
-std::string vec3Text(const glm::dvec3& v) {
-  return "(" + shortest(v.x) + ", " + shortest(v.y) + ", " + shortest(v.z) + ")";
+// "(a, b, c, ...)". (Appended piece by piece: GCC 12's -Wrestrict misfires at -O3 on
+// "literal" + std::string, GCC bug 105329.)
+template <class... T>
+std::string tupleText(const T&... values) {
+  std::string text = "(";
+  const char* separator = "";
+  ((text += separator, text += shortest(values), separator = ", "), ...);
+  text += ')';
+  return text;
 }
+
+std::string vec3Text(const glm::dvec3& v) { return tupleText(v.x, v.y, v.z); }
 
 // ---- --stats: what was done, printed to stderr once everything succeeded
 
@@ -484,10 +493,7 @@ int runRotate(const RotateOptions& o) {
 
 namespace {
 
-std::string quatText(const glm::quat& q) {
-  return "(" + shortest(q.w) + ", " + shortest(q.x) + ", " + shortest(q.y) + ", " + shortest(q.z) +
-         ")";
-}
+std::string quatText(const glm::quat& q) { return tupleText(q.w, q.x, q.y, q.z); }
 
 const FlagValue* oneOf(const std::vector<FlagValue>& flags, const char* what) {
   if (flags.size() > 1) {
