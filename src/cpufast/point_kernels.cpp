@@ -48,16 +48,21 @@ HWY_INLINE void StorePoints(DF d, const Points& r, float* HWY_RESTRICT p) {
   }
 }
 
-// rotateUnit(q, p) for unit quaternions (v, w) in place: t = 2 (v x p); p + w t + v x t.
-HWY_INLINE void RotateUnit(DF d, VF vx, VF vy, VF vz, VF w, Points& p) {
-  const VF two = hn::Set(d, 2.0f);
+// The rotation formula of rotate and rotateUnit, in place: t = k (v x p); p + w t + v x t, with
+// k = 2 / |q|^2 (rotate; q scaled into range first) or 2 (rotateUnit).
+HWY_INLINE void RotateScaled(VF vx, VF vy, VF vz, VF w, VF k, Points& p) {
   VF cx, cy, cz, ux, uy, uz;
   Cross(vx, vy, vz, p.x, p.y, p.z, cx, cy, cz);
-  const VF tx = cx * two, ty = cy * two, tz = cz * two;
+  const VF tx = cx * k, ty = cy * k, tz = cz * k;
   Cross(vx, vy, vz, tx, ty, tz, ux, uy, uz);
   p.x = (p.x + tx * w) + ux;
   p.y = (p.y + ty * w) + uy;
   p.z = (p.z + tz * w) + uz;
+}
+
+// rotateUnit(q, p) for a unit quaternion (v, w), in place.
+HWY_INLINE void RotateUnit(DF d, VF vx, VF vy, VF vz, VF w, Points& p) {
+  RotateScaled(vx, vy, vz, w, hn::Set(d, 2.0f), p);
 }
 
 // Runs compute(in, aux, out) (one vector of points; aux: one xyzw quadruple per point, or null)
@@ -164,14 +169,8 @@ void RotateEachImpl(const RotateEachArgs& a, std::size_t begin, std::size_t end)
                        LoadXyzw(d, quats, sx, sy, sz, sw);
                        // rotate: s = q safeScale(q); t = (2 / dot4(s, s)) (s.xyz x p); p + s.w t +
                        // s.xyz x t.
-                       const VF k = two / SafeScaled4(d, sx, sy, sz, sw);
-                       VF cx, cy, cz, ux, uy, uz;
-                       Cross(sx, sy, sz, p.x, p.y, p.z, cx, cy, cz);
-                       const VF tx = cx * k, ty = cy * k, tz = cz * k;
-                       Cross(sx, sy, sz, tx, ty, tz, ux, uy, uz);
-                       p.x = (p.x + tx * sw) + ux;
-                       p.y = (p.y + ty * sw) + uy;
-                       p.z = (p.z + tz * sw) + uz;
+                       const VF k = two / SafeScaled4(d, sx, sy, sz, sw);  // scales s first
+                       RotateScaled(sx, sy, sz, sw, k, p);
                        StorePoints<kStride>(d, p, out);
                      });
 }
