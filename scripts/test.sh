@@ -40,7 +40,8 @@ if [[ "$mode" == all ]]; then
 fi
 if [[ "$mode" != --suite ]]; then
   echo "== the suite under ASan + UBSan"
-  # lavapipe's JIT and the loader keep a few allocations for the process lifetime.
+  # lavapipe's JIT and the loader keep a few allocations for the process lifetime. The
+  # benchmark and the probes are left out here (their smoke test ran in the first suite).
   ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    suite build-asan -DVKROT_SANITIZE=ON
+    suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF
 fi
