@@ -92,16 +92,6 @@ const char* name(PointKernel k) {
 }
 
 template <class P>
-P makePoint(const glm::vec3& v, float w);
-template <>
-glm::vec3 makePoint(const glm::vec3& v, float) {
-  return v;
-}
-template <>
-glm::vec4 makePoint(const glm::vec3& v, float w) {
-  return glm::vec4(v, w);
-}
-template <class P>
 std::string layoutName() {
   return sizeof(P) == 12 ? "PackedXyz" : "Xyzw";
 }
@@ -175,8 +165,7 @@ PointCase<P> randomPointCase(PointKernel kernel, std::size_t n, std::uint64_t se
   RandomData rnd(seed);
   PointCase<P> c;
   c.kernel = kernel;
-  c.in.resize(n);
-  for (auto& p : c.in) p = makePoint<P>(rnd.point(), float(rnd.uniform(-10, 10)));
+  c.in = randomPoints<P>(rnd, n);
   c.rot = rnd.quat(0.1, 10);
   c.axis = rnd.direction() * 3.7;
   c.angle = rnd.uniform(-2 * kPi, 2 * kPi);
@@ -253,13 +242,8 @@ TYPED_TEST(CpuFastPoints, EveryKernelOddSizes) {
 TYPED_TEST(CpuFastPoints, EdgeParameters) {
   using P = TypeParam;
   RandomData rnd(1300);
-  std::vector<P> points(1000);
-  for (auto& p : points) p = makePoint<P>(rnd.point(), float(rnd.uniform(-10, 10)));
-  for (float s : {0.0f, 1.0f, -1.0f, 1e-30f, 1e30f, 3.5e-3f, 7.25e5f}) {
-    points.push_back(makePoint<P>({s, 0, 0}, 1));
-    points.push_back(makePoint<P>({0, s, 0}, 2));
-    points.push_back(makePoint<P>({s, -s, s}, 4));
-  }
+  std::vector<P> points = randomPoints<P>(rnd, 1000);
+  for (const P& p : specialPoints<P>()) points.push_back(p);
   const float h = float(std::sqrt(0.5)), tiny = 0.5e-7f;
   for (const glm::quat& r :
        {q(1, 0, 0, 0), q(0, 1, 0, 0), q(0, 0, 0, 1), q(-1, 0, 0, 0), q(h, 0, 0, h),

@@ -33,30 +33,6 @@ Engine& cpuEngine() {
 
 glm::quat q(float w, float x, float y, float z) { return ref::quatFromWxyz(w, x, y, z); }
 
-template <class P> P makePoint(const glm::vec3& v, float w);
-template <> glm::vec3 makePoint(const glm::vec3& v, float) { return v; }
-template <> glm::vec4 makePoint(const glm::vec3& v, float w) { return glm::vec4(v, w); }
-
-template <class P>
-std::vector<P> randomPoints(RandomData& rnd, std::size_t n) {
-  std::vector<P> points(n);
-  for (auto& p : points) p = makePoint<P>(rnd.point(), float(rnd.uniform(-10, 10)));
-  return points;
-}
-
-// Points that stress the formulas: zero, axes, tiny and huge magnitudes.
-template <class P>
-std::vector<P> specialPoints() {
-  std::vector<P> points;
-  for (float s : {0.0f, 1.0f, -1.0f, 1e-30f, 1e30f, 3.5e-3f, 7.25e5f}) {
-    points.push_back(makePoint<P>({s, 0, 0}, 1));
-    points.push_back(makePoint<P>({0, s, 0}, 2));
-    points.push_back(makePoint<P>({0, 0, s}, 3));
-    points.push_back(makePoint<P>({s, -s, s}, 4));
-  }
-  return points;
-}
-
 // Edge cases and random points, special ones first, in a batch that is not a whole number of
 // the CPU-device kernels' blocks: the tuned kernel takes the special points, the plain one the
 // last few (small calls run the plain kernel alone; see kPlainBelow in src/gpu/runtime.cpp).

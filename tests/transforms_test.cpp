@@ -79,37 +79,6 @@ double deskewBound(const glm::dvec3& p, const Pose& start, const Pose& end, doub
 
 // ------------------------------------------------------------------ data
 
-template <class P>
-P makePoint(const glm::vec3& v, float w);
-template <>
-glm::vec3 makePoint(const glm::vec3& v, float) {
-  return v;
-}
-template <>
-glm::vec4 makePoint(const glm::vec3& v, float w) {
-  return glm::vec4(v, w);
-}
-
-template <class P>
-std::vector<P> randomPoints(RandomData& rnd, std::size_t n, double lo = 1e-3, double hi = 1e3) {
-  std::vector<P> points(n);
-  for (auto& p : points) p = makePoint<P>(rnd.point(lo, hi), float(rnd.uniform(-10, 10)));
-  return points;
-}
-
-// Points that stress the formulas: zero, axes, tiny and huge magnitudes.
-template <class P>
-std::vector<P> specialPoints() {
-  std::vector<P> points;
-  for (float s : {0.0f, 1.0f, -1.0f, 1e-30f, 1e30f, 3.5e-3f, 7.25e5f}) {
-    points.push_back(makePoint<P>({s, 0, 0}, 1));
-    points.push_back(makePoint<P>({0, s, 0}, 2));
-    points.push_back(makePoint<P>({0, 0, s}, 3));
-    points.push_back(makePoint<P>({s, -s, s}, 4));
-  }
-  return points;
-}
-
 // A rotation uniform over SO(3), in double.
 glm::dquat randomRotation(RandomData& rnd) {
   std::normal_distribution<double> n;

@@ -167,6 +167,12 @@ struct NamedValue {
   CLI::Option* option = nullptr;
 };
 
+// Adds the option nv.flag (its value into nv.value) to `command`.
+void addNamed(CLI::App& command, NamedValue& nv, const char* typeName, const std::string& help) {
+  nv.option = command.add_option(nv.flag, nv.value, help);
+  nv.option->type_name(typeName);
+}
+
 std::vector<FlagValue> given(const std::vector<NamedValue>& flags) {
   std::vector<FlagValue> out;
   for (const NamedValue& f : flags) {
@@ -253,42 +259,31 @@ int run(int argc, char** argv) {
                                        {"--axis-angle-deg", {}}, {"--axis-angle-rad", {}},
                                        {"--matrix", {}},         {"--euler-deg", {}},
                                        {"--euler-rad", {}}};
-  rotations[0].option = rotateCmd.add_option(
-      "--quat-wxyz", rotations[0].value,
-      "rotate by the quaternion w,x,y,z: scalar part w FIRST, e.g. 0.7071068,0,0,0.7071068 "
-      "(90 deg about z); normalised in double");
-  rotations[0].option->type_name("W,X,Y,Z");
-  rotations[1].option = rotateCmd.add_option(
-      "--quat-xyzw", rotations[1].value,
-      "rotate by the quaternion x,y,z,w: scalar part w LAST (glm/Eigen memory order), e.g. "
-      "0,0,0.7071068,0.7071068 (90 deg about z)");
-  rotations[1].option->type_name("X,Y,Z,W");
-  rotations[2].option = rotateCmd.add_option(
-      "--axis-angle-deg", rotations[2].value,
-      "rotate by DEG degrees (counter-clockwise) about the axis ax,ay,az (any non-zero "
-      "length), e.g. 0,0,1,30");
-  rotations[2].option->type_name("AX,AY,AZ,DEG");
-  rotations[3].option = rotateCmd.add_option(
-      "--axis-angle-rad", rotations[3].value,
-      "rotate by RAD radians (counter-clockwise) about the axis ax,ay,az, e.g. 0,0,1,0.5236");
-  rotations[3].option->type_name("AX,AY,AZ,RAD");
-  rotations[4].option = rotateCmd.add_option(
-      "--matrix", rotations[4].value,
-      "a row-major 3x3 rotation (9 values) or 4x4 rigid pose (16 values: rotation, translation "
-      "in the last column, last row 0,0,0,1), e.g. a scanner's or SLAM pose; rejected unless "
-      "orthonormal with det +1 within 1e-6 (the message says which check failed)");
-  rotations[4].option->type_name("M00,M01,...");
-  rotations[5].option = rotateCmd.add_option(
-      "--euler-deg", rotations[5].value,
-      "Euler angles in degrees: SEQ:A,B,C, e.g. zyx:90,10,0 = yaw 90, pitch 10, roll 0. "
-      "INTRINSIC by default (rotating axes: A about SEQ[0], then B about the new SEQ[1], then "
-      "C about the newer SEQ[2]); prefix e: for EXTRINSIC (fixed axes, A applied first), "
-      "e.g. e:xyz:0,10,90 is the same rotation; i: is the explicit intrinsic prefix. Any of the "
-      "12 sequences; letters in either case (unlike SciPy, case does not pick the convention)");
-  rotations[5].option->type_name("[e:|i:]SEQ:A,B,C");
-  rotations[6].option = rotateCmd.add_option(
-      "--euler-rad", rotations[6].value, "as --euler-deg, angles in radians");
-  rotations[6].option->type_name("[e:|i:]SEQ:A,B,C");
+  addNamed(rotateCmd, rotations[0], "W,X,Y,Z",
+           "rotate by the quaternion w,x,y,z: scalar part w FIRST, e.g. 0.7071068,0,0,0.7071068 "
+           "(90 deg about z); normalised in double");
+  addNamed(rotateCmd, rotations[1], "X,Y,Z,W",
+           "rotate by the quaternion x,y,z,w: scalar part w LAST (glm/Eigen memory order), e.g. "
+           "0,0,0.7071068,0.7071068 (90 deg about z)");
+  addNamed(rotateCmd, rotations[2], "AX,AY,AZ,DEG",
+           "rotate by DEG degrees (counter-clockwise) about the axis ax,ay,az (any non-zero "
+           "length), e.g. 0,0,1,30");
+  addNamed(rotateCmd, rotations[3], "AX,AY,AZ,RAD",
+           "rotate by RAD radians (counter-clockwise) about the axis ax,ay,az, e.g. 0,0,1,0.5236");
+  addNamed(rotateCmd, rotations[4], "M00,M01,...",
+           "a row-major 3x3 rotation (9 values) or 4x4 rigid pose (16 values: rotation, "
+           "translation in the last column, last row 0,0,0,1), e.g. a scanner's or SLAM pose; "
+           "rejected unless orthonormal with det +1 within 1e-6 (the message says which check "
+           "failed)");
+  addNamed(rotateCmd, rotations[5], "[e:|i:]SEQ:A,B,C",
+           "Euler angles in degrees: SEQ:A,B,C, e.g. zyx:90,10,0 = yaw 90, pitch 10, roll 0. "
+           "INTRINSIC by default (rotating axes: A about SEQ[0], then B about the new SEQ[1], then "
+           "C about the newer SEQ[2]); prefix e: for EXTRINSIC (fixed axes, A applied first), "
+           "e.g. e:xyz:0,10,90 is the same rotation; i: is the explicit intrinsic prefix. Any "
+           "of the 12 sequences; letters in either case (unlike SciPy, case does not pick the "
+           "convention)");
+  addNamed(rotateCmd, rotations[6], "[e:|i:]SEQ:A,B,C",
+           "as --euler-deg, angles in radians");
   CLI::Option* translateOption = rotateCmd.add_option(
       "--translate", translateValue,
       "then translate by tx,ty,tz (added to a 4x4 --matrix's translation): p' = R (p - c) + c + t");
@@ -306,24 +301,16 @@ int run(int argc, char** argv) {
                                          {"--start-translate", {}},
                                          {"--end-quat-wxyz", {}},
                                          {"--end-translate", {}}};
-  deskewFlags[0].option = rotateCmd.add_option(
-      "--start-quat-wxyz", deskewFlags[0].value,
-      "de-skew: the sensor's rotation w,x,y,z (scalar first) at the time T0 of the scan's "
-      "start; with --end-quat-wxyz, each point gets the pose slerped at tau = (time - T0) / "
-      "(T1 - T0) of its --time-property: p' = R(tau) p + t(tau)");
-  deskewFlags[0].option->type_name("W,X,Y,Z");
-  deskewFlags[1].option = rotateCmd.add_option(
-      "--start-translate", deskewFlags[1].value,
-      "de-skew: the sensor's translation at T0 (default 0,0,0)");
-  deskewFlags[1].option->type_name("TX,TY,TZ");
-  deskewFlags[2].option = rotateCmd.add_option(
-      "--end-quat-wxyz", deskewFlags[2].value,
-      "de-skew: the sensor's rotation w,x,y,z at the time T1 of the scan's end");
-  deskewFlags[2].option->type_name("W,X,Y,Z");
-  deskewFlags[3].option = rotateCmd.add_option(
-      "--end-translate", deskewFlags[3].value,
-      "de-skew: the sensor's translation at T1 (default 0,0,0); linear in tau in between");
-  deskewFlags[3].option->type_name("TX,TY,TZ");
+  addNamed(rotateCmd, deskewFlags[0], "W,X,Y,Z",
+           "de-skew: the sensor's rotation w,x,y,z (scalar first) at the time T0 of the scan's "
+           "start; with --end-quat-wxyz, each point gets the pose slerped at tau = (time - T0) / "
+           "(T1 - T0) of its --time-property: p' = R(tau) p + t(tau)");
+  addNamed(rotateCmd, deskewFlags[1], "TX,TY,TZ",
+           "de-skew: the sensor's translation at T0 (default 0,0,0)");
+  addNamed(rotateCmd, deskewFlags[2], "W,X,Y,Z",
+           "de-skew: the sensor's rotation w,x,y,z at the time T1 of the scan's end");
+  addNamed(rotateCmd, deskewFlags[3], "TX,TY,TZ",
+           "de-skew: the sensor's translation at T1 (default 0,0,0); linear in tau in between");
   CLI::Option* timePropertyOption = rotateCmd.add_option(
       "--time-property", timePropertyValue,
       "de-skew: the per-point time, a scalar vertex property of a PLY file (e.g. timestamp, "
@@ -364,18 +351,14 @@ int run(int argc, char** argv) {
       "slerp", "Spherical linear interpolation of quaternions (written w x y z)");
   std::vector<NamedValue> ends = {
       {"--from-wxyz", {}}, {"--from-xyzw", {}}, {"--to-wxyz", {}}, {"--to-xyzw", {}}};
-  ends[0].option = slerpCmd.add_option("--from-wxyz", ends[0].value,
-                                       "start quaternion q0 (t = 0) as w,x,y,z: scalar first");
-  ends[0].option->type_name("W,X,Y,Z");
-  ends[1].option = slerpCmd.add_option("--from-xyzw", ends[1].value,
-                                       "start quaternion q0 (t = 0) as x,y,z,w: scalar last");
-  ends[1].option->type_name("X,Y,Z,W");
-  ends[2].option = slerpCmd.add_option("--to-wxyz", ends[2].value,
-                                       "end quaternion q1 (t = 1) as w,x,y,z: scalar first");
-  ends[2].option->type_name("W,X,Y,Z");
-  ends[3].option = slerpCmd.add_option("--to-xyzw", ends[3].value,
-                                       "end quaternion q1 (t = 1) as x,y,z,w: scalar last");
-  ends[3].option->type_name("X,Y,Z,W");
+  addNamed(slerpCmd, ends[0], "W,X,Y,Z",
+           "start quaternion q0 (t = 0) as w,x,y,z: scalar first");
+  addNamed(slerpCmd, ends[1], "X,Y,Z,W",
+           "start quaternion q0 (t = 0) as x,y,z,w: scalar last");
+  addNamed(slerpCmd, ends[2], "W,X,Y,Z",
+           "end quaternion q1 (t = 1) as w,x,y,z: scalar first");
+  addNamed(slerpCmd, ends[3], "X,Y,Z,W",
+           "end quaternion q1 (t = 1) as x,y,z,w: scalar last");
   std::string tList;
   CLI::Option* tOption = slerpCmd.add_option(
       "--t", tList, "comma-separated interpolation parameters, e.g. 0,0.5,1 or -0.5,1.5");

@@ -69,4 +69,36 @@ class RandomData {
   std::mt19937_64 rng_;
 };
 
+// A point of the layout P: glm::vec3 (packed xyz) or glm::vec4 (xyzw, with w).
+template <class P>
+P makePoint(const glm::vec3& v, float w) {
+  if constexpr (sizeof(P) == sizeof(glm::vec3)) {
+    (void)w;
+    return v;
+  } else {
+    return P(v, w);
+  }
+}
+
+// n random points, |p| log-uniform in [lo, hi], w uniform in [-10, 10].
+template <class P>
+std::vector<P> randomPoints(RandomData& rnd, std::size_t n, double lo = 1e-3, double hi = 1e3) {
+  std::vector<P> points(n);
+  for (auto& p : points) p = makePoint<P>(rnd.point(lo, hi), float(rnd.uniform(-10, 10)));
+  return points;
+}
+
+// Points that stress the formulas: zero, axes, tiny and huge magnitudes.
+template <class P>
+std::vector<P> specialPoints() {
+  std::vector<P> points;
+  for (float s : {0.0f, 1.0f, -1.0f, 1e-30f, 1e30f, 3.5e-3f, 7.25e5f}) {
+    points.push_back(makePoint<P>({s, 0, 0}, 1));
+    points.push_back(makePoint<P>({0, s, 0}, 2));
+    points.push_back(makePoint<P>({0, 0, s}, 3));
+    points.push_back(makePoint<P>({s, -s, s}, 4));
+  }
+  return points;
+}
+
 }  // namespace vkrot::test
