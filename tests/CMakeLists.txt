@@ -67,3 +67,7 @@ vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
 # encoding, byte-exact passthrough, normals, far-from-origin doubles, de-skew, chunk boundaries.
 vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
   SOURCES pointcloud_test.cpp)
+
+# Axes, quaternions and matrices from 1e-300 to 1e300 and subnormal: the reference, Pose and the
+# Engine's uniforms against the long-double oracle, and the Engine on every backend.
+vkrot_add_test(magnitudes_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES magnitudes_test.cpp)

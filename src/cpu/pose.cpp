@@ -33,6 +33,8 @@ glm::dquat checkedUnit(const glm::dquat& q, const char* call) {
   if (q.x == 0 && q.y == 0 && q.z == 0 && q.w == 0) {
     reject(std::string(call) + ": the rotation is zero (0, 0, 0, 0), which is no rotation");
   }
+  // Exact for every finite non-zero q (ref::normalize scales by a power of two first), so a
+  // subnormal or huge q is a rotation like any other.
   return ref::normalize(q);
 }
 
@@ -103,7 +105,7 @@ Pose Pose::fromMatrix(std::span<const double> m, double tolerance) {
   if (!(worst <= tolerance)) {
     std::string why;
     if (wi == wj) {
-      const double len = std::sqrt(r(0, wi) * r(0, wi) + r(1, wi) * r(1, wi) + r(2, wi) * r(2, wi));
+      const double len = ref::safeLength(glm::dvec3(r(0, wi), r(1, wi), r(2, wi)));
       why = "column " + std::to_string(wi) + " has length " + num(len) + " (a scale?)";
     } else {
       why = "columns " + std::to_string(wi) + " and " + std::to_string(wj) +

@@ -49,18 +49,49 @@ template <class T> Quat<T> scaled(const Quat<T>& q, T f) {
   return quatFromXyzw(q.x * f, q.y * f, q.z * f, q.w * f);
 }
 
-// quat_safe_scale: 1 when n2 is in range, else 1/max|component| (infinite for a zero vector, 0 for
-// an infinite one, so that the scaled vector is NaN in both cases).
-template <class T> T safeScale(T n2, T x, T y, T z, T w) {
-  if (n2 >= kMinSquare<T> && n2 <= kMaxSquare<T>) return T(1);
-  return T(1) / std::max(std::max(std::abs(x), std::abs(y)), std::max(std::abs(z), std::abs(w)));
+// quat_safe_scale: how to scale a vector before it is squared. No scaling while the squared norm
+// n2 is in [1e-30, 1e30]. Otherwise divide by the largest |component| m: float multiplies by 1/m
+// as the shader does (a subnormal m then gives NaN, as a device that flushes subnormals does);
+// double multiplies by the power of two 2^-ilogb(m), which is exact for every finite input,
+// subnormals included (1/m of a subnormal m would overflow). A zero or non-finite m scales every
+// component to NaN, so that whatever the caller computes from it is NaN.
+// The scaled component c is scalbn(c * factor, exponent).
+template <class T> struct Scale {
+  T factor = T(1);
+  int exponent = 0;
+};
+template <class T> Scale<T> safeScale(T n2, T x, T y, T z, T w) {
+  if (n2 >= kMinSquare<T> && n2 <= kMaxSquare<T>) return {};
+  const T m = std::max(std::max(std::abs(x), std::abs(y)), std::max(std::abs(z), std::abs(w)));
+  if constexpr (std::is_same_v<T, float>) {
+    return {T(1) / m, 0};
+  } else {
+    if (!(m > T(0)) || std::isinf(m)) return {quietNan<T>(), 0};
+    return {T(1), -std::ilogb(m)};
+  }
 }
-template <class T> T safeScale(T n2, const Quat<T>& q) { return safeScale(n2, q.x, q.y, q.z, q.w); }
-template <class T> T safeScale(T n2, const Vec3<T>& v) { return safeScale(n2, v.x, v.y, v.z, T(0)); }
+template <class T> Scale<T> safeScale(const Quat<T>& q) { return safeScale(dot4(q, q), q.x, q.y, q.z, q.w); }
+template <class T> Scale<T> safeScale(const Vec3<T>& v) { return safeScale(dot3(v, v), v.x, v.y, v.z, T(0)); }
+template <class T> T apply(T c, const Scale<T>& s) {
+  if constexpr (std::is_same_v<T, float>) {
+    return c * s.factor;
+  } else {
+    return s.exponent == 0 ? c * s.factor : std::scalbn(c * s.factor, s.exponent);
+  }
+}
+template <class T> Quat<T> scaled(const Quat<T>& q, const Scale<T>& s) {
+  return quatFromXyzw(apply(q.x, s), apply(q.y, s), apply(q.z, s), apply(q.w, s));
+}
+template <class T> Vec3<T> scaled(const Vec3<T>& v, const Scale<T>& s) {
+  return Vec3<T>(apply(v.x, s), apply(v.y, s), apply(v.z, s));
+}
+// v and q scaled by safeScale: every component at most 1 in magnitude when scaling was needed.
+template <class T> Vec3<T> prescaled(const Vec3<T>& v) { return scaled(v, safeScale(v)); }
+template <class T> Quat<T> prescaled(const Quat<T>& q) { return scaled(q, safeScale(q)); }
 
 // v/|v| with the same scaling rule; zero or non-finite v -> NaN.
 template <class T> Vec3<T> normalize3(const Vec3<T>& v) {
-  const Vec3<T> a = scaled(v, safeScale(dot3(v, v), v));
+  const Vec3<T> a = prescaled(v);
   const T n = std::sqrt(dot3(a, a));
   return Vec3<T>(a.x / n, a.y / n, a.z / n);
 }
@@ -71,9 +102,16 @@ template <class T> T lengthSafe(T n2, T x, T y, T z, T w) {
   if (std::isnan(n2)) return n2;
   const T m = std::max(std::max(std::abs(x), std::abs(y)), std::max(std::abs(z), std::abs(w)));
   if (m == T(0) || std::isinf(m)) return m;
-  const T f = T(1) / m;
-  const T sx = x * f, sy = y * f, sz = z * f, sw = w * f;
-  return m * std::sqrt(sx * sx + sy * sy + sz * sz + sw * sw);
+  if constexpr (std::is_same_v<T, float>) {
+    const T f = T(1) / m;
+    const T sx = x * f, sy = y * f, sz = z * f, sw = w * f;
+    return m * std::sqrt(sx * sx + sy * sy + sz * sz + sw * sw);
+  } else {
+    const int e = std::ilogb(m);  // exact power-of-two scaling, subnormals included
+    const T sx = std::scalbn(x, -e), sy = std::scalbn(y, -e), sz = std::scalbn(z, -e),
+            sw = std::scalbn(w, -e);
+    return std::scalbn(std::sqrt(sx * sx + sy * sy + sz * sz + sw * sw), e);
+  }
 }
 template <class T> T length3(const Vec3<T>& v) { return lengthSafe(dot3(v, v), v.x, v.y, v.z, T(0)); }
 
@@ -116,22 +154,27 @@ template <class T> Quat<T> multiply(const Quat<T>& a, const Quat<T>& b) {
 template <class T> Quat<T> conjugate(const Quat<T>& q) { return quatFromXyzw(-q.x, -q.y, -q.z, q.w); }
 
 template <class T> Quat<T> inverse(const Quat<T>& q) {
-  const T f = safeScale(dot4(q, q), q);
+  const Scale<T> f = safeScale(q);
   const Quat<T> s = scaled(q, f);
-  return scaled(conjugate(s), f / dot4(s, s));
+  return scaled(conjugate(s), Scale<T>{f.factor / dot4(s, s), f.exponent});
 }
 
 template <class T> T norm(const Quat<T>& q) { return lengthSafe(dot4(q, q), q.x, q.y, q.z, q.w); }
 
 template <class T> Quat<T> normalize(const Quat<T>& q) {
-  const Quat<T> s = scaled(q, safeScale(dot4(q, q), q));
+  const Quat<T> s = prescaled(q);
   const T n = std::sqrt(dot4(s, s));
   return quatFromXyzw(s.x / n, s.y / n, s.z / n, s.w / n);
 }
 
+template <class T> T safeLength(const Vec3<T>& v) { return length3(v); }
+template <class T> T safeLength(const Quat<T>& q) { return norm(q); }
+template <class T> Vec3<T> normalizeScaled(const Vec3<T>& v) { return normalize3(v); }
+template <class T> Quat<T> normalizeScaled(const Quat<T>& q) { return normalize(q); }
+
 template <class T> Quat<T> fromAxisAngle(const Vec3<T>& axis, T angle) {
   if (axis == Vec3<T>(T(0))) return angle == T(0) ? quatFromXyzw(T(0), T(0), T(0), T(1)) : nanQuat<T>();
-  const Vec3<T> a = scaled(axis, safeScale(dot3(axis, axis), axis));
+  const Vec3<T> a = prescaled(axis);
   const Vec3<T> v = scaled(a, std::sin(T(0.5) * angle) / std::sqrt(dot3(a, a)));
   return quatFromXyzw(v.x, v.y, v.z, std::cos(T(0.5) * angle));
 }
@@ -146,7 +189,7 @@ template <class T> AxisAngle<T> toAxisAngle(const Quat<T>& q) {
 }
 
 template <class T> Mat3<T> toMatrix(const Quat<T>& q) {
-  const Quat<T> s = scaled(q, safeScale(dot4(q, q), q));
+  const Quat<T> s = prescaled(q);
   const T k = T(2) / dot4(s, s);
   const T xx = s.x * s.x, yy = s.y * s.y, zz = s.z * s.z;
   const T xy = s.x * s.y, xz = s.x * s.z, yz = s.y * s.z;
@@ -158,8 +201,39 @@ template <class T> Mat3<T> toMatrix(const Quat<T>& q) {
   return m;
 }
 
+namespace {
+
+// m divided by its RMS column length sqrt(sum m_ij^2 / 3), computed after an exact power-of-two
+// scaling by the largest |element| (so neither 1e300 nor subnormal elements overflow or
+// underflow); m itself when that length is within 4 eps of 1, or zero or not finite.
+template <class T> Mat3<T> unitScale(const Mat3<T>& m) {
+  T big = T(0);
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) big = std::max(big, std::abs(m[c][r]));
+  }
+  if (!(big > T(0)) || !std::isfinite(big)) return m;
+  const int e = std::ilogb(big);
+  Mat3<T> s;
+  T sum = T(0);
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      s[c][r] = std::scalbn(m[c][r], -e);
+      sum += s[c][r] * s[c][r];
+    }
+  }
+  const T rms = std::sqrt(sum / T(3));
+  if (std::abs(std::scalbn(rms, e) - T(1)) <= T(4) * std::numeric_limits<T>::epsilon()) return m;
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) s[c][r] /= rms;
+  }
+  return s;
+}
+
+}  // namespace
+
 // S. W. Shepperd, "Quaternion from rotation matrix", J. Guidance and Control 1(3), 1978.
-template <class T> Quat<T> fromMatrix(const Mat3<T>& m) {
+template <class T> Quat<T> fromMatrix(const Mat3<T>& input) {
+  const Mat3<T> m = unitScale(input);
   const auto r = [&m](int row, int col) { return m[col][row]; };
   const T trace = r(0, 0) + r(1, 1) + r(2, 2);
   Quat<T> q;
@@ -291,7 +365,7 @@ template <class T> Vec3<T> rotateUnit(const Quat<T>& q, const Vec3<T>& p) {
 }
 
 template <class T> Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& p) {
-  const Quat<T> s = scaled(q, safeScale(dot4(q, q), q));
+  const Quat<T> s = prescaled(q);
   const Vec3<T> t = scaled(cross3(vectorPart(s), p), T(2) / dot4(s, s));
   return add3(add3(p, scaled(t, s.w)), cross3(vectorPart(s), t));
 }
@@ -302,7 +376,7 @@ template <class T> Vec3<T> rodriguesRotate(const Vec3<T>& k, T c, T s, T omc, co
 
 template <class T> Vec3<T> rodriguesRotate(const Vec3<T>& axis, T angle, const Vec3<T>& p) {
   if (axis == Vec3<T>(T(0))) return angle == T(0) ? p : nanVec3<T>();
-  const Vec3<T> a = scaled(axis, safeScale(dot3(axis, axis), axis));
+  const Vec3<T> a = prescaled(axis);
   const T n = std::sqrt(dot3(a, a));
   const Vec3<T> k(a.x / n, a.y / n, a.z / n);
   const T h = std::sin(T(0.5) * angle);
@@ -381,6 +455,10 @@ template <class T> T sinc(T x) {
   template Quat<T> inverse<T>(const Quat<T>&);                                                  \
   template T norm<T>(const Quat<T>&);                                                           \
   template Quat<T> normalize<T>(const Quat<T>&);                                                \
+  template T safeLength<T>(const Vec3<T>&);                                                     \
+  template T safeLength<T>(const Quat<T>&);                                                     \
+  template Vec3<T> normalizeScaled<T>(const Vec3<T>&);                                          \
+  template Quat<T> normalizeScaled<T>(const Quat<T>&);                                          \
   template Quat<T> fromAxisAngle<T>(const Vec3<T>&, T);                                         \
   template AxisAngle<T> toAxisAngle<T>(const Quat<T>&);                                         \
   template Mat3<T> toMatrix<T>(const Quat<T>&);                                                 \

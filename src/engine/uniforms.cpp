@@ -54,12 +54,12 @@ RodriguesParams rodriguesParams(const glm::dvec3& axis, double angle, std::strin
     reject(what, "axis has a non-finite component (NaN or Inf)");
   }
   if (!std::isfinite(angle)) reject(what, "angle is not finite");
-  const double length = std::hypot(axis.x, axis.y, axis.z);
-  if (length == 0) {
+  if (axis == glm::dvec3(0.0)) {
     if (angle != 0) reject(what, "axis is zero but the angle is not: the rotation is undefined");
     return {glm::vec3(1, 0, 0), 1.0f, 0.0f, 0.0f};
   }
-  const glm::dvec3 k = axis / length;
+  // Scaled by the largest |component| first: any finite non-zero axis, 1e300 or subnormal.
+  const glm::dvec3 k = ref::normalizeScaled(axis);
   const double h = std::sin(0.5 * angle);
   return {glm::vec3(k), static_cast<float>(std::cos(angle)), static_cast<float>(std::sin(angle)),
           static_cast<float>(2.0 * h * h)};

@@ -77,7 +77,7 @@ inline glm::dvec3 rotateExact(const glm::quat& q, const glm::vec3& p) {
 
 // p rotated by `angle` radians about axis/|axis|: Rodrigues' formula in long double with
 // 1 - cos = 2 sin^2(angle/2).
-inline glm::dvec3 rodriguesExact(const glm::dvec3& axis, double angle, const glm::vec3& p) {
+inline glm::dvec3 rodriguesExact(const glm::dvec3& axis, double angle, const glm::dvec3& p) {
   using detail::Real;
   const Real ax = axis.x, ay = axis.y, az = axis.z;
   const Real n = std::sqrt(ax * ax + ay * ay + az * az);
@@ -90,6 +90,9 @@ inline glm::dvec3 rodriguesExact(const glm::dvec3& axis, double angle, const glm
   glm::dvec3 r;
   for (int i = 0; i < 3; ++i) r[i] = static_cast<double>(v[i] * c + kxv[i] * s + k[i] * kv * omc);
   return r;
+}
+inline glm::dvec3 rodriguesExact(const glm::dvec3& axis, double angle, const glm::vec3& p) {
+  return rodriguesExact(axis, angle, glm::dvec3(p));
 }
 
 namespace detail {
@@ -163,6 +166,51 @@ inline glm::dvec3 interpolatedExact(const glm::dquat& q0, const glm::dvec3& t0,
     out[i] = static_cast<double>(r[i] + ti);
   }
   return out;
+}
+
+// The unit quaternion of `angle` radians about axis/|axis| (any finite non-zero double axis:
+// long double's range holds the square of every double, subnormals included), in long double
+// as (axis/|axis| sin(angle/2), cos(angle/2)), rounded to double.
+inline glm::dquat axisAngleExact(const glm::dvec3& axis, double angle) {
+  using detail::Real;
+  const Real ax = axis.x, ay = axis.y, az = axis.z;
+  const Real n = std::sqrt(ax * ax + ay * ay + az * az);
+  const Real h = Real(angle) / 2, s = std::sin(h) / n;
+  return detail::narrow({ax * s, ay * s, az * s, std::cos(h)});
+}
+
+// |v| in long double (no overflow or underflow for any double v), rounded to double.
+inline double lengthExact(const glm::dvec3& v) {
+  using detail::Real;
+  const Real x = v.x, y = v.y, z = v.z;
+  return static_cast<double>(std::sqrt(x * x + y * y + z * z));
+}
+// v/|v| in long double, rounded to double.
+inline glm::dvec3 normalizedExact(const glm::dvec3& v) {
+  using detail::Real;
+  const Real x = v.x, y = v.y, z = v.z;
+  const Real n = std::sqrt(x * x + y * y + z * z);
+  return glm::dvec3(static_cast<double>(x / n), static_cast<double>(y / n), static_cast<double>(z / n));
+}
+inline double lengthExact(const glm::dquat& q) {
+  const detail::Quat4 w = detail::widen(q);
+  return static_cast<double>(std::sqrt(detail::dot(w, w)));
+}
+
+// M p / rms(M) for a row-major 3x3 M, rms(M) = sqrt(sum M_ij^2 / 3) (the rotation's action when
+// M is a scaled rotation), in long double, rounded to double.
+inline glm::dvec3 scaledMatrixActionExact(const double (&m)[9], const glm::dvec3& p) {
+  using detail::Real;
+  Real sum = 0;
+  for (double e : m) sum += Real(e) * Real(e);
+  const Real rms = std::sqrt(sum / 3);
+  const Real v[3] = {p.x, p.y, p.z};
+  glm::dvec3 r;
+  for (int i = 0; i < 3; ++i) {
+    r[i] = static_cast<double>((Real(m[3 * i]) * v[0] + Real(m[3 * i + 1]) * v[1] +
+                                Real(m[3 * i + 2]) * v[2]) / rms);
+  }
+  return r;
 }
 
 // Hamilton product a * b (b first, then a) in long double, rounded to double.

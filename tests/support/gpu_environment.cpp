@@ -5,6 +5,8 @@
 #include <memory>
 #include <string>
 
+#include "support/engines.hpp"
+
 namespace vkrot::test {
 namespace {
 
@@ -14,11 +16,41 @@ struct State {
   bool validation = false;
   std::mutex mutex;
   std::vector<ValidationMessage> messages;
+  bool usedDevice = false;  // by the running test
 };
 
 State& state() {
   static State s;
   return s;
+}
+
+const char* severityName(ValidationMessage::Severity s) {
+  return s == ValidationMessage::Severity::Error ? "error" : "warning";
+}
+
+// Fails each test for its deviceProblems(). Its OnTestEnd runs before the default printer's
+// (end events reach listeners in reverse order of registration), so the failure is printed
+// with the test and counted in its result.
+class ValidationListener : public ::testing::EmptyTestEventListener {
+ public:
+  void OnTestStart(const ::testing::TestInfo&) override { state().usedDevice = false; }
+  void OnTestEnd(const ::testing::TestInfo&) override {
+    for (const auto& p : GpuEnvironment::deviceProblems()) ADD_FAILURE() << p;
+    state().usedDevice = false;
+  }
+};
+
+// Validation messages outside any test (while the shared engine is made or destroyed): a
+// failure of the whole binary.
+void failForMessages(const char* when) {
+  for (const auto& m : GpuEnvironment::takeMessages()) {
+    ADD_FAILURE() << "validation " << severityName(m.severity) << " " << when << ": " << m.text;
+  }
+}
+
+bool envFlag(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::string(v) != "0";
 }
 
 }  // namespace
@@ -34,14 +66,23 @@ std::vector<ValidationMessage> GpuEnvironment::takeMessages() {
   return std::exchange(state().messages, {});
 }
 
-namespace {
-bool envFlag(const char* name) {
-  const char* v = std::getenv(name);
-  return v && *v && std::string(v) != "0";
+std::vector<std::string> GpuEnvironment::deviceProblems() {
+  std::vector<std::string> problems;
+  for (const auto& m : takeMessages()) {
+    problems.push_back(std::string("validation ") + severityName(m.severity) + ": " + m.text);
+  }
+  if (state().usedDevice && !validationActive()) {
+    problems.push_back(
+        "this test used the Vulkan device without the validation layer's callback (layer not "
+        "installed: Debian package vulkan-validationlayers); its reports cannot be checked");
+  }
+  return problems;
 }
-}  // namespace
+
+bool GpuEnvironment::usedDevice() { return state().usedDevice; }
 
 EngineOptions GpuEnvironment::options() {
+  state().usedDevice = true;
   EngineOptions options;
   options.backend = Backend::Vulkan;
   options.validation = state().validation;
@@ -54,7 +95,9 @@ EngineOptions GpuEnvironment::options() {
 }
 
 std::string GpuEnvironment::paths() {
+  const bool used = state().usedDevice;
   const auto o = options();
+  state().usedDevice = used;
   std::string s = o.forcePlainKernels ? "plain kernels" : "device-tuned kernels";
   s += o.forceStaging ? ", staged" : ", direct";
   s += o.hostImport ? ", host import allowed" : ", no host import";
@@ -72,26 +115,48 @@ void GpuEnvironment::SetUp() {
     s.error = e.what();
     std::printf("[ device   ] none: %s\n", e.what());
   }
+  s.usedDevice = false;
+  failForMessages("while the shared engine was made");
 }
 
-void GpuEnvironment::TearDown() { state().engine.reset(); }
+void GpuEnvironment::TearDown() {
+  state().engine.reset();
+  failForMessages("while the shared engine was destroyed");
+}
 
-Engine* GpuEnvironment::engine() { return state().engine.get(); }
+Engine* GpuEnvironment::engine() {
+  state().usedDevice = true;
+  return state().engine.get();
+}
 const std::string& GpuEnvironment::setupError() { return state().error; }
-bool GpuEnvironment::validationActive() { return state().validation; }
+bool GpuEnvironment::validationActive() { return state().validation && state().engine; }
 
 void GpuTest::SetUp() {
   ASSERT_NE(GpuEnvironment::engine(), nullptr)
       << "no Vulkan device to run on: " << GpuEnvironment::setupError();
-  GpuEnvironment::takeMessages();
 }
 
-void GpuTest::TearDown() {
-  for (const auto& m : GpuEnvironment::takeMessages()) {
-    ADD_FAILURE() << "validation "
-                  << (m.severity == ValidationMessage::Severity::Error ? "error" : "warning")
-                  << ": " << m.text;
+Engine* engineFor(Backend backend) {
+  switch (backend) {
+    case Backend::Vulkan: return GpuEnvironment::engine();
+    case Backend::CpuFast: return &cpuFastEngine();
+    case Backend::Cpu: return &cpuEngine();
+    default: return nullptr;
   }
+}
+
+std::string backendName(const ::testing::TestParamInfo<Backend>& info) {
+  switch (info.param) {
+    case Backend::Vulkan: return "Vulkan";
+    case Backend::CpuFast: return "CpuFast";
+    case Backend::Cpu: return "Cpu";
+    default: return "Other";
+  }
+}
+
+void BackendTest::SetUp() {
+  ASSERT_NE(engineFor(GetParam()), nullptr)
+      << "no Vulkan device to run on: " << GpuEnvironment::setupError();
 }
 
 }  // namespace vkrot::test
@@ -99,5 +164,6 @@ void GpuTest::TearDown() {
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   ::testing::AddGlobalTestEnvironment(new vkrot::test::GpuEnvironment);
+  ::testing::UnitTest::GetInstance()->listeners().Append(new vkrot::test::ValidationListener);
   return RUN_ALL_TESTS();
 }

@@ -37,7 +37,19 @@ template <class T> Quat<T> inverse(const Quat<T>& q);
 // |q|, without overflow or underflow.
 template <class T> T norm(const Quat<T>& q);
 // q/|q|, scale-safe (quat_normalize in quat.glsl); zero or non-finite q -> NaN components.
+// double: exact for every finite non-zero q, 1e-300..1e300 and subnormals included (scaled by a
+// power of two near the largest |component| before squaring). float: quat_safe_scale's 1/max,
+// so a subnormal float q gives NaN as on a device that flushes subnormals.
 template <class T> Quat<T> normalize(const Quat<T>& q);
+
+// Lengths and normalisation that never overflow or underflow: scaled by the largest |component|
+// first (in double by an exact power of two, so subnormal inputs are fine), for any code that
+// normalises a user's vector or quaternion. safeLength: 0 for zero, Inf for an infinite
+// component, NaN for a NaN one. normalizeScaled: zero or non-finite input -> NaN components.
+template <class T> T safeLength(const Vec3<T>& v);
+template <class T> T safeLength(const Quat<T>& q);  // == norm(q)
+template <class T> Vec3<T> normalizeScaled(const Vec3<T>& v);
+template <class T> Quat<T> normalizeScaled(const Quat<T>& q);  // == normalize(q)
 
 // Rotation of `angle` radians about `axis` (any non-zero length). Zero axis: identity when
 // angle == 0, NaN otherwise.
@@ -53,7 +65,9 @@ template <class T> AxisAngle<T> toAxisAngle(const Quat<T>& q);
 template <class T> Mat3<T> toMatrix(const Quat<T>& q);
 // Unit quaternion of a rotation matrix (Shepperd's method: pivot on the largest of the trace
 // and the diagonal, so it is accurate for every angle), with w >= 0. For a matrix that is only
-// nearly orthonormal the result is the normalised quaternion of its nearest reading.
+// nearly orthonormal the result is the normalised quaternion of its nearest reading. A uniform
+// positive scale c R (any c a float or double can hold, subnormal included) gives R's
+// quaternion: the matrix is divided by its RMS column length first.
 template <class T> Quat<T> fromMatrix(const Mat3<T>& m);
 
 // An Euler-angle convention: three axes (0 = x, 1 = y, 2 = z), each differing from the next, and
