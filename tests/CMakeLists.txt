@@ -71,3 +71,7 @@ vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
 # Axes, quaternions and matrices from 1e-300 to 1e300 and subnormal: the reference, Pose and the
 # Engine's uniforms against the long-double oracle, and the Engine on every backend.
 vkrot_add_test(magnitudes_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES magnitudes_test.cpp)
+
+# The test harness: validation messages fail the test they arrive in, whatever its fixture does,
+# and a device test without the validation layer fails (probe tests run in a child process).
+vkrot_add_test(harness_test LIBS vkrot_gpu_test_support SOURCES harness_test.cpp)

@@ -20,9 +20,11 @@
 
 #include "io/ply.hpp"
 #include "pointcloud/job.hpp"
+#include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/io_helpers.hpp"
 #include "support/ply_files.hpp"
+#include "support/temp_dir.hpp"
 #include "vkrot/error.hpp"
 
 namespace {
@@ -39,17 +41,8 @@ using vkrot::pointcloud::RigidSpec;
 using vkrot::test::PlyElem;
 using vkrot::test::PlyFile;
 using vkrot::test::readAll;
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+using vkrot::test::readFile;
+using vkrot::test::writeFile;
 
 // A cloud with normals, colours and faces, as the tests' PLY writer builds it.
 PlyFile cloud(const std::string& format, std::size_t n, unsigned seed, double offset = 0,
@@ -76,19 +69,15 @@ PlyFile cloud(const std::string& format, std::size_t n, unsigned seed, double of
   return f;
 }
 
+// GpuTest's SetUp fails a test when there is no device; the validation checks are the
+// environment's listener's (tests/support/gpu_environment.hpp), whatever a fixture overrides.
 class PointcloudJob : public vkrot::test::GpuTest {
  protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "vkrot-pointcloud-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::vector<std::string> files() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    for (const auto& e : fs::directory_iterator(dir_.dir())) names.push_back(e.path().filename());
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -103,16 +92,9 @@ class PointcloudJob : public vkrot::test::GpuTest {
     return readFile(path("out.ply"));
   }
 
-  Engine& cpu() {
-    static Engine engine = [] {
-      vkrot::EngineOptions options;
-      options.backend = vkrot::Backend::Cpu;
-      return Engine(options);
-    }();
-    return engine;
-  }
+  Engine& cpu() { return vkrot::test::cpuEngine(); }
 
-  fs::path dir_;
+  vkrot::test::TempDir dir_{"vkrot-pointcloud"};
 };
 
 RigidSpec someRotation() {
