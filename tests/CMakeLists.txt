@@ -15,19 +15,22 @@ endfunction()
 vkrot_add_test(reference_test LIBS vkrot_reference GTest::gtest_main
   SOURCES reference_test.cpp)
 
-# Every kernel on the Vulkan device against the CPU reference and double precision.
+# Every kernel on every backend (Vulkan, CpuFast, Cpu) against the CPU reference and the
+# long-double oracle: one suite, value-parameterised by backend.
 add_library(vkrot_gpu_test_support STATIC support/gpu_environment.cpp)
 target_include_directories(vkrot_gpu_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(vkrot_gpu_test_support PUBLIC vkrot GTest::gtest PRIVATE vkrot_warnings)
-vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES kernels_test.cpp)
-# The same kernel tests again on the other device paths (tests/support/gpu_environment.hpp): the
+vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support vkrot_gpu
+  SOURCES kernels_test.cpp kernels_quat_test.cpp)
+# Its Vulkan instances again on the other device paths (tests/support/gpu_environment.hpp): the
 # plain kernels where the device has tuned ones, and the staged (discrete-GPU) path, the latter
 # under synchronization validation.
 set(vkrot_syncval "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT")
-gtest_discover_tests(kernels_test TEST_PREFIX "plain." DISCOVERY_TIMEOUT 120
-  PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_PLAIN_KERNELS=1")
-gtest_discover_tests(kernels_test TEST_PREFIX "staged." DISCOVERY_TIMEOUT 120
-  PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1;${vkrot_syncval}")
+set(vkrot_vulkan_kernels "*/Vulkan*:KernelVariants.*")
+gtest_discover_tests(kernels_test TEST_PREFIX "plain." TEST_FILTER "${vkrot_vulkan_kernels}"
+  DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_PLAIN_KERNELS=1")
+gtest_discover_tests(kernels_test TEST_PREFIX "staged." TEST_FILTER "${vkrot_vulkan_kernels}"
+  DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1;${vkrot_syncval}")
 
 # The device paths (kernel variants, host import, staging, descriptor reuse, pipeline cache),
 # under synchronization validation.
@@ -45,8 +48,8 @@ vkrot_add_test(transforms_test LIBS vkrot_gpu_test_support SOURCES transforms_te
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 
-# The CPU fast path (no Vulkan device needed): every kernel against the float and double
-# references, thread counts, forced SIMD targets, and how Backend::Auto chooses.
+# The CPU fast path (no Vulkan device needed): the same bits for every thread count, element
+# position and forced SIMD target, and how Backend::Auto chooses (its accuracy: kernels_test).
 vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_test.cpp)
 
 # The vkrot tool's text formats, flag values, whole-file input and row output (no Vulkan).
