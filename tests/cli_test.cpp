@@ -34,6 +34,7 @@
 #include "support/io_helpers.hpp"
 #include "support/ply_files.hpp"
 #include "support/ply_shapes.hpp"
+#include "support/temp_dir.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference.hpp"
 
@@ -46,6 +47,9 @@ using ::testing::Not;
 using ::testing::StartsWith;
 namespace fs = std::filesystem;
 using vkrot::ref::SlerpPath;
+using vkrot::test::readFile;
+using vkrot::test::TempDir;
+using vkrot::test::writeFile;
 
 constexpr double kRotateTolerance = 8 * FLT_EPSILON;  // times |p|
 constexpr double kSlerpAngleTolerance = 4e-7;         // radians
@@ -64,23 +68,6 @@ struct RunOptions {
   // RLIMIT_FSIZE for the tool (SIGXFSZ ignored, so a write past it fails with EFBIG).
   std::optional<rlim_t> fileSizeLimit;
 };
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
-
-fs::path makeTempDir(const char* what) {
-  std::string pattern = (fs::temp_directory_path() / (std::string(what) + "-XXXXXX")).string();
-  if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-  return pattern;
-}
 
 // Runs the vkrot binary with `args` in directory `cwd`; stdout and stderr are captured in
 // `captureDir`. Fails the test if it runs longer than 20 s (then kills it).
@@ -226,26 +213,17 @@ void expectRotated(const std::string& output, const std::vector<glm::vec3>& poin
 
 auto quatReference(double w, double x, double y, double z) {
   const auto q = vkrot::ref::quatFromWxyz<double>(w, x, y, z);
-  return [q](const glm::dvec3& p) { return vkrot::ref::rotate(q, p); };
+  return [q](const glm::dvec3& p) { return vkrot::test::rigidExact(q, glm::dvec3(0.0), p); };
 }
 
 auto axisAngleReference(glm::dvec3 axis, double radians) {
-  return [=](const glm::dvec3& p) { return vkrot::ref::rodriguesRotate(axis, radians, p); };
+  return [=](const glm::dvec3& p) { return vkrot::test::rodriguesExact(axis, radians, p); };
 }
 
 constexpr double kDeg = std::numbers::pi / 180;
 
 class Cli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    work_ = makeTempDir("vkrot-cli");
-    capture_ = makeTempDir("vkrot-cli-capture");
-  }
-  void TearDown() override {
-    fs::remove_all(work_);
-    fs::remove_all(capture_);
-  }
-
   Result run(const std::vector<std::string>& args, const RunOptions& options = {}) {
     return runVkrot(args, work_, capture_, options);
   }
@@ -263,7 +241,8 @@ class Cli : public ::testing::Test {
     return names;
   }
 
-  fs::path work_, capture_;
+  TempDir workDir_{"vkrot-cli"}, captureDir_{"vkrot-cli-capture"};
+  fs::path work_ = workDir_.dir(), capture_ = captureDir_.dir();
 };
 
 // ---- rotate
@@ -449,7 +428,7 @@ void expectSlerp(const std::string& output, const std::vector<glm::dquat>& expec
 std::vector<glm::dquat> slerpReference(const glm::dquat& q0, const glm::dquat& q1,
                                        const std::vector<double>& ts, SlerpPath path) {
   std::vector<glm::dquat> out;
-  for (double t : ts) out.push_back(vkrot::ref::slerp(q0, q1, t, path));
+  for (double t : ts) out.push_back(vkrot::test::slerpExact(q0, q1, t, path == SlerpPath::Shortest));
   return out;
 }
 
@@ -499,9 +478,9 @@ TEST_F(cliSlerp, ElementWiseFromAFile) {
     for (float& x : v) x = u(rng);
     v[8] = u(rng) * 1.5f + 0.5f;  // t in [-1, 2]
     for (int c = 0; c < 9; ++c) text += formatFloat(v[c]) + (c == 8 ? "\n" : c % 2 ? "," : " ");
-    expected.push_back(vkrot::ref::slerp(vkrot::ref::quatFromWxyz<double>(v[0], v[1], v[2], v[3]),
-                                         vkrot::ref::quatFromWxyz<double>(v[4], v[5], v[6], v[7]),
-                                         double(v[8])));
+    expected.push_back(vkrot::test::slerpExact(vkrot::ref::quatFromWxyz<double>(v[0], v[1], v[2], v[3]),
+                                               vkrot::ref::quatFromWxyz<double>(v[4], v[5], v[6], v[7]),
+                                               double(v[8]), true));
   }
   const std::string in = file("pairs.txt", text);
   const auto r = run({"slerp", in, "-o", "out.txt", "--check"});
@@ -518,8 +497,8 @@ TEST_F(cliSlerp, ElementWiseFromStdinScalarLast) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto id = vkrot::ref::quatFromXyzw<double>(0, 0, 0, 1);
   const std::vector<glm::dquat> expected = {
-      vkrot::ref::slerp(id, vkrot::ref::quatFromXyzw<double>(0, 0, 0.70710678f, 0.70710678f), 0.5),
-      vkrot::ref::slerp(id, vkrot::ref::quatFromXyzw<double>(0, 3, 0, 0), 0.25)};
+      vkrot::test::slerpExact(id, vkrot::ref::quatFromXyzw<double>(0, 0, 0.70710678f, 0.70710678f), 0.5, true),
+      vkrot::test::slerpExact(id, vkrot::ref::quatFromXyzw<double>(0, 3, 0, 0), 0.25, true)};
   // --xyzw also writes x y z w.
   const auto rows = numbersByLine(r.out);
   ASSERT_EQ(rows.size(), 2u);
@@ -775,14 +754,14 @@ TEST_F(cliErrors, HugeCoordinatesThatOverflowAreRejected) {
 using cliFiles = Cli;
 
 // The numbers of each output line as points, within 8 eps |p| + float output rounding of
-// pose.apply(p) computed in double.
+// R p + t of the pose in long double (the oracle of tests/support/double_reference.hpp).
 void expectPose(const std::string& output, const std::vector<glm::vec3>& points,
                 const vkrot::Pose& pose) {
   const auto rows = numbersByLine(output);
   ASSERT_EQ(rows.size(), points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     ASSERT_EQ(rows[i].size(), 3u);
-    const glm::dvec3 want = pose.apply(glm::dvec3(points[i]));
+    const glm::dvec3 want = vkrot::test::rigidExact(pose.rotation, pose.translation, glm::dvec3(points[i]));
     const double bound = 9 * FLT_EPSILON * glm::length(glm::dvec3(points[i])) +
                          2 * FLT_EPSILON * (glm::length(pose.translation) + glm::length(want));
     EXPECT_LE(glm::length(glm::dvec3(rows[i][0], rows[i][1], rows[i][2]) - want), bound)

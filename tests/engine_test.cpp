@@ -11,7 +11,9 @@
 
 #include "gpu/context.hpp"
 #include "gpu/vk_error.hpp"
+#include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
+#include "support/scoped_env.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
 
@@ -19,22 +21,6 @@ namespace vkrot::test {
 namespace {
 
 using ::testing::HasSubstr;
-
-glm::quat q(float w, float x, float y, float z) { return ref::quatFromWxyz(w, x, y, z); }
-
-// Sets an environment variable for the lifetime of the object.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    value ? setenv(name, value, 1) : unsetenv(name);
-  }
-  ~ScopedEnv() { old_ ? setenv(name_, old_->c_str(), 1) : unsetenv(name_); }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
 
 // Expects fn to throw vkrot::Error of `kind` whose message contains `text`.
 template <class Fn>
@@ -255,29 +241,7 @@ TEST_F(ChunkTest, WorkgroupSizeIsASpecializationConstant) {
 
 // ------------------------------------------------------------------ arguments
 
-class ArgumentTest : public ::testing::TestWithParam<Backend> {
- protected:
-  void SetUp() override {
-    if (GetParam() == Backend::Vulkan) {
-      ASSERT_NE(GpuEnvironment::engine(), nullptr) << GpuEnvironment::setupError();
-    }
-    GpuEnvironment::takeMessages();
-  }
-  void TearDown() override {
-    for (const auto& m : GpuEnvironment::takeMessages()) ADD_FAILURE() << "validation: " << m.text;
-  }
-  Engine& engine() {
-    if (GetParam() == Backend::Vulkan) return *GpuEnvironment::engine();
-    auto make = [](Backend b) {
-      EngineOptions o;
-      o.backend = b;
-      return Engine(o);
-    };
-    static Engine cpu = make(Backend::Cpu);
-    static Engine cpuFast = make(Backend::CpuFast);
-    return GetParam() == Backend::Cpu ? cpu : cpuFast;
-  }
-};
+class ArgumentTest : public BackendTest {};
 
 INSTANTIATE_TEST_SUITE_P(Backends, ArgumentTest,
                          ::testing::Values(Backend::Vulkan, Backend::Cpu, Backend::CpuFast),

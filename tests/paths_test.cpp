@@ -22,7 +22,9 @@
 #include "engine/engine_access.hpp"
 #include "gpu/pipeline_cache.hpp"
 #include "gpu/vk_error.hpp"
+#include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
+#include "support/temp_dir.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
 
@@ -32,7 +34,6 @@ namespace {
 using ::testing::EndsWith;
 using ::testing::HasSubstr;
 
-glm::quat q(float w, float x, float y, float z) { return ref::quatFromWxyz(w, x, y, z); }
 
 const gpu::CallInfo& lastCall(Engine& e) { return EngineAccess::runtime(e)->lastCall(); }
 
@@ -373,17 +374,7 @@ TEST_F(DescriptorTest, RepeatedCallsWriteNoDescriptorSets) {
 
 class PipelineCacheTest : public GpuTest {
  protected:
-  void SetUp() override {
-    GpuTest::SetUp();
-    char pattern[] = "/tmp/vkrot-cache-test-XXXXXX";
-    ASSERT_NE(mkdtemp(pattern), nullptr);
-    dir_ = pattern;
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    std::filesystem::remove_all(dir_, ignored);
-    GpuTest::TearDown();
-  }
+
   EngineOptions cached() {
     return with([&](EngineOptions& o) { o.pipelineCacheDir = dir_ + "/nested"; });
   }
@@ -396,7 +387,8 @@ class PipelineCacheTest : public GpuTest {
     if (!c.empty()) std::memcpy(b.data(), c.data(), c.size());
     return b;
   }
-  std::string dir_;
+  TempDir cacheDir_{"vkrot-cache-test"};
+  std::string dir_ = cacheDir_.string();
 };
 
 TEST_F(PipelineCacheTest, SecondEngineFindsTheFileTheFirstWrote) {

@@ -20,6 +20,7 @@
 
 #include "io/ply.hpp"
 #include "pointcloud/job.hpp"
+#include "support/double_reference.hpp"
 #include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/io_helpers.hpp"
@@ -104,12 +105,18 @@ RigidSpec someRotation() {
   return spec;
 }
 
-// Each output position within 8 eps |p| + eps |t| (plus output rounding) of pose.apply(p).
+// R p + t of `pose` by the long-double oracle (tests/support/double_reference.hpp), not by
+// Pose::apply, so a fault shared by Pose and the engine still shows.
+glm::dvec3 exactApply(const Pose& pose, const glm::dvec3& p) {
+  return vkrot::test::rigidExact(pose.rotation, pose.translation, p);
+}
+
+// Each output position within 8 eps |p| + eps |t| (plus output rounding) of the exact R p + t.
 void expectTransformed(const std::vector<glm::dvec3>& in, const std::vector<glm::dvec3>& out,
                        const Pose& pose, double slack = 1) {
   ASSERT_EQ(in.size(), out.size());
   for (std::size_t i = 0; i < in.size(); ++i) {
-    const glm::dvec3 want = pose.apply(in[i]);
+    const glm::dvec3 want = exactApply(pose, in[i]);
     const double bound = slack * ((8 + 1) * FLT_EPSILON * glm::length(in[i]) +
                                   2 * FLT_EPSILON * (glm::length(pose.translation) + glm::length(want)));
     ASSERT_LE(glm::length(out[i] - want), bound) << "point " << i;
@@ -182,7 +189,8 @@ TEST_F(PointcloudJob, NormalsAreRotatedNotTranslatedAndKeepUnitLength) {
   const auto out = readAll(runJob(gpu(), text, job));
   const Pose pose = someRotation().resolve();
   for (std::size_t i = 0; i < in.normals.size(); ++i) {
-    EXPECT_LE(glm::length(out.normals[i] - pose.rotate(in.normals[i])), 10 * FLT_EPSILON);
+    const glm::dvec3 normal = vkrot::test::rigidExact(pose.rotation, glm::dvec3(0.0), in.normals[i]);
+    EXPECT_LE(glm::length(out.normals[i] - normal), 10 * FLT_EPSILON);
     EXPECT_NEAR(glm::length(out.normals[i]), 1.0, 4 * FLT_EPSILON);
   }
 }
@@ -203,7 +211,7 @@ TEST_F(PointcloudJob, DoublePositionsFarFromTheOriginKeepSubMillimetre) {
     const Pose pose = spec.resolve();
     double worst = 0;
     for (std::size_t i = 0; i < in.positions.size(); ++i) {
-      worst = std::max(worst, glm::length(out.positions[i] - pose.apply(in.positions[i])));
+      worst = std::max(worst, glm::length(out.positions[i] - exactApply(pose, in.positions[i])));
     }
     RecordProperty(engine == &cpu() ? "max_error_m_cpu" : "max_error_m_gpu", std::to_string(worst));
     EXPECT_LE(worst, 1e-4) << "metres";  // ~8 eps * 87 m (the chunk's extent) ~ 4e-5
@@ -232,8 +240,8 @@ TEST_F(PointcloudJob, DeskewMatchesTheCpuReferenceAndDouble) {
     for (std::size_t i = 0; i < in.positions.size(); ++i) {
       const double t = static_cast<float>(static_cast<float>(i) / 1500.0f);
       const auto tau = static_cast<double>(static_cast<float>(t / t1));
-      const Pose pose = vkrot::interpolate(start, end, tau);
-      const glm::dvec3 want = pose.apply(in.positions[i]);
+      const glm::dvec3 want = vkrot::test::interpolatedExact(
+          start.rotation, start.translation, end.rotation, end.translation, tau, in.positions[i]);
       const double r = glm::length(in.positions[i] - glm::dvec3(offset, -offset, 0)) + 90;
       // engine.hpp's de-skew bound on the float part r (at most the chunk's extent).
       const double bound = (8e-7 + 9 * FLT_EPSILON) * r + 4 * FLT_EPSILON * 3;
@@ -241,7 +249,9 @@ TEST_F(PointcloudJob, DeskewMatchesTheCpuReferenceAndDouble) {
       ASSERT_LE(glm::length(gpuOut.positions[i] - want), bound) << "point " << i;
       ASSERT_LE(glm::length(cpuOut.positions[i] - want), bound) << "point " << i;
       ASSERT_LE(glm::length(gpuOut.positions[i] - cpuOut.positions[i]), bound) << "point " << i;
-      EXPECT_LE(glm::length(gpuOut.normals[i] - pose.rotate(in.normals[i])), 2e-6);
+      const glm::dvec3 normal = vkrot::test::interpolatedExact(
+          start.rotation, start.translation, end.rotation, end.translation, tau, in.normals[i], true);
+      EXPECT_LE(glm::length(gpuOut.normals[i] - normal), 2e-6);
     }
     RecordProperty(offset == 0 ? "deskew_max_error_origin" : "deskew_max_error_4e6",
                    std::to_string(worst));
@@ -461,7 +471,7 @@ TEST_F(PointcloudJob, XyzDoublesFarFromTheOriginBecomeDoublePly) {
   const Pose pose = spec.resolve();
   double worst = 0;
   for (std::size_t i = 0; i < got.size(); ++i) {
-    worst = std::max(worst, glm::length(got[i] - pose.apply(in.points[i])));
+    worst = std::max(worst, glm::length(got[i] - exactApply(pose, in.points[i])));
   }
   RecordProperty("max_error_m", std::to_string(worst));
   EXPECT_LE(worst, 1e-4) << "metres";  // ~8 eps * 87 m (a run's extent), as for double PLY

@@ -29,6 +29,7 @@
 
 #include "support/checks.hpp"
 #include "support/double_reference.hpp"
+#include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
@@ -42,15 +43,6 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr double kPi = std::numbers::pi;
 constexpr double kSlerpRotation = 2 * kSlerpAngleBound;  // 3-D rotation angle of the slerp bound
-
-Engine& cpuEngine() {
-  static Engine engine = [] {
-    EngineOptions options;
-    options.backend = Backend::Cpu;
-    return Engine(options);
-  }();
-  return engine;
-}
 
 // Three threads, so that the 2^20-point batches are split unevenly between them.
 Engine& fastEngine() {
