@@ -77,4 +77,8 @@ vkrot_add_test(magnitudes_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES mag
 
 # The test harness: validation messages fail the test they arrive in, whatever its fixture does,
 # and a device test without the validation layer fails (probe tests run in a child process).
-vkrot_add_test(harness_test LIBS vkrot_gpu_test_support SOURCES harness_test.cpp)
+# The probes (DISABLED_*) are run only by those tests, in a child, so ctest does not list them.
+add_executable(harness_test harness_test.cpp)
+target_include_directories(harness_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(harness_test PRIVATE vkrot_gpu_test_support vkrot_warnings GTest::gtest GTest::gmock)
+gtest_discover_tests(harness_test TEST_FILTER "Harness.*" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)

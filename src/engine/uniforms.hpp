@@ -12,8 +12,10 @@
 
 namespace vkrot::engine {
 
-// q/|q| computed in double, rounded to float. Error(InvalidArgument) for a zero or non-finite q,
-// naming `what` (e.g. "rotate: the quaternion").
+// q/|q| computed in double, rounded to float. Every normalisation here scales by the largest
+// |component| first (ref::normalize, ref::normalizeScaled), so any finite non-zero input, float
+// subnormals and double 1e-300..1e300 included, gives its direction's rotation.
+// Error(InvalidArgument) for a zero or non-finite q, naming `what` (e.g. "rotate: the quaternion").
 glm::quat unitQuaternion(const glm::quat& q, std::string_view what);
 
 // Rodrigues parameters: unit axis k, cos, sin and 1 - cos = 2 sin^2(angle/2), all in double.
