@@ -42,7 +42,7 @@ TEST_F(Output, UncommittedOutputLeavesTheTargetUntouched) {
   {
     OutputFile out(target);
     put(out, std::string(3 << 20, 'y'));  // the temporary file grows
-    EXPECT_EQ(fileCount(), 2u);
+    EXPECT_EQ(fileCount(), out.unnamed() ? 1u : 2u);  // an O_TMPFILE file has no name
   }
   EXPECT_EQ(contents(target), "keep\n");
   EXPECT_EQ(fileCount(), 1u);

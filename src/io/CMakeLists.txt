@@ -15,6 +15,7 @@ add_library(vkrot_io STATIC
   ply_writer.cpp
   point_stream.cpp
   scalar_type.cpp
+  signal_cleanup.cpp
   temp_file.cpp
   text_util.cpp
   xyz.cpp

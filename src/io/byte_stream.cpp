@@ -40,7 +40,7 @@ FileSource::FileSource(const std::filesystem::path& path) {
     name_ = "<stdin>";
   } else {
     name_ = path.string();
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    do fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC); while (fd_ < 0 && errno == EINTR);
     if (fd_ < 0) throwErrno("cannot open for reading", name_);
     owned_ = true;
   }
@@ -89,7 +89,8 @@ FileSink::FileSink(const std::filesystem::path& path) {
     return;
   }
   name_ = path.string();
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  do fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  while (fd_ < 0 && errno == EINTR);
   if (fd_ < 0) throwErrno("cannot open for writing", name_);
   owned_ = true;
 }

@@ -7,18 +7,25 @@
 #include <string>
 
 #include "io/byte_stream.hpp"
+#include "io/signal_cleanup.hpp"
 
 namespace vkrot::io {
 
-// Output that appears complete or not at all. To a file: written to a temporary file in the
-// target's directory (".NAME.tmp-XXXXXX", with the target's mode) and renamed over the target by
-// commit(); if commit() is never reached, the destructor removes the temporary file and the
-// target is untouched. A target that exists and is not a regular file (a terminal, /dev/null, a
-// pipe) is written directly. Standard output ("-" or empty: isStdStream) streams: bytes go out as
-// they are handed over, unbuffered (callers buffer), so after an error some output may already
-// have been written (startedStreaming() says so); a caller that must write all or nothing there
+// Output that appears complete or not at all. To a file: written to an unnamed file in the
+// target's directory (O_TMPFILE), which commit() flushes to disk (fsync) and links in place of
+// the target; until then nothing is visible, and nothing is left if the process ends early, even
+// by SIGKILL. Where the file system has no O_TMPFILE, to a named temporary file beside the
+// target (".NAME.tmp-XXXXXX"), renamed over it by commit() and removed by the destructor, or by
+// a terminating signal (detail::RemoveOnSignal). Either way the file gets the target's mode (or
+// what a plain open would give), an existing target is replaced at once (rename) and is
+// untouched if commit() is never reached, and a symbolic link is followed (what it points to is
+// replaced). A target that exists and is not a regular file (a terminal, /dev/null, a pipe) is
+// written directly. Standard output ("-" or empty: isStdStream) streams: bytes go out as they
+// are handed over, unbuffered (callers buffer), so after an error some output may already have
+// been written (startedStreaming() says so); a caller that must write all or nothing there
 // creates the OutputFile only once everything has been computed.
-// Errors throw Error(Kind::Io) naming the file and the OS reason.
+// System calls interrupted by a signal (EINTR) are retried. Errors throw Error(Kind::Io) naming
+// the file and the OS reason.
 class OutputFile final : public ByteSink {
  public:
   explicit OutputFile(const std::string& path);
@@ -27,21 +34,32 @@ class OutputFile final : public ByteSink {
   OutputFile& operator=(const OutputFile&) = delete;
 
   void write(const std::byte* data, std::size_t size) override;
-  // Closes and (for a file) renames the temporary file over the target.
+  // Makes the file the target: flushes it to disk, links or renames it into place, closes it.
   void commit();
 
   // "<stdout>" or the path as given.
   const std::string& name() const { return name_; }
   std::uint64_t bytesWritten() const { return written_; }
   // Whether bytes already went somewhere they cannot be taken back from (stdout, a pipe).
-  bool startedStreaming() const { return temp_.empty() && written_ > 0; }
+  bool startedStreaming() const { return !replacing_ && written_ > 0; }
+  // Whether the output is an unnamed (O_TMPFILE) file until commit(), for tests.
+  bool unnamed() const { return unnamed_; }
 
  private:
   [[noreturn]] void fail(const std::string& what, int err);
+  void openNamedTemp(const std::string& dir, const std::string& base);
+  void linkUnnamed();
 
   std::string name_;
-  std::string target_;  // file to rename over; empty when writing in place
-  std::string temp_;    // temporary file, while it exists
+  std::string target_;  // the file to create or replace; empty when writing in place
+  std::string dir_;     // target_'s directory and file name
+  std::string base_;
+  bool replacing_ = false;      // a temporary file becomes target_ on commit()
+  bool committed_ = false;
+  bool targetExisted_ = false;  // at construction
+  bool unnamed_ = false;        // the temporary file is an O_TMPFILE one
+  std::string temp_;            // the named temporary file, while it exists
+  detail::RemoveOnSignal tempGuard_;
   int fd_ = -1;
   bool ownsFd_ = false;
   std::uint64_t written_ = 0;
