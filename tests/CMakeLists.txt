@@ -67,3 +67,7 @@ vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
 # encoding, byte-exact passthrough, normals, far-from-origin doubles, de-skew, chunk boundaries.
 vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
   SOURCES pointcloud_test.cpp)
+
+# Fault injection: signals, failing file operations (an LD_PRELOAD shim) and failing Vulkan
+# calls (a test-only layer); see tests/fault/.
+add_subdirectory(fault)

@@ -31,7 +31,7 @@ std::string inputName(std::string_view path) {
 Input::Input(const std::string& path) : name_(inputName(path)) {
   int fd = STDIN_FILENO;
   if (!io::isStdStream(path)) {
-    fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    do fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC); while (fd < 0 && errno == EINTR);
     if (fd < 0) ioError("cannot read", name_, errno);
   }
   struct Closer {

@@ -1,0 +1,30 @@
+# Fault injection (issue: nothing left behind, every failure path exercised). Each test here
+# runs small jobs, a few thousand points, so that the whole group stays within a minute or two.
+enable_language(C)
+
+# file_faults: the LD_PRELOAD shim that fails the k-th file operation of a job. Never built with
+# the sanitizers itself: it is preloaded behind their runtime (child_process.hpp).
+add_library(vkrot_file_faults SHARED file_faults.c)
+set_target_properties(vkrot_file_faults PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden)
+target_compile_options(vkrot_file_faults PRIVATE -fno-sanitize=all)
+target_link_options(vkrot_file_faults PRIVATE -fno-sanitize=all)
+target_link_libraries(vkrot_file_faults PRIVATE vkrot_warnings)
+
+# vkrot_fault_test(<name> SOURCES <files...> [LIBS <libs...>]): a GoogleTest binary whose tests
+# are registered as fault.<test>, each bounded to 120 s.
+function(vkrot_fault_test name)
+  cmake_parse_arguments(arg "" "" "LIBS;SOURCES" ${ARGN})
+  add_executable(${name} ${arg_SOURCES})
+  target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+  target_link_libraries(${name} PRIVATE ${arg_LIBS} vkrot_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>"
+    VKROT_FILE_FAULTS_PATH="$<TARGET_FILE:vkrot_file_faults>")
+  add_dependencies(${name} vkrot_cli vkrot_file_faults)
+  gtest_discover_tests(${name} TEST_PREFIX "fault." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
+endfunction()
+
+# Signals during `vkrot rotate -o`: no temporary file left, the old target untouched.
+vkrot_fault_test(signal_test SOURCES signal_test.cpp)
+# Every open/read/write/fsync/mmap/link/rename of small jobs failed in turn.
+vkrot_fault_test(file_fault_test SOURCES file_fault_test.cpp)
+
