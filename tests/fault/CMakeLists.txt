@@ -28,3 +28,33 @@ vkrot_fault_test(signal_test SOURCES signal_test.cpp)
 # Every open/read/write/fsync/mmap/link/rename of small jobs failed in turn.
 vkrot_fault_test(file_fault_test SOURCES file_fault_test.cpp)
 
+# VK_LAYER_VKROT_fault: the test-only Vulkan layer that fails the k-th call of a kind, and its
+# manifest, generated into the build tree only (found through VK_ADD_LAYER_PATH).
+add_library(vkrot_vk_fault_layer SHARED vk_fault_layer.cpp)
+set_target_properties(vkrot_vk_fault_layer PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden)
+target_link_libraries(vkrot_vk_fault_layer PRIVATE Vulkan::Headers vkrot_warnings)
+set(vkrot_layer_dir "${CMAKE_CURRENT_BINARY_DIR}/vk_layer")
+file(GENERATE OUTPUT "${vkrot_layer_dir}/VkLayer_vkrot_fault.json" CONTENT [=[
+{
+  "file_format_version": "1.1.2",
+  "layer": {
+    "name": "VK_LAYER_VKROT_fault",
+    "type": "GLOBAL",
+    "library_path": "$<TARGET_FILE:vkrot_vk_fault_layer>",
+    "api_version": "1.3.239",
+    "implementation_version": "1",
+    "description": "vkrot tests: fails the k-th Vulkan call of a kind"
+  }
+}
+]=])
+
+add_executable(vk_fault_test vk_fault_test.cpp)
+target_include_directories(vk_fault_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+target_link_libraries(vk_fault_test PRIVATE vkrot vkrot_warnings GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+target_compile_definitions(vk_fault_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>"
+  VKROT_VK_FAULT_LAYER_PATH="$<TARGET_FILE:vkrot_vk_fault_layer>"
+  VKROT_VK_FAULT_LAYER_DIR="${vkrot_layer_dir}")
+add_dependencies(vk_fault_test vkrot_cli vkrot_vk_fault_layer)
+# The test sets VK_ADD_LAYER_PATH and VK_INSTANCE_LAYERS itself (gtest_discover_tests splits a
+# list of ENVIRONMENT values into separate properties, so only the first would arrive).
+gtest_discover_tests(vk_fault_test TEST_PREFIX "fault." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
