@@ -34,7 +34,9 @@ void splitPath(const std::string& path, std::string& dir, std::string& base) {
 
 // The /proc path through which an unnamed file's descriptor can be linked (linkat with
 // AT_SYMLINK_FOLLOW; linkat's AT_EMPTY_PATH would need CAP_DAC_READ_SEARCH).
-std::string procPath(int fd) { return "/proc/self/fd/" + std::to_string(fd); }
+std::string procPath(int fd) {
+  return "/proc/self/fd/" + std::to_string(fd);
+}
 
 // A system call returning 0 or -1, retried while it fails with EINTR.
 template <class F>
@@ -116,7 +118,9 @@ OutputFile::~OutputFile() {
   if (!temp_.empty()) ::unlink(temp_.c_str());
 }
 
-void OutputFile::fail(const std::string& what, int err) { ioError(what, name_, err); }
+void OutputFile::fail(const std::string& what, int err) {
+  ioError(what, name_, err);
+}
 
 void OutputFile::write(const std::byte* data, std::size_t size) {
   while (size > 0) {

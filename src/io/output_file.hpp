@@ -54,8 +54,8 @@ class OutputFile final : public ByteSink {
   std::string target_;  // the file to create or replace; empty when writing in place
   std::string dir_;     // target_'s directory and file name
   std::string base_;
-  bool replacing_ = false;      // a temporary file becomes target_ on commit()
-  bool committed_ = false;
+  bool replacing_ = false;  // a temporary file becomes target_ on commit()
+  bool committed_ = false;  // commit() succeeded
   bool targetExisted_ = false;  // at construction
   bool unnamed_ = false;        // the temporary file is an O_TMPFILE one
   std::string temp_;            // the named temporary file, while it exists

@@ -81,8 +81,7 @@ void RemoveOnSignal::disarm() {
 }
 
 std::string randomName(std::size_t length) {
-  static constexpr char kChars[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789";
+  static constexpr char kChars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789";
   std::string name(length, 'x');
   unsigned char bytes[64];
   std::size_t got = 0;
@@ -93,9 +92,9 @@ std::string randomName(std::size_t length) {
   }
   // Without the kernel's source (not expected), the clock and the process id: names stay
   // distinct, and O_EXCL still rejects a clash.
-  std::uint64_t mix = static_cast<std::uint64_t>(
-                          std::chrono::steady_clock::now().time_since_epoch().count()) ^
-                      (static_cast<std::uint64_t>(::getpid()) << 40);
+  std::uint64_t mix =
+      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+      (static_cast<std::uint64_t>(::getpid()) << 40);
   for (std::size_t i = 0; i < length; ++i) {
     mix = mix * 6364136223846793005ULL + 1442695040888963407ULL;
     const unsigned v = i < got ? bytes[i] : static_cast<unsigned>(mix >> 33);

@@ -48,7 +48,7 @@ file(GENERATE OUTPUT "${vkrot_layer_dir}/VkLayer_vkrot_fault.json" CONTENT [=[
 }
 ]=])
 
-add_executable(vk_fault_test vk_fault_test.cpp)
+add_executable(vk_fault_test vk_fault_test.cpp vk_fault_cli_test.cpp)
 target_include_directories(vk_fault_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_link_libraries(vk_fault_test PRIVATE vkrot vkrot_warnings GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(vk_fault_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>"

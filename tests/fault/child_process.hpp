@@ -67,7 +67,7 @@ inline std::string preloadValue(const std::string& library) {
 struct Outcome {
   bool exited = false;  // exit code in `code`
   int code = -1;
-  int signal = 0;       // the signal that ended it, when !exited
+  int signal = 0;  // the signal that ended it, when !exited
   bool timedOut = false;
   std::string out, err;
   // "exit 3", "signal 15", "timeout": for messages.

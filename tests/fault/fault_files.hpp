@@ -54,8 +54,8 @@ inline std::string slerpText(std::size_t n) {
   std::string s;
   for (std::size_t i = 0; i < n; ++i) {
     const double a = 0.001 * static_cast<double>(i);
-    s += "1 0 0 0 " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) +
-         " 0 0 " + std::to_string(static_cast<double>(i % 10) / 10.0) + "\n";
+    s += "1 0 0 0 " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0 0 " +
+         std::to_string(static_cast<double>(i % 10) / 10.0) + "\n";
   }
   return s;
 }

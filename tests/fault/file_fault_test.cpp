@@ -42,7 +42,9 @@ struct JobSpec {
   const char* output;  // file name in the job directory
   bool targetExists;   // an old output is there to be replaced
 };
-void PrintTo(const JobSpec& job, std::ostream* os) { *os << job.name; }
+void PrintTo(const JobSpec& job, std::ostream* os) {
+  *os << job.name;
+}
 
 const JobSpec kJobs[] = {
     {JobKind::PlyToPly, "PlyToPly", "in.ply", "out.ply", true},
@@ -107,10 +109,16 @@ class FileFaults : public ::testing::TestWithParam<std::tuple<JobSpec, bool>> {
     aside_ = makeDir("vkrot-fault-aside");
     fs::create_directory(dir_ / "spool");
     switch (job_.kind) {
-      case JobKind::PlyToPly: vkrot::test::writeWholeFile(dir_ / job_.input, vkrot::test::binaryPly(3000)); break;
+      case JobKind::PlyToPly:
+        vkrot::test::writeWholeFile(dir_ / job_.input, vkrot::test::binaryPly(3000));
+        break;
       case JobKind::XyzToPly:
-      case JobKind::XyzToXyz: vkrot::test::writeWholeFile(dir_ / job_.input, vkrot::test::xyzText(2000)); break;
-      case JobKind::Slerp: vkrot::test::writeWholeFile(dir_ / job_.input, vkrot::test::slerpText(500)); break;
+      case JobKind::XyzToXyz:
+        vkrot::test::writeWholeFile(dir_ / job_.input, vkrot::test::xyzText(2000));
+        break;
+      case JobKind::Slerp:
+        vkrot::test::writeWholeFile(dir_ / job_.input, vkrot::test::slerpText(500));
+        break;
     }
   }
   void TearDown() override {
@@ -166,9 +174,10 @@ class FileFaults : public ::testing::TestWithParam<std::tuple<JobSpec, bool>> {
 
   // The listing of the job directory expected after a failed run.
   std::map<std::string, std::int64_t> untouched() const {
-    std::map<std::string, std::int64_t> l = {{job_.input, static_cast<std::int64_t>(fs::file_size(input()))},
-                                             {"spool", -1}};
-    if (job_.targetExists) l[job_.output] = static_cast<std::int64_t>(std::string(kOldTarget).size());
+    std::map<std::string, std::int64_t> l = {
+        {job_.input, static_cast<std::int64_t>(fs::file_size(input()))}, {"spool", -1}};
+    if (job_.targetExists)
+      l[job_.output] = static_cast<std::int64_t>(std::string(kOldTarget).size());
     return l;
   }
 
@@ -206,16 +215,19 @@ TEST_P(FileFaults, EveryCallFailsCleanly) {
         const auto spool = vkrot::test::listing(dir_ / "spool");
         Tally& t = tally[op];
         ++t.injected;
-        const int failuresBefore = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+        const int failuresBefore =
+            ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
         EXPECT_FALSE(r.timedOut);
         ASSERT_EQ(log.faults.size(), 1u) << "the shim injected no fault (the call count changed?)";
         EXPECT_TRUE(log.openAtExit.empty()) << "still open at exit: " << log.openAtExit.front();
         EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << r.err;
-        EXPECT_TRUE(spool.empty()) << "left in the spool directory: " << vkrot::test::listingText(spool);
+        EXPECT_TRUE(spool.empty())
+            << "left in the spool directory: " << vkrot::test::listingText(spool);
         const std::string path = log.faultPaths.front();
         const bool mayRecover =
-            err != "EINTR" && (std::string(op) == "mmap" ||
-                               (std::string(op) == "open" && path.starts_with((dir_ / "spool").string())));
+            err != "EINTR" &&
+            (std::string(op) == "mmap" ||
+             (std::string(op) == "open" && path.starts_with((dir_ / "spool").string())));
         if (err == "EINTR" || (mayRecover && r.exited && r.code == 0)) {
           EXPECT_TRUE(r.exited && r.code == 0) << r.describe() << ": " << r.err;
           EXPECT_TRUE(vkrot::test::readWholeFile(output()) == expected) << "the output differs";
@@ -225,16 +237,18 @@ TEST_P(FileFaults, EveryCallFailsCleanly) {
         } else {
           EXPECT_TRUE(r.exited && (r.code == 1 || r.code == 3)) << r.describe() << ": " << r.err;
           // The message names the file: the input, the spool directory or the output.
-          const std::string name = path == input().string()             ? input().string()
-                                   : path.starts_with((dir_ / "spool").string()) ? (dir_ / "spool").string()
-                                                                         : output().string();
+          const std::string name = path == input().string() ? input().string()
+                                   : path.starts_with((dir_ / "spool").string())
+                                       ? (dir_ / "spool").string()
+                                       : output().string();
           EXPECT_NE(r.err.find(name), std::string::npos) << "no '" << name << "' in: " << r.err;
           EXPECT_EQ(after, untouched()) << vkrot::test::listingText(after);
           if (job_.targetExists) {
             EXPECT_EQ(vkrot::test::readWholeFile(output()), kOldTarget);
           }
         }
-        const int failuresAfter = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+        const int failuresAfter =
+            ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
         if (failuresAfter == failuresBefore) ++t.clean;
       }
     }
@@ -255,6 +269,7 @@ std::string jobName(const ::testing::TestParamInfo<std::tuple<JobSpec, bool>>& i
 }
 
 INSTANTIATE_TEST_SUITE_P(Jobs, FileFaults,
-                         ::testing::Combine(::testing::ValuesIn(kJobs), ::testing::Bool()), jobName);
+                         ::testing::Combine(::testing::ValuesIn(kJobs), ::testing::Bool()),
+                         jobName);
 
 }  // namespace

@@ -39,7 +39,7 @@ static const char* const kOpNames[kOps] = {"open", "read", "write", "fsync",
 
 enum { kMaxFd = 4096, kMaxPath = 4096 };
 
-static atomic_int gInit;          /* 0: not yet, 1: in progress, 2: done */
+static atomic_int gInit; /* 0: not yet, 1: in progress, 2: done */
 static char gDir[kMaxPath];
 static size_t gDirLen;
 static int gFailOp = -1;
@@ -48,8 +48,8 @@ static int gFailErrno;
 static int gNoTmpfile;
 static char gLog[kMaxPath];
 static atomic_long gCounts[kOps];
-static atomic_int gTracked[kMaxFd];   /* 1: a descriptor of a file under gDir */
-static char gFdPath[kMaxFd][256];     /* for messages: the (possibly cut) path */
+static atomic_int gTracked[kMaxFd]; /* 1: a descriptor of a file under gDir */
+static char gFdPath[kMaxFd][256];   /* for messages: the (possibly cut) path */
 
 static long sys(long n, long a, long b, long c, long d, long e, long f) {
   return syscall(n, a, b, c, d, e, f);
@@ -77,10 +77,14 @@ static void init(void) {
   gFailNth = nth ? strtol(nth, NULL, 10) : 0;
   const char* err = getenv("VKROT_FAULT_ERRNO");
   if (err) {
-    if (strcmp(err, "EIO") == 0) gFailErrno = EIO;
-    else if (strcmp(err, "ENOSPC") == 0) gFailErrno = ENOSPC;
-    else if (strcmp(err, "EINTR") == 0) gFailErrno = EINTR;
-    else gFailErrno = (int)strtol(err, NULL, 10);
+    if (strcmp(err, "EIO") == 0)
+      gFailErrno = EIO;
+    else if (strcmp(err, "ENOSPC") == 0)
+      gFailErrno = ENOSPC;
+    else if (strcmp(err, "EINTR") == 0)
+      gFailErrno = EINTR;
+    else
+      gFailErrno = (int)strtol(err, NULL, 10);
   }
   if (gFailErrno == 0) gFailErrno = EIO;
   const char* noTmpfile = getenv("VKROT_FAULT_NO_TMPFILE");
@@ -101,8 +105,8 @@ static void logLine(const char* a, const char* b, const char* c, const char* d, 
     for (const char* p = parts[i]; *p && n < sizeof line - 1; ++p) line[n++] = *p;
   }
   line[n++] = '\n';
-  const int fd = (int)sys(SYS_openat, AT_FDCWD, (long)gLog, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC,
-                          0644, 0, 0);
+  const int fd = (int)sys(SYS_openat, AT_FDCWD, (long)gLog,
+                          O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644, 0, 0);
   if (fd < 0) return;
   sys(SYS_write, fd, (long)line, (long)n, 0, 0, 0);
   sys(SYS_close, fd, 0, 0, 0, 0, 0);
@@ -140,7 +144,9 @@ static int inDir(const char* path) {
   return strncmp(p, gDir, gDirLen) == 0 && (p[gDirLen] == '/' || p[gDirLen] == '\0');
 }
 
-static int tracked(int fd) { return fd >= 0 && fd < kMaxFd && atomic_load(&gTracked[fd]); }
+static int tracked(int fd) {
+  return fd >= 0 && fd < kMaxFd && atomic_load(&gTracked[fd]);
+}
 
 /* Counts a call of kind `op` on the job's files; nonzero when this one is to fail. */
 static int injectFault(int op, const char* what) {
@@ -154,7 +160,9 @@ static int injectFault(int op, const char* what) {
   return 1;
 }
 
-static const char* fdPath(int fd) { return tracked(fd) ? gFdPath[fd] : "?"; }
+static const char* fdPath(int fd) {
+  return tracked(fd) ? gFdPath[fd] : "?";
+}
 
 static int doOpenat(int dirfd, const char* path, int flags, mode_t mode) {
   init();
@@ -205,8 +213,12 @@ EXPORT int openat64(int dirfd, const char* path, int flags, ...) {
   va_end(ap);
   return doOpenat(dirfd, path, flags, mode);
 }
-EXPORT int __open_2(const char* path, int flags) { return doOpenat(AT_FDCWD, path, flags, 0); }
-EXPORT int __open64_2(const char* path, int flags) { return doOpenat(AT_FDCWD, path, flags, 0); }
+EXPORT int __open_2(const char* path, int flags) {
+  return doOpenat(AT_FDCWD, path, flags, 0);
+}
+EXPORT int __open64_2(const char* path, int flags) {
+  return doOpenat(AT_FDCWD, path, flags, 0);
+}
 EXPORT int __openat_2(int dirfd, const char* path, int flags) {
   return doOpenat(dirfd, path, flags, 0);
 }

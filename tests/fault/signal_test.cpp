@@ -95,8 +95,9 @@ class SignalCleanup : public ::testing::Test {
 
   ChildOptions options(bool ply, bool noTmpfile, const std::string& input = "-") const {
     ChildOptions o;
-    o.argv = {VKROT_CLI_PATH, "rotate", "--backend", "cpu", "--axis-angle-deg", "0,0,1,30",
-              "--chunk-points", "4096", input, "-o", (dir_ / "out.ply").string()};
+    o.argv = {
+        VKROT_CLI_PATH,   "rotate", "--backend", "cpu", "--axis-angle-deg",         "0,0,1,30",
+        "--chunk-points", "4096",   input,       "-o",  (dir_ / "out.ply").string()};
     if (!ply) o.argv.insert(o.argv.end(), {"--format", "binary"});
     o.stdinPipe = input == "-";
     o.captureDir = aside_;
@@ -120,9 +121,7 @@ class SignalCleanup : public ::testing::Test {
     const std::size_t headerEnd = input.find('\n', input.find("end_header")) + 1;
     const std::size_t start = input.starts_with("ply") ? headerEnd : input.find('\n') + 1;
     switch (stage) {
-      case Stage::BeforeInput:
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-        break;
+      case Stage::BeforeInput: std::this_thread::sleep_for(std::chrono::milliseconds(20)); break;
       case Stage::WithinInput:
         child.feed(input.substr(0, start + 100000));
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -139,8 +138,10 @@ class SignalCleanup : public ::testing::Test {
           fed += n;
           bool seen = false;
           for (int i = 0; i < 200 && !seen; ++i) {
-            if (bytesHeldUnder(child.pid(), dir_) > 0) seen = true;
-            else std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            if (bytesHeldUnder(child.pid(), dir_) > 0)
+              seen = true;
+            else
+              std::this_thread::sleep_for(std::chrono::milliseconds(1));
           }
           if (seen) break;
         }
@@ -181,7 +182,8 @@ struct Case {
 
 TEST_F(SignalCleanup, EachSignalAtEachStageLeavesNothing) {
   int runs = 0;
-  for (const Case c : {Case{true, false}, Case{false, false}, Case{true, true}, Case{false, true}}) {
+  for (const Case c :
+       {Case{true, false}, Case{false, false}, Case{true, true}, Case{false, true}}) {
     for (const int sig : {SIGINT, SIGTERM, SIGHUP}) {
       for (const Stage stage : kStages) {
         SCOPED_TRACE(std::string(c.ply ? "PLY -> PLY" : "XYZ -> PLY") +

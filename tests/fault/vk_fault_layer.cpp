@@ -54,7 +54,7 @@ enum Kind : int {
   kCreateBuffer,
   kKinds
 };
-constexpr const char* kKindNames[kKinds] = {"vkAllocateMemory",        "vkMapMemory",
+constexpr const char* kKindNames[kKinds] = {"vkAllocateMemory",         "vkMapMemory",
                                             "vkCreateComputePipelines", "vkQueueSubmit",
                                             "vkWaitForFences",          "vkCreateBuffer"};
 
@@ -98,8 +98,10 @@ struct FromEnvironment {
       if (std::strcmp(call, kKindNames[k]) == 0) gFailKind = k;
     }
     if (const char* nth = std::getenv("VKROT_VK_FAULT_NTH")) gFailNth = std::atol(nth);
-    if (const char* result = std::getenv("VKROT_VK_FAULT_RESULT")) gFailResult = parseResult(result);
-    if (const char* probe = std::getenv("VKROT_VK_FAULT_PROBE")) gProbe = std::strcmp(probe, "1") == 0;
+    if (const char* result = std::getenv("VKROT_VK_FAULT_RESULT"))
+      gFailResult = parseResult(result);
+    if (const char* probe = std::getenv("VKROT_VK_FAULT_PROBE"))
+      gProbe = std::strcmp(probe, "1") == 0;
   }
   ~FromEnvironment() {
     for (int k = 0; k < kKinds; ++k) {
@@ -315,9 +317,8 @@ VKAPI_ATTR VkResult VKAPI_CALL QueueSubmit(VkQueue queue, uint32_t count,
   return d.queueSubmit(queue, count, submits, fence);
 }
 
-VKAPI_ATTR VkResult VKAPI_CALL WaitForFences(VkDevice device, uint32_t count,
-                                             const VkFence* fences, VkBool32 waitAll,
-                                             uint64_t timeout) {
+VKAPI_ATTR VkResult VKAPI_CALL WaitForFences(VkDevice device, uint32_t count, const VkFence* fences,
+                                             VkBool32 waitAll, uint64_t timeout) {
   DeviceData& d = deviceData(key(device));
   const VkResult real = d.waitForFences(device, count, fences, waitAll, timeout);
   if (const VkResult r = fault(kWaitForFences); r != VK_SUCCESS) {
@@ -422,10 +423,16 @@ VKROT_EXPORT void vkrotFaultConfigure(int kind, long nth, int result) {
 }
 
 // Calls of `kind` since the last vkrotFaultConfigure.
-VKROT_EXPORT long vkrotFaultCount(int kind) { return gCounts[kind].load(); }
+VKROT_EXPORT long vkrotFaultCount(int kind) {
+  return gCounts[kind].load();
+}
 
 // Failures injected since the last vkrotFaultConfigure.
-VKROT_EXPORT long vkrotFaultInjected() { return gInjected.load(); }
+VKROT_EXPORT long vkrotFaultInjected() {
+  return gInjected.load();
+}
 
 // With `on`, the next vkCreateBuffer first makes an invalid vkCreateBuffer of its own (probe).
-VKROT_EXPORT void vkrotFaultProbe(int on) { gProbe = on != 0; }
+VKROT_EXPORT void vkrotFaultProbe(int on) {
+  gProbe = on != 0;
+}

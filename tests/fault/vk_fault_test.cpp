@@ -1,7 +1,7 @@
 // Vulkan fault injection through VK_LAYER_VKROT_fault (tests/fault/vk_fault_layer.cpp), a
 // test-only layer above VK_LAYER_KHRONOS_validation (this binary enables both, in that order,
-// through VK_INSTANCE_LAYERS, and finds the generated manifest through VK_ADD_LAYER_PATH). For each call kind
-// and result -- vkAllocateMemory (OUT_OF_DEVICE_MEMORY, OUT_OF_HOST_MEMORY), vkMapMemory
+// through VK_INSTANCE_LAYERS, and finds the generated manifest through VK_ADD_LAYER_PATH). For each
+// call kind and result -- vkAllocateMemory (OUT_OF_DEVICE_MEMORY, OUT_OF_HOST_MEMORY), vkMapMemory
 // (MEMORY_MAP_FAILED), vkCreateComputePipelines (OUT_OF_HOST_MEMORY), vkQueueSubmit
 // (DEVICE_LOST, OUT_OF_HOST_MEMORY), vkWaitForFences (DEVICE_LOST), vkCreateBuffer
 // (OUT_OF_DEVICE_MEMORY) -- the k-th call fails, for every k that a small job makes (counted
@@ -14,8 +14,7 @@
 //   * no hang: a watchdog ends the binary if a job takes more than 60 s;
 //   * no validation message, including the objects still alive at vkDestroyDevice (leaks);
 //   * the next Engine in the same process works and gives the same bits.
-// Then the vkrot tool under the layer (environment variables): every failure is exit 4 with a
-// message and no output file, an existing target untouched.
+// vk_fault_cli_test.cpp runs the vkrot tool under the layer in the same binary.
 #include <dlfcn.h>
 #include <vulkan/vulkan.h>
 
@@ -34,43 +33,14 @@
 #include <gtest/gtest.h>
 
 #include "fault/child_process.hpp"
-#include "fault/fault_files.hpp"
+#include "fault/vk_fault_cases.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// Both layers for every instance of this process and of the vkrot tool it runs: the fault layer
-// closest to the application, then validation (ValidationSitsBelowTheFaultLayer checks where
-// the loader really put them). Set before main, before anything can load Vulkan.
-const bool kLayersEnabled = [] {
-  ::setenv("VK_ADD_LAYER_PATH", VKROT_VK_FAULT_LAYER_DIR, 1);
-  ::setenv("VK_INSTANCE_LAYERS", "VK_LAYER_VKROT_fault:VK_LAYER_KHRONOS_validation", 1);
-  return true;
-}();
-
-// The layer's call kinds, in its order.
-enum Kind { kAllocateMemory, kMapMemory, kCreateComputePipelines, kQueueSubmit, kWaitForFences, kCreateBuffer };
-const char* const kKindNames[] = {"vkAllocateMemory", "vkMapMemory",     "vkCreateComputePipelines",
-                                  "vkQueueSubmit",    "vkWaitForFences", "vkCreateBuffer"};
-
-struct FaultCase {
-  Kind kind;
-  VkResult result;
-  const char* resultName;
-};
-const FaultCase kCases[] = {
-    {kAllocateMemory, VK_ERROR_OUT_OF_DEVICE_MEMORY, "VK_ERROR_OUT_OF_DEVICE_MEMORY"},
-    {kAllocateMemory, VK_ERROR_OUT_OF_HOST_MEMORY, "VK_ERROR_OUT_OF_HOST_MEMORY"},
-    {kMapMemory, VK_ERROR_MEMORY_MAP_FAILED, "VK_ERROR_MEMORY_MAP_FAILED"},
-    {kCreateComputePipelines, VK_ERROR_OUT_OF_HOST_MEMORY, "VK_ERROR_OUT_OF_HOST_MEMORY"},
-    {kQueueSubmit, VK_ERROR_DEVICE_LOST, "VK_ERROR_DEVICE_LOST"},
-    {kQueueSubmit, VK_ERROR_OUT_OF_HOST_MEMORY, "VK_ERROR_OUT_OF_HOST_MEMORY"},
-    {kWaitForFences, VK_ERROR_DEVICE_LOST, "VK_ERROR_DEVICE_LOST"},
-    {kCreateBuffer, VK_ERROR_OUT_OF_DEVICE_MEMORY, "VK_ERROR_OUT_OF_DEVICE_MEMORY"},
-};
+using namespace vkrot::test;
 
 // The layer's control functions, from the library the loader loads (opened here first, so
 // that it stays loaded between instances).
@@ -84,12 +54,15 @@ const Layer& layer() {
   static const Layer l = [] {
     Layer r;
     void* handle = ::dlopen(VKROT_VK_FAULT_LAYER_PATH, RTLD_NOW | RTLD_LOCAL);
-    if (!handle) throw std::runtime_error(std::string("cannot load the fault layer: ") + ::dlerror());
-    r.configure = reinterpret_cast<void (*)(int, long, int)>(::dlsym(handle, "vkrotFaultConfigure"));
+    if (!handle)
+      throw std::runtime_error(std::string("cannot load the fault layer: ") + ::dlerror());
+    r.configure =
+        reinterpret_cast<void (*)(int, long, int)>(::dlsym(handle, "vkrotFaultConfigure"));
     r.count = reinterpret_cast<long (*)(int)>(::dlsym(handle, "vkrotFaultCount"));
     r.injected = reinterpret_cast<long (*)()>(::dlsym(handle, "vkrotFaultInjected"));
     r.probe = reinterpret_cast<void (*)(int)>(::dlsym(handle, "vkrotFaultProbe"));
-    if (!r.configure || !r.count || !r.injected || !r.probe) throw std::runtime_error("fault layer symbols missing");
+    if (!r.configure || !r.count || !r.injected || !r.probe)
+      throw std::runtime_error("fault layer symbols missing");
     return r;
   }();
   return l;
@@ -100,15 +73,6 @@ std::vector<std::string> gMessages;
 std::vector<std::string> takeMessages() {
   std::lock_guard lock(gMessagesMutex);
   return std::exchange(gMessages, {});
-}
-
-fs::path cacheDir() {
-  static const fs::path dir = [] {
-    std::string pattern = (fs::temp_directory_path() / "vkrot-vkfault-cache-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    return fs::path(pattern);
-  }();
-  return dir;
 }
 
 vkrot::EngineOptions engineOptions(bool staged) {
@@ -179,7 +143,8 @@ JobResult runJob(int& step) {
   step = 2;
   engine.slerp(vkrot::ref::quatFromWxyz(1.0f, 0.0f, 0.0f, 0.0f), q, t, r.slerped);
   step = 3;
-  engine.transform(vkrot::Pose(glm::dquat(0.8, 0.0, 0.6, 0.0), glm::dvec3(1.0, 2.0, 3.0)), r.imported);
+  engine.transform(vkrot::Pose(glm::dquat(0.8, 0.0, 0.6, 0.0), glm::dvec3(1.0, 2.0, 3.0)),
+                   r.imported);
   step = 4;
   vkrot::Engine staged(engineOptions(true));
   step = 5;
@@ -191,7 +156,8 @@ JobResult runJob(int& step) {
 // A second Engine after a failure: created and used, the same bits as `baseline`.
 void expectNextEngineWorks(const std::vector<glm::vec3>& baseline) {
   std::vector<glm::vec3> points(baseline.size());
-  for (std::size_t i = 0; i < points.size(); ++i) points[i] = {static_cast<float>(i) * 0.5f, -static_cast<float>(i) * 0.25f, 3.0f};
+  for (std::size_t i = 0; i < points.size(); ++i)
+    points[i] = {static_cast<float>(i) * 0.5f, -static_cast<float>(i) * 0.25f, 3.0f};
   try {
     vkrot::Engine engine(engineOptions(false));
     engine.rotate(vkrot::ref::quatFromWxyz(0.9f, 0.1f, -0.3f, 0.2f), points);
@@ -200,10 +166,6 @@ void expectNextEngineWorks(const std::vector<glm::vec3>& baseline) {
     ADD_FAILURE() << "the next Engine failed: " << e.what();
   }
 }
-
-struct Tally {
-  int injected = 0, thrown = 0, recovered = 0, clean = 0;
-};
 
 class VulkanFaults : public ::testing::Test {
  protected:
@@ -226,7 +188,8 @@ TEST_F(VulkanFaults, ValidationSitsBelowTheFaultLayer) {
   const auto messages = takeMessages();
   ASSERT_EQ(messages.size(), 1u) << "validation did not see the fault layer's own invalid call: "
                                  << ::testing::PrintToString(messages);
-  EXPECT_NE(messages[0].find("VUID-VkBufferCreateInfo-size-00912"), std::string::npos) << messages[0];
+  EXPECT_NE(messages[0].find("VUID-VkBufferCreateInfo-size-00912"), std::string::npos)
+      << messages[0];
 }
 
 TEST_F(VulkanFaults, EveryCallOfEachKindFailsCleanly) {
@@ -249,9 +212,11 @@ TEST_F(VulkanFaults, EveryCallOfEachKindFailsCleanly) {
   for (const FaultCase& c : kCases) {
     Tally t;
     for (long k = 1; k <= counts[c.kind]; ++k) {
-      const std::string what = std::string(kKindNames[c.kind]) + " #" + std::to_string(k) + " -> " + c.resultName;
+      const std::string what =
+          std::string(kKindNames[c.kind]) + " #" + std::to_string(k) + " -> " + c.resultName;
       SCOPED_TRACE(what);
-      const int failuresBefore = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+      const int failuresBefore =
+          ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
       layer().configure(c.kind, k, c.result);
       std::optional<vkrot::Error> error;
       JobResult result;
@@ -273,7 +238,8 @@ TEST_F(VulkanFaults, EveryCallOfEachKindFailsCleanly) {
         ++t.thrown;
         const bool creating = step == 0 || step == 4;
         if (creating) {
-          EXPECT_TRUE(error->kind() == vkrot::Error::Kind::Vulkan || error->kind() == vkrot::Error::Kind::NoDevice)
+          EXPECT_TRUE(error->kind() == vkrot::Error::Kind::Vulkan ||
+                      error->kind() == vkrot::Error::Kind::NoDevice)
               << "kind " << static_cast<int>(error->kind()) << ": " << error->what();
         } else {
           EXPECT_EQ(error->kind(), vkrot::Error::Kind::Vulkan) << error->what();
@@ -291,114 +257,18 @@ TEST_F(VulkanFaults, EveryCallOfEachKindFailsCleanly) {
         Watchdog watchdog("the next Engine after " + what);
         expectNextEngineWorks(baseline.rotated);
       }
-      for (const std::string& m : takeMessages()) ADD_FAILURE() << "validation (next Engine): " << m;
-      const int failuresAfter = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
+      for (const std::string& m : takeMessages())
+        ADD_FAILURE() << "validation (next Engine): " << m;
+      const int failuresAfter =
+          ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
       if (failuresAfter == failuresBefore) ++t.clean;
     }
     const std::string line = std::string(kKindNames[c.kind]) + " " + c.resultName + ": " +
-                             std::to_string(t.injected) + " injected, " + std::to_string(t.thrown) + " thrown, " +
-                             std::to_string(t.recovered) + " recovered, " + std::to_string(t.clean) + " clean";
+                             std::to_string(t.injected) + " injected, " + std::to_string(t.thrown) +
+                             " thrown, " + std::to_string(t.recovered) + " recovered, " +
+                             std::to_string(t.clean) + " clean";
     std::cout << "[ faults   ] " << line << "\n";
     RecordProperty(std::string(kKindNames[c.kind]) + "_" + c.resultName, line);
-  }
-}
-
-// ---- the vkrot tool
-
-class VulkanFaultsCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string pattern = (fs::temp_directory_path() / "vkrot-vkfault-cli-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-    vkrot::test::writeWholeFile(dir_ / "in.ply", vkrot::test::binaryPly(3000));
-    fs::create_directory(dir_ / "capture");
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  vkrot::test::Outcome run(const char* call, long k, const char* result, bool probe = false) {
-    vkrot::test::writeWholeFile(dir_ / "out.ply", "old\n");
-    vkrot::test::ChildOptions o;
-    o.argv = {VKROT_CLI_PATH, "rotate", "--backend", "vulkan", "--axis-angle-deg", "0,0,1,30",
-              (dir_ / "in.ply").string(), "-o", (dir_ / "out.ply").string()};
-    o.captureDir = dir_ / "capture";
-    o.setEnv = {{"VKROT_VK_FAULT_LOG", (dir_ / "capture" / "layer.log").string()},
-                {"VKROT_CACHE_DIR", cacheDir().string()}};
-    if (call) {
-      o.setEnv["VKROT_VK_FAULT_CALL"] = call;
-      o.setEnv["VKROT_VK_FAULT_NTH"] = std::to_string(k);
-      o.setEnv["VKROT_VK_FAULT_RESULT"] = result;
-    }
-    if (probe) o.setEnv["VKROT_VK_FAULT_PROBE"] = "1";
-    fs::remove(dir_ / "capture" / "layer.log");
-    return vkrot::test::runChild(o, std::chrono::seconds(60));
-  }
-
-  // "count CALL N" and "fault ..." lines of the layer's log.
-  std::map<std::string, long> counts(int& faults) const {
-    std::map<std::string, long> c;
-    faults = 0;
-    std::istringstream lines(vkrot::test::readWholeFile(dir_ / "capture" / "layer.log"));
-    std::string word, name;
-    long n = 0;
-    std::string line;
-    while (std::getline(lines, line)) {
-      std::istringstream words(line);
-      words >> word >> name >> n;
-      if (word == "count") c[name] = n;
-      if (word == "fault") ++faults;
-    }
-    return c;
-  }
-
-  fs::path dir_;
-};
-
-// In the tool too, validation (enabled by the environment alone there) is active below the
-// fault layer, and what it reports goes to standard output, which the test below watches.
-TEST_F(VulkanFaultsCli, ValidationSitsBelowTheFaultLayer) {
-  const auto r = run(nullptr, 0, nullptr, true);
-  EXPECT_TRUE(r.exited && r.code == 0) << r.describe() << ": " << r.err;
-  EXPECT_NE(r.out.find("VUID-VkBufferCreateInfo-size-00912"), std::string::npos) << r.out;
-}
-
-TEST_F(VulkanFaultsCli, EveryFailureIsExitFourWithNoOutput) {
-  const auto base = run(nullptr, 0, nullptr);
-  ASSERT_TRUE(base.exited && base.code == 0) << base.describe() << ": " << base.err;
-  EXPECT_EQ(base.out, "");
-  const std::string expected = vkrot::test::readWholeFile(dir_ / "out.ply");
-  int faults = 0;
-  const auto total = counts(faults);
-  ASSERT_EQ(total.size(), 6u) << "the layer was not loaded";
-  std::string summary;
-  for (const FaultCase& c : kCases) {
-    Tally t;
-    const long n = total.at(kKindNames[c.kind]);
-    for (long k = 1; k <= n; ++k) {
-      SCOPED_TRACE(std::string(kKindNames[c.kind]) + " #" + std::to_string(k) + " -> " + c.resultName);
-      const int failuresBefore = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
-      const auto r = run(kKindNames[c.kind], k, c.resultName);
-      ++t.injected;
-      counts(faults);
-      EXPECT_EQ(faults, 1) << "the layer failed no call";
-      EXPECT_FALSE(r.timedOut);
-      EXPECT_EQ(r.out, "") << "validation or other output on stdout";
-      if (r.exited && r.code == 0) {
-        ++t.recovered;
-        EXPECT_TRUE(vkrot::test::readWholeFile(dir_ / "out.ply") == expected);
-      } else {
-        ++t.thrown;
-        EXPECT_TRUE(r.exited && r.code == 4) << r.describe() << ": " << r.err;
-        EXPECT_NE(r.err.find("vkrot"), std::string::npos) << r.err;
-        EXPECT_EQ(vkrot::test::readWholeFile(dir_ / "out.ply"), "old\n");
-        EXPECT_EQ(vkrot::test::listing(dir_).size(), 3u) << vkrot::test::listingText(vkrot::test::listing(dir_));
-      }
-      const int failuresAfter = ::testing::UnitTest::GetInstance()->current_test_info()->result()->total_part_count();
-      if (failuresAfter == failuresBefore) ++t.clean;
-    }
-    std::cout << "[ faults   ] vkrot rotate, " << kKindNames[c.kind] << " " << c.resultName << ": "
-              << t.injected << " injected, " << t.thrown << " exit 4, " << t.recovered << " recovered, "
-              << t.clean << " clean\n";
   }
 }
 
