@@ -14,7 +14,8 @@ namespace vkrot::io {
 // Output that appears complete or not at all. To a file: written to an unnamed file in the
 // target's directory (O_TMPFILE), which commit() flushes to disk (fsync) and links in place of
 // the target; until then nothing is visible, and nothing is left if the process ends early, even
-// by SIGKILL. Where the file system has no O_TMPFILE, to a named temporary file beside the
+// by SIGKILL (an existing target is replaced through a temporary name, linked and at once
+// renamed: a SIGKILL in that instant leaves that name; other signals remove it). Where the file system has no O_TMPFILE, to a named temporary file beside the
 // target (".NAME.tmp-XXXXXX"), renamed over it by commit() and removed by the destructor, or by
 // a terminating signal (detail::RemoveOnSignal). Either way the file gets the target's mode (or
 // what a plain open would give), an existing target is replaced at once (rename) and is

@@ -55,9 +55,14 @@ static long sys(long n, long a, long b, long c, long d, long e, long f) {
   return syscall(n, a, b, c, d, e, f);
 }
 
+extern char** environ;
+
 static void init(void) {
   int expected = 0;
   if (atomic_load(&gInit) == 2) return;
+  /* The sanitizer runtime calls read and write before the C library has set up the environment:
+   * pass those through, and read the configuration once it is there. */
+  if (!environ) return;
   if (!atomic_compare_exchange_strong(&gInit, &expected, 1)) {
     while (atomic_load(&gInit) != 2) {
     }
