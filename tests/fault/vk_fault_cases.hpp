@@ -50,14 +50,23 @@ inline const FaultCase kCases[] = {
     {kCreateBuffer, VK_ERROR_OUT_OF_DEVICE_MEMORY, "VK_ERROR_OUT_OF_DEVICE_MEMORY"},
 };
 
+// (removed when the process exits).
 inline std::filesystem::path cacheDir() {
-  static const std::filesystem::path dir = [] {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "vkrot-vkfault-cache-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    return std::filesystem::path(pattern);
-  }();
-  return dir;
+  struct Dir {
+    Dir() {
+      std::string pattern =
+          (std::filesystem::temp_directory_path() / "vkrot-vkfault-cache-XXXXXX").string();
+      if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
+      path = pattern;
+    }
+    ~Dir() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+    std::filesystem::path path;
+  };
+  static const Dir dir;
+  return dir.path;
 }
 
 struct Tally {
