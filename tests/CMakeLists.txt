@@ -82,3 +82,7 @@ add_executable(harness_test harness_test.cpp)
 target_include_directories(harness_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(harness_test PRIVATE vkrot_gpu_test_support vkrot_warnings GTest::gtest GTest::gmock)
 gtest_discover_tests(harness_test TEST_FILTER "Harness.*" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+
+# Fault injection: signals, failing file operations (an LD_PRELOAD shim) and failing Vulkan
+# calls (a test-only layer); see tests/fault/.
+add_subdirectory(fault)
