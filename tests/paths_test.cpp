@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/engine_access.hpp"
+#include "engine/environment.hpp"
 #include "gpu/pipeline_cache.hpp"
 #include "gpu/vk_error.hpp"
 #include "support/gpu_environment.hpp"
@@ -469,11 +470,11 @@ TEST_F(PipelineCacheTest, DirectoryChoiceAndOff) {
   env("VKROT_CACHE_DIR", "/a");
   env("XDG_CACHE_HOME", "/b");
   env("HOME", "/c");
-  EXPECT_EQ(gpu::defaultPipelineCacheDir(), "/a");
+  EXPECT_EQ(engine::defaultPipelineCacheDir(), "/a");
   env("VKROT_CACHE_DIR", nullptr);
-  EXPECT_EQ(gpu::defaultPipelineCacheDir(), "/b/vkrot");
+  EXPECT_EQ(engine::defaultPipelineCacheDir(), "/b/vkrot");
   env("XDG_CACHE_HOME", nullptr);
-  EXPECT_EQ(gpu::defaultPipelineCacheDir(), "/c/.cache/vkrot");
+  EXPECT_EQ(engine::defaultPipelineCacheDir(), "/c/.cache/vkrot");
   env("VKROT_CACHE_DIR", dir_.c_str());
   {
     Engine e(with([](EngineOptions& o) { o.pipelineCacheDir.clear(); }));

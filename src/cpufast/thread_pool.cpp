@@ -47,7 +47,13 @@ void ThreadPool::parallelFor(std::size_t n, std::size_t chunk, RangeFn fn, const
   }
   Job job{fn, context, n, chunk};
   {
-    std::lock_guard lock(mutex_);
+    std::unique_lock lock(mutex_);
+    if (job_ != nullptr) {
+      // The workers are on another caller's loop.
+      lock.unlock();
+      fn(context, 0, n);
+      return;
+    }
     job_ = &job;
     ++generation_;
   }

@@ -30,8 +30,11 @@ class ThreadPool {
   unsigned size() const { return static_cast<unsigned>(workers_.size()) + 1; }
 
   // Runs fn(context, begin, end) over [0, n) in chunks of `chunk` elements (the last one may be
-  // shorter), on the caller and the workers, and returns when all are done. One loop at a time
-  // per pool: a pool belongs to one Engine, which is used by one thread at a time.
+  // shorter), on the caller and the workers, and returns when all are done. Thread-safe: the
+  // workers serve one loop at a time; a caller that finds them busy with another's loop runs
+  // its own loop alone on its thread, so that concurrent callers never put more threads to work
+  // than the pool's workers plus the callers themselves (no oversubscription, no queueing
+  // behind a long loop). Results are the same either way.
   void parallelFor(std::size_t n, std::size_t chunk, RangeFn fn, const void* context);
 
   // The same with a callable f(begin, end).

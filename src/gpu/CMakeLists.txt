@@ -1,5 +1,5 @@
 # The Vulkan host layer: instance/device, buffers, kernels, command recording. Knows nothing of
-# files or of the engine's API. The Vulkan loader is loaded at run time (vk::raii::Context), so
+# the engine's API, reads no environment variable and decides no file path (the engine does). The Vulkan loader is loaded at run time (vk::raii::Context), so
 # the CPU backend works on machines without libvulkan.
 add_library(vkrot_gpu STATIC
   buffer.cpp
@@ -9,6 +9,7 @@ add_library(vkrot_gpu STATIC
   kernel.cpp
   pipeline_cache.cpp
   runtime.cpp
+  shared_device.cpp
   spirv_registry.cpp
   vk_error.cpp)
 target_include_directories(vkrot_gpu PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")

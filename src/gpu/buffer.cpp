@@ -122,14 +122,22 @@ void Buffer::syncRange(vk::DeviceSize bytes, bool toDevice) const {
 void Buffer::flush(vk::DeviceSize bytes) const { syncRange(bytes, true); }
 void Buffer::invalidate(vk::DeviceSize bytes) const { syncRange(bytes, false); }
 
+vk::DeviceSize BufferSlot::bytes() const {
+  vk::DeviceSize n = 0;
+  for (const auto& b : buffers_) n += b.size();
+  return n;
+}
+
 bool BufferSlot::reserve(const Context& context, std::size_t segments, vk::DeviceSize bytes,
-                         MemoryKind kind) {
+                         MemoryKind kind, vk::DeviceSize limit) {
   bool changed = false;
   for (std::size_t i = 0; i < segments; ++i) {
     if (i < buffers_.size() && buffers_[i].size() >= bytes) continue;
     // Grow by at least 1.5x so that slowly growing calls do not reallocate every time.
     vk::DeviceSize size = bytes;
-    if (i < buffers_.size()) size = std::max(size, buffers_[i].size() + buffers_[i].size() / 2);
+    if (i < buffers_.size()) {
+      size = std::max(size, std::min(limit, buffers_[i].size() + buffers_[i].size() / 2));
+    }
     Buffer buffer(context, size, kind);
     if (i < buffers_.size()) {
       buffers_[i] = std::move(buffer);

@@ -52,15 +52,22 @@ class Buffer {
   std::byte* mapped_ = nullptr;  // unmapped when memory_ is freed
 };
 
-// Grow-only buffers for one binding slot, reused from call to call: `segments` buffers of at
-// least `bytes` each.
+// Buffers for one binding slot, reused from call to call: `segments` buffers of at least
+// `bytes` each; they grow, and are dropped by release().
 class BufferSlot {
  public:
-  // Ensures there are at least `segments` buffers of at least `bytes` each. Returns true when a
-  // buffer was (re)allocated, i.e. handles seen before may have been destroyed.
+  // Ensures there are at least `segments` buffers of at least `bytes` each, growing by 1.5x but
+  // never past `limit` (the largest buffer the device allows; a request above it is the
+  // caller's error). Returns true when a buffer was (re)allocated, i.e. handles seen before may
+  // have been destroyed.
   bool reserve(const Context& context, std::size_t segments, vk::DeviceSize bytes,
-               MemoryKind kind = MemoryKind::HostVisible);
+               MemoryKind kind = MemoryKind::HostVisible,
+               vk::DeviceSize limit = ~vk::DeviceSize(0));
   const Buffer& segment(std::size_t i) const { return buffers_[i]; }
+  // Bytes held.
+  vk::DeviceSize bytes() const;
+  // Frees every buffer.
+  void release() { buffers_.clear(); }
 
  private:
   std::vector<Buffer> buffers_;

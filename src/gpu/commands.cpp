@@ -60,23 +60,29 @@ void Commands::barrier(vk::PipelineStageFlags src, vk::PipelineStageFlags dst,
   commands_.pipelineBarrier(src, dst, {}, memory, nullptr, nullptr);
 }
 
-void Commands::submitAndWait() {
+vk::CommandBuffer Commands::finish() {
   // The host reads the results after the fence: make the device's writes visible to host reads.
   using S = vk::PipelineStageFlagBits;
   using A = vk::AccessFlagBits;
   const vk::MemoryBarrier toHost(A::eShaderWrite | A::eTransferWrite, A::eHostRead);
   commands_.pipelineBarrier(S::eComputeShader | S::eTransfer, S::eHost, {}, toHost, nullptr, nullptr);
-  submit();
+  commands_.end();
+  return *commands_;
+}
+
+void Commands::submitAndWait() {
+  (void)finish();
+  submit(false);
 }
 
 void Commands::submitEmptyAndWait() {
   commands_.reset();
   commands_.begin(vk::CommandBufferBeginInfo(vk::CommandBufferUsageFlagBits::eOneTimeSubmit));
-  submit();
+  submit(true);
 }
 
-void Commands::submit() {
-  commands_.end();
+void Commands::submit(bool end) {
+  if (end) commands_.end();
   context_->device().resetFences(*fence_);
   const vk::CommandBuffer buffer = *commands_;
   // Host writes to mapped (or imported) memory made before vkQueueSubmit are visible to the

@@ -1,4 +1,4 @@
-// Command recording and submission: one command buffer, one submit and one fence wait per call.
+// Command recording: one command buffer and its fence per call (submitted by SharedDevice).
 #pragma once
 
 #include <cstdint>
@@ -31,14 +31,19 @@ class Commands {
   void waitEvent(std::size_t event, vk::PipelineStageFlags src, vk::PipelineStageFlags dst,
                  const vk::MemoryBarrier& memory);
   void barrier(vk::PipelineStageFlags src, vk::PipelineStageFlags dst, const vk::MemoryBarrier& memory);
-  // Ends recording, submits once and waits for the device to finish; device writes (shader or
-  // transfer) are then visible to the host.
+  // Ends recording with a barrier that makes the device's writes (shader or transfer) visible
+  // to the host after the fence; returns the command buffer to submit (SharedDevice).
+  vk::CommandBuffer finish();
+  // The fence of this command buffer's submission.
+  const vk::raii::Fence& fence() const { return fence_; }
+  // finish(), then submits directly on the context's queue and waits. Not for concurrent use
+  // with other submissions to the queue (bench/vk_probe and vkrot_bench only).
   void submitAndWait();
   // Submits an empty command buffer and waits: the floor of any call (bench/vk_probe).
   void submitEmptyAndWait();
 
  private:
-  void submit();
+  void submit(bool end);
 
   const Context* context_;
   vk::raii::CommandPool pool_;

@@ -17,7 +17,7 @@ namespace {
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 constexpr const char* kInstallHint =
     "install a Vulkan driver (on Debian/Ubuntu: apt-get install mesa-vulkan-drivers for the "
-    "lavapipe software device), or use --backend cpu";
+    "lavapipe software device), or use a CPU backend";
 
 vk::raii::Context loadContext() {
   try {
@@ -25,7 +25,7 @@ vk::raii::Context loadContext() {
   } catch (const std::exception& e) {
     throw Error(Error::Kind::NoDevice,
                 std::string("cannot load the Vulkan loader library (libvulkan.so.1): ") +
-                    e.what() + "; install it (apt-get install libvulkan1) or use --backend cpu");
+                    e.what() + "; install it (apt-get install libvulkan1) or use a CPU backend");
   }
 }
 
@@ -207,12 +207,6 @@ bool hostImportUsable(const vk::raii::PhysicalDevice& pd) {
 
 }  // namespace
 
-std::string effectiveSelector(const std::string& requested) {
-  if (!requested.empty()) return requested;
-  const char* env = std::getenv("VKROT_DEVICE");
-  return env ? std::string(env) : std::string();
-}
-
 bool validationLayerAvailable() {
   try {
     vk::raii::Context context;
@@ -224,25 +218,9 @@ bool validationLayerAvailable() {
   return false;
 }
 
-std::vector<DeviceInfo> listDevices(const std::string& selector) {
-  return translateVulkanErrors("listing Vulkan devices", [&] {
-    auto context = loadContext();
-    auto instance = createInstance(context, false, nullptr);
-    vk::raii::PhysicalDevices physical(instance);
-    std::vector<DeviceInfo> devices;
-    std::vector<vk::PhysicalDeviceType> types;
-    for (std::uint32_t i = 0; i < physical.size(); ++i) {
-      devices.push_back(describe(physical[i], i));
-      types.push_back(physical[i].getProperties().deviceType);
-    }
-    if (auto chosen = choose(devices, types, effectiveSelector(selector), nullptr)) {
-      devices[*chosen].chosen = true;
-    }
-    return devices;
-  });
-}
+namespace {
 
-struct Context::Messenger {
+struct Messenger {
   std::function<void(const ValidationMessage&)> callback;
 
   static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(
@@ -260,18 +238,32 @@ struct Context::Messenger {
   }
 };
 
-Context::Context(const ContextOptions& options)
-    : messengerState_(std::make_unique<Messenger>()), context_(loadContext()) {
-  translateVulkanErrors("creating the Vulkan device", [&] {
-    validation_ = options.validation;
-    if (validation_ && !validationLayerAvailable()) {
+}  // namespace
+
+// Members in creation order, destroyed in reverse.
+struct Enumeration::State {
+  std::unique_ptr<Messenger> messengerState = std::make_unique<Messenger>();
+  vk::raii::Context context = loadContext();
+  vk::raii::Instance instance{nullptr};
+  vk::raii::DebugUtilsMessengerEXT messenger{nullptr};
+  vk::raii::PhysicalDevices physical{nullptr};
+  std::vector<DeviceInfo> devices;
+  std::vector<vk::PhysicalDeviceType> types;
+  bool validation = false;
+};
+
+Enumeration::Enumeration(const ContextOptions& options) : state_(std::make_unique<State>()) {
+  auto& s = *state_;
+  translateVulkanErrors("enumerating Vulkan devices", [&] {
+    s.validation = options.validation;
+    if (s.validation && !validationLayerAvailable()) {
       throw Error(Error::Kind::NoDevice,
                   "validation was requested but VK_LAYER_KHRONOS_validation is not installed "
                   "(apt-get install vulkan-validationlayers)");
     }
-    messengerState_->callback = options.onValidationMessage;
-    if (!messengerState_->callback) {
-      messengerState_->callback = [](const ValidationMessage& m) {
+    s.messengerState->callback = options.onValidationMessage;
+    if (!s.messengerState->callback) {
+      s.messengerState->callback = [](const ValidationMessage& m) {
         std::fprintf(stderr, "vkrot: validation %s: %s\n",
                      m.severity == ValidationMessage::Severity::Error ? "error" : "warning",
                      m.text.c_str());
@@ -284,47 +276,76 @@ Context::Context(const ContextOptions& options)
         vk::DebugUtilsMessageTypeFlagBitsEXT::eGeneral |
             vk::DebugUtilsMessageTypeFlagBitsEXT::eValidation |
             vk::DebugUtilsMessageTypeFlagBitsEXT::ePerformance,
-        &Messenger::onMessage, messengerState_.get());
-    instance_ = createInstance(context_, validation_, validation_ ? &messengerInfo : nullptr);
-    if (validation_) messenger_ = vk::raii::DebugUtilsMessengerEXT(instance_, messengerInfo);
-
-    vk::raii::PhysicalDevices physical(instance_);
-    std::vector<DeviceInfo> devices;
-    std::vector<vk::PhysicalDeviceType> types;
-    for (std::uint32_t i = 0; i < physical.size(); ++i) {
-      devices.push_back(describe(physical[i], i));
-      types.push_back(physical[i].getProperties().deviceType);
+        &Messenger::onMessage, s.messengerState.get());
+    s.instance = createInstance(s.context, s.validation, s.validation ? &messengerInfo : nullptr);
+    if (s.validation) s.messenger = vk::raii::DebugUtilsMessengerEXT(s.instance, messengerInfo);
+    s.physical = vk::raii::PhysicalDevices(s.instance);
+    for (std::uint32_t i = 0; i < s.physical.size(); ++i) {
+      s.devices.push_back(describe(s.physical[i], i));
+      s.types.push_back(s.physical[i].getProperties().deviceType);
     }
-    std::string why;
-    auto chosen = choose(devices, types, effectiveSelector(options.device), &why);
-    if (!chosen) throw Error(Error::Kind::NoDevice, why);
-    physicalDevice_ = std::move(physical[*chosen]);
-    info_ = devices[*chosen];
-    info_.chosen = true;
-    properties_ = physicalDevice_.getProperties();
-    limits_ = properties_.limits;
-    queueFamily_ = *computeQueueFamily(physicalDevice_);
-
-    // Optional capabilities, enabled only where the device offers them: 64-bit integers (the
-    // CPU-device kernels store u64vec4) and importing host memory (zero-copy calls).
-    std::vector<const char*> extensions;
-    vk::PhysicalDeviceFeatures features;
-    shaderInt64_ = physicalDevice_.getFeatures().shaderInt64;
-    features.shaderInt64 = shaderInt64_;
-    if (hostImportUsable(physicalDevice_)) {
-      extensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
-      auto chain = physicalDevice_.getProperties2<vk::PhysicalDeviceProperties2,
-                                                  vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>();
-      hostImportAlignment_ =
-          chain.get<vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>().minImportedHostPointerAlignment;
-    }
-
-    const float priority = 1.0f;
-    vk::DeviceQueueCreateInfo queueInfo({}, queueFamily_, 1, &priority);
-    vk::DeviceCreateInfo deviceInfo({}, queueInfo, {}, extensions, &features);
-    device_ = vk::raii::Device(physicalDevice_, deviceInfo);
-    queue_ = device_.getQueue(queueFamily_, 0);
   });
+}
+
+Enumeration::~Enumeration() = default;
+
+bool Enumeration::validation() const { return state_->validation; }
+
+void Enumeration::setValidationCallback(std::function<void(const ValidationMessage&)> callback) {
+  if (callback) state_->messengerState->callback = std::move(callback);
+}
+
+std::vector<DeviceInfo> Enumeration::devices(const std::string& selector) const {
+  auto devices = state_->devices;
+  if (auto chosen = choose(devices, state_->types, selector, nullptr)) devices[*chosen].chosen = true;
+  return devices;
+}
+
+std::vector<DeviceInfo> listDevices(const std::string& selector) {
+  return Enumeration(ContextOptions{}).devices(selector);
+}
+
+Context::Context(const ContextOptions& options)
+    : Context(options, std::make_unique<Enumeration>(options)) {}
+
+Context::Context(const ContextOptions& options, std::unique_ptr<Enumeration> enumeration)
+    : instance_(std::move(enumeration)) {
+  if (instance_->validation() != options.validation) instance_ = std::make_unique<Enumeration>(options);
+  translateVulkanErrors("creating the Vulkan device", [&] { open(options); });
+}
+
+void Context::open(const ContextOptions& options) {
+  auto& s = *instance_->state_;
+  validation_ = s.validation;
+  std::string why;
+  auto chosen = choose(s.devices, s.types, options.device, &why);
+  if (!chosen) throw Error(Error::Kind::NoDevice, why);
+  physicalDevice_ = std::move(s.physical[*chosen]);
+  info_ = s.devices[*chosen];
+  info_.chosen = true;
+  properties_ = physicalDevice_.getProperties();
+  limits_ = properties_.limits;
+  queueFamily_ = *computeQueueFamily(physicalDevice_);
+
+  // Optional capabilities, enabled only where the device offers them: 64-bit integers (the
+  // CPU-device kernels store u64vec4) and importing host memory (zero-copy calls).
+  std::vector<const char*> extensions;
+  vk::PhysicalDeviceFeatures features;
+  shaderInt64_ = physicalDevice_.getFeatures().shaderInt64;
+  features.shaderInt64 = shaderInt64_;
+  if (hostImportUsable(physicalDevice_)) {
+    extensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
+    auto chain = physicalDevice_.getProperties2<vk::PhysicalDeviceProperties2,
+                                                vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>();
+    hostImportAlignment_ =
+        chain.get<vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>().minImportedHostPointerAlignment;
+  }
+
+  const float priority = 1.0f;
+  vk::DeviceQueueCreateInfo queueInfo({}, queueFamily_, 1, &priority);
+  vk::DeviceCreateInfo deviceInfo({}, queueInfo, {}, extensions, &features);
+  device_ = vk::raii::Device(physicalDevice_, deviceInfo);
+  queue_ = device_.getQueue(queueFamily_, 0);
 }
 
 Context::~Context() = default;

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,7 +16,8 @@
 namespace vkrot::gpu {
 
 struct ContextOptions {
-  // Index ("1") or case-insensitive name substring; empty: VKROT_DEVICE, else automatic.
+  // Index ("1") or case-insensitive name substring; empty: automatic. The engine resolves the
+  // VKROT_DEVICE environment variable before it gets here: this layer reads no environment.
   std::string device;
   bool validation = false;
   // Receives validation messages of warning and error severity (and info when set).
@@ -28,8 +30,30 @@ inline constexpr vk::BufferUsageFlags kBufferUsage =
     vk::BufferUsageFlagBits::eStorageBuffer | vk::BufferUsageFlagBits::eUniformTexelBuffer |
     vk::BufferUsageFlagBits::eTransferSrc | vk::BufferUsageFlagBits::eTransferDst;
 
-// The effective selector: `requested` if non-empty, else the VKROT_DEVICE environment variable.
-std::string effectiveSelector(const std::string& requested);
+// A Vulkan instance with its physical devices enumerated. Enumerating devices needs an
+// instance; keeping it lets the Context that follows use the very same one (Backend::Auto
+// enumerates, then opens the device it chose, with one instance in all).
+class Enumeration {
+ public:
+  // Throws Error(Kind::NoDevice) when there is no loader or driver (or validation was asked for
+  // and the layer is missing).
+  explicit Enumeration(const ContextOptions& options);
+  ~Enumeration();
+  Enumeration(const Enumeration&) = delete;
+  Enumeration& operator=(const Enumeration&) = delete;
+
+  // Every physical device, `chosen` marked per `selector` (see vkrot::listDevices).
+  std::vector<DeviceInfo> devices(const std::string& selector) const;
+  // Whether it was made with the validation layer (a Context needs the same).
+  bool validation() const;
+  // Replaces the receiver of validation messages (before any Context is made on it).
+  void setValidationCallback(std::function<void(const ValidationMessage&)> callback);
+
+ private:
+  friend class Context;
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 // Every physical device, `chosen` marked per the selector (see vkrot::listDevices).
 std::vector<DeviceInfo> listDevices(const std::string& selector);
@@ -43,6 +67,8 @@ class Context {
   // Throws Error(Kind::NoDevice) naming the problem: no loader, no driver, no device, a selector
   // that matches nothing (listing what there is), or a device that cannot be used and why.
   explicit Context(const ContextOptions& options);
+  // The same on an instance already made (its validation setting must match options').
+  Context(const ContextOptions& options, std::unique_ptr<Enumeration> enumeration);
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -52,6 +78,8 @@ class Context {
   const vk::raii::Queue& queue() const { return queue_; }
   std::uint32_t queueFamily() const { return queueFamily_; }
   const DeviceInfo& info() const { return info_; }
+  // Every device of this context's instance, `chosen` marked per `selector`.
+  std::vector<DeviceInfo> devices(const std::string& selector) const { return instance_->devices(selector); }
   const vk::PhysicalDeviceLimits& limits() const { return limits_; }
   // vendorID, deviceID, driverVersion, pipelineCacheUUID, deviceType, ...
   const vk::PhysicalDeviceProperties& properties() const { return properties_; }
@@ -63,12 +91,9 @@ class Context {
   vk::DeviceSize hostImportAlignment() const { return hostImportAlignment_; }
 
  private:
-  struct Messenger;  // holds the callback; its address is the messenger's user data
+  void open(const ContextOptions& options);
 
-  std::unique_ptr<Messenger> messengerState_;
-  vk::raii::Context context_;
-  vk::raii::Instance instance_{nullptr};
-  vk::raii::DebugUtilsMessengerEXT messenger_{nullptr};
+  std::unique_ptr<Enumeration> instance_;  // loader, instance, messenger, physical devices
   vk::raii::PhysicalDevice physicalDevice_{nullptr};
   std::uint32_t queueFamily_ = 0;
   vk::raii::Device device_{nullptr};

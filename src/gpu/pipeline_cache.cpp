@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -48,13 +50,6 @@ std::vector<std::byte> readFile(const std::string& path) {
 
 }  // namespace
 
-std::string defaultPipelineCacheDir() {
-  if (const char* dir = std::getenv("VKROT_CACHE_DIR"); dir && *dir) return dir;
-  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::string(xdg) + "/vkrot";
-  if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/vkrot";
-  return {};
-}
-
 bool pipelineCacheHeaderMatches(std::span<const std::byte> blob,
                                 const vk::PhysicalDeviceProperties& device) {
   // VkPipelineCacheHeaderVersionOne: headerSize, headerVersion, vendorID, deviceID (uint32 each,
@@ -70,8 +65,7 @@ bool pipelineCacheHeaderMatches(std::span<const std::byte> blob,
 }
 
 PipelineCache::PipelineCache(const Context& context, const std::string& dir) {
-  const std::string directory = dir.empty() ? defaultPipelineCacheDir() : dir;
-  if (directory != "-" && !directory.empty()) path_ = directory + "/" + fileName(context.properties());
+  if (dir != "-" && !dir.empty()) path_ = dir + "/" + fileName(context.properties());
   std::vector<std::byte> blob;
   if (!path_.empty()) blob = readFile(path_);
   loaded_ = pipelineCacheHeaderMatches(blob, context.properties());
@@ -88,25 +82,43 @@ PipelineCache::~PipelineCache() {
   }
 }
 
+void PipelineCache::markChanged() {
+  std::lock_guard lock(mutex_);
+  changed_ = true;
+}
+
+namespace {
+
+bool writeAll(int fd, const std::uint8_t* data, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    data += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+}  // namespace
+
 bool PipelineCache::save() {
+  std::lock_guard lock(mutex_);
   if (!changed_ || path_.empty()) return false;
   changed_ = false;
   const auto data = cache_.getData();
   std::error_code error;
   const std::filesystem::path target(path_);
   std::filesystem::create_directories(target.parent_path(), error);
-  const std::string temporary = path_ + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
-    if (!out.flush()) {
-      std::filesystem::remove(temporary, error);
-      return false;
-    }
-  }
-  std::filesystem::rename(temporary, target, error);
-  if (error) {
-    std::filesystem::remove(temporary, error);
+  // A unique name per writer: threads of one process and other processes never share one.
+  std::string temporary = path_ + ".tmp-XXXXXX";
+  const int fd = ::mkstemp(temporary.data());
+  if (fd < 0) return false;
+  bool ok = writeAll(fd, data.data(), data.size());
+  ok = ::fsync(fd) == 0 && ok;
+  ok = ::close(fd) == 0 && ok;
+  if (!ok || ::rename(temporary.c_str(), path_.c_str()) != 0) {
+    ::unlink(temporary.c_str());
     return false;
   }
   return true;

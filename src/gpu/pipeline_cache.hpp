@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <mutex>
 #include <span>
 #include <string>
 
@@ -12,10 +13,6 @@
 
 namespace vkrot::gpu {
 
-// Where the cache file lives: $VKROT_CACHE_DIR, else $XDG_CACHE_HOME/vkrot, else
-// $HOME/.cache/vkrot; empty when none of them is set.
-std::string defaultPipelineCacheDir();
-
 // Whether `blob` starts with a VkPipelineCacheHeaderVersionOne written for this device (vendor,
 // device and pipelineCacheUUID); drivers reject anything else, so vkrot does not even offer it.
 bool pipelineCacheHeaderMatches(std::span<const std::byte> blob,
@@ -23,7 +20,8 @@ bool pipelineCacheHeaderMatches(std::span<const std::byte> blob,
 
 class PipelineCache {
  public:
-  // `dir`: the directory (created when saving); empty: defaultPipelineCacheDir(); "-": no file.
+  // `dir`: the directory (created when saving); empty or "-": no file. Which directory is the
+  // engine's policy (vkrot::engine::pipelineCacheDir); this layer reads no environment.
   // A missing, unreadable, truncated or foreign file is ignored: the cache starts empty.
   PipelineCache(const Context& context, const std::string& dir);
   // Saves if pipelines were created since the last save.
@@ -32,11 +30,13 @@ class PipelineCache {
   PipelineCache& operator=(const PipelineCache&) = delete;
 
   const vk::raii::PipelineCache& cache() const { return cache_; }
-  // A pipeline was created with cache(): save() will write.
-  void markChanged() { changed_ = true; }
-  // Writes the cache to its file if it changed: to a temporary file in the same directory, then
-  // renamed over the old one, so that a reader never sees half a file. Failures are ignored (a
-  // cache is an optimisation); returns whether the file was written.
+  // A pipeline was created with cache(): save() will write. Thread-safe.
+  void markChanged();
+  // Writes the cache to its file if it changed: to a temporary file with a unique name
+  // (mkstemp) in the same directory, flushed to disk (fsync), then renamed over the old one, so
+  // that a reader never sees half a file, whatever other threads or processes write at the same
+  // time (the last rename wins; every file is whole). Failures are ignored (a cache is an
+  // optimisation); returns whether the file was written. Thread-safe.
   bool save();
 
   // The file, e.g. ~/.cache/vkrot/pipelines-10005-0000-00000001-<uuid>.bin; empty: disabled.
@@ -47,6 +47,7 @@ class PipelineCache {
  private:
   std::string path_;
   bool loaded_ = false;
+  std::mutex mutex_;  // guards changed_ and the file writing
   bool changed_ = false;
   vk::raii::PipelineCache cache_{nullptr};
 };

@@ -64,57 +64,177 @@ struct Runtime::Source {
   }
 };
 
-Runtime::Runtime(const RuntimeOptions& options)
-    : context_(options.context),
-      deviceClass_(context_.properties().deviceType == vk::PhysicalDeviceType::eCpu &&
-                           context_.shaderInt64() && !options.forcePlainKernels
+// The resources of one call in progress.
+struct Runtime::Lane {
+  explicit Lane(const Context& context) : descriptors(context), commands(context) {
+    imports.reserve(iface::kMaxBindings);  // Source keeps pointers into it
+  }
+  std::array<BufferSlot, iface::kMaxBindings> slots;       // mapped host-visible arrays
+  std::array<BufferSlot, iface::kMaxBindings> deviceRing;  // staged path: device-local ring
+  std::vector<Buffer> imports;                             // this call's imported arrays
+  Descriptors descriptors;
+  Commands commands;
+  CallInfo info;
+  std::uint64_t heldBytes = 0;  // staging held, as last accounted
+  std::chrono::steady_clock::time_point lastUsed = std::chrono::steady_clock::now();
+
+  std::uint64_t stagingBytes() const {
+    std::uint64_t n = 0;
+    for (const auto& s : slots) n += s.bytes();
+    for (const auto& s : deviceRing) n += s.bytes();
+    return n;
+  }
+  void releaseStaging() {
+    for (auto& s : slots) s.release();
+    for (auto& s : deviceRing) s.release();
+    descriptors.forget();
+  }
+};
+
+// A lane for the length of one call.
+class Runtime::LaneLease {
+ public:
+  explicit LaneLease(Runtime& runtime) : runtime_(runtime), lane_(runtime.acquireLane()) {}
+  ~LaneLease() { runtime_.releaseLane(std::move(lane_)); }
+  Lane& operator*() { return *lane_; }
+
+ private:
+  Runtime& runtime_;
+  std::unique_ptr<Lane> lane_;
+};
+
+namespace {
+ContextOptions withoutCallback(ContextOptions o) {
+  o.onValidationMessage = nullptr;  // messages reach each Runtime's subscription
+  return o;
+}
+}  // namespace
+
+Runtime::Runtime(RuntimeOptions options)
+    : device_(SharedDevice::acquire(withoutCallback(options.context), options.pipelineCacheDir,
+                                    options.shareDevice, std::move(options.enumeration))),
+      subscription_(options.context.validation ? device_->subscribe(options.context.onValidationMessage) : 0),
+      deviceClass_(context().properties().deviceType == vk::PhysicalDeviceType::eCpu &&
+                           context().shaderInt64() && !options.forcePlainKernels
                        ? DeviceClass::Cpu
                        : DeviceClass::Gpu),
       staged_(options.forceStaging ||
-              context_.properties().deviceType == vk::PhysicalDeviceType::eDiscreteGpu),
-      maxRange_(context_.limits().maxStorageBufferRange),
-      maxGroups_(context_.limits().maxComputeWorkGroupCount[0]),
+              context().properties().deviceType == vk::PhysicalDeviceType::eDiscreteGpu),
+      maxRange_(context().limits().maxStorageBufferRange),
+      maxGroups_(context().limits().maxComputeWorkGroupCount[0]),
       workgroupSize_(options.workgroupSize),
       maxAllocation_(0),
-      hostImport_(options.hostImport && context_.hostImportAlignment() > 0),
-      cache_(context_, options.pipelineCacheDir),
-      descriptors_(context_),
-      commands_(context_) {
+      hostImport_(options.hostImport && context().hostImportAlignment() > 0),
+      maxStaging_(options.maxStagingBytes),
+      stagingIdle_(options.stagingIdle),
+      batchDelay_(options.maxBatchDelay) {
   if (options.maxStorageBufferRange) maxRange_ = std::min(maxRange_, options.maxStorageBufferRange);
   if (options.maxWorkGroupCount) maxGroups_ = std::min(maxGroups_, options.maxWorkGroupCount);
-  const auto& limits = context_.limits();
+  const auto& limits = context().limits();
   const std::uint32_t deviceMax =
       std::min(limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations);
   if (workgroupSize_ > deviceMax) {
+    if (subscription_) device_->unsubscribe(subscription_);
     throw Error(Error::Kind::InvalidArgument,
                 "workgroup size " + std::to_string(workgroupSize_) +
                     " exceeds the device's limit of " + std::to_string(deviceMax));
   }
-  auto chain = context_.physicalDevice()
+  auto chain = context().physicalDevice()
                    .getProperties2<vk::PhysicalDeviceProperties2,
                                    vk::PhysicalDeviceMaintenance3Properties>();
   maxAllocation_ = std::min<std::uint64_t>(
       kMaxSegmentBytes, chain.get<vk::PhysicalDeviceMaintenance3Properties>().maxMemoryAllocationSize);
-  imports_.reserve(iface::kMaxBindings);  // Source keeps pointers into it
+}
+
+Runtime::~Runtime() {
+  freeLanes_.clear();
+  if (subscription_) device_->unsubscribe(subscription_);
+}
+
+std::unique_ptr<Runtime::Lane> Runtime::acquireLane() {
+  std::unique_lock lock(lanesMutex_);
+  // Staging nobody used for a while, or past the budget, is given back.
+  const auto now = std::chrono::steady_clock::now();
+  const bool over = staging_.load() > maxStaging_;
+  for (auto& lane : freeLanes_) {
+    if (lane->heldBytes > 0 && (over || now - lane->lastUsed >= stagingIdle_)) {
+      lane->releaseStaging();
+      staging_ -= lane->heldBytes;
+      lane->heldBytes = 0;
+    }
+  }
+  if (freeLanes_.empty() && lanes_ >= kMaxLanes) {
+    ++submitCounters_.queueWaits;
+    laneFreed_.wait(lock, [&] { return !freeLanes_.empty(); });
+  }
+  if (!freeLanes_.empty()) {
+    auto lane = std::move(freeLanes_.back());
+    freeLanes_.pop_back();
+    return lane;
+  }
+  ++lanes_;
+  lock.unlock();
+  try {
+    return std::make_unique<Lane>(context());
+  } catch (...) {
+    std::lock_guard relock(lanesMutex_);
+    --lanes_;
+    laneFreed_.notify_one();
+    throw;
+  }
+}
+
+void Runtime::releaseLane(std::unique_ptr<Lane> lane) {
+  accountStaging(*lane);
+  lane->lastUsed = std::chrono::steady_clock::now();
+  {
+    std::lock_guard lock(lanesMutex_);
+    freeLanes_.push_back(std::move(lane));
+  }
+  laneFreed_.notify_one();
+}
+
+void Runtime::accountStaging(Lane& lane) {
+  const std::uint64_t now = lane.stagingBytes();
+  if (now >= lane.heldBytes) {
+    const std::uint64_t total = staging_ += now - lane.heldBytes;
+    std::uint64_t peak = peakStaging_.load();
+    while (total > peak && !peakStaging_.compare_exchange_weak(peak, total)) {
+    }
+  } else {
+    staging_ -= lane.heldBytes - now;
+  }
+  lane.heldBytes = now;
+}
+
+const CallInfo& Runtime::lastCall() const {
+  std::lock_guard lock(callsMutex_);
+  return calls_[std::this_thread::get_id()];
+}
+
+RuntimeStats Runtime::stats() const {
+  RuntimeStats s;
+  s.calls = callCount_;
+  s.submits = submitCounters_.submits;
+  s.queueWaits = submitCounters_.queueWaits;
+  s.bytesIn = bytesIn_;
+  s.bytesOut = bytesOut_;
+  s.stagingBytes = staging_;
+  s.peakStagingBytes = peakStaging_;
+  return s;
 }
 
 const KernelVariant& Runtime::variant(KernelId id) const { return kernelVariant(id, deviceClass_); }
 
 std::uint32_t Runtime::workgroupSize(const KernelVariant& v) const {
   if (workgroupSize_) return workgroupSize_;
-  const auto& limits = context_.limits();
+  const auto& limits = context().limits();
   return std::min({v.workgroupSize, limits.maxComputeWorkGroupSize[0],
                    limits.maxComputeWorkGroupInvocations});
 }
 
 const Kernel& Runtime::kernel(const KernelVariant& v, std::uint32_t stride) {
-  const auto key = std::make_pair(&v, stride);
-  auto it = kernels_.find(key);
-  if (it == kernels_.end()) {
-    it = kernels_.try_emplace(key, context_, cache_.cache(), v, stride, workgroupSize(v)).first;
-    cache_.markChanged();
-  }
-  return it->second;
+  return device_->kernel(v, stride, workgroupSize(v));
 }
 
 std::size_t Runtime::chunkElements(const Dispatch& d) const {
@@ -122,7 +242,7 @@ std::size_t Runtime::chunkElements(const Dispatch& d) const {
 }
 
 std::size_t Runtime::chunkElements(const Dispatch& d, const KernelVariant& v, bool staged) const {
-  const auto& limits = context_.limits();
+  const auto& limits = context().limits();
   const auto bindings = kernelSpec(d.kernel).bindings;
   std::uint64_t align = limits.minStorageBufferOffsetAlignment;
   if (v.texelInputs) align = std::lcm(align, limits.minTexelBufferOffsetAlignment);
@@ -151,27 +271,73 @@ std::size_t Runtime::chunkElements(const Dispatch& d, const KernelVariant& v, bo
 }
 
 void Runtime::run(const Dispatch& d) {
-  if (lost_) {
+  if (device_->lost()) {
     throw Error(Error::Kind::Vulkan,
                 "the Vulkan device was lost in an earlier call; create a new Engine",
                 static_cast<std::int32_t>(vk::Result::eErrorDeviceLost));
   }
   if (d.count == 0) return;
+  ++callCount_;
+  const std::uint32_t bindings = kernelSpec(d.kernel).bindings;
+  std::uint64_t perElement = 0;
+  for (std::uint32_t b = 0; b < bindings; ++b) {
+    perElement += d.arrays[b].elementBytes;
+    (b == iface::kBindingOut ? bytesOut_ : bytesIn_) += d.count * d.arrays[b].elementBytes;
+  }
+  // Pieces within the staging budget (whole multiples of 4096 elements, which keep every
+  // offset aligned for any kernel; each element is computed on its own, so where a call is
+  // split never changes a bit).
+  std::uint64_t piece = d.count;
+  if (d.count * perElement > maxStaging_) {
+    piece = std::max<std::uint64_t>(maxStaging_ / perElement / 4096 * 4096, 4096);
+  }
+  LaneLease lease(*this);
+  Lane& lane = *lease;
+  CallInfo total{};
+  for (std::uint64_t first = 0; first < d.count; first += piece) {
+    Dispatch part = d;
+    part.count = std::min<std::uint64_t>(piece, d.count - first);
+    for (std::uint32_t b = 0; b < bindings; ++b) {
+      const std::uint64_t offset = first * d.arrays[b].elementBytes;
+      if (part.arrays[b].read) part.arrays[b].read = static_cast<const std::byte*>(d.arrays[b].read) + offset;
+      if (part.arrays[b].write) part.arrays[b].write = static_cast<std::byte*>(d.arrays[b].write) + offset;
+    }
+    runPiece(part, lane);
+    const CallInfo& p = lane.info;
+    total = CallInfo{p.variant, p.staged, total.importedArrays + p.importedArrays, total.chunks + p.chunks,
+                     total.dispatches + p.dispatches, total.descriptorWrites + p.descriptorWrites};
+  }
+  std::lock_guard lock(callsMutex_);
+  calls_[std::this_thread::get_id()] = total;
+}
+
+void Runtime::runPiece(const Dispatch& d, Lane& lane) {
   try {
     translateVulkanErrors(
         [&] {
           return std::string("running kernel ") + kernelSpec(d.kernel).name + " on '" +
-                 context_.info().name + "'";
+                 context().info().name + "'";
         },
-        [&] { runChecked(d); });
+        [&] { runChecked(d, lane); });
   } catch (const Error& e) {
-    descriptors_.forget();  // a failed call may have replaced buffers that kept sets refer to
-    if (e.vkResult() == static_cast<std::int32_t>(vk::Result::eErrorDeviceLost)) lost_ = true;
+    lane.descriptors.forget();  // a failed call may have replaced buffers that kept sets refer to
+    if (e.vkResult() == static_cast<std::int32_t>(vk::Result::eErrorDeviceLost)) device_->markLost();
     throw;
   }
 }
 
-void Runtime::runChecked(const Dispatch& d) {
+void Runtime::submit(Lane& lane, std::uint64_t bytes) {
+  SubmitTicket ticket;
+  ticket.commands = lane.commands.finish();
+  ticket.bytes = bytes;
+  ticket.counters = &submitCounters_;
+  const vk::Result result = device_->submitAndWait(ticket, lane.commands.fence(), batchDelay_);
+  if (result != vk::Result::eSuccess) {
+    throw vk::SystemError(vk::make_error_code(result), "vkQueueSubmit / vkWaitForFences");
+  }
+}
+
+void Runtime::runChecked(const Dispatch& d, Lane& lane) {
   Plan plan;
   plan.variant = &variant(d.kernel);
   plan.main = &kernel(*plan.variant, d.pointStride);
@@ -183,8 +349,8 @@ void Runtime::runChecked(const Dispatch& d) {
   for (std::uint32_t b = 0; b < plan.bindings; ++b) plan.elementBytes[b] = d.arrays[b].elementBytes;
   if (plan.perInvocation > 1) {
     // Blocks of the main kernel also keep the tail's offsets aligned.
-    const std::uint64_t align = std::lcm<std::uint64_t>(context_.limits().minStorageBufferOffsetAlignment,
-                                                        context_.limits().minTexelBufferOffsetAlignment);
+    const std::uint64_t align = std::lcm<std::uint64_t>(context().limits().minStorageBufferOffsetAlignment,
+                                                        context().limits().minTexelBufferOffsetAlignment);
     plan.blockGranule = plan.perInvocation;
     for (std::uint32_t b = 0; b < plan.bindings; ++b) {
       plan.blockGranule = std::lcm(plan.blockGranule, align / std::gcd<std::uint64_t>(align, plan.elementBytes[b]));
@@ -208,23 +374,23 @@ void Runtime::runChecked(const Dispatch& d) {
     if (d.arrays[iface::kBindingOut].write == d.arrays[b].read) plan.alias = static_cast<int>(b);
   }
 
-  last_ = CallInfo{plan.variant->name, staged_, 0, static_cast<std::uint32_t>(plan.chunks), 0, 0};
-  const auto writesBefore = descriptors_.writes();
-  descriptors_.beginCall();
-  imports_.clear();
+  lane.info = CallInfo{plan.variant->name, staged_, 0, static_cast<std::uint32_t>(plan.chunks), 0, 0};
+  const auto writesBefore = lane.descriptors.writes();
+  lane.descriptors.beginCall();
+  lane.imports.clear();
   // The caller may free its arrays once the call returns: no import outlives the call.
   struct ReleaseImports {
     std::vector<Buffer>& imports;
     ~ReleaseImports() { imports.clear(); }
-  } release{imports_};
+  } release{lane.imports};
 
   std::array<Source, iface::kMaxBindings> sources;
-  prepareSources(d, plan, sources);
-  commands_.begin();
+  prepareSources(d, plan, lane, sources);
+  lane.commands.begin();
   if (staged_) {
-    runStaged(d, plan, sources);
+    runStaged(d, plan, sources, lane);
   } else {
-    runDirect(d, plan, sources);
+    runDirect(d, plan, sources, lane);
   }
 
   const Source& out = sources[iface::kBindingOut];
@@ -238,14 +404,14 @@ void Runtime::runChecked(const Dispatch& d) {
       std::memcpy(dst + first * bytes, segment.mapped(), n * bytes);
     }
   }
-  last_.descriptorWrites = static_cast<std::uint32_t>(descriptors_.writes() - writesBefore);
-  cache_.save();
+  lane.info.descriptorWrites = static_cast<std::uint32_t>(lane.descriptors.writes() - writesBefore);
+  device_->pipelineCache().save();
 }
 
-void Runtime::prepareSources(const Dispatch& d, const Plan& plan,
+void Runtime::prepareSources(const Dispatch& d, const Plan& plan, Lane& lane,
                              std::array<Source, iface::kMaxBindings>& sources) {
-  const auto& limits = context_.limits();
-  const vk::DeviceSize importAlign = context_.hostImportAlignment();
+  const auto& limits = context().limits();
+  const vk::DeviceSize importAlign = context().hostImportAlignment();
   const std::uint64_t offsetAlign =
       std::lcm<std::uint64_t>(limits.minStorageBufferOffsetAlignment, limits.minTexelBufferOffsetAlignment);
   std::uint64_t widest = 0;
@@ -264,20 +430,21 @@ void Runtime::prepareSources(const Dispatch& d, const Plan& plan,
     const std::uintptr_t begin = address / importAlign * importAlign;
     const std::uintptr_t end = ceilDiv(address + bytes, importAlign) * importAlign;
     if (end - begin > maxAllocation_) return false;
-    auto buffer = Buffer::importHost(context_, reinterpret_cast<void*>(begin), end - begin);
+    auto buffer = Buffer::importHost(context(), reinterpret_cast<void*>(begin), end - begin);
     if (!buffer) return false;
-    imports_.push_back(std::move(*buffer));
-    source.imported = &imports_.back();
+    lane.imports.push_back(std::move(*buffer));
+    source.imported = &lane.imports.back();
     source.offset = address - begin;
-    ++last_.importedArrays;
+    ++lane.info.importedArrays;
     return true;
   };
 
   bool replaced = false;
   auto map = [&](std::uint32_t b, Source& source) {
-    replaced |= slots_[b].reserve(context_, segments,
-                                  std::min(plan.count, segmentElements) * plan.elementBytes[b]);
-    source.mapped = &slots_[b];
+    replaced |= lane.slots[b].reserve(context(), segments,
+                                      std::min(plan.count, segmentElements) * plan.elementBytes[b],
+                                      MemoryKind::HostVisible, maxAllocation_);
+    source.mapped = &lane.slots[b];
     source.segmentElements = segmentElements;
   };
 
@@ -290,8 +457,8 @@ void Runtime::prepareSources(const Dispatch& d, const Plan& plan,
     const auto* src = static_cast<const std::byte*>(d.arrays[b].read);
     for (std::uint64_t first = 0, s = 0; first < plan.count; first += segmentElements, ++s) {
       const std::uint64_t n = std::min(segmentElements, plan.count - first);
-      std::memcpy(slots_[b].segment(s).mapped(), src + first * source.elementBytes, n * source.elementBytes);
-      slots_[b].segment(s).flush(n * source.elementBytes);
+      std::memcpy(lane.slots[b].segment(s).mapped(), src + first * source.elementBytes, n * source.elementBytes);
+      lane.slots[b].segment(s).flush(n * source.elementBytes);
     }
   }
   Source& out = sources[iface::kBindingOut];
@@ -303,11 +470,11 @@ void Runtime::prepareSources(const Dispatch& d, const Plan& plan,
       map(iface::kBindingOut, out);
     }
   }
-  if (replaced) descriptors_.forget();
+  if (replaced) lane.descriptors.forget();
 }
 
 void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n,
-                            std::span<const BufferRange> ranges, bool keep) {
+                            std::span<const BufferRange> ranges, bool keep, Lane& lane) {
   const std::uint64_t body = plan.tail ? n / plan.blockGranule * plan.blockGranule : n;
   iface::PushConstants push = d.push;
   // Each dispatch is bound to exactly the elements it touches, so that the two dispatches of a
@@ -324,22 +491,22 @@ void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n
   if (body > 0) {
     push.count = static_cast<std::uint32_t>(body);
     const std::uint64_t invocations = ceilDiv(body, plan.perInvocation);
-    commands_.dispatch(*plan.main, descriptors_.set(*plan.main, slice(0, body), keep), push,
-                       static_cast<std::uint32_t>(ceilDiv(invocations, plan.main->workgroupSize())));
-    ++last_.dispatches;
+    lane.commands.dispatch(*plan.main, lane.descriptors.set(*plan.main, slice(0, body), keep), push,
+                           static_cast<std::uint32_t>(ceilDiv(invocations, plan.main->workgroupSize())));
+    ++lane.info.dispatches;
   }
   if (body < n) {
     // The last few points, which do not fill a block of the tuned kernel: the plain kernel.
     const auto rest = slice(body, n - body);
     push.count = static_cast<std::uint32_t>(n - body);
-    commands_.dispatch(*plan.tail, descriptors_.set(*plan.tail, rest, keep), push,
-                       static_cast<std::uint32_t>(ceilDiv(n - body, plan.tail->workgroupSize())));
-    ++last_.dispatches;
+    lane.commands.dispatch(*plan.tail, lane.descriptors.set(*plan.tail, rest, keep), push,
+                           static_cast<std::uint32_t>(ceilDiv(n - body, plan.tail->workgroupSize())));
+    ++lane.info.dispatches;
   }
 }
 
 void Runtime::runDirect(const Dispatch& d, const Plan& plan,
-                        const std::array<Source, iface::kMaxBindings>& sources) {
+                        const std::array<Source, iface::kMaxBindings>& sources, Lane& lane) {
   bool keep = true;  // sets over imported (one-call) buffers are not kept
   for (std::uint32_t b = 0; b < plan.bindings; ++b) keep = keep && !sources[b].imported;
   std::array<BufferRange, iface::kMaxBindings> ranges;
@@ -347,13 +514,13 @@ void Runtime::runDirect(const Dispatch& d, const Plan& plan,
     const std::uint64_t first = c * plan.chunk;
     const std::uint64_t n = std::min(plan.chunk, plan.count - first);
     for (std::uint32_t b = 0; b < plan.bindings; ++b) ranges[b] = sources[b].range(first, n);
-    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), keep);
+    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), keep, lane);
   }
-  commands_.submitAndWait();
+  submit(lane, plan.count * plan.elementBytes[iface::kBindingOut]);
 }
 
 void Runtime::runStaged(const Dispatch& d, const Plan& plan,
-                        const std::array<Source, iface::kMaxBindings>& sources) {
+                        const std::array<Source, iface::kMaxBindings>& sources, Lane& lane) {
   // A ring of device-local buffers, kRing chunks deep, per binding (in place: the output uses its
   // input's). Chunk c: copy in -> kernel -> copy out, ordered by events so that chunk c's kernel
   // runs while chunk c+1 is copied in and chunk c-1 copied out:
@@ -365,15 +532,15 @@ void Runtime::runStaged(const Dispatch& d, const Plan& plan,
   bool replaced = false;
   for (std::uint32_t b = 0; b < plan.bindings; ++b) {
     if (b == iface::kBindingOut && plan.alias >= 0) continue;
-    replaced |= deviceRing_[b].reserve(context_, ring, plan.chunk * plan.elementBytes[b],
-                                       MemoryKind::DeviceLocal);
+    replaced |= lane.deviceRing[b].reserve(context(), ring, plan.chunk * plan.elementBytes[b],
+                                           MemoryKind::DeviceLocal, maxAllocation_);
   }
-  if (replaced) descriptors_.forget();
+  if (replaced) lane.descriptors.forget();
   const std::uint32_t outRing =
       plan.alias >= 0 ? static_cast<std::uint32_t>(plan.alias) : iface::kBindingOut;
   auto deviceRange = [&](std::uint32_t b, std::uint64_t c, std::uint64_t n) {
     const std::uint32_t r = b == iface::kBindingOut ? outRing : b;
-    return BufferRange{deviceRing_[r].segment(c % ring).handle(), 0, n * plan.elementBytes[b]};
+    return BufferRange{lane.deviceRing[r].segment(c % ring).handle(), 0, n * plan.elementBytes[b]};
   };
   auto chunkSize = [&](std::uint64_t c) { return std::min(plan.chunk, plan.count - c * plan.chunk); };
   auto inEvent = [](std::uint64_t c) { return 2 * c; };
@@ -386,29 +553,29 @@ void Runtime::runStaged(const Dispatch& d, const Plan& plan,
 
   auto process = [&](std::uint64_t c) {
     const std::uint64_t n = chunkSize(c);
-    commands_.waitEvent(inEvent(c), kCopyOrKernel, Stage::eComputeShader, toKernel);
+    lane.commands.waitEvent(inEvent(c), kCopyOrKernel, Stage::eComputeShader, toKernel);
     std::array<BufferRange, iface::kMaxBindings> ranges;
     for (std::uint32_t b = 0; b < plan.bindings; ++b) ranges[b] = deviceRange(b, c, n);
-    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), true);
-    commands_.barrier(Stage::eComputeShader, Stage::eTransfer, toCopyOut);
+    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), true, lane);
+    lane.commands.barrier(Stage::eComputeShader, Stage::eTransfer, toCopyOut);
     const BufferRange dst = sources[iface::kBindingOut].range(c * plan.chunk, n);
-    commands_.copy(ranges[iface::kBindingOut].buffer, 0, dst.buffer, dst.offset, dst.size);
-    commands_.setEvent(outEvent(c), kCopyOrKernel);
+    lane.commands.copy(ranges[iface::kBindingOut].buffer, 0, dst.buffer, dst.offset, dst.size);
+    lane.commands.setEvent(outEvent(c), kCopyOrKernel);
   };
 
-  commands_.prepareEvents(2 * plan.chunks);
+  lane.commands.prepareEvents(2 * plan.chunks);
   for (std::uint64_t c = 0; c < plan.chunks; ++c) {
     const std::uint64_t n = chunkSize(c);
-    if (c >= ring) commands_.waitEvent(outEvent(c - ring), kCopyOrKernel, Stage::eTransfer, toCopyIn);
+    if (c >= ring) lane.commands.waitEvent(outEvent(c - ring), kCopyOrKernel, Stage::eTransfer, toCopyIn);
     for (std::uint32_t b = 1; b < plan.bindings; ++b) {
       const BufferRange src = sources[b].range(c * plan.chunk, n);
-      commands_.copy(src.buffer, src.offset, deviceRange(b, c, n).buffer, 0, src.size);
+      lane.commands.copy(src.buffer, src.offset, deviceRange(b, c, n).buffer, 0, src.size);
     }
-    commands_.setEvent(inEvent(c), kCopyOrKernel);
+    lane.commands.setEvent(inEvent(c), kCopyOrKernel);
     if (c >= 1) process(c - 1);
   }
   process(plan.chunks - 1);
-  commands_.submitAndWait();
+  submit(lane, plan.count * plan.elementBytes[iface::kBindingOut]);
 }
 
 }  // namespace vkrot::gpu

@@ -11,11 +11,16 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "gpu/buffer.hpp"
@@ -24,6 +29,7 @@
 #include "gpu/descriptors.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/pipeline_cache.hpp"
+#include "gpu/shared_device.hpp"
 
 namespace vkrot::gpu {
 
@@ -32,10 +38,21 @@ struct RuntimeOptions {
   std::uint64_t maxStorageBufferRange = 0;  // 0: the device's limit
   std::uint32_t maxWorkGroupCount = 0;      // 0: the device's limit
   std::uint32_t workgroupSize = 0;          // 0: each variant's own (64 plain, 256 CPU-tuned)
-  std::string pipelineCacheDir;             // see PipelineCache; "-": no file
+  std::string pipelineCacheDir;             // the directory, resolved; empty or "-": no file
   bool forcePlainKernels = false;           // never the device-specific variants
   bool forceStaging = false;                // the discrete-GPU path, on any device
   bool hostImport = true;                   // import the caller's memory where possible
+  bool shareDevice = true;                  // the process-wide SharedDevice (false: a private one)
+  std::uint64_t maxStagingBytes = std::uint64_t(256) << 20;  // mapped + device-local staging
+  std::chrono::milliseconds stagingIdle{2000};  // staging unused this long is freed
+  std::chrono::microseconds maxBatchDelay{0};   // a submitter waits this long for batch-mates
+  std::unique_ptr<Enumeration> enumeration;  // an instance already made (Backend::Auto)
+};
+
+// Counters of one Runtime (Engine::stats()).
+struct RuntimeStats {
+  std::uint64_t calls = 0, submits = 0, queueWaits = 0, bytesIn = 0, bytesOut = 0;
+  std::uint64_t stagingBytes = 0, peakStagingBytes = 0;
 };
 
 // One host array bound to a kernel binding.
@@ -54,7 +71,7 @@ struct Dispatch {
   std::array<HostArray, iface::kMaxBindings> arrays{};
 };
 
-// What the last run() did (tests, bench/vk_probe).
+// What the last run() on the calling thread did (tests, bench/vk_probe).
 struct CallInfo {
   const char* variant = "";          // the kernel variant of the main dispatches
   bool staged = false;               // device-local copies (discrete-GPU path)
@@ -64,20 +81,32 @@ struct CallInfo {
   std::uint32_t descriptorWrites = 0;  // descriptor sets written (0: all found again)
 };
 
+// Runs kernels on a SharedDevice for one Engine. Thread-safe: each call takes a lane (command
+// buffer, fence, events, descriptor sets, staging buffers) from a pool of up to kMaxLanes, so
+// any number of threads may call run() at once; their submissions are batched by the device.
 class Runtime {
  public:
-  explicit Runtime(const RuntimeOptions& options);
+  // Most lanes (concurrent calls being recorded or in flight); more callers wait for one.
+  static constexpr std::size_t kMaxLanes = 32;
 
-  const DeviceInfo& info() const { return context_.info(); }
-  const Context& context() const { return context_; }
+  explicit Runtime(RuntimeOptions options);
+  ~Runtime();
+
+  const DeviceInfo& info() const { return context().info(); }
+  const Context& context() const { return device_->context(); }
+  const SharedDevice& sharedDevice() const { return *device_; }
   DeviceClass deviceClass() const { return deviceClass_; }
-  const PipelineCache& pipelineCache() const { return cache_; }
+  const PipelineCache& pipelineCache() const { return device_->pipelineCache(); }
 
   // Runs the kernel over all elements: inputs to the device, kernel, output back. An output
-  // whose `write` equals an input's `read` is computed in place. Throws Error(Kind::Vulkan) on
-  // device failure; after VK_ERROR_DEVICE_LOST every later call fails at once.
+  // whose `write` equals an input's `read` is computed in place. A call whose staging would
+  // pass maxStagingBytes runs in pieces. Throws Error(Kind::Vulkan) on device failure; after
+  // VK_ERROR_DEVICE_LOST every later call fails at once (and the shared device is dropped, so
+  // that the next Engine makes a new one).
   void run(const Dispatch& dispatch);
-  const CallInfo& lastCall() const { return last_; }
+  // What the calling thread's last run() on this runtime did.
+  const CallInfo& lastCall() const;
+  RuntimeStats stats() const;
 
   // Elements per chunk for a dispatch (for tests).
   std::size_t chunkElements(const Dispatch& dispatch) const;
@@ -85,19 +114,28 @@ class Runtime {
  private:
   struct Plan;
   struct Source;
+  struct Lane;
+  class LaneLease;
 
   const KernelVariant& variant(KernelId id) const;
   const Kernel& kernel(const KernelVariant& variant, std::uint32_t stride);
   std::uint32_t workgroupSize(const KernelVariant& variant) const;
   std::size_t chunkElements(const Dispatch& d, const KernelVariant& v, bool staged) const;
-  void runChecked(const Dispatch& dispatch);
-  void prepareSources(const Dispatch& d, const Plan& plan, std::array<Source, iface::kMaxBindings>& sources);
+  void runPiece(const Dispatch& dispatch, Lane& lane);
+  void runChecked(const Dispatch& dispatch, Lane& lane);
+  void prepareSources(const Dispatch& d, const Plan& plan, Lane& lane,
+                      std::array<Source, iface::kMaxBindings>& sources);
   void dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n,
-                     std::span<const BufferRange> ranges, bool keep);
-  void runDirect(const Dispatch& d, const Plan& plan, const std::array<Source, iface::kMaxBindings>& sources);
-  void runStaged(const Dispatch& d, const Plan& plan, const std::array<Source, iface::kMaxBindings>& sources);
+                     std::span<const BufferRange> ranges, bool keep, Lane& lane);
+  void runDirect(const Dispatch& d, const Plan& plan, const std::array<Source, iface::kMaxBindings>& sources, Lane& lane);
+  void runStaged(const Dispatch& d, const Plan& plan, const std::array<Source, iface::kMaxBindings>& sources, Lane& lane);
+  void submit(Lane& lane, std::uint64_t bytes);
+  std::unique_ptr<Lane> acquireLane();
+  void releaseLane(std::unique_ptr<Lane> lane);
+  void accountStaging(Lane& lane);
 
-  Context context_;
+  std::shared_ptr<SharedDevice> device_;
+  std::uint64_t subscription_ = 0;
   DeviceClass deviceClass_;
   bool staged_;
   std::uint64_t maxRange_;
@@ -105,15 +143,21 @@ class Runtime {
   std::uint32_t workgroupSize_;  // 0: the variant's
   std::uint64_t maxAllocation_;
   bool hostImport_;
-  PipelineCache cache_;
-  std::map<std::pair<const KernelVariant*, std::uint32_t>, Kernel> kernels_;
-  std::array<BufferSlot, iface::kMaxBindings> slots_;       // mapped host-visible arrays
-  std::array<BufferSlot, iface::kMaxBindings> deviceRing_;  // staged path: device-local ring
-  std::vector<Buffer> imports_;                             // this call's imported arrays
-  Descriptors descriptors_;
-  Commands commands_;
-  CallInfo last_;
-  bool lost_ = false;
+  std::uint64_t maxStaging_;
+  std::chrono::milliseconds stagingIdle_;
+  std::chrono::microseconds batchDelay_;
+
+  std::mutex lanesMutex_;
+  std::condition_variable laneFreed_;
+  std::vector<std::unique_ptr<Lane>> freeLanes_;  // most recently used last
+  std::size_t lanes_ = 0;                         // made, free or in use
+
+  mutable std::mutex callsMutex_;
+  mutable std::map<std::thread::id, CallInfo> calls_;  // the last call of each thread
+
+  SubmitCounters submitCounters_;
+  std::atomic<std::uint64_t> callCount_{0}, bytesIn_{0}, bytesOut_{0};
+  std::atomic<std::uint64_t> staging_{0}, peakStaging_{0};
 };
 
 }  // namespace vkrot::gpu

@@ -1,12 +1,16 @@
 #include "gpu/vk_error.hpp"
 
 #include <array>
+#include <atomic>
 #include <cctype>
+#include <mutex>
 #include <optional>
 
 namespace vkrot::gpu {
 namespace {
+std::mutex gFaultsMutex;
 std::array<std::optional<vk::Result>, static_cast<std::size_t>(FaultPoint::kCount)> gFaults;
+std::atomic<bool> gAnyFault{false};
 }
 
 // "ErrorOutOfDeviceMemory" -> "VK_ERROR_OUT_OF_DEVICE_MEMORY", the spelling users search for.
@@ -36,11 +40,21 @@ std::string describeFailure(const std::string& what, vk::Result result) {
 }
 
 namespace testing {
-void injectFault(FaultPoint point, vk::Result result) { gFaults[static_cast<std::size_t>(point)] = result; }
-void clearFaults() { gFaults.fill(std::nullopt); }
+void injectFault(FaultPoint point, vk::Result result) {
+  std::lock_guard lock(gFaultsMutex);
+  gFaults[static_cast<std::size_t>(point)] = result;
+  gAnyFault = true;
+}
+void clearFaults() {
+  std::lock_guard lock(gFaultsMutex);
+  gFaults.fill(std::nullopt);
+  gAnyFault = false;
+}
 }  // namespace testing
 
 void checkFault(FaultPoint point) {
+  if (!gAnyFault.load(std::memory_order_relaxed)) return;
+  std::lock_guard lock(gFaultsMutex);
   auto& fault = gFaults[static_cast<std::size_t>(point)];
   if (!fault) return;
   const vk::Result result = *fault;

@@ -44,7 +44,7 @@ decltype(auto) translateVulkanErrors(What&& what, Fn&& fn) {
 enum class FaultPoint { AllocateMemory, Submit, Wait, kCount };
 
 namespace testing {
-// The next time `point` is reached, it fails with `result` (once). Not thread-safe; tests only.
+// The next time `point` is reached, it fails with `result` (once). Thread-safe; tests only.
 void injectFault(FaultPoint point, vk::Result result);
 void clearFaults();
 }  // namespace testing

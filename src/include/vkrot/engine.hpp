@@ -18,6 +18,7 @@
 // lists the measured maxima per kernel and device.
 #pragma once
 
+#include <chrono>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -33,6 +34,7 @@
 
 #include "vkrot/device.hpp"
 #include "vkrot/error.hpp"
+#include "vkrot/future.hpp"
 #include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
 
@@ -86,6 +88,32 @@ struct EngineOptions {
   bool forcePlainKernels = false;  // the portable kernels even where a device-tuned one exists
   bool forceStaging = false;       // the discrete-GPU path (device-local copies) on any device
   bool hostImport = true;          // let kernels use the caller's memory in place where possible
+
+  // --- Sharing, batching and memory (Backend::Vulkan).
+  // Use the process-wide device shared by every Engine made with the same device selector,
+  // validation setting and pipeline-cache directory (instance, device, queue, pipelines: made
+  // once, ~85 ms saved per Engine). false: a device of this Engine's own.
+  bool shareDevice = true;
+  // How long a call about to be submitted waits for other calls to join its submission (0: no
+  // added latency; calls that arrive while the device is busy are batched anyway).
+  std::chrono::microseconds maxBatchDelay{0};
+  // Most bytes of host-visible and device-local staging this Engine keeps (default 256 MiB).
+  // Staging grows with the calls up to this, never past a device limit; a call that needs more
+  // runs in pieces. Staging unused for stagingIdle is freed.
+  std::uint64_t maxStagingBytes = std::uint64_t(256) << 20;
+  std::chrono::milliseconds stagingIdle{2000};
+};
+
+// Counters of one Engine since it was made (Engine::stats()).
+struct EngineStats {
+  std::uint64_t calls = 0;       // operations run (sync and async, not counting rejected ones)
+  std::uint64_t submits = 0;     // vkQueueSubmit calls (Vulkan; 0 for the CPU backends)
+  double callsPerSubmit = 0;     // calls / submits (0 when nothing was submitted)
+  std::uint64_t bytesIn = 0;     // bytes of input arrays
+  std::uint64_t bytesOut = 0;    // bytes of output arrays
+  std::uint64_t queueWaits = 0;  // calls that waited for another's submission or a free lane
+  std::uint64_t stagingBytes = 0;      // staging held now
+  std::uint64_t peakStagingBytes = 0;  // most staging held at once
 };
 
 namespace detail {
@@ -162,14 +190,27 @@ class ConstPointSpan {
   std::uint32_t stride_;
 };
 
-// Owns a compute device (Backend::Vulkan) or stands for the CPU reference (Backend::Cpu) and
-// runs vkrot's kernels. Each call is synchronous: it validates, gets the data to the device,
-// records all its chunks into one command buffer, submits once, waits, and gets the results
-// back. On CPU devices and integrated GPUs the kernels work on the caller's arrays in place
-// where the device can import them (large arrays, 16-byte aligned), else through mapped buffers;
-// on discrete GPUs the data is staged through device-local memory. Calls larger than the
-// device's maxStorageBufferRange or maxComputeWorkGroupCount are split into chunks
-// automatically. An Engine is not thread-safe; use one per thread.
+// Uses a compute device (Backend::Vulkan), the CPU fast path or the CPU reference and runs
+// vkrot's kernels. A synchronous call validates, gets the data to the device, records all its
+// chunks into one command buffer, submits, waits, and gets the results back. On CPU devices and
+// integrated GPUs the kernels work on the caller's arrays in place where the device can import
+// them (large arrays, 16-byte aligned), else through mapped buffers; on discrete GPUs the data
+// is staged through device-local memory. Calls larger than the device's maxStorageBufferRange or
+// maxComputeWorkGroupCount are split into chunks automatically.
+//
+// Threads: an Engine is thread-safe. Any number of threads may call any of its methods at the
+// same time (construction, move and destruction excepted), with results bit-identical to the
+// same calls made one after another. Each call takes its own command buffer, fence, descriptor
+// sets and staging from pools; submissions to the shared queue are serialised, and calls that
+// arrive while the device is busy go out together in one vkQueueSubmit. On CpuFast concurrent
+// large calls share the pool's workers without putting more threads to work than there are
+// workers plus callers. Calls on overlapping output arrays from different threads at once are
+// the caller's race, as with any function writing memory.
+//
+// Asynchronous calls: each operation has an *Async twin that validates its arguments on the
+// calling thread, queues the call and returns a vkrot::Future at once (errors, including
+// invalid arguments, arrive through the future). The arrays must outlive the future (see
+// future.hpp); the destructor waits for every queued call.
 class Engine {
  public:
   // Creates the instance and device (Vulkan) — Error(Kind::NoDevice) says why none could be
@@ -189,6 +230,8 @@ class Engine {
   // or "CPU fast path (<instruction set>, <n> threads)"; with Backend::Auto followed by why,
   // e.g. "CPU fast path (AVX2, 2 threads): no hardware GPU; lavapipe is slower".
   std::string describe() const;
+  // Counters since construction (thread-safe).
+  EngineStats stats() const;
 
   // --- rotate by one quaternion: p' = q p q^-1 with q normalised in double on the host.
   void rotate(const glm::quat& q, PointSpan points);
@@ -261,6 +304,31 @@ class Engine {
                              PointSpan points, bool rotateOnly = false);
   void transformInterpolated(const Pose& start, const Pose& end, std::span<const float> tau,
                              ConstPointSpan in, PointSpan out, bool rotateOnly = false);
+
+  // --- Asynchronous twins of the operations above: same arguments, same results; see the
+  // class comment and future.hpp for the lifetime rule.
+  Future rotateAsync(const glm::quat& q, PointSpan points);
+  Future rotateAsync(const glm::quat& q, ConstPointSpan in, PointSpan out);
+  Future rotateAsync(std::span<const glm::quat> q, PointSpan points);
+  Future rotateAsync(std::span<const glm::quat> q, ConstPointSpan in, PointSpan out);
+  Future rotateAxisAngleAsync(const glm::dvec3& axis, double angle, PointSpan points);
+  Future rotateAxisAngleAsync(const glm::dvec3& axis, double angle, ConstPointSpan in, PointSpan out);
+  Future rotateAxisAngleAsync(std::span<const glm::vec4> axisAngle, PointSpan points);
+  Future rotateAxisAngleAsync(std::span<const glm::vec4> axisAngle, ConstPointSpan in, PointSpan out);
+  Future slerpAsync(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
+                    std::span<const float> t, std::span<glm::quat> out,
+                    SlerpPath path = SlerpPath::Shortest);
+  Future slerpAsync(const glm::quat& q0, const glm::quat& q1, std::span<const float> t,
+                    std::span<glm::quat> out, SlerpPath path = SlerpPath::Shortest);
+  Future composeAsync(std::span<const glm::quat> a, std::span<const glm::quat> b,
+                      std::span<glm::quat> out);
+  Future composeAsync(std::span<const glm::quat> a, const glm::quat& b, std::span<glm::quat> out);
+  Future transformAsync(const Pose& pose, PointSpan points);
+  Future transformAsync(const Pose& pose, ConstPointSpan in, PointSpan out);
+  Future transformInterpolatedAsync(const Pose& start, const Pose& end, std::span<const float> tau,
+                                    PointSpan points, bool rotateOnly = false);
+  Future transformInterpolatedAsync(const Pose& start, const Pose& end, std::span<const float> tau,
+                                    ConstPointSpan in, PointSpan out, bool rotateOnly = false);
 
   struct Impl;
 
