@@ -67,3 +67,15 @@ vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
 # encoding, byte-exact passthrough, normals, far-from-origin doubles, de-skew, chunk boundaries.
 vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
   SOURCES pointcloud_test.cpp)
+
+# Many callers on one Engine: threads, async calls, batching, cancellation, several Engines on
+# one shared device, device loss, the staging budget, the pipeline-cache race (eight
+# cache_writer processes at once), and the 16-thread stress test on every backend, under
+# synchronization validation. Also the ThreadSanitizer stage's suite (scripts/test.sh).
+add_executable(cache_writer cache_writer.cpp)
+target_link_libraries(cache_writer PRIVATE vkrot vkrot_warnings)
+add_executable(concurrency_test concurrency_test.cpp)
+target_link_libraries(concurrency_test PRIVATE vkrot_gpu_test_support vkrot_gpu vkrot_warnings GTest::gtest GTest::gmock)
+target_compile_definitions(concurrency_test PRIVATE VKROT_CACHE_WRITER="$<TARGET_FILE:cache_writer>")
+add_dependencies(concurrency_test cache_writer)
+gtest_discover_tests(concurrency_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 ENVIRONMENT "${vkrot_syncval}")

@@ -376,7 +376,10 @@ TEST_F(FailureTest, SubmitFailureIsReported) {
 }
 
 TEST_F(FailureTest, DeviceLossIsFinal) {
-  Engine e(GpuEnvironment::options());
+  // A device of its own: a lost device is lost for every Engine sharing it.
+  auto options = GpuEnvironment::options();
+  options.shareDevice = false;
+  Engine e(options);
   std::vector<glm::vec3> p(100, glm::vec3(1, 0, 0));
   gpu::testing::injectFault(gpu::FaultPoint::Wait, vk::Result::eErrorDeviceLost);
   try {

@@ -297,9 +297,7 @@ const char* toString(Backend backend) {
 BackendChoice resolveBackend(const EngineOptions& options) { return choose(options, nullptr); }
 
 std::vector<DeviceInfo> listDevices(const std::string& selector) {
-  const std::string effective = engine::effectiveSelector(selector);
-  if (auto known = gpu::SharedDevice::knownDevices(effective)) return *known;
-  return gpu::listDevices(effective);
+  return gpu::listDevices(engine::effectiveSelector(selector));
 }
 
 bool validationLayerAvailable() { return gpu::validationLayerAvailable(); }
