@@ -5,16 +5,18 @@
 #                                 1. the suite under ctest in a RelWithDebInfo build (build-test/)
 #                                 2. 60 s of libFuzzer per file reader (scripts/fuzz.sh)
 #                                 3. the suite again built with ASan + UBSan (build-asan/)
+#                                 4. the concurrency tests built with ThreadSanitizer (build-tsan/)
 #   scripts/test.sh --suite       1 only (a few minutes: for development)
 #   scripts/test.sh --sanitize    3 only
+#   scripts/test.sh --tsan        4 only
 # Any failure stops the run with a non-zero exit; ctest's summary is the last word of each suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 mode=${1:-all}
 case "$mode" in
-  all | --suite | --sanitize) ;;
-  *) echo "usage: scripts/test.sh [--suite | --sanitize]" >&2; exit 2 ;;
+  all | --suite | --sanitize | --tsan) ;;
+  *) echo "usage: scripts/test.sh [--suite | --sanitize | --tsan]" >&2; exit 2 ;;
 esac
 
 scripts/install-deps.sh
@@ -30,7 +32,7 @@ suite() {
   ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
 }
 
-if [[ "$mode" != --sanitize ]]; then
+if [[ "$mode" == all || "$mode" == --suite ]]; then
   echo "== the suite"
   suite build-test
 fi
@@ -38,10 +40,25 @@ if [[ "$mode" == all ]]; then
   echo "== the file readers under libFuzzer"
   scripts/fuzz.sh 60
 fi
-if [[ "$mode" != --suite ]]; then
+if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   echo "== the suite under ASan + UBSan"
   # lavapipe's JIT and the loader keep a few allocations for the process lifetime. The
   # benchmark and the probes are left out here (their smoke test ran in the first suite).
   ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF
+fi
+if [[ "$mode" == all || "$mode" == --tsan ]]; then
+  # The concurrency tests only (tests/concurrency_test.cpp: threads and async calls on one
+  # Engine per backend, batching, shared devices), with ThreadSanitizer; any report fails the
+  # run. 200 calls per thread in the stress test instead of 2000 (TSan is ~10x slower); the
+  # driver (lavapipe, the loader, the validation layer) is not instrumented, and
+  # scripts/tsan.supp lists the suppressions it needs, each with its reason.
+  echo "== the concurrency tests under ThreadSanitizer"
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON \
+    -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+    -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF >/dev/null
+  cmake --build build-tsan --target concurrency_test cache_writer
+  TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp" \
+    VKROT_STRESS_CALLS=200 VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT \
+    build-tsan/tests/concurrency_test
 fi

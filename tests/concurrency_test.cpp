@@ -256,9 +256,10 @@ Outcome execute(Engine& e, const CallSpec& s, bool keep) {
   }
 }
 
-unsigned callsPerThread(Backend b) {
+// 2000 calls per thread (VKROT_STRESS_CALLS overrides: the TSan stage uses fewer).
+unsigned callsPerThread(Backend) {
   if (const char* v = std::getenv("VKROT_STRESS_CALLS")) return static_cast<unsigned>(std::atoi(v));
-  return b == Backend::Vulkan ? 500 : 2000;
+  return 2000;
 }
 
 std::vector<std::vector<CallSpec>> randomCalls(unsigned threads, unsigned calls, std::uint32_t seed) {
@@ -579,9 +580,10 @@ TEST_F(AsyncGpu, EightProcessesWritingTheCacheLeaveAValidFile) {
     std::vector<std::byte> blob(c.size());
     std::memcpy(blob.data(), c.data(), c.size());
     EXPECT_TRUE(gpu::pipelineCacheHeaderMatches(blob, EngineAccess::runtime(ninth)->context().properties()));
-    // vkCreatePipelineCache accepted it, and it holds data: what the driver gives back from it
-    // is at least as large.
-    EXPECT_GT(c.size(), 32u);
+    // vkCreatePipelineCache accepted it (loaded() is set only after that) and the whole file
+    // was written (lavapipe's cache data is the 32-byte header alone; other drivers add their
+    // pipelines after it).
+    EXPECT_GE(c.size(), 32u);
     std::vector<glm::vec3> p(10, glm::vec3(1, 0, 0));
     ninth.rotate(quat(0, 0, 0, 1), p);
     EXPECT_EQ(p[0], glm::vec3(-1, 0, 0));

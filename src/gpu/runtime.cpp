@@ -284,12 +284,12 @@ void Runtime::run(const Dispatch& d) {
     perElement += d.arrays[b].elementBytes;
     (b == iface::kBindingOut ? bytesOut_ : bytesIn_) += d.count * d.arrays[b].elementBytes;
   }
-  // Pieces within the staging budget (whole multiples of 4096 elements, which keep every
-  // offset aligned for any kernel; each element is computed on its own, so where a call is
-  // split never changes a bit).
+  // Pieces within the staging budget (whole multiples of 64 elements: whole blocks of every
+  // tuned kernel, 16-byte aligned in every layout; each element is computed on its own, so
+  // where a call is split never changes a bit).
   std::uint64_t piece = d.count;
   if (d.count * perElement > maxStaging_) {
-    piece = std::max<std::uint64_t>(maxStaging_ / perElement / 4096 * 4096, 4096);
+    piece = std::max<std::uint64_t>(maxStaging_ / perElement / 64 * 64, 64);
   }
   LaneLease lease(*this);
   Lane& lane = *lease;
