@@ -10,6 +10,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_executable(vkrot_bench
+  concurrency.cpp
   harness.cpp
   peers.cpp
   report.cpp
@@ -32,6 +33,8 @@ target_compile_definitions(vkrot_bench PRIVATE
 if(VKROT_BUILD_TESTS)
   add_test(NAME vkrot_bench_quick COMMAND vkrot_bench --quick --json "${CMAKE_CURRENT_BINARY_DIR}/quick.json")
   set_tests_properties(vkrot_bench_quick PROPERTIES TIMEOUT 300 LABELS bench)
+  add_test(NAME vkrot_bench_concurrency_quick COMMAND vkrot_bench --concurrency --quick)
+  set_tests_properties(vkrot_bench_concurrency_quick PROPERTIES TIMEOUT 300 LABELS bench)
 endif()
 
 # Quick throughput probes; not built by default and not run by ctest:

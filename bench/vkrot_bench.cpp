@@ -30,6 +30,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "concurrency.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
 #include "harness.hpp"
@@ -694,6 +695,11 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
+    // The many-callers rows (bench/concurrency.cpp): `vkrot_bench --concurrency [--quick]`.
+    const std::vector<std::string> args(argv + 1, argv + argc);
+    if (std::find(args.begin(), args.end(), "--concurrency") != args.end()) {
+      return bench::runConcurrency(std::find(args.begin(), args.end(), "--quick") != args.end());
+    }
     return run(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "vkrot_bench: " << e.what() << "\n";
