@@ -7,18 +7,32 @@
 namespace vkrot::gpu {
 namespace {
 
-constexpr std::array<KernelSpec, kKernelCount> kSpecs{{
-    {"rotate_quat", 2},
-    {"rotate_quat_each", 3},
-    {"rotate_axis_angle", 2},
-    {"rotate_axis_angle_each", 3},
-    {"slerp_each", 4},
-    {"slerp_arc", 2},
-    {"compose_each", 3},
-    {"compose_right", 2},
-    {"transform_rigid", 2},
-    {"deskew", 3},
+// Each kernel's entry names its KernelId; the static_assert below checks that entry i is
+// kernel i, so the table cannot drift from the enum.
+struct SpecEntry {
+  KernelId id;
+  KernelSpec spec;
+};
+constexpr std::array<SpecEntry, kKernelCount> kSpecEntries{{
+    {KernelId::RotateQuat, {"rotate_quat", 2}},                    // out, points
+    {KernelId::RotateQuatEach, {"rotate_quat_each", 3}},           // out, points, q
+    {KernelId::RotateAxisAngle, {"rotate_axis_angle", 2}},         // out, points
+    {KernelId::RotateAxisAngleEach, {"rotate_axis_angle_each", 3}},  // out, points, axis-angle
+    {KernelId::SlerpEach, {"slerp_each", 4}},                      // out, q0, q1, t
+    {KernelId::SlerpArc, {"slerp_arc", 2}},                        // out, t
+    {KernelId::ComposeEach, {"compose_each", 3}},                  // out, a, b
+    {KernelId::ComposeRight, {"compose_right", 2}},                // out, a
+    {KernelId::TransformRigid, {"transform_rigid", 2}},            // out, points
+    {KernelId::Deskew, {"deskew", 3}},                             // out, points, tau
 }};
+constexpr bool specsInEnumOrder() {
+  for (std::size_t i = 0; i < kKernelCount; ++i) {
+    if (static_cast<std::size_t>(kSpecEntries[i].id) != i) return false;
+    if (kSpecEntries[i].spec.bindings < 2 || kSpecEntries[i].spec.bindings > iface::kMaxBindings) return false;
+  }
+  return true;
+}
+static_assert(specsInEnumOrder(), "kSpecEntries: one entry per KernelId, in enum order, 2..kMaxBindings bindings");
 
 // The kernels that have a CPU-device variant (<name>_cpu.comp, shaders/cpu_point_kernel.glsl):
 // how many inputs it reads as texels, points per invocation for packed xyz and xyzw (whole
@@ -45,13 +59,13 @@ struct VariantTables {
   VariantTables() {
     for (std::size_t i = 0; i < kKernelCount; ++i) {
       const auto id = static_cast<KernelId>(i);
-      gpu[i] = KernelVariant{id, kSpecs[i].name, spirv(id)};
+      gpu[i] = KernelVariant{id, kSpecEntries[i].spec.name, spirv(id)};
       cpu[i] = gpu[i];
     }
     for (const auto& t : kCpuTunings) {
       const auto i = static_cast<std::size_t>(t.id);
       if (cpuSpirv(t.id).empty()) continue;
-      cpuNames[i] = std::string(kSpecs[i].name) + "_cpu";
+      cpuNames[i] = std::string(kSpecEntries[i].spec.name) + "_cpu";
       cpu[i] = KernelVariant{t.id, cpuNames[i].c_str(), cpuSpirv(t.id), t.texelInputs,
                              {t.perInvocation[0], t.perInvocation[1]}, t.workgroupSize};
     }
@@ -82,7 +96,7 @@ vk::raii::PipelineLayout makeLayout(const vk::raii::Device& device,
 
 }  // namespace
 
-const KernelSpec& kernelSpec(KernelId id) { return kSpecs.at(static_cast<std::size_t>(id)); }
+const KernelSpec& kernelSpec(KernelId id) { return kSpecEntries.at(static_cast<std::size_t>(id)).spec; }
 
 const KernelVariant& kernelVariant(KernelId id, DeviceClass device) {
   static const VariantTables tables;

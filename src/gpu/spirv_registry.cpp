@@ -19,20 +19,34 @@
 
 namespace vkrot::gpu {
 
+namespace {
+struct Module {
+  KernelId id;
+  std::span<const std::uint32_t> spirv;
+};
+}  // namespace
+
 std::span<const std::uint32_t> spirv(KernelId id) {
-  static const std::array<std::span<const std::uint32_t>, kKernelCount> modules{{
-      kRotateQuatSpirv,
-      kRotateQuatEachSpirv,
-      kRotateAxisAngleSpirv,
-      kRotateAxisAngleEachSpirv,
-      kSlerpEachSpirv,
-      kSlerpArcSpirv,
-      kComposeEachSpirv,
-      kComposeRightSpirv,
-      kTransformRigidSpirv,
-      kDeskewSpirv,
+  // Entry i must be kernel i (checked below at compile time).
+  static constexpr std::array<Module, kKernelCount> kModules{{
+      {KernelId::RotateQuat, kRotateQuatSpirv},
+      {KernelId::RotateQuatEach, kRotateQuatEachSpirv},
+      {KernelId::RotateAxisAngle, kRotateAxisAngleSpirv},
+      {KernelId::RotateAxisAngleEach, kRotateAxisAngleEachSpirv},
+      {KernelId::SlerpEach, kSlerpEachSpirv},
+      {KernelId::SlerpArc, kSlerpArcSpirv},
+      {KernelId::ComposeEach, kComposeEachSpirv},
+      {KernelId::ComposeRight, kComposeRightSpirv},
+      {KernelId::TransformRigid, kTransformRigidSpirv},
+      {KernelId::Deskew, kDeskewSpirv},
   }};
-  return modules.at(static_cast<std::size_t>(id));
+  static_assert([] {
+    for (std::size_t i = 0; i < kKernelCount; ++i) {
+      if (static_cast<std::size_t>(kModules[i].id) != i) return false;
+    }
+    return true;
+  }(), "kModules: one entry per KernelId, in enum order");
+  return kModules.at(static_cast<std::size_t>(id)).spirv;
 }
 
 std::span<const std::uint32_t> cpuSpirv(KernelId id) {
