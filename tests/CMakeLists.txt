@@ -70,11 +70,11 @@ vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
 
 # Many callers on one Engine: threads, async calls, batching, cancellation, several Engines on
 # one shared device, device loss, the staging budget, the pipeline-cache race (eight
-# cache_writer processes at once), and the 16-thread stress test on every backend, under
+# cache_writer processes at once), DeviceBuffer chains, and the 16-thread stress test on every backend, under
 # synchronization validation. Also the ThreadSanitizer stage's suite (scripts/test.sh).
 add_executable(cache_writer cache_writer.cpp)
 target_link_libraries(cache_writer PRIVATE vkrot vkrot_warnings)
-add_executable(concurrency_test concurrency_test.cpp)
+add_executable(concurrency_test concurrency_test.cpp device_buffer_test.cpp)
 target_link_libraries(concurrency_test PRIVATE vkrot_gpu_test_support vkrot_gpu vkrot_warnings GTest::gtest GTest::gmock)
 target_compile_definitions(concurrency_test PRIVATE VKROT_CACHE_WRITER="$<TARGET_FILE:cache_writer>")
 add_dependencies(concurrency_test cache_writer)

@@ -305,7 +305,8 @@ void Runtime::run(const Dispatch& d) {
     runPiece(part, lane);
     const CallInfo& p = lane.info;
     total = CallInfo{p.variant, p.staged, total.importedArrays + p.importedArrays, total.chunks + p.chunks,
-                     total.dispatches + p.dispatches, total.descriptorWrites + p.descriptorWrites};
+                     total.dispatches + p.dispatches, total.descriptorWrites + p.descriptorWrites,
+                     total.deviceBuffers + p.deviceBuffers};
   }
   std::lock_guard lock(callsMutex_);
   calls_[std::this_thread::get_id()] = total;
@@ -424,6 +425,16 @@ void Runtime::prepareSources(const Dispatch& d, const Plan& plan, Lane& lane,
   // array's own bytes, and the pages are the caller's, so the rounding reaches no memory that is
   // not mapped). Needs the array's start to be a valid descriptor offset in the imported buffer.
   auto tryImport = [&](const void* host, std::uint64_t bytes, Source& source) {
+    // A DeviceBuffer's own memory: bound as it is, whatever its size.
+    if (const Buffer* own = device_->findBuffer(host, bytes)) {
+      const auto offset = static_cast<std::uint64_t>(static_cast<const std::byte*>(host) - own->mapped());
+      if (offset % offsetAlign == 0) {
+        source.imported = own;
+        source.offset = offset;
+        ++lane.info.deviceBuffers;
+        return true;
+      }
+    }
     if (!hostImport_ || bytes < kImportMinBytes) return false;
     const auto address = reinterpret_cast<std::uintptr_t>(host);
     if (address % offsetAlign != 0) return false;

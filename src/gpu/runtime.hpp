@@ -79,6 +79,7 @@ struct CallInfo {
   std::uint32_t chunks = 0;
   std::uint32_t dispatches = 0;
   std::uint32_t descriptorWrites = 0;  // descriptor sets written (0: all found again)
+  std::uint32_t deviceBuffers = 0;     // arrays that were DeviceBuffers, bound in place
 };
 
 // Runs kernels on a SharedDevice for one Engine. Thread-safe: each call takes a lane (command
@@ -95,6 +96,7 @@ class Runtime {
   const DeviceInfo& info() const { return context().info(); }
   const Context& context() const { return device_->context(); }
   const SharedDevice& sharedDevice() const { return *device_; }
+  const std::shared_ptr<SharedDevice>& sharedDevicePtr() const { return device_; }
   DeviceClass deviceClass() const { return deviceClass_; }
   const PipelineCache& pipelineCache() const { return device_->pipelineCache(); }
 

@@ -115,6 +115,26 @@ const Kernel& SharedDevice::kernel(const KernelVariant& variant, std::uint32_t s
   return *it->second;
 }
 
+void SharedDevice::registerBuffer(const Buffer* buffer) {
+  std::lock_guard lock(buffersMutex_);
+  buffers_[buffer->mapped()] = buffer;
+}
+
+void SharedDevice::unregisterBuffer(const Buffer* buffer) {
+  std::lock_guard lock(buffersMutex_);
+  buffers_.erase(buffer->mapped());
+}
+
+const Buffer* SharedDevice::findBuffer(const void* p, std::uint64_t bytes) const {
+  const auto* b = static_cast<const std::byte*>(p);
+  std::lock_guard lock(buffersMutex_);
+  auto it = buffers_.upper_bound(b);
+  if (it == buffers_.begin()) return nullptr;
+  --it;
+  const Buffer* buffer = it->second;
+  return b + bytes <= buffer->mapped() + buffer->size() ? buffer : nullptr;
+}
+
 void SharedDevice::markLost() {
   lost_ = true;
   auto& r = registry();

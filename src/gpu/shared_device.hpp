@@ -21,6 +21,7 @@
 #include <tuple>
 #include <vector>
 
+#include "gpu/buffer.hpp"
 #include "gpu/context.hpp"
 #include "gpu/kernel.hpp"
 #include "gpu/pipeline_cache.hpp"
@@ -86,6 +87,13 @@ class SharedDevice {
   vk::Result submitAndWait(SubmitTicket& ticket, const vk::raii::Fence& fence,
                            std::chrono::microseconds delay);
 
+  // Buffers whose mapped memory the caller passes to the Engine as arrays (vkrot::DeviceBuffer):
+  // a call finds them by address and binds them directly, with no copy.
+  void registerBuffer(const Buffer* buffer);
+  void unregisterBuffer(const Buffer* buffer);
+  // The registered buffer whose mapped memory holds [p, p + bytes), or nullptr.
+  const Buffer* findBuffer(const void* p, std::uint64_t bytes) const;
+
   // VK_ERROR_DEVICE_LOST was seen: no new Engine gets this device, every later call fails.
   bool lost() const { return lost_.load(); }
   void markLost();
@@ -108,6 +116,9 @@ class SharedDevice {
   std::condition_variable submitChanged_;
   std::deque<SubmitTicket*> pending_;
   std::uint32_t inFlight_ = 0;
+
+  mutable std::mutex buffersMutex_;
+  std::map<const std::byte*, const Buffer*> buffers_;  // by mapped address
 
   std::atomic<bool> lost_{false};
 };
