@@ -288,6 +288,7 @@ void Runtime::run(const Dispatch& d) {
   // tuned kernel, 16-byte aligned in every layout; each element is computed on its own, so
   // where a call is split never changes a bit).
   std::uint64_t piece = d.count;
+  if (staged_) perElement *= 2;  // host-visible staging and the device-local ring
   if (d.count * perElement > maxStaging_) {
     piece = std::max<std::uint64_t>(maxStaging_ / perElement / 64 * 64, 64);
   }
@@ -543,7 +544,9 @@ void Runtime::runStaged(const Dispatch& d, const Plan& plan,
   bool replaced = false;
   for (std::uint32_t b = 0; b < plan.bindings; ++b) {
     if (b == iface::kBindingOut && plan.alias >= 0) continue;
-    replaced |= lane.deviceRing[b].reserve(context(), ring, plan.chunk * plan.elementBytes[b],
+    // As large as one chunk of this call, not of the largest call (small calls stay small).
+    replaced |= lane.deviceRing[b].reserve(context(), ring,
+                                           std::min(plan.chunk, plan.count) * plan.elementBytes[b],
                                            MemoryKind::DeviceLocal, maxAllocation_);
   }
   if (replaced) lane.descriptors.forget();
