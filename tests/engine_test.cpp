@@ -145,6 +145,19 @@ TEST(NoDriver, SaysSoAndNamesThePackage) {
   EXPECT_NEAR(p[0].y, 1.0f, 1e-6f);
 }
 
+TEST(NoDriver, ADeviceSelectorFailsRatherThanFallingBack) {
+  ScopedEnv env("VK_DRIVER_FILES", "/nonexistent");
+  ScopedEnv env2("VK_ICD_FILENAMES", "/nonexistent");
+  EngineOptions options;  // Backend::Auto
+  options.device = "99";
+  EXPECT_EQ(resolveBackend(options).backend, Backend::Vulkan);
+  expectError([&] { Engine e(options); }, Error::Kind::NoDevice, "no Vulkan driver");
+  options.device.clear();
+  ScopedEnv selector("VKROT_DEVICE", "llvmpipe");
+  EXPECT_EQ(resolveBackend(options).reason, "device 'llvmpipe' selected by VKROT_DEVICE");
+  expectError([&] { Engine e(options); }, Error::Kind::NoDevice, "no Vulkan driver");
+}
+
 // ------------------------------------------------------------------ chunking
 
 class ChunkTest : public GpuTest {

@@ -446,6 +446,10 @@ int main(int argc, char** argv) {
   } catch (const CheckFailed& e) {
     return error(e.what(), kExitFailure);
   } catch (const vkrot::Error& e) {
+    // The library says what is missing; the tool's own way round it is the tool's to say.
+    if (e.kind() == vkrot::Error::Kind::NoDevice) {
+      return error(std::string(e.what()) + " (or run with --backend cpu)", exitCode(e));
+    }
     return error(e.what(), exitCode(e));
   } catch (const std::bad_alloc&) {
     return error("out of memory", kExitFailure);
