@@ -86,3 +86,15 @@ gtest_discover_tests(harness_test TEST_FILTER "Harness.*" DISCOVERY_TIMEOUT 120 
 # Fault injection: signals, failing file operations (an LD_PRELOAD shim) and failing Vulkan
 # calls (a test-only layer); see tests/fault/.
 add_subdirectory(fault)
+
+# Many callers on one Engine: threads, async calls, batching, cancellation, several Engines on
+# one shared device, device loss, the staging budget, the pipeline-cache race (eight
+# cache_writer processes at once), DeviceBuffer chains, and the 16-thread stress test on
+# every backend, under synchronization validation. Also the ThreadSanitizer stage's suite (scripts/test.sh).
+add_executable(cache_writer cache_writer.cpp)
+target_link_libraries(cache_writer PRIVATE vkrot vkrot_warnings)
+add_executable(concurrency_test concurrency_test.cpp device_buffer_test.cpp)
+target_link_libraries(concurrency_test PRIVATE vkrot_gpu_test_support vkrot_gpu vkrot_warnings GTest::gtest GTest::gmock)
+target_compile_definitions(concurrency_test PRIVATE VKROT_CACHE_WRITER="$<TARGET_FILE:cache_writer>")
+add_dependencies(concurrency_test cache_writer)
+gtest_discover_tests(concurrency_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 ENVIRONMENT "${vkrot_syncval}")
