@@ -24,13 +24,14 @@ vkrot_add_test(kernels_test LIBS vkrot_gpu_test_support vkrot_gpu
   SOURCES kernels_test.cpp kernels_quat_test.cpp)
 # Its Vulkan instances again on the other device paths (tests/support/gpu_environment.hpp): the
 # plain kernels where the device has tuned ones, and the staged (discrete-GPU) path, the latter
-# under synchronization validation.
+# under synchronization validation (GpuEnvironment turns it on for VKROT_TEST_STAGING: an
+# ENVIRONMENT property here carries one variable only).
 set(vkrot_syncval "VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT")
 set(vkrot_vulkan_kernels "*/Vulkan*:KernelVariants.*")
 gtest_discover_tests(kernels_test TEST_PREFIX "plain." TEST_FILTER "${vkrot_vulkan_kernels}"
   DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_PLAIN_KERNELS=1")
 gtest_discover_tests(kernels_test TEST_PREFIX "staged." TEST_FILTER "${vkrot_vulkan_kernels}"
-  DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1;${vkrot_syncval}")
+  DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1")
 
 # The device paths (kernel variants, host import, staging, descriptor reuse, pipeline cache),
 # under synchronization validation.

@@ -106,6 +106,12 @@ std::string GpuEnvironment::paths() {
 
 void GpuEnvironment::SetUp() {
   auto& s = state();
+  // The staged path is always run under synchronization validation. The variable is set here,
+  // before the first instance exists, because ctest's ENVIRONMENT property of tests found by
+  // gtest_discover_tests carries one variable only (CMake 3.25 splits the list).
+  if (envFlag("VKROT_TEST_STAGING")) {
+    ::setenv("VK_LAYER_ENABLES", "VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT", 0);
+  }
   s.validation = validationLayerAvailable();
   try {
     s.engine = std::make_unique<Engine>(options());
