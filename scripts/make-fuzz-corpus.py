@@ -84,6 +84,11 @@ files["xyz/no_final_newline.xyz"] = b"1 2 3\n4 5 6"
 # unshifted pass that is also written as PLY (fuzz_knobs.hpp: variant & 7 == 2).
 files["xyz/map_doubles_to_ply.xyz"] = (b"x y z intensity\n4000000.12 -3999999.5 12.25 7\n"
                                        b"4000001.5 -3999998 12 8.5\n# seed 7\n")
+# A UTF-8 byte-order mark before a header, lone CR line ends (old Mac tools), and a corrupt first
+# row that must be an error rather than a header.
+files["xyz/bom_header.xyz"] = b"\xef\xbb\xbfx y z t\n1 2 3 0.5\n4 5 6 0.75\n"
+files["xyz/lone_cr.xyz"] = b"x y z\r1 2 3\r# c\r4 5 6\r\n7 8 9"
+files["xyz/corrupt_first_row.xyz"] = b"1;2;3\n4 5 6\n"
 
 for name, data in files.items():
     path = os.path.join(root, name)

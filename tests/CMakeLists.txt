@@ -67,3 +67,9 @@ vkrot_add_test(io_test PREFIX io. LIBS vkrot_io GTest::gtest_main
 # encoding, byte-exact passthrough, normals, far-from-origin doubles, de-skew, chunk boundaries.
 vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
   SOURCES pointcloud_test.cpp)
+
+# Inputs that once gave wrong or lost points with no error (issue 7): XYZ first lines and line
+# ends, PLY header versions and old exporters' lines, integer positions.
+vkrot_add_test(io_hardening_test PREFIX io. LIBS vkrot_io GTest::gtest_main
+  SOURCES io_hardening_test.cpp)
+

@@ -36,9 +36,7 @@ std::string Chunk::where(std::size_t i) const {
   }
   if (s.xyz) {
     const std::string_view before = std::string_view(s.text).substr(0, s.spans[i][0]);
-    return "line " +
-           std::to_string(s.firstLine + static_cast<std::uint64_t>(
-                                            std::count(before.begin(), before.end(), '\n')));
+    return "line " + std::to_string(s.firstLine + detail::countLineEnds(before));
   }
   return s.layout->name + " " + std::to_string(s.firstRecord + i);
 }
@@ -91,8 +89,8 @@ void Chunk::scalar(std::string_view name, std::vector<double>& out) const {
       const std::string_view rest = std::string_view(s.text).substr(zEnd, lineEnd - zEnd);
       const std::string_view field = fieldAfter(rest, column - 3);
       if (detail::parseDouble(field, out[i]) != detail::ParseStatus::Ok) {
-        const auto line = s.firstLine + static_cast<std::uint64_t>(std::count(
-                                            s.text.begin(), s.text.begin() + zEnd, '\n'));
+        const auto line =
+            s.firstLine + detail::countLineEnds(std::string_view(s.text).substr(0, zEnd));
         throw Error(Error::Kind::Input, s.sourceName + ": line " + std::to_string(line) +
                                             ": column " + detail::quoted(name) + " is " +
                                             (field.empty() ? std::string("missing")

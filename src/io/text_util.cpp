@@ -29,4 +29,12 @@ std::string_view stripSpaces(std::string_view text) {
   return text;
 }
 
+std::size_t countLineEnds(std::string_view text) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\n' || (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'))) ++n;
+  }
+  return n;
+}
+
 }  // namespace vkrot::io::detail

@@ -12,4 +12,8 @@ std::string quoted(std::string_view text);
 // `text` without leading and trailing spaces, tabs and carriage returns.
 std::string_view stripSpaces(std::string_view text);
 
+// The number of line ends in `text`: each "\n", and each "\r" not followed by "\n" (a lone CR,
+// as old Mac tools end lines; "\r\n" is one line end).
+std::size_t countLineEnds(std::string_view text);
+
 }  // namespace vkrot::io::detail

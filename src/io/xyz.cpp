@@ -36,13 +36,16 @@ LineKind classify(std::string_view line) {
   return line[i] == '#' ? LineKind::Comment : LineKind::Content;
 }
 
-// The first field of a content line.
-std::string_view firstField(std::string_view line) {
+// Whether a field of a first line reads as a number, which makes the line a point line rather
+// than a header: the whole field is one ("1", "nan"), or it starts like one ("1;2;3", "1e",
+// "0x1p0", "1_000", "-.5m"), while names ("x", "intensity", "info") do not.
+bool readsAsNumber(std::string_view field) {
+  double v = 0;
+  if (detail::parseDouble(field, v) != detail::ParseStatus::NotANumber) return true;
   std::size_t i = 0;
-  while (i < line.size() && isBlank(line[i])) ++i;
-  std::size_t j = i;
-  while (j < line.size() && !endsField(line[j])) ++j;
-  return line.substr(i, j - i);
+  if (i < field.size() && (field[i] == '+' || field[i] == '-')) ++i;
+  if (i < field.size() && field[i] == '.') ++i;
+  return i < field.size() && field[i] >= '0' && field[i] <= '9';
 }
 
 std::vector<std::string> splitColumns(std::string_view line) {
@@ -71,11 +74,13 @@ struct XyzReader::Impl {
   PointLayout points;
   std::uint64_t line = 1;  // number of the next line to read
   bool headerPending = false;
+  std::size_t bom = 0;  // 3 while a UTF-8 byte-order mark starts the unread input
 
   explicit Impl(std::unique_ptr<detail::Input> in) : input(std::move(in)) {
     if (input->atEnd()) {
       throw Error(Error::Kind::Input, input->name() + ": empty input: no points");
     }
+    if (input->fill(3) && std::memcmp(input->data(), "\xEF\xBB\xBF", 3) == 0) bom = 3;
     findHeader();
     columns = std::make_shared<const std::vector<std::string>>(splitColumns(header));
     for (std::size_t c = 3; c < columns->size(); ++c) points.scalarNames.push_back((*columns)[c]);
@@ -85,47 +90,75 @@ struct XyzReader::Impl {
     throw Error(Error::Kind::Input, input->name() + ": line " + std::to_string(atLine) + ": " + what);
   }
 
-  // Length of the line starting `from` bytes into the buffer (without its '\n') and whether a
-  // '\n' ends it; reads more as needed. Returns false at the end of the input (nothing left).
-  bool peekLine(std::size_t from, std::uint64_t atLine, std::size_t& length, bool& newline) {
-    std::size_t searched = from;
+  // Length of the line starting `from` bytes into the buffer, without its line end, and the
+  // length of that line end (`ending`: 1 for "\n" or a lone "\r", 0 at the end of the input; a
+  // "\r" before "\n" stays in the line, as content that ends a field); reads more as needed.
+  // Returns false at the end of the input (nothing left).
+  bool peekLine(std::size_t from, std::uint64_t atLine, std::size_t& length, std::size_t& ending) {
+    std::size_t searched = from;  // offsets from data(), which refills keep valid
     for (;;) {
       const char* p = input->data();
-      const void* nl = std::memchr(p + searched, '\n', input->available() - searched);
-      if (nl != nullptr) {
-        length = static_cast<std::size_t>(static_cast<const char*>(nl) - p) - from;
-        newline = true;
+      const std::size_t avail = input->available();
+      const char* nl = static_cast<const char*>(std::memchr(p + searched, '\n', avail - searched));
+      const std::size_t limit = nl != nullptr ? static_cast<std::size_t>(nl - p) : avail;
+      // A lone CR (old Mac line ends) ends the line too; one at the buffer's end waits for the
+      // next byte unless the input ends there.
+      bool refilled = false;
+      for (std::size_t at = searched; at < limit; ++at) {
+        const char* cr = static_cast<const char*>(std::memchr(p + at, '\r', limit - at));
+        if (cr == nullptr) break;
+        at = static_cast<std::size_t>(cr - p);
+        if (at + 1 == avail) {
+          if (input->more()) {
+            searched = at;
+            refilled = true;
+            break;
+          }
+        } else if (p[at + 1] == '\n') {
+          continue;
+        }
+        length = at - from;
+        ending = 1;
         return true;
       }
-      searched = input->available();
+      if (refilled) continue;
+      if (nl != nullptr) {
+        length = limit - from;
+        ending = 1;
+        return true;
+      }
+      searched = avail;
       if (searched - from > kMaxLine) {
         fail(atLine, "a line longer than " + std::to_string(kMaxLine >> 20) + " MiB");
       }
       if (!input->more()) {
         length = input->available() - from;
-        newline = false;
+        ending = 0;
         return length > 0;
       }
     }
   }
 
-  // Looks at the lines before the first content line without consuming them.
+  // Looks at the lines before the first content line without consuming them. That line is a
+  // header only when none of its fields reads as a number: "x,y,z,intensity" is one, while a
+  // corrupt first row ("1e 2 3", "1;2;3") is a point line, rejected with its line number.
   void findHeader() {
-    std::size_t at = 0;
+    std::size_t at = bom;
     std::uint64_t n = line;
     std::size_t length = 0;
-    bool newline = false;
-    while (peekLine(at, n, length, newline)) {
+    std::size_t ending = 0;
+    while (peekLine(at, n, length, ending)) {
       const std::string_view text(input->data() + at, length);
       if (classify(text) == LineKind::Content) {
-        double v = 0;
-        if (detail::parseDouble(firstField(text), v) == detail::ParseStatus::NotANumber) {
+        bool anyNumber = false;
+        for (const std::string& field : splitColumns(text)) anyNumber |= readsAsNumber(field);
+        if (!anyNumber) {
           header = std::string(detail::stripSpaces(text));
           headerPending = true;
         }
         return;
       }
-      at += length + (newline ? 1 : 0);
+      at += length + ending;
       ++n;
       // Comments and blank lines are buffered while looking ahead; past this much of them, no
       // header is looked for (the lines then stream through like any others).
@@ -181,14 +214,17 @@ struct XyzReader::Impl {
     s.columns = columns;
     s.sourceName = input->name();
     std::size_t length = 0;
-    bool newline = false;
-    while (s.size < maxRecords && peekLine(0, line, length, newline)) {
-      const std::size_t full = length + (newline ? 1 : 0);
+    std::size_t ending = 0;
+    while (s.size < maxRecords && peekLine(0, line, length, ending)) {
+      const std::size_t full = length + ending;
       if (s.size > 0 && s.text.size() + full > kMaxChunkText) break;
-      const std::size_t base = s.text.size();
+      // A byte-order mark stays in the text (so it is written back) but is not parsed.
+      const std::size_t skip = bom;
+      bom = 0;
+      const std::size_t base = s.text.size() + skip;
       s.text.append(input->data(), full);
       input->consume(full);
-      const std::string_view text = std::string_view(s.text).substr(base, length);
+      const std::string_view text = std::string_view(s.text).substr(base, length - skip);
       if (classify(text) == LineKind::Content) {
         if (headerPending) {
           headerPending = false;

@@ -2,11 +2,13 @@
 // may have spaces around it), then optional extra columns. The reader keeps the chunk's text
 // byte-exact and notes where each number is; the writer prints changed coordinates in their place
 // and copies every other byte — leading spaces, separators, the rest of the line after z, line
-// ends (LF or CRLF), a header line, blank lines and '#' comments — unchanged.
+// ends (LF, CRLF or a lone CR), a header line, blank lines and '#' comments — unchanged. A UTF-8
+// byte-order mark at the start is skipped when parsing (and written back with the text).
 //
-// A header line is a first non-blank, non-comment line whose first field is not a number
+// A header line is a first non-blank, non-comment line none of whose fields reads as a number
 // ("x,y,z,intensity", "//X Y Z Rf Gf Bf"); its fields name the columns (a leading "//" dropped),
-// and Chunk::scalar() parses a named column from the fourth on.
+// and Chunk::scalar() parses a named column from the fourth on. Any other line that is not a
+// point ("1e 2 3", "1;2;3", "0x1p0 2 3", first line or not) is an error naming its line.
 #pragma once
 
 #include <memory>
