@@ -73,3 +73,8 @@ vkrot_add_test(pointcloud_test LIBS vkrot_pointcloud vkrot_gpu_test_support
 vkrot_add_test(io_hardening_test PREFIX io. LIBS vkrot_io GTest::gtest_main
   SOURCES io_hardening_test.cpp)
 
+# Point-cloud jobs against layouts that once gave wrong points (issue 7): outliers, jumps and
+# alternating near/far double points, --check against the exact result, per-point errors.
+vkrot_add_test(pointcloud_hardening_test LIBS vkrot_pointcloud GTest::gtest_main
+  SOURCES pointcloud_hardening_test.cpp)
+

@@ -377,7 +377,7 @@ TEST_F(cliRotate, VulkanBackendWithCheck) {
   ASSERT_EQ(r.code, 0) << r.err;
   expectRotated(r.out, points, quatReference(0.5, -0.5, 0.5, 0.5));
   // --check alone reports the deviation on stderr, within the documented bound.
-  EXPECT_THAT(r.err, HasSubstr("max |gpu - cpu|"));
+  EXPECT_THAT(r.err, HasSubstr("max |result - exact|"));
   EXPECT_THAT(r.err, HasSubstr(": ok"));
 }
 
@@ -394,7 +394,7 @@ TEST_F(cliRotate, StatsDescribeTheRun) {
   EXPECT_THAT(r.err, HasSubstr(n + " points"));
   EXPECT_THAT(r.err, HasSubstr("Vulkan: "));
   for (const char* word : {"backend", "read+parse", "rotate", "check", "write", "total",
-                           "max |gpu - cpu|", "sample.xyz", "rotated.xyz", "30 deg"}) {
+                           "max |result - exact|", "sample.xyz", "rotated.xyz", "30 deg"}) {
     EXPECT_THAT(r.err, HasSubstr(word));
   }
   const auto verbose =

@@ -456,10 +456,16 @@ int runRotate(const RotateOptions& o) {
 
   std::string checkText;
   if (o.check) {
-    checkText = "max " + std::string(deviationLabel(engine)) + " = " +
+    // Rigid: every point against the exact result, each with its own bound (JobStats); de-skew:
+    // the device's rotation against the CPU reference's.
+    const bool deskew = std::holds_alternative<pointcloud::DeskewSpec>(job.transform);
+    checkText = "max " +
+                std::string(deskew ? deviationLabel(engine) : "|result - exact|") + " = " +
                 printf1("%.3g", stats.checkMaxAbs) + " absolute, " +
-                printf1("%.3g", stats.checkMaxRel) + " FLT_EPSILON*|p|; bound " +
-                printf1("%.3g", pointcloud::checkBoundEps(std::holds_alternative<pointcloud::DeskewSpec>(job.transform))) + ": ok";
+                printf1("%.3g", stats.checkMaxRel) + " FLT_EPSILON*|p|; " +
+                (deskew ? "bound " + printf1("%.3g", pointcloud::kDeskewCheckBoundEps)
+                        : printf1("%.0f", 100 * stats.checkMaxBoundUse) + "% of the bound") +
+                ": ok";
   }
   if (o.stats) {
     Report report("vkrot rotate: " + count(stats.points, "point") + " by " + description);

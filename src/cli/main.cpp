@@ -77,11 +77,11 @@ constexpr const char* kRotateFooter =
     "--axis-angle-rad, --matrix, --euler-deg, --euler-rad), then optionally --translate,\n"
     "--center and --inverse: p' = R (p - c) + c + t. Or, instead, de-skew with\n"
     "--start-quat-wxyz/--end-quat-wxyz (and --start-translate/--end-translate,\n"
-    "--time-property, --time-range). Precision: positions are doubles on the host; each chunk\n"
-    "is shifted by an offset in double before the float32 device work and back after, so map\n"
-    "coordinates (e.g. 4e6 m) keep sub-millimetre accuracy; otherwise |p' - exact| <=\n"
-    "8 FLT_EPSILON |p|. NaN or infinite coordinates are rejected (with the line or byte\n"
-    "offset).\n"
+    "--time-property, --time-range). Precision: positions are doubles on the host; each run of\n"
+    "points is shifted by an offset o in double before the float32 device work and back after\n"
+    "(double data: runs are cut where the data jump), so map coordinates (e.g. 4e6 m) keep\n"
+    "sub-millimetre accuracy and every point has |p' - exact| <= 8.5 FLT_EPSILON |p - o| with\n"
+    "|p - o| <= |p|. NaN or infinite coordinates are rejected (with the line or byte offset).\n"
     "\n"
     "Examples:\n"
     "  vkrot rotate --axis-angle-deg 0,0,1,30 scan.ply -o rotated.ply\n"
@@ -335,10 +335,11 @@ int run(int argc, char** argv) {
   rotateCmd.add_option("--chunk-points", rotate.chunkPoints, "points per chunk (expert)")
       ->group("");
   rotateCmd.add_flag("--check", rotate.check,
-                     "also transform with the scalar CPU reference and report the largest "
-                     "deviation |gpu - cpu| (absolute, and in FLT_EPSILON*|p|); exit 1 and write "
-                     "nothing if it exceeds the documented 8 FLT_EPSILON*|p| (de-skew: "
-                     "8 FLT_EPSILON*|p| + 8e-7 |p|)");
+                     "also compare every transformed point with the exact result (R p + t in "
+                     "long double from the input's values) and report the largest error "
+                     "(absolute, and in FLT_EPSILON*|p|); exit 1 and write nothing if a point "
+                     "exceeds its documented bound, 8.5 FLT_EPSILON*|p - o| with |p - o| <= |p| "
+                     "(de-skew: against the CPU reference, 8 FLT_EPSILON*|p| + 8e-7 |p|)");
   rotateCmd.add_flag("-v,--verbose,--stats", rotate.stats,
                      "print to stderr what was done: backend and device, number of points, "
                      "times of read+parse, engine setup, rotation, check and write");

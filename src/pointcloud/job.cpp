@@ -18,7 +18,9 @@
 
 #include "io/output_file.hpp"
 #include "io/ply.hpp"
+#include "io/number_text.hpp"
 #include "io/point_stream.hpp"
+#include "vkrot/bounds.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::pointcloud {
@@ -30,6 +32,11 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::string shortText(double v) {
+  char text[32];
+  return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
 }
 
 [[noreturn]] void badJob(const std::string& message) {
@@ -271,25 +278,68 @@ Scan firstPass(const std::string& path, bool centroid, const std::string* timePr
 
 // ---- per chunk
 
-// Points per offset: each run of kOffsetBlock consecutive points gets its own offset in double
-// (scans are spatially coherent, so a run spans a few metres), while the device sees one call.
+// Points per offset: each run of at most kOffsetBlock consecutive points gets its own offset
+// in double (scans are spatially coherent, so a run spans a few metres), while the device sees
+// one call.
 constexpr std::size_t kOffsetBlock = 256;
+// The largest half-extent of a run of double data: its residuals stay far inside float range.
+constexpr double kMaxRunHalfExtent = 0x1p100;
 
-// The offset of positions[begin, end): the centre of their bounding box — always for double
-// data (absolute error ~8 eps * the run's half-extent), and for float data only when it is
-// farther from the origin than twice the half-diagonal (then every |p - o| <= |p|; else 0, and
-// r = float(p) is exactly the input, as a plain float transform would see it).
-glm::dvec3 chooseOffset(const std::vector<glm::dvec3>& positions, std::size_t begin,
-                        std::size_t end, bool doubleData) {
+// One run of points [begin, end) and its offset o: the device transforms float(p - o).
+struct Run {
+  std::size_t begin = 0;
+  std::size_t end = 0;
+  glm::dvec3 offset{0.0};
+};
+
+// Float data (PLY float32, and XYZ text whose every value of the run is a float's text): runs
+// of kOffsetBlock, offset the centre of the run's bounding box when it is farther from the
+// origin than twice the half-diagonal h, else 0 (then r = float(p) is exactly the input, as a
+// plain float transform sees it). Either way |p - o| <= |p| for every point.
+glm::dvec3 floatOffset(const std::vector<glm::dvec3>& positions, std::size_t begin,
+                       std::size_t end) {
   glm::dvec3 lo = positions[begin], hi = lo;
   for (std::size_t i = begin; i < end; ++i) {
     lo = glm::min(lo, positions[i]);
     hi = glm::max(hi, positions[i]);
   }
   const glm::dvec3 centre = 0.5 * (lo + hi);
-  if (doubleData) return centre;
   const double halfDiagonal = 0.5 * glm::length(hi - lo);
   return glm::length(centre) > 2 * halfDiagonal ? centre : glm::dvec3(0.0);
+}
+
+// Double data: a run grows point by point while its bounding box's half-diagonal h stays within
+// half the smallest |p| of the run (and below kMaxRunHalfExtent), and is cut where the data jump
+// (an outlier, a far point between near ones); its offset is the box's centre. So every point
+// has |p - o| <= h <= |p| / 2: its error is at most half a float transform's, whatever the
+// layout, and a point alone in its run (o = p) is transformed entirely in double.
+std::size_t doubleRunEnd(const std::vector<glm::dvec3>& positions, std::size_t begin,
+                         std::size_t limit, glm::dvec3& offset) {
+  glm::dvec3 lo = positions[begin], hi = lo;
+  double minNorm = glm::length(lo);
+  std::size_t end = begin + 1;
+  for (; end < limit; ++end) {
+    const glm::dvec3& p = positions[end];
+    const glm::dvec3 lo2 = glm::min(lo, p), hi2 = glm::max(hi, p);
+    const double m = std::min(minNorm, glm::length(p));
+    const double h = 0.5 * glm::length(hi2 - lo2);
+    if (!(h <= 0.5 * m) || h > kMaxRunHalfExtent) break;
+    lo = lo2;
+    hi = hi2;
+    minNorm = m;
+  }
+  offset = 0.5 * (lo + hi);
+  return end;
+}
+
+// Whether every coordinate of positions[begin, end) is what a float32 writer prints.
+bool allFloatText(const std::vector<glm::dvec3>& positions, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      if (!io::detail::printsAsFloat(positions[i][c])) return false;
+    }
+  }
+  return true;
 }
 
 // R(tau) o + t(tau) in double for the de-skew path: the shortest-path slerp from q0 to q1 is a
@@ -338,23 +388,34 @@ struct DeskewHost {
 };
 
 struct Work {
+  Work(Engine& e, std::string name, const io::PointLayout& l, bool xyzInput, JobStats& st)
+      : engine(e), inputName(std::move(name)), layout(l), xyz(xyzInput), stats(st) {
+    for (int c = 0; c < 3; ++c) {
+      float32[c] = layout.positionTypes[c] == io::ScalarType::Float32;
+      if (!float32[c]) doubleData = true;
+    }
+    if (xyz) doubleData = false;  // decided per run, from the text (see allFloatText)
+  }
+
   Engine& engine;
-  const JobOptions& options;
   std::string inputName;
   io::PointLayout layout;
+  bool xyz = false;
   std::optional<Pose> rigid;
   // The device's rotation as an axis-angle (Rodrigues kernel) when the user gave one.
   std::optional<std::pair<glm::dvec3, double>> axisAngle;
   const DeskewSpec* deskew = nullptr;
   std::optional<DeskewHost> deskewHost;
   std::array<double, 2> timeRange{0, 1};
-  std::unique_ptr<Engine> cpu;  // --check
+  bool check = false;
+  std::unique_ptr<Engine> cpu;  // --check of de-skew: the CPU reference
   JobStats& stats;
 
   bool doubleData = false;  // any of x, y, z stored wider than float32
   std::array<bool, 3> float32{false, false, false};  // x, y, z stored as float32
   std::vector<glm::vec3> r, normals, reference;
-  std::vector<glm::dvec3> offsets;
+  std::vector<Run> runs;
+  std::vector<glm::dvec3> input;  // --check: the positions as read
   std::vector<float> tau;
   std::vector<double> times;
 
@@ -362,35 +423,54 @@ struct Work {
     throw Error(Error::Kind::Input, inputName + ": " + chunk.where(i) + ": " + what);
   }
 
-  // Whether the device's result r is finite and the output position p fits the position
-  // properties (float32 ones: float(p) finite, i.e. |p| below 2^128 - 2^103, where rounding
-  // reaches infinity). Branch-free, so that the loops that call it stay cheap.
+  // Whether the device's result r is finite and the output position p is finite and fits the
+  // position properties (float32 ones: float(p) finite, i.e. |p| below 2^128 - 2^103, where
+  // rounding reaches infinity). Branch-free, so that the loops that call it stay cheap.
   bool fits(const glm::vec3& rr, const glm::dvec3& p) const {
     constexpr float kMaxFloat = std::numeric_limits<float>::max();
+    constexpr double kMaxDouble = std::numeric_limits<double>::max();
     constexpr double kFloatOverflow = 0x1.ffffffp+127;  // 2^128 - 2^103
     bool ok = (std::fabs(rr.x) <= kMaxFloat) & (std::fabs(rr.y) <= kMaxFloat) &
               (std::fabs(rr.z) <= kMaxFloat);
-    for (int c = 0; c < 3; ++c) ok &= !float32[c] | (std::fabs(p[c]) < kFloatOverflow);
+    for (int c = 0; c < 3; ++c) {
+      ok &= (std::fabs(p[c]) <= kMaxDouble) & (!float32[c] | (std::fabs(p[c]) < kFloatOverflow));
+    }
     return ok;
+  }
+
+  // Splits the chunk's points into runs and picks each run's offset (floatOffset, doubleRunEnd).
+  void chooseRuns(const std::vector<glm::dvec3>& positions) {
+    runs.clear();
+    const std::size_t n = positions.size();
+    for (std::size_t begin = 0; begin < n;) {
+      const std::size_t limit = std::min(n, begin + kOffsetBlock);
+      Run run{begin, limit, glm::dvec3(0.0)};
+      if (doubleData || (xyz && !allFloatText(positions, begin, limit))) {
+        run.end = doubleRunEnd(positions, begin, limit, run.offset);
+      } else {
+        run.offset = floatOffset(positions, begin, limit);
+      }
+      runs.push_back(run);
+      begin = run.end;
+    }
   }
 
   void process(io::Chunk& chunk) {
     if (!chunk.hasPositions() || chunk.size() == 0) return;
     bool finite = true;
     const std::size_t n = chunk.size();
-    const std::size_t blocks = (n + kOffsetBlock - 1) / kOffsetBlock;
-    offsets.resize(blocks);
+    chooseRuns(chunk.positions);
     r.resize(n);
-    for (std::size_t b = 0; b < blocks; ++b) {
-      const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-      const glm::dvec3 o = chooseOffset(chunk.positions, begin, end, doubleData);
-      offsets[b] = o;
-      for (std::size_t i = begin; i < end; ++i) r[i] = glm::vec3(chunk.positions[i] - o);
+    for (const Run& run : runs) {
+      for (std::size_t i = run.begin; i < run.end; ++i) {
+        r[i] = glm::vec3(chunk.positions[i] - run.offset);
+      }
     }
     if (chunk.hasNormals()) {
       normals.resize(n);
       for (std::size_t i = 0; i < n; ++i) normals[i] = glm::vec3(chunk.normals[i]);
     }
+    if (check && rigid) input = chunk.positions;
 
     if (rigid) {
       // Pose::offsetFor: the device only rotates r; each run's new offset R o + t is in double.
@@ -403,21 +483,19 @@ struct Work {
           e.transform(local, v);
         }
       };
-      if (cpu) reference = r;
+      if (check) reference = r;  // the residuals, for the bound
       rotateOnDevice(engine, r);
-      if (cpu) {
-        const auto start = Clock::now();
-        rotateOnDevice(*cpu, reference);
-        compare(chunk);
-        stats.checkSeconds += secondsSince(start);
-      }
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const glm::dvec3 out = rigid->offsetFor(offsets[b]).outputOffset;
-        const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-        for (std::size_t i = begin; i < end; ++i) {
+      for (const Run& run : runs) {
+        const glm::dvec3 out = rigid->apply(run.offset);
+        for (std::size_t i = run.begin; i < run.end; ++i) {
           chunk.positions[i] = out + glm::dvec3(r[i]);
           finite &= fits(r[i], chunk.positions[i]);
         }
+      }
+      if (check && finite) {
+        const auto start = Clock::now();
+        compareWithExact(chunk);
+        stats.checkSeconds += secondsSince(start);
       }
       if (chunk.hasNormals()) rotateOnDevice(engine, normals);
     } else {
@@ -425,23 +503,27 @@ struct Work {
       tau.resize(n);
       const double t0 = timeRange[0], span = timeRange[1] - timeRange[0];
       for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(times[i])) {
-          badPoint(chunk, i, "time '" + deskew->timeProperty + "' is not finite");
+        const double t = (times[i] - t0) / span;
+        if (!std::isfinite(times[i]) || !std::isfinite(static_cast<float>(t))) {
+          badPoint(chunk, i, "time '" + deskew->timeProperty + "' = " + shortText(times[i]) +
+                                 (std::isfinite(times[i])
+                                      ? " gives tau = (time - T0) / (T1 - T0) = " + shortText(t) +
+                                            ", beyond float32 range"
+                                      : " is not finite"));
         }
-        tau[i] = static_cast<float>((times[i] - t0) / span);
+        tau[i] = static_cast<float>(t);
       }
       if (cpu) reference = r;
       engine.transformInterpolated(deskew->start, deskew->end, tau, r, /*rotateOnly=*/true);
       if (cpu) {
         const auto start = Clock::now();
         cpu->transformInterpolated(deskew->start, deskew->end, tau, reference, true);
-        compare(chunk);
+        compareWithReference(chunk);
         stats.checkSeconds += secondsSince(start);
       }
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const DeskewHost::Offset off = deskewHost->prepare(offsets[b]);
-        const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-        for (std::size_t i = begin; i < end; ++i) {
+      for (const Run& run : runs) {
+        const DeskewHost::Offset off = deskewHost->prepare(run.offset);
+        for (std::size_t i = run.begin; i < run.end; ++i) {
           chunk.positions[i] = deskewHost->at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
           finite &= fits(r[i], chunk.positions[i]);
         }
@@ -453,13 +535,21 @@ struct Work {
 
     // Only when some point failed: find the first and say which check it failed.
     for (std::size_t i = 0; !finite && i < n; ++i) {
+      const std::string timeNote =
+          deskew ? " (its time '" + deskew->timeProperty + "' is " + shortText(times[i]) + ")"
+                 : std::string();
       for (int c = 0; c < 3; ++c) {
         if (!std::isfinite(r[i][c])) {
-          badPoint(chunk, i, "the transformed point is not finite (coordinates too large for float32)");
+          badPoint(chunk, i, "the transformed point is not finite (coordinates too large for "
+                             "float32)" + timeNote);
         }
-        if (layout.positionTypes[c] == io::ScalarType::Float32 &&
-            !std::isfinite(static_cast<float>(chunk.positions[i][c]))) {
-          badPoint(chunk, i, "the transformed point does not fit its float32 properties");
+        if (!std::isfinite(chunk.positions[i][c])) {
+          badPoint(chunk, i, "the transformed point is not finite (beyond double range)" +
+                                 timeNote);
+        }
+        if (float32[c] && !std::isfinite(static_cast<float>(chunk.positions[i][c]))) {
+          badPoint(chunk, i, "the transformed point does not fit its float32 properties" +
+                                 timeNote);
         }
       }
     }
@@ -468,26 +558,74 @@ struct Work {
     }
   }
 
-  void compare(const io::Chunk& chunk) {
+  // --check, rigid: every output point against R p + t evaluated in long double from the double
+  // input p and the double pose. The bound is the device's (kRotateEps + 1/2 for rounding the
+  // residual to float) eps |r|, r = p - o (|r| <= |p|), plus a few double roundings of the
+  // offset arithmetic.
+  void compareWithExact(const io::Chunk& chunk) {
+    using L = long double;
+    const glm::dquat q = ref::normalize(rigid->rotation);
+    const L w = q.w, x = q.x, y = q.y, z = q.z;
+    const L m[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                       {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                       {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    const glm::dvec3& t = rigid->translation;
+    const double tNorm = glm::length(t);
+    for (const Run& run : runs) {
+      const double oNorm = glm::length(run.offset);
+      for (std::size_t i = run.begin; i < run.end; ++i) {
+        const glm::dvec3& p = input[i];
+        L err2 = 0;
+        for (int row = 0; row < 3; ++row) {
+          const L exact = m[row][0] * p.x + m[row][1] * p.y + m[row][2] * p.z + t[row];
+          const L d = static_cast<L>(chunk.positions[i][row]) - exact;
+          err2 += d * d;
+        }
+        const double err = static_cast<double>(std::sqrt(err2));
+        const double pNorm = glm::length(p);
+        const double bound = (bounds::kRotateEps + 0.5) * bounds::kEps *
+                                 glm::length(glm::dvec3(reference[i])) +
+                             8 * DBL_EPSILON * (oNorm + tNorm + glm::length(chunk.positions[i])) +
+                             std::numeric_limits<double>::denorm_min();
+        record(chunk, i, err, err / (bounds::kEps * std::max(pNorm, kTinyNorm)), err / bound);
+      }
+    }
+    failIfBeyond(chunk, "|result - exact R p + t (long double)|");
+  }
+
+  // --check, de-skew: the device's rotated residuals against the CPU reference's.
+  void compareWithReference(const io::Chunk& chunk) {
     const std::size_t n = r.size();
     for (std::size_t i = 0; i < n; ++i) {
       const double abs = glm::length(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
-      const double scale = std::max(glm::length(glm::dvec3(r[i])), std::ldexp(1.0, -100));
-      const double rel = abs / (FLT_EPSILON * scale);
-      stats.checkMaxAbs = std::max(stats.checkMaxAbs, abs);
-      if (rel > stats.checkMaxRel) {
-        stats.checkMaxRel = rel;
-        stats.checkWorst = chunk.firstRecord() + i;
-      }
+      const double rel = abs / (bounds::kEps * std::max(glm::length(glm::dvec3(r[i])), kTinyNorm));
+      record(chunk, i, abs, rel, rel / kDeskewCheckBoundEps);
     }
-    const double bound = checkBoundEps(deskew != nullptr);
-    if (stats.checkMaxRel > bound) {
-      throw CheckFailed("--check failed: " + inputName + ": " + chunk.where(stats.checkWorst - chunk.firstRecord()) +
-                        ": |engine - CPU reference| is " + std::to_string(stats.checkMaxRel) +
-                        " FLT_EPSILON*|p|, beyond the bound " + std::to_string(bound) +
-                        "; nothing was written");
+    failIfBeyond(chunk, "|engine - CPU reference|");
+  }
+
+  void record(const io::Chunk& chunk, std::size_t i, double abs, double rel, double use) {
+    stats.checkMaxAbs = std::max(stats.checkMaxAbs, abs);
+    stats.checkMaxRel = std::max(stats.checkMaxRel, rel);
+    // `!(use <= max)` also catches a NaN.
+    if (!(use <= stats.checkMaxBoundUse)) {
+      stats.checkMaxBoundUse = use;
+      stats.checkWorst = chunk.firstRecord() + i;
+      worstInChunk = i;
     }
   }
+
+  // A bound use beyond 1 comes from this chunk: earlier chunks passed.
+  void failIfBeyond(const io::Chunk& chunk, const char* what) const {
+    if (stats.checkMaxBoundUse <= 1) return;
+    throw CheckFailed("--check failed: " + inputName + ": " + chunk.where(worstInChunk) + ": " +
+                      what + " is " + shortText(100 * stats.checkMaxBoundUse) +
+                      "% of the documented bound; nothing was written");
+  }
+
+  // Points smaller than this are compared in absolute terms (a device may flush denormals).
+  static constexpr double kTinyNorm = 0x1p-100;
+  std::size_t worstInChunk = 0;
 };
 
 // The first exception of any thread, and a way to stop the others.
@@ -563,13 +701,9 @@ JobStats run(Engine& engine, const JobOptions& options) {
   stats.hasNormals = layout.hasNormals;
   stats.inputFormat = formatName(*reader);
 
-  Work work{engine, options, source.name(), layout, {}, {}, deskew, {}, {}, {}, stats,
-            false, {}, {}, {}, {}, {}, {}, {}};
-  for (int c = 0; c < 3; ++c) {
-    work.float32[c] = layout.positionTypes[c] == io::ScalarType::Float32;
-    if (!work.float32[c]) work.doubleData = true;
-  }
-  if (reader->format() == io::FileFormat::Xyz) work.doubleData = false;  // see chooseOffset
+  Work work(engine, source.name(), layout, reader->format() == io::FileFormat::Xyz, stats);
+  work.deskew = deskew;
+  work.check = options.check;
   if (rigidSpec) {
     work.rigid = rigidSpec->resolve(scan.centroid);
     if (rigidSpec->axisAngle) {
@@ -587,10 +721,18 @@ JobStats run(Engine& engine, const JobOptions& options) {
              std::to_string(work.timeRange[1]) +
              "] is empty or not finite: de-skew needs T1 != T0 (give --time-range T0,T1)");
     }
+    if (!std::isfinite(work.timeRange[1] - work.timeRange[0])) {
+      const std::string range = "[" + shortText(work.timeRange[0]) + ", " +
+                                shortText(work.timeRange[1]) + "]";
+      if (deskew->timeRange) badJob("the time range " + range + " is wider than double range");
+      throw Error(Error::Kind::Input,
+                  source.name() + ": the times of '" + deskew->timeProperty + "' span " + range +
+                      ", wider than double range: give --time-range T0,T1");
+    }
     stats.timeRange = work.timeRange;
     work.deskewHost.emplace(deskew->start, deskew->end);
   }
-  if (options.check) {
+  if (options.check && deskew) {
     EngineOptions cpuOptions;
     cpuOptions.backend = Backend::Cpu;
     work.cpu = std::make_unique<Engine>(cpuOptions);

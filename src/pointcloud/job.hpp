@@ -12,11 +12,16 @@
 // property, comment and face passes through unchanged (byte for byte when the output encoding is
 // the input's).
 //
-// Precision: positions are doubles on the host. Each chunk picks an offset o in double (the
-// centre of its bounding box when the data lie farther from the origin than twice their extent,
-// else 0), the device transforms r = float(p - o) with Pose::offsetFor(o), and the host adds the
-// new offset in double: the error is ~8 FLT_EPSILON |p - o| + a double rounding, so map
-// coordinates near 4e6 m keep sub-millimetre accuracy. De-skew: the device applies the per-point
+// Precision: positions are doubles on the host. The points of a chunk are cut into runs of at
+// most 256, each with an offset o in double; the device transforms r = float(p - o) with
+// Pose::offsetFor(o), and the host adds the new offset R o + t in double. Float data: runs of
+// 256, o the centre of the run's bounding box when it lies farther from the origin than twice
+// the box's half-diagonal, else 0. Double data: a run is cut where the data jump, so that its
+// half-diagonal stays within half the smallest |p| of the run (an outlier, or a far point among
+// near ones, gets a run of its own). Every point thus has |p - o| <= |p| (double data:
+// <= |p| / 2), and its error is at most (8 + 1/2) FLT_EPSILON |p - o| plus a few double
+// roundings, whatever the data's layout: map coordinates near 4e6 m keep sub-millimetre
+// accuracy. De-skew: the device applies the per-point
 // interpolated rotation to r; the host adds R(tau) o + t(tau) in double per point (R(tau) o
 // evaluated exactly as a rotation about the slerp's fixed axis), so far-from-origin data are as
 // accurate as for a rigid pose (the device's slerp error, 8e-7 |r|, applies to r only).
@@ -41,6 +46,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "vkrot/bounds.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
 
@@ -99,7 +105,7 @@ struct JobOptions {
   // Points per chunk (also records per chunk of other elements). Small values exercise chunk
   // boundaries; the default keeps a chunk near 25 MB.
   std::size_t chunkPoints = std::size_t{1} << 16;
-  // Also transform every chunk with the CPU reference and measure the deviation (rigid only).
+  // Measure every point's error against its documented bound and fail beyond it (JobStats).
   bool check = false;
   std::function<void(const Progress&)> progress;
 };
@@ -122,25 +128,23 @@ struct JobStats {
   double checkSeconds = 0;
   double writeSeconds = 0;      // writer thread busy
   double totalSeconds = 0;
-  // --check: max |engine - CPU reference| over the device's float points, absolute and in
-  // FLT_EPSILON * |r|, and the index of the worst point.
+  // --check: rigid transforms compare every output point with R p + t in long double (from the
+  // double input and pose); de-skew compares the device's rotated residuals with the CPU
+  // reference's. The largest difference, absolute and in FLT_EPSILON * |p|, the largest
+  // fraction of the point's own bound (> 1 fails), and the index of the worst point.
   double checkMaxAbs = 0;
   double checkMaxRel = 0;
+  double checkMaxBoundUse = 0;
   std::uint64_t checkWorst = 0;
 };
 
-// Bound asserted by --check for the rigid path: transform's 8 FLT_EPSILON |r| with zero local
-// translation (engine.hpp).
-inline constexpr double kCheckBoundEps = 8.0;
-// The same for de-skew, whose device part is transformInterpolated's rotateOnly form: each of
-// the two results is within (8e-7 + 8 FLT_EPSILON) |r| of the exact rotation (engine.hpp), the
-// bound on their distance the tests use too.
-inline constexpr double kDeskewCheckBoundEps = 8.0 + 8e-7 / 1.1920928955078125e-7;
-// The bound --check asserts for a job.
-inline double checkBoundEps(bool deskew) { return deskew ? kDeskewCheckBoundEps : kCheckBoundEps; }
+// The bound --check asserts for de-skew, in FLT_EPSILON |r|: the device part is
+// transformInterpolated's rotateOnly form, each of the two results within
+// (kDeskewRotation + kRotateEps FLT_EPSILON) |r| of the exact rotation (vkrot/bounds.hpp).
+inline constexpr double kDeskewCheckBoundEps =
+    bounds::kRotateEps + bounds::kDeskewRotation / bounds::kEps;
 
-// --check found a chunk farther from the CPU reference than checkBoundEps; nothing was
-// committed.
+// --check found a result beyond its documented bound; nothing was committed.
 class CheckFailed : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
