@@ -78,3 +78,9 @@ vkrot_add_test(io_hardening_test PREFIX io. LIBS vkrot_io GTest::gtest_main
 vkrot_add_test(pointcloud_hardening_test LIBS vkrot_pointcloud GTest::gtest_main
   SOURCES pointcloud_hardening_test.cpp)
 
+# The vkrot tool against inputs and environments that once gave a wrong exit code or a silent
+# wrong result (issue 7), on the CPU backend.
+vkrot_add_test(cli_hardening_test LIBS GTest::gtest_main SOURCES cli_hardening_test.cpp)
+target_compile_definitions(cli_hardening_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+target_link_libraries(cli_hardening_test PRIVATE vkrot_io)
+add_dependencies(cli_hardening_test vkrot_cli)

@@ -396,6 +396,7 @@ int runRotate(const RotateOptions& o) {
   job.output = o.output;
   job.format = outputFormat(o.format);
   job.check = o.check;
+  job.roundIntegerPositions = o.roundIntegerPositions;
   if (o.chunkPoints > 0) job.chunkPoints = o.chunkPoints;
   std::string description;
 
@@ -454,6 +455,13 @@ int runRotate(const RotateOptions& o) {
   const double initSeconds = clock.lap();
   const pointcloud::JobStats stats = pointcloud::run(engine, job);
 
+  if (stats.integerPositions) {
+    std::fprintf(stderr,
+                 "vkrot rotate: integer positions rounded to whole numbers; the largest rounding "
+                 "is %s (vertex %llu)\n",
+                 shortest(stats.integerRoundingMax).c_str(),
+                 static_cast<unsigned long long>(stats.integerRoundingWorst));
+  }
   std::string checkText;
   if (o.check) {
     // Rigid: every point against the exact result, each with its own bound (JobStats); de-skew:

@@ -56,6 +56,7 @@ struct RotateOptions {
   bool progress = false;              // --progress (else only when stderr is a terminal)
   bool check = false;
   bool stats = false;
+  bool roundIntegerPositions = false;  // --round-integer-positions
 };
 
 struct SlerpOptions {

@@ -340,6 +340,10 @@ int run(int argc, char** argv) {
                      "(absolute, and in FLT_EPSILON*|p|); exit 1 and write nothing if a point "
                      "exceeds its documented bound, 8.5 FLT_EPSILON*|p - o| with |p - o| <= |p| "
                      "(de-skew: against the CPU reference, 8 FLT_EPSILON*|p| + 8e-7 |p|)");
+  rotateCmd.add_flag("--round-integer-positions", rotate.roundIntegerPositions,
+                     "accept PLY vertices whose x, y or z are integers (char ... uint): each "
+                     "result is rounded to the nearest integer, and the largest rounding is "
+                     "reported on stderr (without it such files are rejected, exit 3)");
   rotateCmd.add_flag("-v,--verbose,--stats", rotate.stats,
                      "print to stderr what was done: backend and device, number of points, "
                      "times of read+parse, engine setup, rotation, check and write");

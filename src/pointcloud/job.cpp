@@ -408,6 +408,7 @@ struct Work {
   std::optional<DeskewHost> deskewHost;
   std::array<double, 2> timeRange{0, 1};
   bool check = false;
+  bool roundIntegers = false;   // some of x, y, z are integers, rounded in the output
   std::unique_ptr<Engine> cpu;  // --check of de-skew: the CPU reference
   JobStats& stats;
 
@@ -553,8 +554,47 @@ struct Work {
         }
       }
     }
+    if (roundIntegers) roundIntegerPositions(chunk);
     if (chunk.hasNormals()) {
       for (std::size_t i = 0; i < n; ++i) chunk.normals[i] = glm::dvec3(normals[i]);
+    }
+  }
+
+  // Integer x, y, z (--round-integer-positions): each result rounded to the nearest integer
+  // here, as the writer stores it; one beyond the type's range is bad data, named.
+  void roundIntegerPositions(io::Chunk& chunk) {
+    for (std::size_t i = 0; i < chunk.size(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const io::ScalarType type = layout.positionTypes[c];
+        if (!io::isInteger(type)) continue;
+        const double v = chunk.positions[i][c];
+        const double rounded = std::nearbyint(v);
+        const auto [lo, hi] = integerRange(type);
+        if (!(rounded >= lo && rounded <= hi)) {
+          badPoint(chunk, i, std::string(1, "xyz"[c]) + " = " +
+                                 shortText(v) + " after the transform does not fit its type " +
+                                 std::string(io::plyName(type)) + " (" + shortText(lo) + " to " +
+                                 shortText(hi) + ")");
+        }
+        const double rounding = std::fabs(rounded - v);
+        if (rounding > stats.integerRoundingMax) {
+          stats.integerRoundingMax = rounding;
+          stats.integerRoundingWorst = chunk.firstRecord() + i;
+        }
+        chunk.positions[i][c] = rounded;
+      }
+    }
+  }
+
+  static std::pair<double, double> integerRange(io::ScalarType type) {
+    switch (type) {
+      case io::ScalarType::Int8: return {-128.0, 127.0};
+      case io::ScalarType::UInt8: return {0.0, 255.0};
+      case io::ScalarType::Int16: return {-32768.0, 32767.0};
+      case io::ScalarType::UInt16: return {0.0, 65535.0};
+      case io::ScalarType::Int32: return {-2147483648.0, 2147483647.0};
+      case io::ScalarType::UInt32: return {0.0, 4294967295.0};
+      default: return {-INFINITY, INFINITY};
     }
   }
 
@@ -704,6 +744,22 @@ JobStats run(Engine& engine, const JobOptions& options) {
   Work work(engine, source.name(), layout, reader->format() == io::FileFormat::Xyz, stats);
   work.deskew = deskew;
   work.check = options.check;
+  std::string integerProperties;
+  for (int c = 0; c < 3; ++c) {
+    if (!io::isInteger(layout.positionTypes[c])) continue;
+    integerProperties += std::string(integerProperties.empty() ? "" : ", ") + "xyz"[c] + " (" +
+                         std::string(io::plyName(layout.positionTypes[c])) + ")";
+  }
+  if (!integerProperties.empty() && options.format != OutputFormat::Xyz) {
+    if (!options.roundIntegerPositions) {
+      throw Error(Error::Kind::Input,
+                  source.name() + ": the vertex positions " + integerProperties +
+                      " are integers: the transformed points would be rounded to whole numbers "
+                      "(give --round-integer-positions to accept that, or --format xyz)");
+    }
+    work.roundIntegers = true;
+    stats.integerPositions = true;
+  }
   if (rigidSpec) {
     work.rigid = rigidSpec->resolve(scan.centroid);
     if (rigidSpec->axisAngle) {

@@ -107,6 +107,10 @@ struct JobOptions {
   std::size_t chunkPoints = std::size_t{1} << 16;
   // Measure every point's error against its documented bound and fail beyond it (JobStats).
   bool check = false;
+  // Accept integer x, y, z (PLY char ... uint) when the output keeps their types: each result is
+  // rounded to the nearest integer (JobStats::integerRoundingMax). Without it such a file is
+  // Error(Input); a result beyond its integer type's range is Error(Input) either way.
+  bool roundIntegerPositions = false;
   std::function<void(const Progress&)> progress;
 };
 
@@ -133,6 +137,11 @@ struct JobStats {
   // reference's. The largest difference, absolute and in FLT_EPSILON * |p|, the largest
   // fraction of the point's own bound (> 1 fails), and the index of the worst point.
   double checkMaxAbs = 0;
+  // Integer positions (JobOptions::roundIntegerPositions): the largest |rounded - exact value|
+  // and the index of its point.
+  bool integerPositions = false;
+  double integerRoundingMax = 0;
+  std::uint64_t integerRoundingWorst = 0;
   double checkMaxRel = 0;
   double checkMaxBoundUse = 0;
   std::uint64_t checkWorst = 0;
