@@ -16,6 +16,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "io/point_stream.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -116,6 +117,146 @@ TEST_F(CliHardening, AnIntegerResultOutOfRangeIsBadDataNamingTheFile) {
   EXPECT_THAT(r.err, HasSubstr("in.ply: vertex 1: x = -"));
   EXPECT_THAT(r.err, HasSubstr("after the transform does not fit its type uchar (0 to 255)"));
   EXPECT_EQ(files(), (std::vector<std::string>{"in.ply"}));
+}
+
+// ---- every output's failed write is exit 1
+
+TEST_F(CliHardening, AFailedWriteOfStandardOutputIsExit1) {
+  const std::vector<std::vector<std::string>> commands = {
+      {"devices", "--backend", "cpu"},
+      {"rotate", "--help"},
+      {"--help"},
+      {"--version"},
+      {"slerp", "--backend", "cpu", "--from-wxyz", "1,0,0,0", "--to-wxyz", "0,0,0,1", "--t", "0.5"},
+  };
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args.front() + " " + args.back());
+    const Result ok = run(args);
+    EXPECT_EQ(ok.code, 0) << ok.err;
+    EXPECT_FALSE(ok.out.empty());
+    const Result full = run(args, "/dev/null", "/dev/full");
+    EXPECT_EQ(full.code, 1) << full.err;
+    EXPECT_THAT(full.err, ::testing::AnyOf(HasSubstr("standard output"), HasSubstr("<stdout>")));
+  }
+}
+
+// ---- PLY headers
+
+TEST_F(CliHardening, PlyVersionsOtherThan1Point0AreRejected) {
+  for (const char* version : {"2.0", "1.1", "0.9", "1"}) {
+    SCOPED_TRACE(version);
+    const std::string in = file("in.ply", "ply\nformat ascii " + std::string(version) +
+                                              "\nelement vertex 1\nproperty float x\nproperty "
+                                              "float y\nproperty float z\nend_header\n1 2 3\n");
+    const Result r = run({"rotate", "--backend", "cpu", "--quat-wxyz", "1,0,0,0", in});
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("in.ply: line 2: PLY version \"" + std::string(version) +
+                                 "\" is not supported: only 1.0"));
+    EXPECT_EQ(r.out, "");
+  }
+}
+
+TEST_F(CliHardening, OldBlenderHeaderLineIsKeptAsACommentWithAWarning) {
+  const std::string blender = "Created by Blender3D 247 - www.blender.org, source file: 'x.blend'";
+  const std::string body =
+      "element vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
+      "1 0 0\n0 1 0\n";
+  const std::string in = file("in.ply", "ply\nformat ascii 1.0\n" + blender + "\n" + body);
+  const Result r = run({"rotate", "--backend", "cpu", "--axis-angle-deg", "0,0,1,90", in});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("vkrot: warning: " + in + ": line 3: unknown header line"));
+  EXPECT_THAT(r.err, HasSubstr("kept as a comment"));
+  EXPECT_EQ(r.out.substr(0, r.out.find("element")),
+            "ply\nformat ascii 1.0\ncomment " + blender + "\n");
+  EXPECT_EQ(vkrot::test::TempDirTest::contents(in).size(), contents(in).size());
+  // The same word after the first element, or before the format line, stays an error.
+  const std::pair<std::string, std::string> bad[] = {
+      {"ply\nformat ascii 1.0\nelement vertex 2\n" + blender + "\n" + body.substr(17),
+       "line 4: unknown header keyword \"Created\""},
+      {"ply\n" + blender + "\nformat ascii 1.0\n" + body,
+       "line 2: unknown header keyword \"Created\" before the format line"}};
+  for (const auto& [text, message] : bad) {
+    const std::string badIn = file("bad.ply", text);
+    const Result e = run({"rotate", "--backend", "cpu", "--axis-angle-deg", "0,0,1,90", badIn});
+    EXPECT_EQ(e.code, 3) << e.err;
+    EXPECT_THAT(e.err, HasSubstr(message));
+  }
+}
+
+// ---- empty inputs
+
+TEST_F(CliHardening, AnEmptyFileNamedPlyIsNotAPly) {
+  const std::string in = file("in.ply", "");
+  const Result r = run({"rotate", "--backend", "cpu", "--quat-wxyz", "1,0,0,0", in, "-o",
+                        "out.ply"});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("in.ply: empty file"));
+  EXPECT_EQ(files(), (std::vector<std::string>{"in.ply"}));
+}
+
+TEST_F(CliHardening, AnEmptyInputWrittenAsPlyIsAPlyOfZeroVertices) {
+  const std::string empty = file("empty", "");
+  struct Case {
+    std::vector<std::string> args;
+    std::string format;
+  };
+  const Case cases[] = {
+      {{empty, "-o", "out.ply"}, "binary_little_endian"},
+      {{"-o", "out.ply", "--format", "ascii"}, "ascii"},  // standard input
+      {{empty, "-o", "out.ply", "--format", "binary_big_endian"}, "binary_big_endian"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"rotate", "--backend", "cpu", "--quat-wxyz", "1,0,0,0"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const Result r = run(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string out = contents(path("out.ply"));
+    EXPECT_THAT(out, HasSubstr("format " + c.format + " 1.0\n"));
+    vkrot::io::MemorySource source(out);
+    auto reader = vkrot::io::openReader(source);
+    ASSERT_EQ(reader->format(), vkrot::io::FileFormat::Ply);
+    EXPECT_EQ(reader->points().count, std::optional<std::uint64_t>(0));
+    vkrot::io::Chunk chunk;
+    EXPECT_FALSE(reader->read(chunk, 10));
+    fs::remove(path("out.ply"));
+  }
+  // Empty XYZ on standard input stays an empty stream, to standard output or a file.
+  Result r = run({"rotate", "--backend", "cpu", "--quat-wxyz", "1,0,0,0"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  r = run({"rotate", "--backend", "cpu", "--quat-wxyz", "1,0,0,0", "-o", "out.xyz"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(contents(path("out.xyz")), "");
+}
+
+// ---- documentation of limits and of -o symlinks
+
+TEST_F(CliHardening, HelpStatesTheLineAndHeaderLimits) {
+  const Result r = run({"rotate", "--help"});
+  ASSERT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("an XYZ line, and a PLY header, may be at most 16 MiB long"));
+  EXPECT_THAT(r.out, HasSubstr("a dangling link is itself replaced by the output file"));
+}
+
+TEST_F(CliHardening, OutputThroughASymlink) {
+  const std::string in = file("in.xyz", "1 0 0\n");
+  const std::vector<std::string> rotate = {"rotate", "--backend", "cpu", "--quat-wxyz",
+                                           "0,0,0,1", in, "-o", "link.xyz"};
+  // A dangling link is replaced by the output; its missing target is not created.
+  fs::create_symlink("gone.xyz", path("link.xyz"));
+  Result r = run(rotate);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::is_symlink(path("link.xyz")));
+  EXPECT_EQ(contents(path("link.xyz")), "-1 0 0\n");
+  EXPECT_FALSE(fs::exists(path("gone.xyz")));
+  // A link to a file: the file is replaced, the link stays.
+  fs::remove(path("link.xyz"));
+  write(path("real.xyz"), "old\n");
+  fs::create_symlink("real.xyz", path("link.xyz"));
+  r = run(rotate);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(path("link.xyz")));
+  EXPECT_EQ(contents(path("real.xyz")), "-1 0 0\n");
 }
 
 }  // namespace

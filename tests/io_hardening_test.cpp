@@ -96,4 +96,38 @@ TEST(XyzLineEnds, LoneCrEndsALine) {
               ::testing::ThrowsMessage<Error>(HasSubstr("line 3: column \"t\" is missing")));
 }
 
+// ---- PLY headers
+
+const std::string kBody =
+    "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n";
+
+TEST(PlyHeaderVersion, Only1Point0IsAccepted) {
+  EXPECT_EQ(readAll("ply\nformat ascii 1.0\n" + kBody).positions, points({{1, 2, 3}}));
+  for (const char* version : {"2.0", "1.1", "1", "1.00", "x"}) {
+    EXPECT_THAT(errorOf("ply\nformat ascii " + std::string(version) + "\n" + kBody),
+                HasSubstr("test.ply: line 2: PLY version \"" + std::string(version) +
+                          "\" is not supported: only 1.0"));
+  }
+}
+
+TEST(PlyHeaderOldExporters, AnUnknownLineBeforeTheFirstElementBecomesAComment) {
+  const std::string blender = "Created by Blender3D 247 - www.blender.org, source file: 'a.blend'";
+  const std::string text = "ply\nformat ascii 1.0\ncomment c\n" + blender + "\n" + kBody;
+  vkrot::io::MemorySource source(text, true, 0, "old.ply");
+  vkrot::io::PlyReader reader(source);
+  ASSERT_EQ(reader.warnings().size(), 1u);
+  EXPECT_THAT(reader.warnings()[0], HasSubstr("old.ply: line 4: unknown header line \"Created by"));
+  EXPECT_THAT(reader.warnings()[0], HasSubstr("kept as a comment"));
+  ASSERT_EQ(reader.header().comments.size(), 2u);
+  EXPECT_EQ(reader.header().comments[1].line, "comment " + blender);
+  // Written back as a comment line in its place.
+  EXPECT_EQ(convert(text), "ply\nformat ascii 1.0\ncomment c\ncomment " + blender + "\n" + kBody);
+  // Anywhere else, an unknown word is an error.
+  EXPECT_THAT(errorOf("ply\nformat ascii 1.0\nelement vertex 1\nfoo bar\nproperty float x\n"
+                      "property float y\nproperty float z\nend_header\n1 2 3\n"),
+              HasSubstr("line 4: unknown header keyword \"foo\""));
+  EXPECT_THAT(errorOf("ply\nfoo bar\nformat ascii 1.0\n" + kBody),
+              HasSubstr("line 2: unknown header keyword \"foo\" before the format line"));
+}
+
 }  // namespace

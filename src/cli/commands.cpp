@@ -450,6 +450,9 @@ int runRotate(const RotateOptions& o) {
   }
 
   if (o.progress || ::isatty(STDERR_FILENO)) job.progress = ProgressLine();
+  job.warning = [](const std::string& message) {
+    std::fprintf(stderr, "vkrot: warning: %s\n", message.c_str());
+  };
   readInputHint(o.input, "points");
   Engine engine = makeEngine(backend, o.common);
   const double initSeconds = clock.lap();
@@ -681,16 +684,12 @@ int runDevices(const DevicesOptions& o) {
     std::printf("--backend auto would use: %s (%s)\n", toString(choice.backend),
                 choice.reason.c_str());
   }
-  std::string selector;
-  const char* env = std::getenv("VKROT_DEVICE");
-  if (!o.common.device.empty()) {
-    selector = "--device '" + o.common.device + "'";
-  } else if (env && *env) {
-    selector = std::string("VKROT_DEVICE='") + env + "'";
-  } else {
-    selector = "automatic: discrete GPU, then integrated, then any other";
-  }
-
+  // The engine applies VKROT_DEVICE when no --device is given (EngineOptions::device).
+  const std::string selector =
+      o.common.device.empty()
+          ? std::string("the default: $VKROT_DEVICE when set, else automatic: discrete GPU, then "
+                        "integrated, then any other")
+          : "--device '" + o.common.device + "'";
   const std::vector<DeviceInfo> devices = listDevices(o.common.device);
   std::printf("Vulkan devices (%zu; selector %s):\n", devices.size(), selector.c_str());
   const DeviceInfo* chosen = nullptr;

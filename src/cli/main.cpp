@@ -1,6 +1,9 @@
 // vkrot: rotate points and interpolate quaternions from the command line. Parses the flags
 // (CLI11), runs one command, and maps every failure to a one-line message and an exit code.
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <iostream>
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -58,7 +61,9 @@ constexpr const char* kRotateFooter =
     "        every other property, element (faces), comment and byte passes through.\n"
     "  XYZ   text, one point per line: 'x y z' separated by spaces, tabs and/or a comma, then\n"
     "        any other columns (kept); blank lines and lines starting with '#' are kept; an\n"
-    "        optional header line ('x,y,z,time') names the columns. Changed coordinates of\n"
+    "        optional first line with no number in it ('x,y,z,time') names the columns; LF,\n"
+    "        CRLF or lone CR line ends; a UTF-8 byte-order mark is skipped (and kept). Any\n"
+    "        other line that is not 'x y z ...' is exit 3 naming it. Changed coordinates of\n"
     "        float32 values are printed as the shortest text that round-trips float32, others\n"
     "        as the shortest that round-trips double. Written as PLY (--format ascii or\n"
     "        binary*): one vertex element, x, y, z as float when every input coordinate is\n"
@@ -66,9 +71,17 @@ constexpr const char* kRotateFooter =
     "        property (it must be a number on every line); unnamed columns, comments and\n"
     "        blank lines are dropped. The points wait in an unnamed temporary file in $TMPDIR\n"
     "        (else /tmp) until their count, which the PLY header needs first, is known.\n"
+    "Limits: an XYZ line, and a PLY header, may be at most 16 MiB long (exit 3 beyond).\n"
+    "PLY: format version 1.0 only; a free-text line between the format line and the first\n"
+    "element (old Blender exporters) is kept as a comment, with a warning. Integer x, y, z\n"
+    "need --round-integer-positions. An empty input is an empty point list (empty text, or\n"
+    "with a PLY --format or an OUT named *.ply a PLY of 0 vertices); an empty IN named *.ply\n"
+    "is exit 3.\n"
     "Output has the input's format unless --format says otherwise. It is written to a\n"
     "temporary file beside OUT and renamed over it on success: on an error no output file\n"
-    "remains and an existing OUT is untouched. Standard output streams: if an error comes\n"
+    "remains and an existing OUT is untouched. An OUT that is a symbolic link: the file it\n"
+    "points to is replaced; a dangling link is itself replaced by the output file (its\n"
+    "missing target is not created). Standard output streams: if an error comes\n"
     "after output began, the message says the output is incomplete (exit code non-zero).\n"
     "Files of any size stream in chunks with bounded memory (a reader thread, the device\n"
     "and a writer thread overlap).\n"
@@ -442,10 +455,29 @@ int exitCode(const Error& e) {
 }  // namespace
 }  // namespace vkrot::cli
 
+namespace vkrot::cli {
+namespace {
+
+// Whatever went to standard output (listings, --help, --version, the results of a command that
+// writes through stdio) really arrived: a failed write (a full disk, /dev/full, a closed pipe)
+// is exit 1, not a silent success.
+int checkStdout(int code) {
+  std::cout.flush();
+  const bool streamFailed = !std::cout;
+  errno = 0;
+  if (std::fflush(stdout) == 0 && !std::ferror(stdout) && !streamFailed) return code;
+  const int err = errno;
+  const std::string reason = err != 0 ? std::strerror(err) : "write error";
+  return error("writing standard output failed: " + reason, code == kExitOk ? kExitFailure : code);
+}
+
+}  // namespace
+}  // namespace vkrot::cli
+
 int main(int argc, char** argv) {
   using namespace vkrot::cli;
   try {
-    return run(argc, argv);
+    return checkStdout(run(argc, argv));
   } catch (const UsageError& e) {
     return error(e.what(), kExitUsage);
   } catch (const CheckFailed& e) {

@@ -7,7 +7,9 @@
 // Header shapes accepted: those of Blender, MeshLab/VCG, PCL, Open3D and CloudCompare — both
 // spellings of every type (uchar/uint8, float/float32, ...), list properties of any count and item
 // type, `comment` and `obj_info` lines anywhere, blank lines, CRLF line ends (the binary data
-// then starts after "end_header\r\n").
+// then starts after "end_header\r\n"), and the free-text line old Blender exporters wrote
+// between the format line and the first element (kept as a comment, with a warning). Format
+// version 1.0 only.
 #pragma once
 
 #include <cstddef>
@@ -69,6 +71,10 @@ struct PlyHeader {
   std::string version = "1.0";  // as read from the format line
   std::vector<PlyElement> elements;
   std::vector<PlyComment> comments;
+  // What the reader accepted but a user should hear of, each naming the source and line: a line
+  // with an unknown first word between the format line and the first element (old Blender
+  // exporters), kept in `comments` as "comment <line>".
+  std::vector<std::string> warnings;
 
   // Index in `elements` of the element named "vertex", or nullopt.
   std::optional<std::size_t> vertexIndex() const;
@@ -79,7 +85,7 @@ struct PlyHeader {
 std::string formatPlyHeader(const PlyHeader& header);
 
 // Reads a PLY file from a forward-only source. The constructor parses the header and checks it:
-// a known format, known types, a "vertex" element with scalar x, y, z, no duplicate names, and —
+// a known format of version 1.0, known types, a "vertex" element with scalar x, y, z, no duplicate names, and —
 // when the source's size is known — element counts that the bytes after the header can hold.
 // read() then yields the records of every element in order (see PointReader and Chunk). Binary
 // chunks are decoded in bulk with precomputed offsets when the element has no list property.
@@ -107,6 +113,7 @@ class PlyReader final : public PointReader {
   FileFormat format() const override { return FileFormat::Ply; }
   const PointLayout& points() const override;
   bool read(Chunk& chunk, std::size_t maxRecords) override;
+  std::vector<std::string> warnings() const override { return header().warnings; }
 
  private:
   struct Impl;

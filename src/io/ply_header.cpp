@@ -209,14 +209,25 @@ class HeaderParser {
         else if (w[1] == "binary_little_endian") header_.format = PlyFormat::BinaryLittleEndian;
         else if (w[1] == "binary_big_endian") header_.format = PlyFormat::BinaryBigEndian;
         else fail(line_, "unknown format " + detail::quoted(w[1]));
+        if (w[2] != "1.0") {
+          fail(line_, "PLY version " + detail::quoted(w[2]) + " is not supported: only 1.0");
+        }
         header_.version = std::string(w[2]);
         haveFormat = true;
       } else if (w[0] == "element") {
         parseElement(w);
       } else if (w[0] == "property") {
         parseProperty(w);
+      } else if (haveFormat && header_.elements.empty()) {
+        // Old exporters wrote a free-text line there ("Created by Blender3D 247 - ..."), which
+        // PCL and assimp read: kept as a comment, with a warning.
+        header_.warnings.push_back(input_.name() + ": line " + std::to_string(line_) +
+                                   ": unknown header line " + detail::quoted(line) +
+                                   " before the first element: kept as a comment");
+        header_.comments.push_back({"comment " + std::string(stripSpaces(line)), declarations_});
       } else {
-        fail(line_, "unknown header keyword " + detail::quoted(w[0]));
+        fail(line_, "unknown header keyword " + detail::quoted(w[0]) +
+                        (haveFormat ? "" : " before the format line"));
       }
     }
     if (!haveFormat) fail(line_, "the header has no format line");

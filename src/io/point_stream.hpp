@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "io/byte_stream.hpp"
 #include "io/chunk.hpp"
@@ -74,6 +75,8 @@ class PointReader {
   // returns false at the end of the file (after checking that nothing follows the data). Chunks
   // come in file order, never spanning two elements. Throws Error(Kind::Input) at malformed data.
   virtual bool read(Chunk& chunk, std::size_t maxRecords) = 0;
+  // Messages about what was accepted but deserves a word (PlyHeader::warnings); none for XYZ.
+  virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 // Writes one file: its header at construction (into the sink's buffer), then chunks in order.

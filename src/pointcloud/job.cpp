@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cfloat>
 #include <charconv>
 #include <chrono>
@@ -682,6 +683,56 @@ struct Failure {
   }
 };
 
+bool hasPlyExtension(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".ply";
+}
+
+// An input of no bytes. Named *.ply it is not a PLY file (Error(Input): "empty file"); else it is
+// an empty point list: empty XYZ text, or, when the output is PLY (a PLY --format, or an output
+// named *.ply), a valid PLY of zero vertices (float x, y, z; binary little-endian unless the
+// format says otherwise).
+void emptyInput(const JobOptions& options, JobStats& stats) {
+  if (hasPlyExtension(options.input)) {
+    throw Error(Error::Kind::Input, stats.inputName + ": empty file: a PLY file starts with a "
+                                                      "header, and this one has no bytes");
+  }
+  std::optional<io::PlyFormat> ply;
+  switch (options.format) {
+    case OutputFormat::PlyAscii: ply = io::PlyFormat::Ascii; break;
+    case OutputFormat::PlyBinaryLittleEndian: ply = io::PlyFormat::BinaryLittleEndian; break;
+    case OutputFormat::PlyBinaryBigEndian: ply = io::PlyFormat::BinaryBigEndian; break;
+    case OutputFormat::Same:
+      if (!isStdStream(options.output) && hasPlyExtension(options.output)) {
+        ply = io::PlyFormat::BinaryLittleEndian;
+      }
+      break;
+    case OutputFormat::Xyz: break;
+  }
+  OutputFile out(options.output);
+  stats.outputName = out.name();
+  stats.inputFormat = "empty";
+  stats.outputFormat = "empty";
+  if (ply) {
+    io::PlyHeader header;
+    header.format = *ply;
+    header.comments.push_back({"comment written by vkrot from an empty input", 0});
+    io::PlyElement vertex{"vertex", 0, {}};
+    for (const char* name : {"x", "y", "z"}) {
+      vertex.properties.push_back({name, io::ScalarType::Float32, std::nullopt, {}, {}});
+    }
+    header.elements.push_back(std::move(vertex));
+    const std::string text = io::formatPlyHeader(header);
+    out.write(reinterpret_cast<const std::byte*>(text.data()), text.size());
+    stats.outputFormat = "ply " + std::string(io::plyFormatName(*ply));
+  }
+  out.commit();
+  stats.bytesWritten = out.bytesWritten();
+}
+
 }  // namespace
 
 Pose RigidSpec::resolve(const glm::dvec3& centroid) const {
@@ -728,15 +779,14 @@ JobStats run(Engine& engine, const JobOptions& options) {
   CountingSource source(options.input);
   stats.inputName = source.name();
   if (!source.hasBytes()) {
-    // An empty input is an empty point list (what `vkrot rotate < /dev/null` always gave).
-    OutputFile out(options.output);
-    stats.outputName = out.name();
-    stats.inputFormat = stats.outputFormat = "empty";
-    out.commit();
+    emptyInput(options, stats);
     stats.totalSeconds = secondsSince(started);
     return stats;
   }
   auto reader = io::openReader(source);
+  if (options.warning) {
+    for (const std::string& w : reader->warnings()) options.warning(w);
+  }
   const io::PointLayout& layout = reader->points();
   stats.hasNormals = layout.hasNormals;
   stats.inputFormat = formatName(*reader);

@@ -30,7 +30,9 @@
 // thread pass at most three chunks between them, so peak memory is a few chunks whatever the
 // file size. Errors are vkrot::Error: Kind::Input for bad data (the message names the file and
 // the line or byte offset, or the point), Kind::InvalidArgument for a bad job (exit code 2 in
-// the tool), Kind::Io for OS errors. On an error no output file remains and a pre-existing
+// the tool), Kind::Io for OS errors. An input of no bytes is an empty point list (an empty
+// output, or a PLY of zero vertices when the output is PLY), except that an empty input named
+// *.ply is Error(Input) ("empty file"). On an error no output file remains and a pre-existing
 // target is untouched; standard output may have received part of the data (the message says so).
 #pragma once
 
@@ -112,6 +114,9 @@ struct JobOptions {
   // Error(Input); a result beyond its integer type's range is Error(Input) either way.
   bool roundIntegerPositions = false;
   std::function<void(const Progress&)> progress;
+  // Called with each warning about the input (io::PointReader::warnings: a PLY header line of an
+  // old exporter kept as a comment) before any point is read.
+  std::function<void(const std::string&)> warning;
 };
 
 struct JobStats {
