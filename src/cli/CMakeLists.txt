@@ -13,6 +13,7 @@ target_link_libraries(vkrot_cli_text PUBLIC vkrot_reference vkrot_io glm::glm PR
 
 add_executable(vkrot_cli
   check.cpp
+  report.cpp
   commands.cpp
   main.cpp)
 set_target_properties(vkrot_cli PROPERTIES

@@ -18,6 +18,7 @@
 #include "check.hpp"
 #include "flags.hpp"
 #include "io.hpp"
+#include "report.hpp"
 #include "text_format.hpp"
 #include "io/output_file.hpp"
 #include "pointcloud/job.hpp"
@@ -25,125 +26,6 @@
 
 namespace vkrot::cli {
 namespace {
-
-// ---- numbers for humans
-
-std::string shortest(double v) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
-
-std::string printf1(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
-
-// 1234567 -> "1,234,567".
-std::string count(std::uint64_t n) {
-  const std::string digits = std::to_string(n);
-  std::string out;
-  for (std::size_t i = 0; i < digits.size(); ++i) {
-    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
-    out += digits[i];
-  }
-  return out;
-}
-
-// "1 point", "2,000 points".
-std::string count(std::uint64_t n, const char* noun) {
-  return count(n) + " " + noun + (n == 1 ? "" : "s");
-}
-
-std::string bytes(std::uint64_t n) {
-  if (n < 1024) return std::to_string(n) + " bytes";
-  static constexpr const char* kUnits[] = {"KiB", "MiB", "GiB", "TiB"};
-  double v = static_cast<double>(n) / 1024;
-  int unit = 0;
-  while (v >= 1024 && unit < 3) {
-    v /= 1024;
-    ++unit;
-  }
-  const char* format = v == std::floor(v) ? "%.0f " : v < 10 ? "%.2f " : "%.1f ";
-  return printf1(format, v) + kUnits[unit];
-}
-
-std::string duration(double seconds) {
-  if (seconds < 1e-3) return printf1("%.0f us", seconds * 1e6);
-  if (seconds < 1) return printf1("%.1f ms", seconds * 1e3);
-  return printf1("%.2f s", seconds);
-}
-
-// "110 M points/s".
-std::string rate(double items, double seconds, const char* what) {
-  if (seconds <= 0 || items <= 0) return {};
-  const double r = items / seconds;
-  if (r >= 1e9) return printf1("%.2f G", r / 1e9) + what + "/s";
-  if (r >= 1e6) return printf1("%.1f M", r / 1e6) + what + "/s";
-  if (r >= 1e3) return printf1("%.1f k", r / 1e3) + what + "/s";
-  return printf1("%.0f ", r) + what + "/s";
-}
-
-// ", 123 MiB/s".
-std::string throughput(std::uint64_t n, double seconds) {
-  if (seconds <= 0 || n == 0) return {};
-  return ", " + bytes(static_cast<std::uint64_t>(static_cast<double>(n) / seconds)) + "/s";
-}
-
-// "(a, b, c, ...)". (Appended piece by piece: GCC 12's -Wrestrict misfires at -O3 on
-// "literal" + std::string, GCC bug 105329.)
-template <class... T>
-std::string tupleText(const T&... values) {
-  std::string text = "(";
-  const char* separator = "";
-  ((text += separator, text += shortest(values), separator = ", "), ...);
-  text += ')';
-  return text;
-}
-
-std::string vec3Text(const glm::dvec3& v) { return tupleText(v.x, v.y, v.z); }
-
-// ---- --stats: what was done, printed to stderr once everything succeeded
-
-using Clock = std::chrono::steady_clock;
-
-class Stopwatch {
- public:
-  // Seconds since the last lap (or the start).
-  double lap() {
-    const auto now = Clock::now();
-    const double s = std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-    return s;
-  }
-  double total() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-
- private:
-  Clock::time_point start_ = Clock::now();
-  Clock::time_point last_ = start_;
-};
-
-class Report {
- public:
-  explicit Report(std::string title) : text_(std::move(title) + "\n") {}
-  // "  label       12.3 ms  detail"
-  void step(const char* label, double seconds, const std::string& detail) {
-    char head[64];
-    std::snprintf(head, sizeof head, "  %-12s %10s", label, duration(seconds).c_str());
-    text_ += head;
-    if (!detail.empty()) text_ += "  " + detail;
-    text_ += '\n';
-  }
-  void info(const char* label, const std::string& detail) {
-    char head[32];
-    std::snprintf(head, sizeof head, "  %-12s ", label);
-    text_ += head + detail + '\n';
-  }
-  void print() const { std::fputs(text_.c_str(), stderr); }
-
- private:
-  std::string text_;
-};
 
 // ---- shared pieces of the commands
 
@@ -316,12 +198,7 @@ Rotation rotationFromFlags(const std::vector<FlagValue>& flags) {
     const auto unit = f.flag == "--axis-angle-deg" ? AngleUnit::Degrees : AngleUnit::Radians;
     const auto aa = parseAxisAngle(f.flag, f.value, unit);
     const glm::dvec3 axis(aa.axis[0], aa.axis[1], aa.axis[2]);
-    const double length = glm::length(axis);
-    if (length > 0) {
-      const glm::dvec3 k = axis / length;
-      const double s = std::sin(0.5 * aa.radians), c = std::cos(0.5 * aa.radians);
-      r.q = ref::quatFromWxyz(c, s * k.x, s * k.y, s * k.z);
-    }
+    r.q = ref::fromAxisAngle(axis, aa.radians);  // a zero axis comes only with a zero angle
     r.axisAngle = std::make_pair(axis, aa.radians);
     r.description =
         "axis " + vec3Text(axis) + ", " +
@@ -510,7 +387,7 @@ int runRotate(const RotateOptions& o) {
 
 namespace {
 
-std::string quatText(const glm::quat& q) { return tupleText(q.w, q.x, q.y, q.z); }
+std::string quatText(const glm::quat& q) { return tuple4Text(q.w, q.x, q.y, q.z); }
 
 const FlagValue* oneOf(const std::vector<FlagValue>& flags, const char* what) {
   if (flags.size() > 1) {
@@ -522,115 +399,110 @@ const FlagValue* oneOf(const std::vector<FlagValue>& flags, const char* what) {
 
 }  // namespace
 
-int runSlerp(const SlerpOptions& o) {
-  Stopwatch clock;
-  const Backend backend = backendOf(o.common);
-  const auto path = o.direct ? SlerpPath::Direct : SlerpPath::Shortest;
-  const FlagValue* from = oneOf(o.from, "start");
-  const FlagValue* to = oneOf(o.to, "end");
-  const bool uniform = from || to || o.t;
-  const char* layout = o.xyzw ? "x0 y0 z0 w0 x1 y1 z1 w1 t" : "w0 x0 y0 z0 w1 x1 y1 z1 t";
+namespace {
 
-  std::vector<glm::quat> q0, q1, out;
+// What slerp computes: one arc (from the flags) or one pair per input line.
+struct SlerpInputs {
+  bool uniform = false;
+  std::vector<glm::quat> q0, q1;
   std::vector<float> t;
-  std::optional<Input> input;
+  std::optional<Input> input;  // element-wise: the whole input
   std::string_view text;
   std::string source;
-  std::uint64_t inputBytes = 0;
-  if (uniform) {
-    if (!from || !to || !o.t) {
-      std::string missing;
-      const auto add = [&](const char* flag) {
-        missing += (missing.empty() ? " " : ", ") + std::string(flag);
-      };
-      if (!from) add("--from-wxyz (or --from-xyzw)");
-      if (!to) add("--to-wxyz (or --to-xyzw)");
-      if (!o.t) add("--t");
-      throw UsageError("slerp: missing" + missing +
-                       "; give --from-*, --to-* and --t together, or none of them and input "
-                       "lines '" +
-                       layout + "'");
-    }
-    if (!o.input.empty()) {
-      throw UsageError("slerp: the input '" + o.input +
-                       "' cannot be combined with --from-*/--to-*/--t; give one or the other");
-    }
-    q0.push_back(quatFlag(*from).q);
-    q1.push_back(quatFlag(*to).q);
-    t = parseFloatList("--t", *o.t);
-  } else {
-    readInputHint(o.input, "slerp lines");
-    input.emplace(o.input);
-    source = input->name();
-    text = input->text();
-    inputBytes = text.size();
-    RowReader reader(text, source, 9, layout);
-    const std::size_t rows = reader.maxRows();
-    q0.reserve(rows);
-    q1.reserve(rows);
-    t.reserve(rows);
-    std::array<float, 9> v{};
-    while (reader.next(v)) {
-      const auto quat = [&](std::size_t at) {
-        return o.xyzw ? ref::quatFromXyzw<float>(v[at], v[at + 1], v[at + 2], v[at + 3])
-                      : ref::quatFromWxyz<float>(v[at], v[at + 1], v[at + 2], v[at + 3]);
-      };
-      q0.push_back(quat(0));
-      q1.push_back(quat(4));
-      t.push_back(v[8]);
-      for (const glm::quat* q : {&q0.back(), &q1.back()}) {
-        if (q->x == 0 && q->y == 0 && q->z == 0 && q->w == 0) {
-          throw Error(Error::Kind::Input, source + ":" + std::to_string(reader.line()) + ": " +
-                                              (q == &q0.back() ? "q0" : "q1") +
-                                              " is the zero quaternion, which is not a rotation");
-        }
+};
+
+const char* slerpLayout(const SlerpOptions& o) {
+  return o.xyzw ? "x0 y0 z0 w0 x1 y1 z1 w1 t" : "w0 x0 y0 z0 w1 x1 y1 z1 t";
+}
+
+// --from-*, --to-* and --t: one arc, many t.
+void readSlerpFlags(const SlerpOptions& o, const FlagValue* from, const FlagValue* to,
+                    SlerpInputs& in) {
+  if (!from || !to || !o.t) {
+    std::string missing;
+    const auto add = [&](const char* flag) {
+      missing += (missing.empty() ? " " : ", ") + std::string(flag);
+    };
+    if (!from) add("--from-wxyz (or --from-xyzw)");
+    if (!to) add("--to-wxyz (or --to-xyzw)");
+    if (!o.t) add("--t");
+    throw UsageError("slerp: missing" + missing +
+                     "; give --from-*, --to-* and --t together, or none of them and input "
+                     "lines '" +
+                     slerpLayout(o) + "'");
+  }
+  if (!o.input.empty()) {
+    throw UsageError("slerp: the input '" + o.input +
+                     "' cannot be combined with --from-*/--to-*/--t; give one or the other");
+  }
+  in.q0.push_back(quatFlag(*from).q);
+  in.q1.push_back(quatFlag(*to).q);
+  in.t = parseFloatList("--t", *o.t);
+}
+
+// Input lines "q0 q1 t": one pair per line.
+void readSlerpLines(const SlerpOptions& o, SlerpInputs& in) {
+  readInputHint(o.input, "slerp lines");
+  in.input.emplace(o.input);
+  in.source = in.input->name();
+  in.text = in.input->text();
+  RowReader reader(in.text, in.source, 9, slerpLayout(o));
+  const std::size_t rows = reader.maxRows();
+  in.q0.reserve(rows);
+  in.q1.reserve(rows);
+  in.t.reserve(rows);
+  std::array<float, 9> v{};
+  while (reader.next(v)) {
+    const auto quat = [&](std::size_t at) {
+      return o.xyzw ? ref::quatFromXyzw<float>(v[at], v[at + 1], v[at + 2], v[at + 3])
+                    : ref::quatFromWxyz<float>(v[at], v[at + 1], v[at + 2], v[at + 3]);
+    };
+    in.q0.push_back(quat(0));
+    in.q1.push_back(quat(4));
+    in.t.push_back(v[8]);
+    for (const glm::quat* q : {&in.q0.back(), &in.q1.back()}) {
+      if (q->x == 0 && q->y == 0 && q->z == 0 && q->w == 0) {
+        throw Error(Error::Kind::Input, in.source + ":" + std::to_string(reader.line()) + ": " +
+                                            (q == &in.q0.back() ? "q0" : "q1") +
+                                            " is the zero quaternion, which is not a rotation");
       }
     }
   }
-  const double parseSeconds = clock.lap();
+}
 
-  Engine engine = makeEngine(backend, o.common);
-  const double initSeconds = clock.lap();
-
-  out.resize(t.size());
-  if (!t.empty()) {
-    if (uniform) {
-      engine.slerp(q0[0], q1[0], t, out, path);
-    } else {
-      engine.slerp(q0, q1, t, out, path);
-    }
-  }
-  const double slerpSeconds = clock.lap();
-
+// Every result finite, else an error naming the t (flags) or the line (input).
+void requireFiniteSlerps(const SlerpInputs& in, const std::vector<glm::quat>& out) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     if (allFinite(glm::vec4(out[i].x, out[i].y, out[i].z, out[i].w))) continue;
-    if (uniform) {
-      throw UsageError("--t: t = " + shortest(t[i]) + " gives a non-finite quaternion");
+    if (in.uniform) {
+      throw UsageError("--t: t = " + shortest(in.t[i]) + " gives a non-finite quaternion");
     }
-    throw Error(Error::Kind::Input, source + ":" + std::to_string(lineOfRow(text, i)) +
+    throw Error(Error::Kind::Input, in.source + ":" + std::to_string(lineOfRow(in.text, i)) +
                                         ": the interpolated quaternion is not finite");
   }
+}
 
-  QuatDeviation deviation;
-  if (o.check) {
-    deviation =
-        uniform ? checkSlerpArc(q0[0], q1[0], t, out, path) : checkSlerpEach(q0, q1, t, out, path);
+// --check: the text of the measurement; CheckFailed beyond the bound.
+std::string checkSlerps(const SlerpInputs& in, const std::vector<glm::quat>& out,
+                        SlerpPath path) {
+  const QuatDeviation deviation = in.uniform
+                                      ? checkSlerpArc(in.q0[0], in.q1[0], in.t, out, path)
+                                      : checkSlerpEach(in.q0, in.q1, in.t, out, path);
+  const std::string text =
+      "max angle to the exact (double) slerp " + printf1("%.3g", deviation.maxAngle) + " rad, " +
+      printf1("%.0f", 100 * deviation.maxBoundUse) + "% of its bound (" +
+      printf1("%g", bounds::kSlerpAngle) + " rad for t in [-0.5, 1.5]), max ||q| - 1| " +
+      printf1("%.3g", deviation.maxNormEps) + " FLT_EPSILON (bound " +
+      printf1("%g", bounds::kSlerpNormEps) + "): ";
+  if (!deviation.withinBound()) {
+    throw CheckFailed("--check failed: " + text + "exceeded; nothing was written");
   }
-  const double checkSeconds = clock.lap();
-  std::string checkText;
-  if (o.check) {
-    checkText = "max angle to the exact (double) slerp " + printf1("%.3g", deviation.maxAngle) +
-                " rad, " + printf1("%.0f", 100 * deviation.maxBoundUse) + "% of its bound (" +
-                printf1("%g", kSlerpBoundAngle) + " rad for t in [-0.5, 1.5]), max ||q| - 1| " +
-                printf1("%.3g", deviation.maxNormEps) + " FLT_EPSILON (bound " +
-                printf1("%g", kSlerpBoundNormEps) + "): ";
-    if (!deviation.withinBound()) {
-      throw CheckFailed("--check failed: " + checkText + "exceeded; nothing was written");
-    }
-    checkText += "ok";
-  }
+  return text + "ok";
+}
 
-  // Created only now that every row is known: standard output then gets all or nothing.
+// The results, one quaternion per line, all or nothing; returns the bytes written.
+std::uint64_t writeSlerps(const SlerpOptions& o, const std::vector<glm::quat>& out,
+                          std::string& outputName) {
   io::OutputFile output(o.output);
   RowWriter rows(output);
   for (const glm::quat& q : out) {
@@ -640,26 +512,79 @@ int runSlerp(const SlerpOptions& o) {
   }
   rows.flush();
   output.commit();
-  const double writeSeconds = clock.lap();
+  outputName = output.name();
+  return output.bytesWritten();
+}
+
+struct SlerpTimes {
+  double parse = 0, init = 0, slerp = 0, check = 0, write = 0;
+};
+
+void reportSlerp(const SlerpOptions& o, const SlerpInputs& in, const Engine& engine,
+                 const SlerpTimes& times, const std::string& checkText,
+                 const std::string& outputName, std::uint64_t written, double total) {
+  const char* pathName = o.direct ? "direct path" : "shortest path";
+  const std::size_t n = in.t.size();
+  Report report(in.uniform ? "vkrot slerp: " + count(n, "value") + " of t on one arc " +
+                                 quatText(in.q0[0]) + " -> " + quatText(in.q1[0]) +
+                                 " (w, x, y, z, normalised), " + pathName
+                           : "vkrot slerp: " + count(n, "element-wise interpolation") + ", " +
+                                 pathName);
+  report.info("backend", engine.describe());
+  report.step(in.uniform ? "parse" : "read+parse", times.parse,
+              in.uniform ? std::string()
+                         : describeSource(in.source, in.text.size(), n, "line") +
+                               throughput(in.text.size(), times.parse));
+  report.step("engine init", times.init, {});
+  report.step("slerp", times.slerp, rate(static_cast<double>(n), times.slerp, "slerps"));
+  if (o.check) report.step("check", times.check, checkText);
+  report.step("write", times.write, outputName + ": " + bytes(written));
+  report.step("total", total, {});
+  report.print();
+}
+
+}  // namespace
+
+int runSlerp(const SlerpOptions& o) {
+  Stopwatch clock;
+  const Backend backend = backendOf(o.common);
+  const auto path = o.direct ? SlerpPath::Direct : SlerpPath::Shortest;
+  const FlagValue* from = oneOf(o.from, "start");
+  const FlagValue* to = oneOf(o.to, "end");
+  SlerpInputs in;
+  in.uniform = from || to || o.t;
+  if (in.uniform) {
+    readSlerpFlags(o, from, to, in);
+  } else {
+    readSlerpLines(o, in);
+  }
+  SlerpTimes times;
+  times.parse = clock.lap();
+
+  Engine engine = makeEngine(backend, o.common);
+  times.init = clock.lap();
+
+  std::vector<glm::quat> out(in.t.size());
+  if (!in.t.empty()) {
+    if (in.uniform) {
+      engine.slerp(in.q0[0], in.q1[0], in.t, out, path);
+    } else {
+      engine.slerp(in.q0, in.q1, in.t, out, path);
+    }
+  }
+  times.slerp = clock.lap();
+  requireFiniteSlerps(in, out);
+
+  const std::string checkText = o.check ? checkSlerps(in, out, path) : std::string();
+  times.check = clock.lap();
+
+  // Written only now that every row is known: standard output then gets all or nothing.
+  std::string outputName;
+  const std::uint64_t written = writeSlerps(o, out, outputName);
+  times.write = clock.lap();
 
   if (o.stats) {
-    const char* pathName = o.direct ? "direct path" : "shortest path";
-    Report report(
-        uniform
-            ? "vkrot slerp: " + count(t.size(), "value") + " of t on one arc " + quatText(q0[0]) +
-                  " -> " + quatText(q1[0]) + " (w, x, y, z, " + "normalised), " + pathName
-            : "vkrot slerp: " + count(t.size(), "element-wise interpolation") + ", " + pathName);
-    report.info("backend", engine.describe());
-    report.step(uniform ? "parse" : "read+parse", parseSeconds,
-                uniform ? std::string()
-                        : describeSource(source, inputBytes, t.size(), "line") +
-                              throughput(inputBytes, parseSeconds));
-    report.step("engine init", initSeconds, {});
-    report.step("slerp", slerpSeconds, rate(static_cast<double>(t.size()), slerpSeconds, "slerps"));
-    if (o.check) report.step("check", checkSeconds, checkText);
-    report.step("write", writeSeconds, output.name() + ": " + bytes(output.bytesWritten()));
-    report.step("total", clock.total(), {});
-    report.print();
+    reportSlerp(o, in, engine, times, checkText, outputName, written, clock.total());
   } else if (o.check) {
     std::fprintf(stderr, "vkrot slerp --check: %s\n", checkText.c_str());
   }

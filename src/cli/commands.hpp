@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "pointcloud/job.hpp"
+
 namespace vkrot::cli {
 
 enum ExitCode : int {
@@ -19,11 +21,9 @@ enum ExitCode : int {
   kExitDevice = 4,   // no usable Vulkan device, or a Vulkan call failed
 };
 
-// --check found the engine's result farther from the CPU reference than the documented bound.
-class CheckFailed : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// --check found a result beyond its documented bound: one type for rotate (thrown by the
+// point-cloud job) and slerp. Exit code 1.
+using CheckFailed = pointcloud::CheckFailed;
 
 // A flag as given on the command line: its name (e.g. "--quat-wxyz") and its value.
 struct FlagValue {

@@ -247,28 +247,39 @@ int error(const std::string& message, int code) {
   return code;
 }
 
-int run(int argc, char** argv) {
-  CLI::App app("vkrot " VKROT_VERSION
-               ": rotate 3-D points and interpolate quaternions with Vulkan compute shaders\n"
-               "(or the scalar CPU reference).",
-               "vkrot");
-  app.get_formatter()->column_width(kHelpColumn);
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "vkrot " VKROT_VERSION);
-  app.footer(std::string(kToolFooter) + kExitCodes);
+// The rotate command: its flags, and the options they give once parsed.
+struct RotateCommand {
+  CLI::App* app = nullptr;
+  RotateOptions options;
+  std::vector<NamedValue> rotations, deskew;
+  std::string translate, center, timeProperty, timeRange, format;
+  CLI::Option* translateOption = nullptr;
+  CLI::Option* centerOption = nullptr;
+  CLI::Option* timePropertyOption = nullptr;
+  CLI::Option* timeRangeOption = nullptr;
+  CLI::Option* formatOption = nullptr;
 
-  DevicesOptions devices;
-  CLI::App& devicesCmd =
-      *app.add_subcommand("devices", "List the Vulkan devices and show which one vkrot uses");
-  addCommon(devicesCmd, devices.common);
-  devicesCmd.footer(std::string(kDevicesFooter) + kExitCodes);
+  RotateOptions parsed() const {
+    RotateOptions o = options;
+    o.rotations = given(rotations);
+    o.deskew = given(deskew);
+    if (translateOption->count() > 0) o.translate = translate;
+    if (centerOption->count() > 0) o.center = center;
+    if (timePropertyOption->count() > 0) o.timeProperty = timeProperty;
+    if (timeRangeOption->count() > 0) o.timeRange = timeRange;
+    if (formatOption->count() > 0) o.format = format;
+    return o;
+  }
+};
 
-  RotateOptions rotate;
-  std::string translateValue, centerValue, timePropertyValue, timeRangeValue, formatValue;
-  CLI::App& rotateCmd = *app.add_subcommand(
+// Adds the rotate command to `app`; `c` must stay where it is (CLI11 writes into it).
+void addRotate(CLI::App& app, RotateCommand& c) {
+  RotateOptions& rotate = c.options;
+  CLI::App& rotateCmd = *(c.app = app.add_subcommand(
       "rotate",
-      "Rotate (and translate, or de-skew) a point cloud: PLY (ascii, binary) or XYZ/CSV text");
-  std::vector<NamedValue> rotations = {{"--quat-wxyz", {}},     {"--quat-xyzw", {}},
+      "Rotate (and translate, or de-skew) a point cloud: PLY (ascii, binary) or XYZ/CSV text"));
+  std::vector<NamedValue>& rotations = c.rotations;
+  rotations = {{"--quat-wxyz", {}},     {"--quat-xyzw", {}},
                                        {"--axis-angle-deg", {}}, {"--axis-angle-rad", {}},
                                        {"--matrix", {}},         {"--euler-deg", {}},
                                        {"--euler-rad", {}}};
@@ -297,12 +308,14 @@ int run(int argc, char** argv) {
            "convention)");
   addNamed(rotateCmd, rotations[6], "[e:|i:]SEQ:A,B,C",
            "as --euler-deg, angles in radians");
-  CLI::Option* translateOption = rotateCmd.add_option(
-      "--translate", translateValue,
+  CLI::Option*& translateOption = c.translateOption;
+  translateOption = rotateCmd.add_option(
+      "--translate", c.translate,
       "then translate by tx,ty,tz (added to a 4x4 --matrix's translation): p' = R (p - c) + c + t");
   translateOption->type_name("TX,TY,TZ");
-  CLI::Option* centerOption = rotateCmd.add_option(
-      "--center", centerValue,
+  CLI::Option*& centerOption = c.centerOption;
+  centerOption = rotateCmd.add_option(
+      "--center", c.center,
       "rotate about the point cx,cy,cz instead of the origin, or about 'centroid': the mean "
       "of the input's points (computed in a first pass, so IN must be a regular file, not "
       "standard input)");
@@ -310,7 +323,8 @@ int run(int argc, char** argv) {
   rotateCmd.add_flag("--inverse", rotate.inverse,
                      "apply the inverse of the whole transform (rotation, centre and "
                      "translation): undoes the same command without --inverse");
-  std::vector<NamedValue> deskewFlags = {{"--start-quat-wxyz", {}},
+  std::vector<NamedValue>& deskewFlags = c.deskew;
+  deskewFlags = {{"--start-quat-wxyz", {}},
                                          {"--start-translate", {}},
                                          {"--end-quat-wxyz", {}},
                                          {"--end-translate", {}}};
@@ -324,19 +338,22 @@ int run(int argc, char** argv) {
            "de-skew: the sensor's rotation w,x,y,z at the time T1 of the scan's end");
   addNamed(rotateCmd, deskewFlags[3], "TX,TY,TZ",
            "de-skew: the sensor's translation at T1 (default 0,0,0); linear in tau in between");
-  CLI::Option* timePropertyOption = rotateCmd.add_option(
-      "--time-property", timePropertyValue,
+  CLI::Option*& timePropertyOption = c.timePropertyOption;
+  timePropertyOption = rotateCmd.add_option(
+      "--time-property", c.timeProperty,
       "de-skew: the per-point time, a scalar vertex property of a PLY file (e.g. timestamp, "
       "time, t) or a column of an XYZ file named by its header line");
   timePropertyOption->type_name("NAME");
-  CLI::Option* timeRangeOption = rotateCmd.add_option(
-      "--time-range", timeRangeValue,
+  CLI::Option*& timeRangeOption = c.timeRangeOption;
+  timeRangeOption = rotateCmd.add_option(
+      "--time-range", c.timeRange,
       "de-skew: the times T0,T1 of the start and end poses (tau may leave [0, 1]: it "
       "extrapolates); default: the min and max of the time property, from a first pass over "
       "IN (a regular file: required when reading standard input)");
   timeRangeOption->type_name("T0,T1");
-  CLI::Option* formatOption = rotateCmd.add_option(
-      "--format", formatValue,
+  CLI::Option*& formatOption = c.formatOption;
+  formatOption = rotateCmd.add_option(
+      "--format", c.format,
       "output format (default: the input's format and PLY encoding): a PLY encoding ascii, "
       "binary (= binary_little_endian), binary_little_endian, binary_big_endian, or xyz "
       "(text 'x y z [nx ny nz]' per line; from PLY only the points and normals are kept). "
@@ -363,11 +380,31 @@ int run(int argc, char** argv) {
   addOutput(rotateCmd, rotate.input, rotate.output);
   addCommon(rotateCmd, rotate.common);
   rotateCmd.footer(std::string(kRotateFooter) + kExitCodes);
+}
 
-  SlerpOptions slerp;
-  CLI::App& slerpCmd = *app.add_subcommand(
-      "slerp", "Spherical linear interpolation of quaternions (written w x y z)");
-  std::vector<NamedValue> ends = {
+// The slerp command: its flags, and the options they give once parsed.
+struct SlerpCommand {
+  CLI::App* app = nullptr;
+  SlerpOptions options;
+  std::vector<NamedValue> ends;
+  std::string t;
+  CLI::Option* tOption = nullptr;
+
+  SlerpOptions parsed() const {
+    SlerpOptions o = options;
+    for (const FlagValue& f : given(ends)) (f.flag.starts_with("--from") ? o.from : o.to).push_back(f);
+    if (tOption->count() > 0) o.t = t;
+    return o;
+  }
+};
+
+// Adds the slerp command to `app`; `c` must stay where it is (CLI11 writes into it).
+void addSlerp(CLI::App& app, SlerpCommand& c) {
+  SlerpOptions& slerp = c.options;
+  CLI::App& slerpCmd = *(c.app = app.add_subcommand(
+      "slerp", "Spherical linear interpolation of quaternions (written w x y z)"));
+  std::vector<NamedValue>& ends = c.ends;
+  ends = {
       {"--from-wxyz", {}}, {"--from-xyzw", {}}, {"--to-wxyz", {}}, {"--to-xyzw", {}}};
   addNamed(slerpCmd, ends[0], "W,X,Y,Z",
            "start quaternion q0 (t = 0) as w,x,y,z: scalar first");
@@ -377,10 +414,9 @@ int run(int argc, char** argv) {
            "end quaternion q1 (t = 1) as w,x,y,z: scalar first");
   addNamed(slerpCmd, ends[3], "X,Y,Z,W",
            "end quaternion q1 (t = 1) as x,y,z,w: scalar last");
-  std::string tList;
-  CLI::Option* tOption = slerpCmd.add_option(
-      "--t", tList, "comma-separated interpolation parameters, e.g. 0,0.5,1 or -0.5,1.5");
-  tOption->type_name("T1,T2,...");
+  c.tOption = slerpCmd.add_option(
+      "--t", c.t, "comma-separated interpolation parameters, e.g. 0,0.5,1 or -0.5,1.5");
+  c.tOption->type_name("T1,T2,...");
   slerpCmd.add_flag("--direct", slerp.direct,
                     "interpolate along the direct arc: do not negate q1 when dot(q0, q1) < 0");
   slerpCmd.add_flag("--xyzw", slerp.xyzw,
@@ -394,6 +430,28 @@ int run(int argc, char** argv) {
   addOutput(slerpCmd, slerp.input, slerp.output);
   addCommon(slerpCmd, slerp.common);
   slerpCmd.footer(std::string(kSlerpFooter) + kInputFormat + kExitCodes);
+}
+
+int run(int argc, char** argv) {
+  CLI::App app("vkrot " VKROT_VERSION
+               ": rotate 3-D points and interpolate quaternions with Vulkan compute shaders\n"
+               "(or the scalar CPU reference).",
+               "vkrot");
+  app.get_formatter()->column_width(kHelpColumn);
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vkrot " VKROT_VERSION);
+  app.footer(std::string(kToolFooter) + kExitCodes);
+
+  DevicesOptions devices;
+  CLI::App& devicesCmd =
+      *app.add_subcommand("devices", "List the Vulkan devices and show which one vkrot uses");
+  addCommon(devicesCmd, devices.common);
+  devicesCmd.footer(std::string(kDevicesFooter) + kExitCodes);
+
+  RotateCommand rotate;
+  addRotate(app, rotate);
+  SlerpCommand slerp;
+  addSlerp(app, slerp);
 
   for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
     for (CLI::Option* option : command->get_options()) {
@@ -423,22 +481,8 @@ int run(int argc, char** argv) {
   }
 
   if (devicesCmd.parsed()) return runDevices(devices);
-  if (rotateCmd.parsed()) {
-    rotate.rotations = given(rotations);
-    rotate.deskew = given(deskewFlags);
-    if (translateOption->count() > 0) rotate.translate = translateValue;
-    if (centerOption->count() > 0) rotate.center = centerValue;
-    if (timePropertyOption->count() > 0) rotate.timeProperty = timePropertyValue;
-    if (timeRangeOption->count() > 0) rotate.timeRange = timeRangeValue;
-    if (formatOption->count() > 0) rotate.format = formatValue;
-    return runRotate(rotate);
-  }
-  const auto endFlags = given(ends);
-  for (const FlagValue& f : endFlags) {
-    (f.flag.starts_with("--from") ? slerp.from : slerp.to).push_back(f);
-  }
-  if (tOption->count() > 0) slerp.t = tList;
-  return runSlerp(slerp);
+  if (rotate.app->parsed()) return runRotate(rotate.parsed());
+  return runSlerp(slerp.parsed());
 }
 
 int exitCode(const Error& e) {

@@ -7,7 +7,7 @@
 add_library(vkrot_io STATIC
   byte_stream.cpp
   chunk.cpp
-  input.cpp
+  input_buffer.cpp
   number_text.cpp
   output_file.cpp
   ply_header.cpp

@@ -28,7 +28,7 @@
 namespace vkrot::io {
 
 namespace detail {
-class Input;
+class InputBuffer;
 }
 
 // "ascii", "binary_little_endian" or "binary_big_endian".
@@ -102,7 +102,7 @@ class PlyReader final : public PointReader {
   // Parses the header from `in`, which must outlive the reader.
   explicit PlyReader(ByteSource& in, const ReadOptions& options = {});
   // The same over an input buffer already opened (used by openReader after sniffing).
-  PlyReader(std::unique_ptr<detail::Input> input, const ReadOptions& options);
+  PlyReader(std::unique_ptr<detail::InputBuffer> input, const ReadOptions& options);
   // Move-only.
   ~PlyReader() override;
   PlyReader(PlyReader&&) noexcept;

@@ -181,7 +181,7 @@ std::vector<std::string_view> splitWords(std::string_view line) {
 
 class HeaderParser {
  public:
-  explicit HeaderParser(Input& input) : input_(input) {}
+  explicit HeaderParser(InputBuffer& input) : input_(input) {}
 
   std::uint64_t lines() const { return line_; }
 
@@ -334,7 +334,7 @@ class HeaderParser {
     }
   }
 
-  Input& input_;
+  InputBuffer& input_;
   PlyHeader header_;
   std::string lineText_;
   std::uint64_t line_ = 0;
@@ -345,7 +345,7 @@ class HeaderParser {
 
 }  // namespace
 
-PlyHeader parseHeader(Input& input, std::uint64_t& lines) {
+PlyHeader parseHeader(InputBuffer& input, std::uint64_t& lines) {
   HeaderParser parser(input);
   PlyHeader header = parser.parse();
   lines = parser.lines();

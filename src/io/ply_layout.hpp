@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "io/chunk.hpp"
-#include "io/input.hpp"
+#include "io/input_buffer.hpp"
 #include "io/ply.hpp"
 
 namespace vkrot::io::detail {
@@ -44,7 +44,7 @@ std::size_t propertyOffset(const ElementLayout& layout, const std::byte* record,
 
 // Parses a header from `input` (consuming it through end_header's line end) and sets `lines` to
 // the number of header lines. Throws Error(Input).
-PlyHeader parseHeader(Input& input, std::uint64_t& lines);
+PlyHeader parseHeader(InputBuffer& input, std::uint64_t& lines);
 
 // Direct access to a chunk's internals for the readers and writers.
 struct ChunkAccess {

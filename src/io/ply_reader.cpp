@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "io/input.hpp"
+#include "io/input_buffer.hpp"
 #include "io/number_text.hpp"
 #include "io/ply.hpp"
 #include "io/ply_layout.hpp"
@@ -79,7 +79,7 @@ void extractWalked(const ElementLayout& layout, const ChunkStore& s,
 }  // namespace
 
 struct PlyReader::Impl {
-  std::unique_ptr<detail::Input> input;
+  std::unique_ptr<detail::InputBuffer> input;
   PlyHeader header;
   std::vector<std::shared_ptr<const ElementLayout>> layouts;
   PointLayout points;
@@ -90,7 +90,7 @@ struct PlyReader::Impl {
   bool swap = false;
   bool finished = false;
 
-  explicit Impl(std::unique_ptr<detail::Input> in) : input(std::move(in)) {
+  explicit Impl(std::unique_ptr<detail::InputBuffer> in) : input(std::move(in)) {
     std::uint64_t headerLines = 0;
     header = detail::parseHeader(*input, headerLines);
     line = headerLines + 1;
@@ -462,9 +462,9 @@ struct PlyReader::Impl {
 };
 
 PlyReader::PlyReader(ByteSource& in, const ReadOptions& options)
-    : PlyReader(std::make_unique<detail::Input>(in, options.blockSize), options) {}
+    : PlyReader(std::make_unique<detail::InputBuffer>(in, options.blockSize), options) {}
 
-PlyReader::PlyReader(std::unique_ptr<detail::Input> input, const ReadOptions&)
+PlyReader::PlyReader(std::unique_ptr<detail::InputBuffer> input, const ReadOptions&)
     : impl_(std::make_unique<Impl>(std::move(input))) {}
 
 PlyReader::~PlyReader() = default;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "io/input.hpp"
+#include "io/input_buffer.hpp"
 #include "io/ply.hpp"
 #include "io/xyz.hpp"
 #include "io/xyz_to_ply.hpp"
@@ -12,7 +12,7 @@
 namespace vkrot::io {
 
 std::unique_ptr<PointReader> openReader(ByteSource& in, const ReadOptions& options) {
-  auto input = std::make_unique<detail::Input>(in, options.blockSize);
+  auto input = std::make_unique<detail::InputBuffer>(in, options.blockSize);
   if (input->atEnd()) throw Error(Error::Kind::Input, in.name() + ": empty input");
   input->fill(4);
   const std::string_view start(input->data(), std::min<std::size_t>(input->available(), 4));

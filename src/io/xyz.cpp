@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string>
 
-#include "io/input.hpp"
+#include "io/input_buffer.hpp"
 #include "io/number_text.hpp"
 #include "io/ply_layout.hpp"
 #include "io/text_util.hpp"
@@ -68,7 +68,7 @@ std::vector<std::string> splitColumns(std::string_view line) {
 }  // namespace
 
 struct XyzReader::Impl {
-  std::unique_ptr<detail::Input> input;
+  std::unique_ptr<detail::InputBuffer> input;
   std::string header;
   std::shared_ptr<const std::vector<std::string>> columns;
   PointLayout points;
@@ -76,7 +76,7 @@ struct XyzReader::Impl {
   bool headerPending = false;
   std::size_t bom = 0;  // 3 while a UTF-8 byte-order mark starts the unread input
 
-  explicit Impl(std::unique_ptr<detail::Input> in) : input(std::move(in)) {
+  explicit Impl(std::unique_ptr<detail::InputBuffer> in) : input(std::move(in)) {
     if (input->atEnd()) {
       throw Error(Error::Kind::Input, input->name() + ": empty input: no points");
     }
@@ -245,8 +245,8 @@ struct XyzReader::Impl {
 };
 
 XyzReader::XyzReader(ByteSource& in, const ReadOptions& options)
-    : XyzReader(std::make_unique<detail::Input>(in, options.blockSize), options) {}
-XyzReader::XyzReader(std::unique_ptr<detail::Input> input, const ReadOptions&)
+    : XyzReader(std::make_unique<detail::InputBuffer>(in, options.blockSize), options) {}
+XyzReader::XyzReader(std::unique_ptr<detail::InputBuffer> input, const ReadOptions&)
     : impl_(std::make_unique<Impl>(std::move(input))) {}
 XyzReader::~XyzReader() = default;
 XyzReader::XyzReader(XyzReader&&) noexcept = default;

@@ -22,7 +22,7 @@
 namespace vkrot::io {
 
 namespace detail {
-class Input;
+class InputBuffer;
 }
 
 // Reads XYZ / CSV text from a forward-only source, chunk by chunk. Errors (vkrot::Error,
@@ -33,7 +33,7 @@ class XyzReader final : public PointReader {
   // Reads ahead to the first point line, to find a header; `in` must outlive the reader.
   explicit XyzReader(ByteSource& in, const ReadOptions& options = {});
   // The same over an input buffer already opened (used by openReader after sniffing).
-  XyzReader(std::unique_ptr<detail::Input> input, const ReadOptions& options);
+  XyzReader(std::unique_ptr<detail::InputBuffer> input, const ReadOptions& options);
   // Move-only.
   ~XyzReader() override;
   XyzReader(XyzReader&&) noexcept;

@@ -1,15 +1,15 @@
-#include "io/input.hpp"
+#include "io/input_buffer.hpp"
 
 #include <algorithm>
 #include <cstring>
 
 namespace vkrot::io::detail {
 
-Input::Input(ByteSource& source, std::size_t blockSize)
+InputBuffer::InputBuffer(ByteSource& source, std::size_t blockSize)
     : source_(&source), buffer_(std::max<std::size_t>(blockSize, 64)),
       size_(source.size()), name_(source.name()) {}
 
-bool Input::more() {
+bool InputBuffer::more() {
   if (eof_) return false;
   if (end_ == buffer_.size()) {
     if (pos_ > 0) {
@@ -30,7 +30,7 @@ bool Input::more() {
   return true;
 }
 
-std::size_t Input::readInto(std::byte* dst, std::size_t n) {
+std::size_t InputBuffer::readInto(std::byte* dst, std::size_t n) {
   std::size_t got = std::min(n, available());
   std::memcpy(dst, buffer_.data() + pos_, got);
   pos_ += got;
@@ -47,7 +47,7 @@ std::size_t Input::readInto(std::byte* dst, std::size_t n) {
   return got;
 }
 
-bool Input::fill(std::size_t n) {
+bool InputBuffer::fill(std::size_t n) {
   while (available() < n) {
     if (pos_ > 0 && buffer_.size() - pos_ < n) {
       // Move the unconsumed bytes to the front so that the buffer grows only if it must.

@@ -13,9 +13,9 @@
 
 namespace vkrot::io::detail {
 
-class Input {
+class InputBuffer {
  public:
-  Input(ByteSource& source, std::size_t blockSize);
+  InputBuffer(ByteSource& source, std::size_t blockSize);
 
   // The buffered bytes not yet consumed.
   const char* data() const { return reinterpret_cast<const char*>(buffer_.data()) + pos_; }
