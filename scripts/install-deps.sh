@@ -12,7 +12,7 @@ packages=(
   glslang-tools spirv-tools
   libglm-dev libcli11-dev
   googletest libgtest-dev libgmock-dev
-  libhwy-dev libtbb-dev  # the SIMD, multi-threaded CPU fast path
+  libhwy-dev  # the SIMD CPU fast path (its thread pool is its own: no TBB)
   libeigen3-dev libbenchmark-dev nlohmann-json3-dev  # benchmarks: Eigen is a peer, JSON output
   clang libclang-rt-14-dev  # libFuzzer targets for the file readers
   python3-matplotlib     # the benchmark plot

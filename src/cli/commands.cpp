@@ -304,8 +304,11 @@ int runRotate(const RotateOptions& o) {
   } else {
     const Rotation rotation = rotationFromFlags(o.rotations);
     pointcloud::RigidSpec spec;
-    spec.rotation = rotation.q;
-    spec.axisAngle = rotation.axisAngle;
+    if (rotation.axisAngle) {
+      spec.rotation = pointcloud::AxisAngle{rotation.axisAngle->first, rotation.axisAngle->second};
+    } else {
+      spec.rotation = rotation.q;
+    }
     spec.translation = rotation.translation;
     description = rotation.description;
     if (o.translate) {

@@ -7,6 +7,8 @@
 add_library(vkrot_io STATIC
   byte_stream.cpp
   chunk.cpp
+  counting_source.cpp
+  format_writer.cpp
   input_buffer.cpp
   number_text.cpp
   output_file.cpp

@@ -48,33 +48,36 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "io/format_writer.hpp"
 #include "vkrot/bounds.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
 
 namespace vkrot::pointcloud {
 
-// Output file formats. Same: the input's format and (PLY) encoding.
-enum class OutputFormat {
-  Same,
-  PlyAscii,
-  PlyBinaryLittleEndian,
-  PlyBinaryBigEndian,
-  Xyz,  // "x y z" text lines (PLY input: x y z then nx ny nz when present; nothing else is kept)
+// Output file formats (io::OutputFormat): Same, PlyAscii, PlyBinaryLittleEndian,
+// PlyBinaryBigEndian, Xyz.
+using OutputFormat = io::OutputFormat;
+
+// A rotation given as an axis (any non-zero length) and an angle in radians.
+struct AxisAngle {
+  glm::dvec3 axis{0.0, 0.0, 1.0};
+  double angle = 0;
 };
 
 // One rigid transform: p' = R (p - c) + c + t, with c the centre (origin by default, or the
 // centroid of the input's points), then inverted as a whole when `inverse` is set.
 struct RigidSpec {
-  glm::dquat rotation = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);  // any non-zero length
-  // When the rotation was given as an axis-angle (radians): the device then runs the Rodrigues
-  // kernel (Engine::rotateAxisAngle) with these, and `rotation` must be the same rotation.
-  std::optional<std::pair<glm::dvec3, double>> axisAngle;
+  // The rotation, given once: a quaternion (any non-zero length; the device runs the q p q^-1
+  // kernel) or an axis-angle (the Rodrigues kernel, Engine::rotateAxisAngle).
+  std::variant<glm::dquat, AxisAngle> rotation = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);
   glm::dvec3 translation = glm::dvec3(0.0);
   std::optional<glm::dvec3> center;
   bool centerAtCentroid = false;  // needs a first pass: regular input files only
   bool inverse = false;
 
+  // The rotation as a quaternion (ref::fromAxisAngle for an axis-angle).
+  glm::dquat quaternion() const;
   // The pose, given the input's centroid (used only with centerAtCentroid).
   Pose resolve(const glm::dvec3& centroid = glm::dvec3(0.0)) const;
 };

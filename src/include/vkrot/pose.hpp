@@ -101,4 +101,29 @@ Pose compose(const Pose& a, const Pose& b);
 // evaluates the same formula per point in float.
 Pose interpolate(const Pose& a, const Pose& b, double s);
 
+// interpolate(a, b, s).apply(o) for many s and a few fixed points o, in double, evaluated as
+// the rotation it is: the shortest-path slerp from Ra to Rb is Ra followed by a rotation about
+// one fixed (world) axis k by s * theta, so R(s) o is Rodrigues' formula about k applied to
+// v = Ra o, plus ta + s (tb - ta). (The point-cloud de-skew adds it, per point, to the device's
+// float result for points stored as o + r.) Accurate to a few DBL_EPSILON |o|.
+class PoseArc {
+ public:
+  PoseArc(const Pose& a, const Pose& b);
+
+  // Rodrigues' parts for one point o, computed once for many s.
+  struct Point {
+    glm::dvec3 v{0.0}, kxv{0.0}, kkv{0.0};
+    bool zero = true;  // o == 0: only the translation moves
+  };
+  Point point(const glm::dvec3& o) const;
+  // R(s) o + ta + s (tb - ta).
+  glm::dvec3 at(const Point& p, double s) const;
+
+ private:
+  glm::dvec3 k_{0.0};
+  double theta_ = 0;
+  glm::dquat q0_ = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);
+  glm::dvec3 t0_{0.0}, dt_{0.0};
+};
+
 }  // namespace vkrot
