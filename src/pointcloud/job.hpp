@@ -145,14 +145,14 @@ struct JobStats {
   // reference's. The largest difference, absolute and in FLT_EPSILON * |p|, the largest
   // fraction of the point's own bound (> 1 fails), and the index of the worst point.
   double checkMaxAbs = 0;
+  double checkMaxRel = 0;
+  double checkMaxBoundUse = 0;
+  std::uint64_t checkWorst = 0;
   // Integer positions (JobOptions::roundIntegerPositions): the largest |rounded - exact value|
   // and the index of its point.
   bool integerPositions = false;
   double integerRoundingMax = 0;
   std::uint64_t integerRoundingWorst = 0;
-  double checkMaxRel = 0;
-  double checkMaxBoundUse = 0;
-  std::uint64_t checkWorst = 0;
 };
 
 // The bound --check asserts for de-skew, in FLT_EPSILON |r|: the device part is
