@@ -99,3 +99,20 @@ target_link_libraries(concurrency_test PRIVATE vkrot_gpu_test_support vkrot_gpu 
 target_compile_definitions(concurrency_test PRIVATE VKROT_CACHE_WRITER="$<TARGET_FILE:cache_writer>")
 add_dependencies(concurrency_test cache_writer)
 gtest_discover_tests(concurrency_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 ENVIRONMENT "${vkrot_syncval}")
+
+# Inputs that once gave wrong or lost points with no error (issue 7): XYZ first lines and line
+# ends, PLY header versions and old exporters' lines, integer positions.
+vkrot_add_test(io_hardening_test PREFIX io. LIBS vkrot_io GTest::gtest_main
+  SOURCES io_hardening_test.cpp)
+
+# Point-cloud jobs against layouts that once gave wrong points (issue 7): outliers, jumps and
+# alternating near/far double points, --check against the exact result, per-point errors.
+vkrot_add_test(pointcloud_hardening_test LIBS vkrot_pointcloud GTest::gtest_main
+  SOURCES pointcloud_hardening_test.cpp)
+
+# The vkrot tool against inputs and environments that once gave a wrong exit code or a silent
+# wrong result (issue 7), on the CPU backend.
+vkrot_add_test(cli_hardening_test LIBS GTest::gtest_main SOURCES cli_hardening_test.cpp)
+target_compile_definitions(cli_hardening_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+target_link_libraries(cli_hardening_test PRIVATE vkrot_io)
+add_dependencies(cli_hardening_test vkrot_cli)

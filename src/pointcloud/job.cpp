@@ -1,7 +1,11 @@
 #include "pointcloud/job.hpp"
 
+#include "pointcloud/channel.hpp"
+#include "pointcloud/chunk_transform.hpp"
+
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cfloat>
 #include <charconv>
 #include <chrono>
@@ -16,9 +20,13 @@
 #include <thread>
 #include <vector>
 
+#include "io/counting_source.hpp"
+#include "io/format_writer.hpp"
 #include "io/output_file.hpp"
 #include "io/ply.hpp"
+#include "io/number_text.hpp"
 #include "io/point_stream.hpp"
+#include "vkrot/bounds.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::pointcloud {
@@ -26,182 +34,12 @@ namespace {
 
 using io::isStdStream;
 using io::OutputFile;
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+using detail::Clock;
+using detail::secondsSince;
+using detail::shortText;
 
 [[noreturn]] void badJob(const std::string& message) {
   throw Error(Error::Kind::InvalidArgument, message);
-}
-
-// ---- input: counts bytes for progress, and answers "is it empty?" before a reader is opened
-
-class CountingSource final : public io::ByteSource {
- public:
-  explicit CountingSource(const std::string& path)
-      : file_(isStdStream(path) ? std::filesystem::path("-") : std::filesystem::path(path)) {}
-
-  // Reads the first block; false when the input has no bytes at all.
-  bool hasBytes() {
-    head_.resize(std::size_t{1} << 16);
-    std::size_t n = 0;
-    while (n < head_.size()) {
-      const std::size_t got = file_.read(head_.data() + n, head_.size() - n);
-      if (got == 0) break;
-      n += got;
-    }
-    head_.resize(n);
-    return n > 0;
-  }
-
-  std::size_t read(std::byte* dst, std::size_t size) override {
-    std::size_t n = 0;
-    if (headPos_ < head_.size()) {
-      n = std::min(size, head_.size() - headPos_);
-      std::memcpy(dst, head_.data() + headPos_, n);
-      headPos_ += n;
-    } else {
-      n = file_.read(dst, size);
-    }
-    count_.fetch_add(n, std::memory_order_relaxed);
-    return n;
-  }
-  std::optional<std::uint64_t> size() const override { return file_.size(); }
-  std::string name() const override { return file_.name(); }
-  std::uint64_t bytesRead() const { return count_.load(std::memory_order_relaxed); }
-
- private:
-  io::FileSource file_;
-  std::vector<std::byte> head_;
-  std::size_t headPos_ = 0;
-  std::atomic<std::uint64_t> count_{0};
-};
-
-// ---- a bounded hand-over between two threads
-
-template <class T>
-class Channel {
- public:
-  explicit Channel(std::size_t capacity) : capacity_(capacity) {}
-
-  // False when the channel was aborted.
-  bool push(T value) {
-    std::unique_lock lock(mutex_);
-    notFull_.wait(lock, [&] { return queue_.size() < capacity_ || aborted_; });
-    if (aborted_) return false;
-    queue_.push_back(std::move(value));
-    notEmpty_.notify_one();
-    return true;
-  }
-  // False at the end (closed and drained) or when aborted.
-  bool pop(T& value) {
-    std::unique_lock lock(mutex_);
-    notEmpty_.wait(lock, [&] { return !queue_.empty() || closed_ || aborted_; });
-    if (aborted_ || queue_.empty()) return false;
-    value = std::move(queue_.front());
-    queue_.pop_front();
-    notFull_.notify_one();
-    return true;
-  }
-  void close() {
-    std::lock_guard lock(mutex_);
-    closed_ = true;
-    notEmpty_.notify_all();
-  }
-  void abort() {
-    std::lock_guard lock(mutex_);
-    aborted_ = true;
-    notEmpty_.notify_all();
-    notFull_.notify_all();
-  }
-
- private:
-  std::size_t capacity_;
-  std::mutex mutex_;
-  std::condition_variable notEmpty_, notFull_;
-  std::deque<T> queue_;
-  bool closed_ = false;
-  bool aborted_ = false;
-};
-
-// ---- PLY -> XYZ text (--format xyz): x y z, then nx ny nz when the vertices have normals, each
-// as the shortest text of its stored type; other properties and elements are not written.
-
-class XyzTextWriter final : public io::PointWriter {
- public:
-  XyzTextWriter(io::ByteSink& out, const io::PointLayout& layout) : out_(out), layout_(layout) {}
-
-  void write(const io::Chunk& chunk) override {
-    if (!chunk.hasPositions()) return;
-    for (std::size_t i = 0; i < chunk.size(); ++i) {
-      for (int c = 0; c < 3; ++c) put(chunk.positions[i][c], layout_.positionTypes[c], c > 0);
-      if (chunk.hasNormals()) {
-        for (int c = 0; c < 3; ++c) put(chunk.normals[i][c], layout_.normalTypes[c], true);
-      }
-      buffer_ += '\n';
-    }
-    if (buffer_.size() >= (std::size_t{1} << 20)) flush();
-  }
-  void finish() override {
-    flush();
-    out_.flush();
-  }
-
- private:
-  void put(double v, io::ScalarType type, bool space) {
-    char text[64];
-    char* p = text;
-    if (space) *p++ = ' ';
-    if (type == io::ScalarType::Float32) {
-      p = std::to_chars(p, text + sizeof text, static_cast<float>(v)).ptr;
-    } else {
-      p = std::to_chars(p, text + sizeof text, v).ptr;
-    }
-    buffer_.append(text, p);
-  }
-  void flush() {
-    out_.write(reinterpret_cast<const std::byte*>(buffer_.data()), buffer_.size());
-    buffer_.clear();
-  }
-
-  io::ByteSink& out_;
-  io::PointLayout layout_;
-  std::string buffer_;
-};
-
-std::string formatName(const io::PointReader& reader) {
-  if (const auto* ply = dynamic_cast<const io::PlyReader*>(&reader)) {
-    return "ply " + std::string(io::plyFormatName(ply->header().format));
-  }
-  return "xyz";
-}
-
-std::unique_ptr<io::PointWriter> openWriter(io::ByteSink& out, const io::PointReader& reader,
-                                            OutputFormat format, std::string& name) {
-  const bool ply = reader.format() == io::FileFormat::Ply;
-  io::WriteOptions options;
-  options.xyzFloatWhereInputIsFloat = true;
-  switch (format) {
-    case OutputFormat::Same: name = formatName(reader); break;
-    case OutputFormat::Xyz:
-      name = "xyz";
-      if (ply) return std::make_unique<XyzTextWriter>(out, reader.points());
-      break;
-    case OutputFormat::PlyAscii:
-    case OutputFormat::PlyBinaryLittleEndian:
-    case OutputFormat::PlyBinaryBigEndian:
-      // XYZ input: io::makeXyzToPlyWriter keeps the points in a temporary file until their count
-      // is known.
-      options.plyFormat = format == OutputFormat::PlyAscii ? io::PlyFormat::Ascii
-                          : format == OutputFormat::PlyBinaryLittleEndian
-                              ? io::PlyFormat::BinaryLittleEndian
-                              : io::PlyFormat::BinaryBigEndian;
-      name = "ply " + std::string(io::plyFormatName(*options.plyFormat));
-      break;
-  }
-  return io::openWriter(out, reader, options);
 }
 
 // ---- the first pass: centroid and time range
@@ -269,227 +107,6 @@ Scan firstPass(const std::string& path, bool centroid, const std::string* timePr
   return scan;
 }
 
-// ---- per chunk
-
-// Points per offset: each run of kOffsetBlock consecutive points gets its own offset in double
-// (scans are spatially coherent, so a run spans a few metres), while the device sees one call.
-constexpr std::size_t kOffsetBlock = 256;
-
-// The offset of positions[begin, end): the centre of their bounding box — always for double
-// data (absolute error ~8 eps * the run's half-extent), and for float data only when it is
-// farther from the origin than twice the half-diagonal (then every |p - o| <= |p|; else 0, and
-// r = float(p) is exactly the input, as a plain float transform would see it).
-glm::dvec3 chooseOffset(const std::vector<glm::dvec3>& positions, std::size_t begin,
-                        std::size_t end, bool doubleData) {
-  glm::dvec3 lo = positions[begin], hi = lo;
-  for (std::size_t i = begin; i < end; ++i) {
-    lo = glm::min(lo, positions[i]);
-    hi = glm::max(hi, positions[i]);
-  }
-  const glm::dvec3 centre = 0.5 * (lo + hi);
-  if (doubleData) return centre;
-  const double halfDiagonal = 0.5 * glm::length(hi - lo);
-  return glm::length(centre) > 2 * halfDiagonal ? centre : glm::dvec3(0.0);
-}
-
-// R(tau) o + t(tau) in double for the de-skew path: the shortest-path slerp from q0 to q1 is a
-// rotation about one fixed (world) axis k by tau * theta after R0, so R(tau) o is Rodrigues of
-// v = R0 o about k.
-struct DeskewHost {
-  glm::dvec3 k{0.0};
-  double theta = 0;
-  glm::dquat q0;
-  glm::dvec3 t0{0.0}, dt{0.0};
-
-  DeskewHost(const Pose& start, const Pose& end) {
-    q0 = ref::normalize(start.rotation);
-    glm::dquat q1 = ref::normalize(end.rotation);
-    if (glm::dot(q0, q1) < 0) q1 = -q1;
-    const glm::dquat delta = ref::multiply(q1, ref::conjugate(q0));
-    const glm::dvec3 v(delta.x, delta.y, delta.z);
-    const double s = glm::length(v);
-    if (s > 0) {
-      k = v / s;
-      theta = 2 * std::atan2(s, delta.w);
-    }
-    t0 = start.translation;
-    dt = end.translation - start.translation;
-  }
-
-  // For one offset o: precomputed parts of Rodrigues.
-  struct Offset {
-    glm::dvec3 v, kxv, kkv;
-    bool zero;
-  };
-  Offset prepare(const glm::dvec3& o) const {
-    const glm::dvec3 v = ref::rotate(q0, o);
-    return {v, glm::cross(k, v), k * glm::dot(k, v), o == glm::dvec3(0.0)};
-  }
-  glm::dvec3 at(const Offset& o, double tau) const {
-    glm::dvec3 out = t0 + tau * dt;
-    if (!o.zero) {
-      const double phi = tau * theta;
-      const double c = std::cos(phi), s = std::sin(phi);
-      const double half = std::sin(0.5 * phi);
-      out += o.v * c + o.kxv * s + o.kkv * (2 * half * half);
-    }
-    return out;
-  }
-};
-
-struct Work {
-  Engine& engine;
-  const JobOptions& options;
-  std::string inputName;
-  io::PointLayout layout;
-  std::optional<Pose> rigid;
-  // The device's rotation as an axis-angle (Rodrigues kernel) when the user gave one.
-  std::optional<std::pair<glm::dvec3, double>> axisAngle;
-  const DeskewSpec* deskew = nullptr;
-  std::optional<DeskewHost> deskewHost;
-  std::array<double, 2> timeRange{0, 1};
-  std::unique_ptr<Engine> cpu;  // --check
-  JobStats& stats;
-
-  bool doubleData = false;  // any of x, y, z stored wider than float32
-  std::array<bool, 3> float32{false, false, false};  // x, y, z stored as float32
-  std::vector<glm::vec3> r, normals, reference;
-  std::vector<glm::dvec3> offsets;
-  std::vector<float> tau;
-  std::vector<double> times;
-
-  [[noreturn]] void badPoint(const io::Chunk& chunk, std::size_t i, const std::string& what) const {
-    throw Error(Error::Kind::Input, inputName + ": " + chunk.where(i) + ": " + what);
-  }
-
-  // Whether the device's result r is finite and the output position p fits the position
-  // properties (float32 ones: float(p) finite, i.e. |p| below 2^128 - 2^103, where rounding
-  // reaches infinity). Branch-free, so that the loops that call it stay cheap.
-  bool fits(const glm::vec3& rr, const glm::dvec3& p) const {
-    constexpr float kMaxFloat = std::numeric_limits<float>::max();
-    constexpr double kFloatOverflow = 0x1.ffffffp+127;  // 2^128 - 2^103
-    bool ok = (std::fabs(rr.x) <= kMaxFloat) & (std::fabs(rr.y) <= kMaxFloat) &
-              (std::fabs(rr.z) <= kMaxFloat);
-    for (int c = 0; c < 3; ++c) ok &= !float32[c] | (std::fabs(p[c]) < kFloatOverflow);
-    return ok;
-  }
-
-  void process(io::Chunk& chunk) {
-    if (!chunk.hasPositions() || chunk.size() == 0) return;
-    bool finite = true;
-    const std::size_t n = chunk.size();
-    const std::size_t blocks = (n + kOffsetBlock - 1) / kOffsetBlock;
-    offsets.resize(blocks);
-    r.resize(n);
-    for (std::size_t b = 0; b < blocks; ++b) {
-      const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-      const glm::dvec3 o = chooseOffset(chunk.positions, begin, end, doubleData);
-      offsets[b] = o;
-      for (std::size_t i = begin; i < end; ++i) r[i] = glm::vec3(chunk.positions[i] - o);
-    }
-    if (chunk.hasNormals()) {
-      normals.resize(n);
-      for (std::size_t i = 0; i < n; ++i) normals[i] = glm::vec3(chunk.normals[i]);
-    }
-
-    if (rigid) {
-      // Pose::offsetFor: the device only rotates r; each run's new offset R o + t is in double.
-      const Pose local = rigid->offsetFor(glm::dvec3(0.0)).local;
-      // A quaternion runs the q p q^-1 kernel, an axis-angle the Rodrigues kernel.
-      auto rotateOnDevice = [&](Engine& e, std::vector<glm::vec3>& v) {
-        if (axisAngle) {
-          e.rotateAxisAngle(axisAngle->first, axisAngle->second, v);
-        } else {
-          e.transform(local, v);
-        }
-      };
-      if (cpu) reference = r;
-      rotateOnDevice(engine, r);
-      if (cpu) {
-        const auto start = Clock::now();
-        rotateOnDevice(*cpu, reference);
-        compare(chunk);
-        stats.checkSeconds += secondsSince(start);
-      }
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const glm::dvec3 out = rigid->offsetFor(offsets[b]).outputOffset;
-        const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-        for (std::size_t i = begin; i < end; ++i) {
-          chunk.positions[i] = out + glm::dvec3(r[i]);
-          finite &= fits(r[i], chunk.positions[i]);
-        }
-      }
-      if (chunk.hasNormals()) rotateOnDevice(engine, normals);
-    } else {
-      chunk.scalar(deskew->timeProperty, times);
-      tau.resize(n);
-      const double t0 = timeRange[0], span = timeRange[1] - timeRange[0];
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(times[i])) {
-          badPoint(chunk, i, "time '" + deskew->timeProperty + "' is not finite");
-        }
-        tau[i] = static_cast<float>((times[i] - t0) / span);
-      }
-      if (cpu) reference = r;
-      engine.transformInterpolated(deskew->start, deskew->end, tau, r, /*rotateOnly=*/true);
-      if (cpu) {
-        const auto start = Clock::now();
-        cpu->transformInterpolated(deskew->start, deskew->end, tau, reference, true);
-        compare(chunk);
-        stats.checkSeconds += secondsSince(start);
-      }
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const DeskewHost::Offset off = deskewHost->prepare(offsets[b]);
-        const std::size_t begin = b * kOffsetBlock, end = std::min(n, begin + kOffsetBlock);
-        for (std::size_t i = begin; i < end; ++i) {
-          chunk.positions[i] = deskewHost->at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
-          finite &= fits(r[i], chunk.positions[i]);
-        }
-      }
-      if (chunk.hasNormals()) {
-        engine.transformInterpolated(deskew->start, deskew->end, tau, normals, true);
-      }
-    }
-
-    // Only when some point failed: find the first and say which check it failed.
-    for (std::size_t i = 0; !finite && i < n; ++i) {
-      for (int c = 0; c < 3; ++c) {
-        if (!std::isfinite(r[i][c])) {
-          badPoint(chunk, i, "the transformed point is not finite (coordinates too large for float32)");
-        }
-        if (layout.positionTypes[c] == io::ScalarType::Float32 &&
-            !std::isfinite(static_cast<float>(chunk.positions[i][c]))) {
-          badPoint(chunk, i, "the transformed point does not fit its float32 properties");
-        }
-      }
-    }
-    if (chunk.hasNormals()) {
-      for (std::size_t i = 0; i < n; ++i) chunk.normals[i] = glm::dvec3(normals[i]);
-    }
-  }
-
-  void compare(const io::Chunk& chunk) {
-    const std::size_t n = r.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double abs = glm::length(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
-      const double scale = std::max(glm::length(glm::dvec3(r[i])), std::ldexp(1.0, -100));
-      const double rel = abs / (FLT_EPSILON * scale);
-      stats.checkMaxAbs = std::max(stats.checkMaxAbs, abs);
-      if (rel > stats.checkMaxRel) {
-        stats.checkMaxRel = rel;
-        stats.checkWorst = chunk.firstRecord() + i;
-      }
-    }
-    const double bound = checkBoundEps(deskew != nullptr);
-    if (stats.checkMaxRel > bound) {
-      throw CheckFailed("--check failed: " + inputName + ": " + chunk.where(stats.checkWorst - chunk.firstRecord()) +
-                        ": |engine - CPU reference| is " + std::to_string(stats.checkMaxRel) +
-                        " FLT_EPSILON*|p|, beyond the bound " + std::to_string(bound) +
-                        "; nothing was written");
-    }
-  }
-};
-
 // The first exception of any thread, and a way to stop the others.
 struct Failure {
   std::mutex mutex;
@@ -504,11 +121,62 @@ struct Failure {
   }
 };
 
+bool hasPlyExtension(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".ply";
+}
+
+// An input of no bytes. Named *.ply it is not a PLY file (Error(Input): "empty file"); else it is
+// an empty point list: empty XYZ text, or, when the output is PLY (a PLY --format, or an output
+// named *.ply), a valid PLY of zero vertices (float x, y, z; binary little-endian unless the
+// format says otherwise).
+void emptyInput(const JobOptions& options, JobStats& stats) {
+  if (hasPlyExtension(options.input)) {
+    throw Error(Error::Kind::Input, stats.inputName + ": empty file: a PLY file starts with a "
+                                                      "header, and this one has no bytes");
+  }
+  std::optional<io::PlyFormat> ply;
+  switch (options.format) {
+    case OutputFormat::PlyAscii: ply = io::PlyFormat::Ascii; break;
+    case OutputFormat::PlyBinaryLittleEndian: ply = io::PlyFormat::BinaryLittleEndian; break;
+    case OutputFormat::PlyBinaryBigEndian: ply = io::PlyFormat::BinaryBigEndian; break;
+    case OutputFormat::Same:
+      if (!isStdStream(options.output) && hasPlyExtension(options.output)) {
+        ply = io::PlyFormat::BinaryLittleEndian;
+      }
+      break;
+    case OutputFormat::Xyz: break;
+  }
+  OutputFile out(options.output);
+  stats.outputName = out.name();
+  stats.inputFormat = "empty";
+  stats.outputFormat = "empty";
+  if (ply) {
+    io::writeEmptyPly(out, *ply, "written by vkrot from an empty input");
+    stats.outputFormat = "ply " + std::string(io::plyFormatName(*ply));
+  }
+  out.commit();
+  stats.bytesWritten = out.bytesWritten();
+}
+
 }  // namespace
+
+glm::dquat RigidSpec::quaternion() const {
+  if (const auto* aa = std::get_if<AxisAngle>(&rotation)) {
+    if (aa->axis == glm::dvec3(0.0) && aa->angle != 0) {
+      badJob("the rotation's axis is zero with a non-zero angle");
+    }
+    return ref::fromAxisAngle(aa->axis, aa->angle);
+  }
+  return std::get<glm::dquat>(rotation);
+}
 
 Pose RigidSpec::resolve(const glm::dvec3& centroid) const {
   const glm::dvec3 c = centerAtCentroid ? centroid : center.value_or(glm::dvec3(0.0));
-  Pose pose = Pose::aboutCenter(rotation, c);
+  Pose pose = Pose::aboutCenter(quaternion(), c);
   pose.translation += translation;
   if (!std::isfinite(pose.translation.x) || !std::isfinite(pose.translation.y) ||
       !std::isfinite(pose.translation.z)) {
@@ -547,35 +215,45 @@ JobStats run(Engine& engine, const JobOptions& options) {
     if (needCentroid) stats.centroid = scan.centroid;
   }
 
-  CountingSource source(options.input);
+  io::CountingSource source(options.input);
   stats.inputName = source.name();
   if (!source.hasBytes()) {
-    // An empty input is an empty point list (what `vkrot rotate < /dev/null` always gave).
-    OutputFile out(options.output);
-    stats.outputName = out.name();
-    stats.inputFormat = stats.outputFormat = "empty";
-    out.commit();
+    emptyInput(options, stats);
     stats.totalSeconds = secondsSince(started);
     return stats;
   }
   auto reader = io::openReader(source);
+  if (options.warning) {
+    for (const std::string& w : reader->warnings()) options.warning(w);
+  }
   const io::PointLayout& layout = reader->points();
   stats.hasNormals = layout.hasNormals;
-  stats.inputFormat = formatName(*reader);
+  stats.inputFormat = io::formatName(*reader);
 
-  Work work{engine, options, source.name(), layout, {}, {}, deskew, {}, {}, {}, stats,
-            false, {}, {}, {}, {}, {}, {}, {}};
+  detail::ChunkTransform work(engine, source.name(), layout, reader->format() == io::FileFormat::Xyz, stats);
+  work.deskew = deskew;
+  work.check = options.check;
+  std::string integerProperties;
   for (int c = 0; c < 3; ++c) {
-    work.float32[c] = layout.positionTypes[c] == io::ScalarType::Float32;
-    if (!work.float32[c]) work.doubleData = true;
+    if (!io::isInteger(layout.positionTypes[c])) continue;
+    integerProperties += std::string(integerProperties.empty() ? "" : ", ") + "xyz"[c] + " (" +
+                         std::string(io::plyName(layout.positionTypes[c])) + ")";
   }
-  if (reader->format() == io::FileFormat::Xyz) work.doubleData = false;  // see chooseOffset
+  if (!integerProperties.empty() && options.format != OutputFormat::Xyz) {
+    if (!options.roundIntegerPositions) {
+      throw Error(Error::Kind::Input,
+                  source.name() + ": the vertex positions " + integerProperties +
+                      " are integers: the transformed points would be rounded to whole numbers "
+                      "(give --round-integer-positions to accept that, or --format xyz)");
+    }
+    work.roundIntegers = true;
+    stats.integerPositions = true;
+  }
   if (rigidSpec) {
     work.rigid = rigidSpec->resolve(scan.centroid);
-    if (rigidSpec->axisAngle) {
+    if (const auto* aa = std::get_if<AxisAngle>(&rigidSpec->rotation)) {
       // The inverse of a rotation about k by a is the rotation about k by -a.
-      work.axisAngle = rigidSpec->axisAngle;
-      if (rigidSpec->inverse) work.axisAngle->second = -work.axisAngle->second;
+      work.axisAngle = std::make_pair(aa->axis, rigidSpec->inverse ? -aa->angle : aa->angle);
     }
     stats.pose = *work.rigid;
   } else {
@@ -587,10 +265,18 @@ JobStats run(Engine& engine, const JobOptions& options) {
              std::to_string(work.timeRange[1]) +
              "] is empty or not finite: de-skew needs T1 != T0 (give --time-range T0,T1)");
     }
+    if (!std::isfinite(work.timeRange[1] - work.timeRange[0])) {
+      const std::string range = "[" + shortText(work.timeRange[0]) + ", " +
+                                shortText(work.timeRange[1]) + "]";
+      if (deskew->timeRange) badJob("the time range " + range + " is wider than double range");
+      throw Error(Error::Kind::Input,
+                  source.name() + ": the times of '" + deskew->timeProperty + "' span " + range +
+                      ", wider than double range: give --time-range T0,T1");
+    }
     stats.timeRange = work.timeRange;
     work.deskewHost.emplace(deskew->start, deskew->end);
   }
-  if (options.check) {
+  if (options.check && deskew) {
     EngineOptions cpuOptions;
     cpuOptions.backend = Backend::Cpu;
     work.cpu = std::make_unique<Engine>(cpuOptions);
@@ -598,7 +284,7 @@ JobStats run(Engine& engine, const JobOptions& options) {
 
   OutputFile out(options.output);
   stats.outputName = out.name();
-  auto writer = openWriter(out, *reader, options.format, stats.outputFormat);
+  auto writer = io::openWriterFor(out, *reader, options.format, stats.outputFormat);
 
   // Three chunks circulate: one being read, one transformed, one written.
   constexpr std::size_t kChunks = 3;

@@ -12,11 +12,16 @@
 // property, comment and face passes through unchanged (byte for byte when the output encoding is
 // the input's).
 //
-// Precision: positions are doubles on the host. Each chunk picks an offset o in double (the
-// centre of its bounding box when the data lie farther from the origin than twice their extent,
-// else 0), the device transforms r = float(p - o) with Pose::offsetFor(o), and the host adds the
-// new offset in double: the error is ~8 FLT_EPSILON |p - o| + a double rounding, so map
-// coordinates near 4e6 m keep sub-millimetre accuracy. De-skew: the device applies the per-point
+// Precision: positions are doubles on the host. The points of a chunk are cut into runs of at
+// most 256, each with an offset o in double; the device transforms r = float(p - o) with
+// Pose::offsetFor(o), and the host adds the new offset R o + t in double. Float data: runs of
+// 256, o the centre of the run's bounding box when it lies farther from the origin than twice
+// the box's half-diagonal, else 0. Double data: a run is cut where the data jump, so that its
+// half-diagonal stays within half the smallest |p| of the run (an outlier, or a far point among
+// near ones, gets a run of its own). Every point thus has |p - o| <= |p| (double data:
+// <= |p| / 2), and its error is at most (8 + 1/2) FLT_EPSILON |p - o| plus a few double
+// roundings, whatever the data's layout: map coordinates near 4e6 m keep sub-millimetre
+// accuracy. De-skew: the device applies the per-point
 // interpolated rotation to r; the host adds R(tau) o + t(tau) in double per point (R(tau) o
 // evaluated exactly as a rotation about the slerp's fixed axis), so far-from-origin data are as
 // accurate as for a rigid pose (the device's slerp error, 8e-7 |r|, applies to r only).
@@ -25,7 +30,9 @@
 // thread pass at most three chunks between them, so peak memory is a few chunks whatever the
 // file size. Errors are vkrot::Error: Kind::Input for bad data (the message names the file and
 // the line or byte offset, or the point), Kind::InvalidArgument for a bad job (exit code 2 in
-// the tool), Kind::Io for OS errors. On an error no output file remains and a pre-existing
+// the tool), Kind::Io for OS errors. An input of no bytes is an empty point list (an empty
+// output, or a PLY of zero vertices when the output is PLY), except that an empty input named
+// *.ply is Error(Input) ("empty file"). On an error no output file remains and a pre-existing
 // target is untouched; standard output may have received part of the data (the message says so).
 #pragma once
 
@@ -41,32 +48,36 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "io/format_writer.hpp"
+#include "vkrot/bounds.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
 
 namespace vkrot::pointcloud {
 
-// Output file formats. Same: the input's format and (PLY) encoding.
-enum class OutputFormat {
-  Same,
-  PlyAscii,
-  PlyBinaryLittleEndian,
-  PlyBinaryBigEndian,
-  Xyz,  // "x y z" text lines (PLY input: x y z then nx ny nz when present; nothing else is kept)
+// Output file formats (io::OutputFormat): Same, PlyAscii, PlyBinaryLittleEndian,
+// PlyBinaryBigEndian, Xyz.
+using OutputFormat = io::OutputFormat;
+
+// A rotation given as an axis (any non-zero length) and an angle in radians.
+struct AxisAngle {
+  glm::dvec3 axis{0.0, 0.0, 1.0};
+  double angle = 0;
 };
 
 // One rigid transform: p' = R (p - c) + c + t, with c the centre (origin by default, or the
 // centroid of the input's points), then inverted as a whole when `inverse` is set.
 struct RigidSpec {
-  glm::dquat rotation = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);  // any non-zero length
-  // When the rotation was given as an axis-angle (radians): the device then runs the Rodrigues
-  // kernel (Engine::rotateAxisAngle) with these, and `rotation` must be the same rotation.
-  std::optional<std::pair<glm::dvec3, double>> axisAngle;
+  // The rotation, given once: a quaternion (any non-zero length; the device runs the q p q^-1
+  // kernel) or an axis-angle (the Rodrigues kernel, Engine::rotateAxisAngle).
+  std::variant<glm::dquat, AxisAngle> rotation = ref::quatFromWxyz(1.0, 0.0, 0.0, 0.0);
   glm::dvec3 translation = glm::dvec3(0.0);
   std::optional<glm::dvec3> center;
   bool centerAtCentroid = false;  // needs a first pass: regular input files only
   bool inverse = false;
 
+  // The rotation as a quaternion (ref::fromAxisAngle for an axis-angle).
+  glm::dquat quaternion() const;
   // The pose, given the input's centroid (used only with centerAtCentroid).
   Pose resolve(const glm::dvec3& centroid = glm::dvec3(0.0)) const;
 };
@@ -99,9 +110,16 @@ struct JobOptions {
   // Points per chunk (also records per chunk of other elements). Small values exercise chunk
   // boundaries; the default keeps a chunk near 25 MB.
   std::size_t chunkPoints = std::size_t{1} << 16;
-  // Also transform every chunk with the CPU reference and measure the deviation (rigid only).
+  // Measure every point's error against its documented bound and fail beyond it (JobStats).
   bool check = false;
+  // Accept integer x, y, z (PLY char ... uint) when the output keeps their types: each result is
+  // rounded to the nearest integer (JobStats::integerRoundingMax). Without it such a file is
+  // Error(Input); a result beyond its integer type's range is Error(Input) either way.
+  bool roundIntegerPositions = false;
   std::function<void(const Progress&)> progress;
+  // Called with each warning about the input (io::PointReader::warnings: a PLY header line of an
+  // old exporter kept as a comment) before any point is read.
+  std::function<void(const std::string&)> warning;
 };
 
 struct JobStats {
@@ -122,25 +140,28 @@ struct JobStats {
   double checkSeconds = 0;
   double writeSeconds = 0;      // writer thread busy
   double totalSeconds = 0;
-  // --check: max |engine - CPU reference| over the device's float points, absolute and in
-  // FLT_EPSILON * |r|, and the index of the worst point.
+  // --check: rigid transforms compare every output point with R p + t in long double (from the
+  // double input and pose); de-skew compares the device's rotated residuals with the CPU
+  // reference's. The largest difference, absolute and in FLT_EPSILON * |p|, the largest
+  // fraction of the point's own bound (> 1 fails), and the index of the worst point.
   double checkMaxAbs = 0;
   double checkMaxRel = 0;
+  double checkMaxBoundUse = 0;
   std::uint64_t checkWorst = 0;
+  // Integer positions (JobOptions::roundIntegerPositions): the largest |rounded - exact value|
+  // and the index of its point.
+  bool integerPositions = false;
+  double integerRoundingMax = 0;
+  std::uint64_t integerRoundingWorst = 0;
 };
 
-// Bound asserted by --check for the rigid path: transform's 8 FLT_EPSILON |r| with zero local
-// translation (engine.hpp).
-inline constexpr double kCheckBoundEps = 8.0;
-// The same for de-skew, whose device part is transformInterpolated's rotateOnly form: each of
-// the two results is within (8e-7 + 8 FLT_EPSILON) |r| of the exact rotation (engine.hpp), the
-// bound on their distance the tests use too.
-inline constexpr double kDeskewCheckBoundEps = 8.0 + 8e-7 / 1.1920928955078125e-7;
-// The bound --check asserts for a job.
-inline double checkBoundEps(bool deskew) { return deskew ? kDeskewCheckBoundEps : kCheckBoundEps; }
+// The bound --check asserts for de-skew, in FLT_EPSILON |r|: the device part is
+// transformInterpolated's rotateOnly form, each of the two results within
+// (kDeskewRotation + kRotateEps FLT_EPSILON) |r| of the exact rotation (vkrot/bounds.hpp).
+inline constexpr double kDeskewCheckBoundEps =
+    bounds::kRotateEps + bounds::kDeskewRotation / bounds::kEps;
 
-// --check found a chunk farther from the CPU reference than checkBoundEps; nothing was
-// committed.
+// --check found a result beyond its documented bound; nothing was committed.
 class CheckFailed : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
