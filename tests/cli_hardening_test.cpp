@@ -65,7 +65,7 @@ class CliHardening : public vkrot::test::TempDirTest {
 
   std::vector<std::string> files() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    for (const auto& e : fs::directory_iterator(dir_.dir())) names.push_back(e.path().filename());
     std::sort(names.begin(), names.end());
     return names;
   }
