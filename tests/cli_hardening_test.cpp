@@ -260,3 +260,60 @@ TEST_F(CliHardening, OutputThroughASymlink) {
 }
 
 }  // namespace
+
+// ---- huge and tiny axes and quaternions (the flags are normalised by their largest component)
+
+// The three coordinates of the first data row of `xyz` text.
+std::vector<double> firstRow(const std::string& xyz) {
+  std::istringstream in(xyz);
+  std::vector<double> v(3);
+  in >> v[0] >> v[1] >> v[2];
+  return v;
+}
+
+TEST_F(CliHardening, AxisOfAnyLengthRotatesByTheGivenAngle) {
+  const std::string in = file("in.xyz", "1 2 3\n");
+  // 30 degrees about x, exactly: (1, 2 cos - 3 sin, 2 sin + 3 cos).
+  const long double c = std::cos(std::numbers::pi_v<long double> / 6);
+  const long double s = std::sin(std::numbers::pi_v<long double> / 6);
+  const double want[3] = {1.0, double(2 * c - 3 * s), double(2 * s + 3 * c)};
+  for (const char* backend : {"cpu", "cpu-fast"}) {
+    for (const char* axis : {"1", "1e200", "1e-200", "1e300", "1e-300", "4e-320", "1e154", "1e-160"}) {
+      SCOPED_TRACE(std::string(backend) + " axis " + axis);
+      const Result r = run({"rotate", "--backend", backend, "--check", "--axis-angle-deg",
+                            std::string(axis) + ",0,0,30", in});
+      ASSERT_EQ(r.code, 0) << r.err;
+      const std::vector<double> got = firstRow(r.out);
+      // The documented bound, 8 eps |p|, plus the 8-digit text output (4e-8 relative).
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], want[k], 8 * FLT_EPSILON * 3.75 + 1e-7) << k;
+    }
+  }
+}
+
+TEST_F(CliHardening, QuaternionOfAnyNormIsItsRotation) {
+  const std::string in = file("in.xyz", "1 2 3\n");
+  struct Case {
+    const char* wxyz;
+    double want[3];
+  };
+  const Case cases[] = {{"4e-320,0,0,0", {1, 2, 3}},         // the identity, however small
+                        {"0,0,0,4e-320", {-1, -2, 3}},       // a half turn about z
+                        {"1e300,0,0,1e300", {-2, 1, 3}},     // a quarter turn about z
+                        {"1e-300,0,0,1e-300", {-2, 1, 3}}};
+  for (const Case& k : cases) {
+    SCOPED_TRACE(k.wxyz);
+    const Result r = run({"rotate", "--backend", "cpu", "--check", "--quat-wxyz", k.wxyz, in});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::vector<double> got = firstRow(r.out);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(got[i], k.want[i], 1e-6) << i;
+  }
+  // A zero or non-finite quaternion is a usage error in the flag's own words.
+  for (const char* bad : {"0,0,0,0", "1e309,0,0,0", "nan,0,0,1"}) {
+    SCOPED_TRACE(bad);
+    const Result r = run({"rotate", "--backend", "cpu", "--quat-wxyz", bad, in});
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("--quat-wxyz"));
+    EXPECT_THAT(r.err, Not(HasSubstr("Pose::")));
+    EXPECT_EQ(r.out, "");
+  }
+}

@@ -45,8 +45,8 @@ glm::dvec3 floatOffset(const std::vector<glm::dvec3>& positions, std::size_t beg
     hi = glm::max(hi, positions[i]);
   }
   const glm::dvec3 centre = 0.5 * (lo + hi);
-  const double halfDiagonal = 0.5 * glm::length(hi - lo);
-  return glm::length(centre) > 2 * halfDiagonal ? centre : glm::dvec3(0.0);
+  const double halfDiagonal = 0.5 * ref::safeLength(hi - lo);
+  return ref::safeLength(centre) > 2 * halfDiagonal ? centre : glm::dvec3(0.0);
 }
 
 // Double data: a run grows point by point while its bounding box's half-diagonal h stays within
@@ -57,13 +57,13 @@ glm::dvec3 floatOffset(const std::vector<glm::dvec3>& positions, std::size_t beg
 std::size_t doubleRunEnd(const std::vector<glm::dvec3>& positions, std::size_t begin,
                          std::size_t limit, glm::dvec3& offset) {
   glm::dvec3 lo = positions[begin], hi = lo;
-  double minNorm = glm::length(lo);
+  double minNorm = ref::safeLength(lo);
   std::size_t end = begin + 1;
   for (; end < limit; ++end) {
     const glm::dvec3& p = positions[end];
     const glm::dvec3 lo2 = glm::min(lo, p), hi2 = glm::max(hi, p);
-    const double m = std::min(minNorm, glm::length(p));
-    const double h = 0.5 * glm::length(hi2 - lo2);
+    const double m = std::min(minNorm, ref::safeLength(p));
+    const double h = 0.5 * ref::safeLength(hi2 - lo2);
     if (!(h <= 0.5 * m) || h > kMaxRunHalfExtent) break;
     lo = lo2;
     hi = hi2;
@@ -265,9 +265,9 @@ void ChunkTransform::compareWithExact(const io::Chunk& chunk) {
                      {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
                      {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
   const glm::dvec3& t = rigid->translation;
-  const double tNorm = glm::length(t);
+  const double tNorm = ref::safeLength(t);
   for (const Run& run : runs) {
-    const double oNorm = glm::length(run.offset);
+    const double oNorm = ref::safeLength(run.offset);
     for (std::size_t i = run.begin; i < run.end; ++i) {
       const glm::dvec3& p = input[i];
       L err2 = 0;
@@ -277,10 +277,10 @@ void ChunkTransform::compareWithExact(const io::Chunk& chunk) {
         err2 += d * d;
       }
       const double err = static_cast<double>(std::sqrt(err2));
-      const double pNorm = glm::length(p);
+      const double pNorm = ref::safeLength(p);
       const double bound = (bounds::kRotateEps + 0.5) * bounds::kEps *
-                               glm::length(glm::dvec3(reference[i])) +
-                           8 * DBL_EPSILON * (oNorm + tNorm + glm::length(chunk.positions[i])) +
+                               ref::safeLength(glm::dvec3(reference[i])) +
+                           8 * DBL_EPSILON * (oNorm + tNorm + ref::safeLength(chunk.positions[i])) +
                            std::numeric_limits<double>::denorm_min();
       record(chunk, i, err, err / (bounds::kEps * std::max(pNorm, kTinyNorm)), err / bound);
     }
@@ -291,8 +291,8 @@ void ChunkTransform::compareWithExact(const io::Chunk& chunk) {
 void ChunkTransform::compareWithReference(const io::Chunk& chunk) {
   const std::size_t n = r.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const double abs = glm::length(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
-    const double rel = abs / (bounds::kEps * std::max(glm::length(glm::dvec3(r[i])), kTinyNorm));
+    const double abs = ref::safeLength(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
+    const double rel = abs / (bounds::kEps * std::max(ref::safeLength(glm::dvec3(r[i])), kTinyNorm));
     record(chunk, i, abs, rel, rel / kDeskewCheckBoundEps);
   }
   failIfBeyond(chunk, "|engine - CPU reference|");
