@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds vkrot with warnings as errors, and runs every test on lavapipe
 # (or the default Vulkan device) with the validation layer on:
-#   scripts/test.sh               all of it, as CI does (about 20 minutes on 2 cores):
+#   scripts/test.sh               all of it, as CI does (about 40 minutes on 2 cores):
 #                                 1. the suite under ctest in a RelWithDebInfo build (build-test/)
 #                                 2. 60 s of libFuzzer per file reader (scripts/fuzz.sh)
-#                                 3. the suite again built with ASan + UBSan (build-asan/)
-#                                 4. the concurrency tests built with ThreadSanitizer (build-tsan/)
+#                                 3. the concurrency tests built with ThreadSanitizer (build-tsan/)
+#                                 4. the suite again built with ASan + UBSan (build-asan/)
 #   scripts/test.sh --suite       1 only (a few minutes: for development)
-#   scripts/test.sh --sanitize    3 only
-#   scripts/test.sh --tsan        4 only
-# Any failure stops the run with a non-zero exit; ctest's summary is the last word of each suite.
+#   scripts/test.sh --tsan        3 only
+#   scripts/test.sh --sanitize    4 only
+# Any failure stops the run with a non-zero exit; ctest's summary is the last word of each suite
+# (the ASan + UBSan suite runs last, so its summary closes the run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -40,13 +41,6 @@ if [[ "$mode" == all ]]; then
   echo "== the file readers under libFuzzer"
   scripts/fuzz.sh 60
 fi
-if [[ "$mode" == all || "$mode" == --sanitize ]]; then
-  echo "== the suite under ASan + UBSan"
-  # lavapipe's JIT and the loader keep a few allocations for the process lifetime. The
-  # benchmark and the probes are left out here (their smoke test ran in the first suite).
-  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF
-fi
 if [[ "$mode" == all || "$mode" == --tsan ]]; then
   # The concurrency tests only (tests/concurrency_test.cpp: threads and async calls on one
   # Engine per backend, batching, shared devices), with ThreadSanitizer; any report fails the
@@ -61,4 +55,11 @@ if [[ "$mode" == all || "$mode" == --tsan ]]; then
   TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp" \
     VKROT_STRESS_CALLS=200 VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT \
     build-tsan/tests/concurrency_test
+fi
+if [[ "$mode" == all || "$mode" == --sanitize ]]; then
+  echo "== the suite under ASan + UBSan"
+  # lavapipe's JIT and the loader keep a few allocations for the process lifetime. The
+  # benchmark and the probes are left out here (their smoke test ran in the first suite).
+  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF
 fi
