@@ -529,7 +529,14 @@ int main(int argc, char** argv) {
   } catch (const vkrot::Error& e) {
     // The library says what is missing; the tool's own way round it is the tool's to say.
     if (e.kind() == vkrot::Error::Kind::NoDevice) {
-      return error(std::string(e.what()) + " (or run with --backend cpu)", exitCode(e));
+      std::string message = e.what();
+      const std::string library = "or use a CPU backend";
+      if (message.ends_with(library)) {
+        message.replace(message.size() - library.size(), library.size(), "or run with --backend cpu");
+      } else {
+        message += " (or run with --backend cpu)";
+      }
+      return error(message, exitCode(e));
     }
     return error(e.what(), exitCode(e));
   } catch (const std::bad_alloc&) {
