@@ -28,4 +28,9 @@ add_custom_target(vkrot_shaders)
 foreach(kernel IN LISTS VKROT_KERNELS VKROT_CPU_KERNELS)
   vkrot_add_shader(vkrot_shaders ${kernel})
 endforeach()
+# Multi-call variants of the plain kernels (<kernel>_multi): many small calls in one dispatch,
+# each call's header and parameters read from a table (kernel_common.glsl, VKROT_MULTI_CALL).
+foreach(kernel IN LISTS VKROT_KERNELS)
+  vkrot_add_shader(vkrot_shaders ${kernel} SUFFIX multi DEFINE VKROT_MULTI_CALL)
+endforeach()
 add_dependencies(vkrot_spirv vkrot_shaders)

@@ -9,8 +9,8 @@ layout(std430, binding = kBindingIn1) readonly buffer B { vec4 b[]; };
 layout(std430, binding = kBindingOut) writeonly buffer Out { vec4 dst[]; };
 
 void main() {
-  uint count = pc.count;
+  uint end = pc.head.end;
   uint i = element_index();
-  if (i >= count) return;
+  if (i >= end) return;
   dst[i] = quat_mul(a[i], b[i]);
 }

@@ -18,7 +18,7 @@
 //     of 8 resp. 2;
 //   * reads the push constants before the divergent bounds check (after it they become gathers);
 //   * has no tail code: llvmpipe does not branch around an `if`, it runs both sides under a lane
-//     mask, so a per-point tail loop here would cost every invocation its lane loops. pc.count
+//     mask, so a per-point tail loop here would cost every invocation its lane loops. pc.head.end
 //     must be a multiple of POINTS_PER_INVOCATION; the host gives the remaining points of a call
 //     to the plain kernel in a second dispatch.
 // The arithmetic is the plain kernel's; only FMA contraction may differ. A GPU wants the opposite
@@ -73,7 +73,7 @@ void cpu_full_block(uint first) {
 }
 
 void main() {
-  const uint count = pc.count;
+  const uint count = pc.head.end;
   kernel_uniforms();
   const uint first = gl_GlobalInvocationID.x * POINTS_PER_INVOCATION;
   if (first + POINTS_PER_INVOCATION > count) return;

@@ -3,11 +3,11 @@
 // R(tau) = slerp from the start rotation (tau = 0) to the end rotation (tau = 1) along an arc set
 // up once in double on the host (as slerp_arc.comp: the same quaternion), and
 // t(tau) = t0 + tau dt, dt = t1 - t0 computed in double on the host. tau outside [0, 1]
-// extrapolates. With pc.flags & kFlagRotateOnly only R(tau) is applied (normals, directions).
-// pc.p0 = a, pc.p1 = b (unit arc endpoints, b flipped for the shortest path),
-// pc.p2.xy = (Omega, sinc(Omega)), pc.p3.xyz = t0, pc.p4.xyz = dt.
+// extrapolates. With pc.head.flags & kFlagRotateOnly only R(tau) is applied (normals,
+// directions). pc.params: DeskewParams (interface.h).
 // Binding in0: points; in1: tau (float, one per point); out: transformed points (may be in0).
 #extension GL_GOOGLE_include_directive : require
+#define KERNEL_PARAMS DeskewParams
 #include "kernel_common.glsl"
 
 layout(std430, binding = kBindingIn0) readonly buffer In { float src[]; };
@@ -15,16 +15,16 @@ layout(std430, binding = kBindingIn1) readonly buffer Tau { float taus[]; };
 layout(std430, binding = kBindingOut) writeonly buffer Out { float dst[]; };
 
 void main() {
-  uint count = pc.count;
-  vec4 a = pc.p0;
-  vec4 b = pc.p1;
-  float omega = pc.p2.x;
-  float sinc_omega = pc.p2.y;
-  vec3 t0 = pc.p3.xyz;
-  vec3 dt = pc.p4.xyz;
-  bool rotate_only = (pc.flags & kFlagRotateOnly) != 0u;
+  uint end = pc.head.end;
+  vec4 a = pc.params.arc.a;
+  vec4 b = pc.params.arc.b;
+  float omega = pc.params.arc.omega;
+  float sinc_omega = pc.params.arc.sincOmega;
+  vec3 t0 = pc.params.t0;
+  vec3 dt = pc.params.dt;
+  bool rotate_only = (pc.head.flags & kFlagRotateOnly) != 0u;
   uint i = element_index();
-  if (i >= count) return;
+  if (i >= end) return;
   uint base = i * POINT_STRIDE;
   float tau = taus[i];
   vec3 p = quat_rotate_unit(quat_slerp_arc(a, b, omega, sinc_omega, tau),

@@ -1,5 +1,5 @@
 // The contract between the C++ host and every vkrot compute shader: binding numbers,
-// specialization-constant ids and the push-constant block. Included by GLSL (through
+// specialization-constant ids, the call header and each kernel's parameter struct. Included by GLSL (through
 // GL_GOOGLE_include_directive) and by C++ (src/gpu/kernel.hpp), which static_asserts the
 // layout, so the two sides cannot drift.
 #ifndef VKROT_SHADERS_INTERFACE_H
@@ -9,6 +9,9 @@
 #include <cstdint>
 namespace vkrot::iface {
 using uint = std::uint32_t;
+struct vec3 {
+  float x, y, z;
+};
 struct vec4 {
   float x, y, z, w;
 };
@@ -38,31 +41,72 @@ VKROT_CONST uint kSpecPointsPerInvocation = 2;  // *_cpu variants: consecutive e
 
 VKROT_CONST uint kDefaultWorkgroupSize = 64;
 
-// Push-constant flag bits.
-VKROT_CONST uint kFlagSlerpShortest = 1u;  // slerp: flip q1 when dot(q0, q1) < 0
+// Multi-call variants (<kernel>_multi, compiled with VKROT_MULTI_CALL): many small calls in one
+// dispatch. Each call's header and parameters come from a table at kBindingCalls (one record
+// per call: CallHeader, then the kernel's parameter struct, std430), and kBindingGroupCalls
+// holds, per workgroup, the index of the call it works for.
+VKROT_CONST uint kBindingCalls = 7;
+VKROT_CONST uint kBindingGroupCalls = 8;
+
+// Header flag bits.
+VKROT_CONST uint kFlagSlerpShortest = 1u;  // slerp_each: flip q1 when dot(q0, q1) < 0
 VKROT_CONST uint kFlagRotateOnly = 2u;     // deskew: apply R(tau) only, no translation (normals)
 
-// One push-constant block for all kernels (96 bytes, within the 128 every device offers).
-// What p0..p4 hold depends on the kernel; see each .comp file (unused ones are zero).
-#ifdef __cplusplus
-struct PushConstants {
-#else
-layout(push_constant, std430) uniform PushConstants {
-#endif
-  vec4 p0;
-  vec4 p1;
-  vec4 p2;
-  vec4 p3;
-  vec4 p4;
-  uint count;  // elements in this dispatch; invocations with index >= count do nothing
-  uint flags;
-  uint reserved0;
-  uint reserved1;
-#ifdef __cplusplus
+// The first 16 bytes of every kernel's push-constant block (and of every multi-call record).
+// A call works on elements [base, end) of its bindings; invocations past `end` do nothing.
+struct CallHeader {
+  uint end;        // one past the call's last element (single calls: the element count)
+  uint flags;      // kFlag* bits the kernel reads
+  uint base;       // multi-call: the call's first element in the packed buffers; else 0
+  uint baseGroup;  // multi-call: the call's first workgroup; else 0
 };
-#else
-} pc;
-#endif
+
+// Each kernel's parameters, after the header (kernels not listed take none): shared by GLSL
+// (the kernel names its struct in KERNEL_PARAMS before including kernel_common.glsl) and C++
+// (src/gpu/kernel.hpp ties each KernelId to its struct and static_asserts the layouts). Values
+// are prepared in double on the host and rounded to float (src/engine/uniforms.hpp).
+
+// rotate_quat: the unit quaternion (x, y, z, w).
+struct RotateQuatParams {
+  vec4 q;
+};
+// rotate_axis_angle: Rodrigues with a unit axis; oneMinusCos = 2 sin^2(angle/2).
+struct RotateAxisAngleParams {
+  vec3 axis;
+  float cosAngle;
+  float sinAngle;
+  float oneMinusCos;
+  float unused0;
+  float unused1;
+};
+// slerp_arc (and deskew's rotation): unit endpoints a, b (b flipped for the shortest path where
+// asked), the arc angle omega and sinc(omega).
+struct SlerpArcParams {
+  vec4 a;
+  vec4 b;
+  float omega;
+  float sincOmega;
+  float unused0;
+  float unused1;
+};
+// compose_right: the right-hand factor of out[i] = a[i] b.
+struct ComposeRightParams {
+  vec4 b;
+};
+// transform_rigid: p' = q p q^-1 + t.
+struct TransformRigidParams {
+  vec4 q;
+  vec3 t;
+  float unused0;
+};
+// deskew: R(tau) = slerp along `arc`, t(tau) = t0 + tau dt.
+struct DeskewParams {
+  SlerpArcParams arc;
+  vec3 t0;
+  float unused0;
+  vec3 dt;
+  float unused1;
+};
 
 #ifdef __cplusplus
 }  // namespace vkrot::iface

@@ -9,9 +9,9 @@ layout(std430, binding = kBindingIn1) readonly buffer AxisAngles { vec4 axis_ang
 layout(std430, binding = kBindingOut) writeonly buffer Out { float dst[]; };
 
 void main() {
-  uint count = pc.count;
+  uint end = pc.head.end;
   uint i = element_index();
-  if (i >= count) return;
+  if (i >= end) return;
   uint b = i * POINT_STRIDE;
   vec4 aa = axis_angles[i];
   vec3 p = rodrigues_rotate_axis_angle(aa.xyz, aa.w, vec3(src[b], src[b + 1], src[b + 2]));

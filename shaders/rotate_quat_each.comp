@@ -9,9 +9,9 @@ layout(std430, binding = kBindingIn1) readonly buffer Quats { vec4 quats[]; };
 layout(std430, binding = kBindingOut) writeonly buffer Out { float dst[]; };
 
 void main() {
-  uint count = pc.count;
+  uint end = pc.head.end;
   uint i = element_index();
-  if (i >= count) return;
+  if (i >= end) return;
   uint b = i * POINT_STRIDE;
   vec3 p = quat_rotate(quats[i], vec3(src[b], src[b + 1], src[b + 2]));
   dst[b] = p.x;

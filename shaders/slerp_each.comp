@@ -1,6 +1,6 @@
 #version 450
 // Element-wise slerp: out[i] = slerp(q0[i], q1[i], t[i]); shortest path when
-// pc.flags & kFlagSlerpShortest. Binding in0: q0; in1: q1; in2: t (float); out: results.
+// pc.head.flags & kFlagSlerpShortest. Binding in0: q0; in1: q1; in2: t (float); out: results.
 #extension GL_GOOGLE_include_directive : require
 #include "kernel_common.glsl"
 
@@ -10,9 +10,9 @@ layout(std430, binding = kBindingIn2) readonly buffer T { float ts[]; };
 layout(std430, binding = kBindingOut) writeonly buffer Out { vec4 dst[]; };
 
 void main() {
-  uint count = pc.count;
-  bool shortest = (pc.flags & kFlagSlerpShortest) != 0u;
+  uint end = pc.head.end;
+  bool shortest = (pc.head.flags & kFlagSlerpShortest) != 0u;
   uint i = element_index();
-  if (i >= count) return;
+  if (i >= end) return;
   dst[i] = quat_slerp(q0[i], q1[i], ts[i], shortest);
 }

@@ -39,6 +39,12 @@ add_executable(paths_test paths_test.cpp)
 target_link_libraries(paths_test PRIVATE vkrot_gpu_test_support vkrot_gpu vkrot_warnings GTest::gtest GTest::gmock)
 gtest_discover_tests(paths_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "${vkrot_syncval}")
 
+# Small calls batched into one dispatch per kernel (multi-call kernels): each call's bits alone,
+# within the device limits and the staging budget; also on the staged (discrete-GPU) path.
+vkrot_add_test(small_calls_test LIBS vkrot_gpu_test_support SOURCES small_calls_test.cpp)
+gtest_discover_tests(small_calls_test TEST_PREFIX "staged." DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1")
+
 # vkrot::Pose (double, no Vulkan): matrices, Euler angles, compose/inverse, interpolation.
 vkrot_add_test(pose_test LIBS vkrot_reference GTest::gtest_main SOURCES pose_test.cpp)
 

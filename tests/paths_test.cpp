@@ -188,11 +188,15 @@ TEST_F(VariantTest, CpuDevicesGetTheTunedRotateKernelsAndTheKnobTurnsThemOff) {
     c.run(tuned, 4099);  // the last 3 points by the plain kernel, in a second dispatch
     EXPECT_EQ(std::string(lastCall(tuned).variant), std::string(c.plainName) + "_cpu");
     EXPECT_EQ(lastCall(tuned).dispatches, 2u);
-    c.run(tuned, 1027);  // small and ragged: the plain kernel alone is quicker
-    EXPECT_STREQ(lastCall(tuned).variant, c.plainName);
+    c.run(tuned, 2048);  // the smallest call that is not batched, on the same path
+    EXPECT_EQ(std::string(lastCall(tuned).variant), std::string(c.plainName) + "_cpu");
+    c.run(tuned, 1027);  // a small call: batched, in the multi-call form of the plain kernel
+    EXPECT_EQ(std::string(lastCall(tuned).variant), std::string(c.plainName) + "_multi");
     EXPECT_EQ(lastCall(tuned).dispatches, 1u);
     c.run(plain, 4096);
     EXPECT_STREQ(lastCall(plain).variant, c.plainName);
+    c.run(plain, 64);
+    EXPECT_EQ(std::string(lastCall(plain).variant), std::string(c.plainName) + "_multi");
   }
   // Kernels without a tuned variant run their plain form.
   std::vector<glm::quat> out(in.qa.size());
@@ -356,8 +360,9 @@ TEST_F(StagingTest, LargeCallsAreStagedInSeveralChunks) {
 class DescriptorTest : public GpuTest {};
 
 TEST_F(DescriptorTest, RepeatedCallsWriteNoDescriptorSets) {
-  Engine e(with([](EngineOptions&) {}));
-  std::vector<glm::vec4> a(64, glm::vec4(1, 2, 3, 4)), b(100, glm::vec4(1, 2, 3, 4));
+  // Calls through the mapped buffers (no import): each kernel, buffer and range set is kept.
+  Engine e(with([](EngineOptions& o) { o.hostImport = false; }));
+  std::vector<glm::vec4> a(4096, glm::vec4(1, 2, 3, 4)), b(5000, glm::vec4(1, 2, 3, 4));
   e.rotate(q(1, 0, 0, 0), b);  // the larger first: the buffers are not regrown below
   e.rotate(q(1, 0, 0, 0), a);
   EXPECT_EQ(lastCall(e).descriptorWrites, 1u) << "new ranges";
@@ -369,6 +374,22 @@ TEST_F(DescriptorTest, RepeatedCallsWriteNoDescriptorSets) {
   EXPECT_EQ(lastCall(e).descriptorWrites, 0u);
   EXPECT_FLOAT_EQ(a[0].x, 1.0f);
   EXPECT_FLOAT_EQ(a[0].y, -2.0f);
+}
+
+TEST_F(DescriptorTest, SmallCallsOfAnySizeShareOneSet) {
+  // Small calls are packed into the same buffers and bound over the same ranges whatever their
+  // size: one set per kernel and layout, written once.
+  Engine e(with([](EngineOptions&) {}));
+  std::vector<glm::vec4> a(64, glm::vec4(1, 2, 3, 4)), b(100, glm::vec4(1, 2, 3, 4));
+  e.rotate(q(1, 0, 0, 0), b);
+  EXPECT_STREQ(lastCall(e).variant, "rotate_quat_multi");
+  EXPECT_EQ(lastCall(e).descriptorWrites, 1u) << "the first small call";
+  e.rotate(q(0, 1, 0, 0), a);
+  EXPECT_EQ(lastCall(e).descriptorWrites, 0u) << "another size, the same set";
+  e.rotate(q(1, 0, 0, 0), b);
+  EXPECT_EQ(lastCall(e).descriptorWrites, 0u);
+  EXPECT_EQ(a[0], glm::vec4(1, -2, -3, 4));  // pi about x
+  EXPECT_EQ(b[0], glm::vec4(1, 2, 3, 4));    // the identity, twice
 }
 
 // ------------------------------------------------------------------ the pipeline cache on disk

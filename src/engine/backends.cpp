@@ -1,6 +1,5 @@
-// The three ExecBackends: each reads a Dispatch's parameters as its kernel defines them
-// (shaders/*.comp; the same slots the Engine filled in engine.cpp) and runs the kernel's
-// counterpart.
+// The three ExecBackends: each reads a Dispatch's parameters through its kernel's parameter
+// struct (shaders/interface.h, filled in ops.cpp) and runs the kernel's counterpart.
 #include <span>
 
 #include "cpufast/cpufast.hpp"
@@ -21,9 +20,13 @@ glm::quat quatOf(const iface::vec4& v) {
   q.w = v.w;
   return q;
 }
-glm::vec3 vec3Of(const iface::vec4& v) { return {v.x, v.y, v.z}; }
-ref::SlerpArc<float> arcOf(const iface::PushConstants& p) {
-  return {quatOf(p.p0), quatOf(p.p1), p.p2.x, p.p2.y};
+glm::vec3 vec3Of(const iface::vec3& v) { return {v.x, v.y, v.z}; }
+ref::SlerpArc<float> arcOf(const iface::SlerpArcParams& p) { return {quatOf(p.a), quatOf(p.b), p.omega, p.sincOmega}; }
+
+// Kernel K's parameters as the Engine stored them (interface.h's struct for K).
+template <KernelId K>
+gpu::ParamsOf<K> paramsOf(const Dispatch& d) {
+  return gpu::params<K>(d.push);
 }
 
 // The typed views of a Dispatch's arrays.
@@ -52,36 +55,44 @@ class CpuBackend final : public ExecBackend {
  public:
   void run(const Dispatch& d) override {
     const Arrays a{d};
-    const auto& p = d.push;
     switch (d.kernel) {
-      case KernelId::RotateQuat: return cpuRotateUnit(quatOf(p.p0), a.inPointSpan(), a.outPointSpan());
-      case KernelId::TransformRigid:
-        return cpuTransformRigid(quatOf(p.p0), vec3Of(p.p1), a.inPointSpan(), a.outPointSpan());
-      case KernelId::Deskew:
-        return cpuDeskew(arcOf(p), vec3Of(p.p3), vec3Of(p.p4), a.inSpan<float>(iface::kBindingIn1),
-                         (p.flags & iface::kFlagRotateOnly) != 0, a.inPointSpan(), a.outPointSpan());
+      case KernelId::RotateQuat:
+        return cpuRotateUnit(quatOf(paramsOf<KernelId::RotateQuat>(d).q), a.inPointSpan(), a.outPointSpan());
+      case KernelId::TransformRigid: {
+        const auto p = paramsOf<KernelId::TransformRigid>(d);
+        return cpuTransformRigid(quatOf(p.q), vec3Of(p.t), a.inPointSpan(), a.outPointSpan());
+      }
+      case KernelId::Deskew: {
+        const auto p = paramsOf<KernelId::Deskew>(d);
+        return cpuDeskew(arcOf(p.arc), vec3Of(p.t0), vec3Of(p.dt), a.inSpan<float>(iface::kBindingIn1),
+                         (d.push.head.flags & iface::kFlagRotateOnly) != 0, a.inPointSpan(), a.outPointSpan());
+      }
       case KernelId::RotateQuatEach:
         return cpuRotateEach(a.inSpan<glm::quat>(iface::kBindingIn1), a.inPointSpan(), a.outPointSpan());
-      case KernelId::RotateAxisAngle:
-        return cpuRodrigues(vec3Of(p.p0), p.p0.w, p.p1.x, p.p1.y, a.inPointSpan(), a.outPointSpan());
+      case KernelId::RotateAxisAngle: {
+        const auto p = paramsOf<KernelId::RotateAxisAngle>(d);
+        return cpuRodrigues(vec3Of(p.axis), p.cosAngle, p.sinAngle, p.oneMinusCos, a.inPointSpan(), a.outPointSpan());
+      }
       case KernelId::RotateAxisAngleEach:
         return cpuRodriguesEach(a.inSpan<glm::vec4>(iface::kBindingIn1), a.inPointSpan(), a.outPointSpan());
       case KernelId::SlerpEach:
         return cpuSlerpEach(a.inSpan<glm::quat>(iface::kBindingIn0), a.inSpan<glm::quat>(iface::kBindingIn1),
-                            a.inSpan<float>(iface::kBindingIn2), a.outQuatSpan(), slerpPath(p));
-      case KernelId::SlerpArc: return cpuSlerpArc(arcOf(p), a.inSpan<float>(iface::kBindingIn0), a.outQuatSpan());
+                            a.inSpan<float>(iface::kBindingIn2), a.outQuatSpan(), slerpPath(d));
+      case KernelId::SlerpArc:
+        return cpuSlerpArc(arcOf(paramsOf<KernelId::SlerpArc>(d)), a.inSpan<float>(iface::kBindingIn0), a.outQuatSpan());
       case KernelId::ComposeEach:
         return cpuComposeEach(a.inSpan<glm::quat>(iface::kBindingIn0), a.inSpan<glm::quat>(iface::kBindingIn1),
                               a.outQuatSpan());
       case KernelId::ComposeRight:
-        return cpuComposeRight(a.inSpan<glm::quat>(iface::kBindingIn0), quatOf(p.p0), a.outQuatSpan());
+        return cpuComposeRight(a.inSpan<glm::quat>(iface::kBindingIn0), quatOf(paramsOf<KernelId::ComposeRight>(d).b),
+                               a.outQuatSpan());
       case KernelId::kCount: break;
     }
   }
   std::string describe() const override { return "CPU reference (scalar)"; }
 
-  static SlerpPath slerpPath(const iface::PushConstants& p) {
-    return (p.flags & iface::kFlagSlerpShortest) ? SlerpPath::Shortest : SlerpPath::Direct;
+  static SlerpPath slerpPath(const Dispatch& d) {
+    return (d.push.head.flags & iface::kFlagSlerpShortest) ? SlerpPath::Shortest : SlerpPath::Direct;
   }
 };
 
@@ -90,33 +101,41 @@ class CpuFastBackend final : public ExecBackend {
   explicit CpuFastBackend(unsigned threads) : pool_(threads) {}
   void run(const Dispatch& d) override {
     const Arrays a{d};
-    const auto& p = d.push;
     const std::size_t n = d.count;
     const std::uint32_t s = d.pointStride;
     switch (d.kernel) {
       case KernelId::RotateQuat:
-        return cpufast::rotateUnit(pool_, quatOf(p.p0), a.inPoints(), a.outFloats(), n, s);
-      case KernelId::TransformRigid:
-        return cpufast::transformRigid(pool_, quatOf(p.p0), vec3Of(p.p1), a.inPoints(), a.outFloats(), n, s);
-      case KernelId::Deskew:
-        return cpufast::deskew(pool_, arcOf(p), vec3Of(p.p3), vec3Of(p.p4), a.in<float>(iface::kBindingIn1),
-                               (p.flags & iface::kFlagRotateOnly) != 0, a.inPoints(), a.outFloats(), n, s);
+        return cpufast::rotateUnit(pool_, quatOf(paramsOf<KernelId::RotateQuat>(d).q), a.inPoints(), a.outFloats(), n, s);
+      case KernelId::TransformRigid: {
+        const auto p = paramsOf<KernelId::TransformRigid>(d);
+        return cpufast::transformRigid(pool_, quatOf(p.q), vec3Of(p.t), a.inPoints(), a.outFloats(), n, s);
+      }
+      case KernelId::Deskew: {
+        const auto p = paramsOf<KernelId::Deskew>(d);
+        return cpufast::deskew(pool_, arcOf(p.arc), vec3Of(p.t0), vec3Of(p.dt), a.in<float>(iface::kBindingIn1),
+                               (d.push.head.flags & iface::kFlagRotateOnly) != 0, a.inPoints(), a.outFloats(), n, s);
+      }
       case KernelId::RotateQuatEach:
         return cpufast::rotateEach(pool_, a.in<glm::quat>(iface::kBindingIn1), a.inPoints(), a.outFloats(), n, s);
-      case KernelId::RotateAxisAngle:
-        return cpufast::rodrigues(pool_, vec3Of(p.p0), p.p0.w, p.p1.x, p.p1.y, a.inPoints(), a.outFloats(), n, s);
+      case KernelId::RotateAxisAngle: {
+        const auto p = paramsOf<KernelId::RotateAxisAngle>(d);
+        return cpufast::rodrigues(pool_, vec3Of(p.axis), p.cosAngle, p.sinAngle, p.oneMinusCos, a.inPoints(),
+                                  a.outFloats(), n, s);
+      }
       case KernelId::RotateAxisAngleEach:
         return cpufast::rodriguesEach(pool_, a.in<glm::vec4>(iface::kBindingIn1), a.inPoints(), a.outFloats(), n, s);
       case KernelId::SlerpEach:
         return cpufast::slerpEach(pool_, a.in<glm::quat>(iface::kBindingIn0), a.in<glm::quat>(iface::kBindingIn1),
-                                  a.in<float>(iface::kBindingIn2), a.outQuats(), n, CpuBackend::slerpPath(p));
+                                  a.in<float>(iface::kBindingIn2), a.outQuats(), n, CpuBackend::slerpPath(d));
       case KernelId::SlerpArc:
-        return cpufast::slerpArc(pool_, arcOf(p), a.in<float>(iface::kBindingIn0), a.outQuats(), n);
+        return cpufast::slerpArc(pool_, arcOf(paramsOf<KernelId::SlerpArc>(d)), a.in<float>(iface::kBindingIn0),
+                                 a.outQuats(), n);
       case KernelId::ComposeEach:
         return cpufast::composeEach(pool_, a.in<glm::quat>(iface::kBindingIn0), a.in<glm::quat>(iface::kBindingIn1),
                                     a.outQuats(), n);
       case KernelId::ComposeRight:
-        return cpufast::composeRight(pool_, a.in<glm::quat>(iface::kBindingIn0), quatOf(p.p0), a.outQuats(), n);
+        return cpufast::composeRight(pool_, a.in<glm::quat>(iface::kBindingIn0),
+                                     quatOf(paramsOf<KernelId::ComposeRight>(d).b), a.outQuats(), n);
       case KernelId::kCount: break;
     }
   }

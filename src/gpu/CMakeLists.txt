@@ -9,6 +9,8 @@ add_library(vkrot_gpu STATIC
   kernel.cpp
   pipeline_cache.cpp
   runtime.cpp
+  runtime_staged.cpp
+  small_calls.cpp
   shared_device.cpp
   spirv_registry.cpp
   vk_error.cpp)

@@ -1,5 +1,6 @@
 #include "gpu/commands.hpp"
 
+#include <cstddef>
 #include <limits>
 
 #include "gpu/vk_error.hpp"
@@ -24,14 +25,19 @@ void Commands::begin() {
 }
 
 void Commands::dispatch(const Kernel& kernel, vk::DescriptorSet set,
-                        const iface::PushConstants& push, std::uint32_t groups) {
+                        const PushBlock& push, std::uint32_t groups) {
   if (bound_ != &kernel) {
     commands_.bindPipeline(vk::PipelineBindPoint::eCompute, *kernel.pipeline());
     bound_ = &kernel;
   }
   commands_.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *kernel.layout(), 0, set, nullptr);
-  commands_.pushConstants<iface::PushConstants>(*kernel.layout(), vk::ShaderStageFlagBits::eCompute,
-                                                0, push);
+  if (kernel.pushBytes() > 0) {
+    // The header, then the parameters: PushBlock keeps them contiguous (static_assert below).
+    static_assert(offsetof(PushBlock, params) == sizeof(iface::CallHeader));
+    commands_.pushConstants<std::byte>(
+        *kernel.layout(), vk::ShaderStageFlagBits::eCompute, 0,
+        vk::ArrayProxy<const std::byte>(kernel.pushBytes(), reinterpret_cast<const std::byte*>(&push)));
+  }
   // Chunks touch disjoint ranges, so dispatches need no barriers between them.
   commands_.dispatch(groups, 1, 1);
 }

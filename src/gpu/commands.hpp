@@ -20,7 +20,8 @@ class Commands {
   // Starts recording a call (resets the previous call's command buffer).
   void begin();
   // Binds `kernel` with `set` and its push constants, and dispatches `groups` workgroups.
-  void dispatch(const Kernel& kernel, vk::DescriptorSet set, const iface::PushConstants& push,
+  // Multi-call kernels push nothing (their headers are in the call table).
+  void dispatch(const Kernel& kernel, vk::DescriptorSet set, const PushBlock& push,
                 std::uint32_t groups);
   void copy(vk::Buffer src, vk::DeviceSize srcOffset, vk::Buffer dst, vk::DeviceSize dstOffset,
             vk::DeviceSize bytes);

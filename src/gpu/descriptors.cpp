@@ -13,10 +13,19 @@ constexpr std::uint32_t kKeptSets = 64;
 // rest (each chunk has its own ranges, so a long call would only flush the cache).
 constexpr std::uint32_t kMaxKeptPerCall = 8;
 constexpr std::uint32_t kTexelBindings = 3;
+constexpr std::uint32_t kStorageBindings = kMaxDescriptorRanges;  // multi-call: + 2 tables
+
+// Storage ranges a kernel's set takes: its bindings, then (multi-call) the two tables.
+std::uint32_t rangesOf(const Kernel& kernel) { return kernel.bindings() + (kernel.multiCall() ? 2u : 0u); }
+// The binding number of range r.
+std::uint32_t bindingOf(const Kernel& kernel, std::uint32_t r) {
+  if (r < kernel.bindings()) return r;
+  return r == kernel.bindings() ? iface::kBindingCalls : iface::kBindingGroupCalls;
+}
 
 vk::raii::DescriptorPool makePool(const Context& context, std::uint32_t sets) {
   const std::array<vk::DescriptorPoolSize, 2> sizes{
-      vk::DescriptorPoolSize(vk::DescriptorType::eStorageBuffer, sets * iface::kMaxBindings),
+      vk::DescriptorPoolSize(vk::DescriptorType::eStorageBuffer, sets * kStorageBindings),
       vk::DescriptorPoolSize(vk::DescriptorType::eUniformTexelBuffer, sets * kTexelBindings)};
   return vk::raii::DescriptorPool(context.device(), vk::DescriptorPoolCreateInfo({}, sets, sizes));
 }
@@ -65,14 +74,14 @@ vk::DescriptorSet Descriptors::write(const Kernel& kernel, std::span<const Buffe
   const vk::DescriptorSet set =
       (*device).allocateDescriptorSets(vk::DescriptorSetAllocateInfo(*pool, layout),
                                        *device.getDispatcher()).front();
-  std::array<vk::WriteDescriptorSet, iface::kMaxBindings + kTexelBindings> writes;
-  std::array<vk::DescriptorBufferInfo, iface::kMaxBindings> infos;
+  std::array<vk::WriteDescriptorSet, kStorageBindings + kTexelBindings> writes;
+  std::array<vk::DescriptorBufferInfo, kStorageBindings> infos;
   std::array<vk::BufferView, kTexelBindings> texels;
   std::uint32_t n = 0;
-  for (std::uint32_t b = 0; b < kernel.bindings(); ++b) {
+  for (std::uint32_t b = 0; b < rangesOf(kernel); ++b) {
     infos[b] = vk::DescriptorBufferInfo(ranges[b].buffer, ranges[b].offset, ranges[b].size);
-    writes[n++] = vk::WriteDescriptorSet(set, b, 0, 1, vk::DescriptorType::eStorageBuffer, nullptr,
-                                         &infos[b]);
+    writes[n++] = vk::WriteDescriptorSet(set, bindingOf(kernel, b), 0, 1, vk::DescriptorType::eStorageBuffer,
+                                         nullptr, &infos[b]);
   }
   for (std::uint32_t t = 0; t < kernel.texelInputs(); ++t) {
     // RGBA32F texels over the input's range, rounded down to whole texels (the kernels read only
@@ -96,7 +105,7 @@ vk::DescriptorSet Descriptors::write(const Kernel& kernel, std::span<const Buffe
 vk::DescriptorSet Descriptors::set(const Kernel& kernel, std::span<const BufferRange> ranges,
                                    bool keep) {
   Key key{&kernel, {}};
-  for (std::uint32_t b = 0; b < kernel.bindings(); ++b) {
+  for (std::uint32_t b = 0; b < rangesOf(kernel); ++b) {
     key.ranges[3 * b] = handleBits(ranges[b].buffer);
     key.ranges[3 * b + 1] = ranges[b].offset;
     key.ranges[3 * b + 2] = ranges[b].size;

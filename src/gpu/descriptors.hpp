@@ -14,6 +14,9 @@
 
 namespace vkrot::gpu {
 
+// Most storage ranges in one set: kMaxBindings, and a multi-call kernel's two tables.
+inline constexpr std::uint32_t kMaxDescriptorRanges = iface::kMaxBindings + 2;
+
 // A range of a buffer bound to one storage binding.
 struct BufferRange {
   vk::Buffer buffer;
@@ -35,7 +38,8 @@ class Descriptors {
   void forget();
 
   // A set for `kernel` with storage binding b over ranges[b], and texel input t over the same
-  // range as storage binding kBindingIn0 + t. `keep`: the buffers persist (the set is cached).
+  // range as storage binding kBindingIn0 + t; a multi-call kernel's call table and group table
+  // follow its bindings in `ranges`. `keep`: the buffers persist (the set is cached).
   vk::DescriptorSet set(const Kernel& kernel, std::span<const BufferRange> ranges, bool keep);
 
   // Sets written (vkUpdateDescriptorSets) since construction; for tests and the probe.
@@ -44,7 +48,7 @@ class Descriptors {
  private:
   struct Key {
     const Kernel* kernel;
-    std::array<std::uint64_t, 3 * iface::kMaxBindings> ranges;  // handle, offset, size per binding
+    std::array<std::uint64_t, 3 * kMaxDescriptorRanges> ranges;  // handle, offset, size per binding
     auto operator<=>(const Key&) const = default;
   };
   struct Kept {

@@ -7,32 +7,17 @@
 namespace vkrot::gpu {
 namespace {
 
-// Each kernel's entry names its KernelId; the static_assert below checks that entry i is
-// kernel i, so the table cannot drift from the enum.
-struct SpecEntry {
-  KernelId id;
-  KernelSpec spec;
-};
-constexpr std::array<SpecEntry, kKernelCount> kSpecEntries{{
-    {KernelId::RotateQuat, {"rotate_quat", 2}},                    // out, points
-    {KernelId::RotateQuatEach, {"rotate_quat_each", 3}},           // out, points, q
-    {KernelId::RotateAxisAngle, {"rotate_axis_angle", 2}},         // out, points
-    {KernelId::RotateAxisAngleEach, {"rotate_axis_angle_each", 3}},  // out, points, axis-angle
-    {KernelId::SlerpEach, {"slerp_each", 4}},                      // out, q0, q1, t
-    {KernelId::SlerpArc, {"slerp_arc", 2}},                        // out, t
-    {KernelId::ComposeEach, {"compose_each", 3}},                  // out, a, b
-    {KernelId::ComposeRight, {"compose_right", 2}},                // out, a
-    {KernelId::TransformRigid, {"transform_rigid", 2}},            // out, points
-    {KernelId::Deskew, {"deskew", 3}},                             // out, points, tau
+constexpr std::array<KernelSpec, kKernelCount> kSpecs{{
+#define VKROT_KERNEL_SPEC(id, file, bindings, params) {#file, bindings, kParamsBytes<KernelId::id>},
+    VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_SPEC)
+#undef VKROT_KERNEL_SPEC
 }};
-constexpr bool specsInEnumOrder() {
-  for (std::size_t i = 0; i < kKernelCount; ++i) {
-    if (static_cast<std::size_t>(kSpecEntries[i].id) != i) return false;
-    if (kSpecEntries[i].spec.bindings < 2 || kSpecEntries[i].spec.bindings > iface::kMaxBindings) return false;
+static_assert([] {
+  for (const auto& spec : kSpecs) {
+    if (spec.bindings < 2 || spec.bindings > iface::kMaxBindings) return false;
   }
   return true;
-}
-static_assert(specsInEnumOrder(), "kSpecEntries: one entry per KernelId, in enum order, 2..kMaxBindings bindings");
+}(), "VKROT_FOR_EACH_KERNEL: 2..kMaxBindings storage bindings per kernel");
 
 // The kernels that have a CPU-device variant (<name>_cpu.comp, shaders/cpu_point_kernel.glsl):
 // how many inputs it reads as texels, points per invocation for packed xyz and xyzw (whole
@@ -53,19 +38,22 @@ constexpr CpuTuning kCpuTunings[] = {
 };
 
 struct VariantTables {
-  std::array<std::string, kKernelCount> cpuNames;
-  std::array<KernelVariant, kKernelCount> gpu, cpu;
+  std::array<std::string, kKernelCount> cpuNames, multiNames;
+  std::array<KernelVariant, kKernelCount> gpu, cpu, multi;
 
   VariantTables() {
     for (std::size_t i = 0; i < kKernelCount; ++i) {
       const auto id = static_cast<KernelId>(i);
-      gpu[i] = KernelVariant{id, kSpecEntries[i].spec.name, spirv(id)};
+      gpu[i] = KernelVariant{id, kSpecs[i].name, spirv(id)};
       cpu[i] = gpu[i];
+      multiNames[i] = std::string(kSpecs[i].name) + "_multi";
+      multi[i] = KernelVariant{id, multiNames[i].c_str(), multiSpirv(id)};
+      multi[i].multiCall = true;
     }
     for (const auto& t : kCpuTunings) {
       const auto i = static_cast<std::size_t>(t.id);
       if (cpuSpirv(t.id).empty()) continue;
-      cpuNames[i] = std::string(kSpecEntries[i].spec.name) + "_cpu";
+      cpuNames[i] = std::string(kSpecs[i].name) + "_cpu";
       cpu[i] = KernelVariant{t.id, cpuNames[i].c_str(), cpuSpirv(t.id), t.texelInputs,
                              {t.perInvocation[0], t.perInvocation[1]}, t.workgroupSize};
     }
@@ -73,11 +61,16 @@ struct VariantTables {
 };
 
 vk::raii::DescriptorSetLayout makeSetLayout(const vk::raii::Device& device, std::uint32_t n,
-                                            std::uint32_t texelInputs) {
+                                            std::uint32_t texelInputs, bool multiCall) {
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
   for (std::uint32_t b = 0; b < n; ++b) {
     bindings.emplace_back(b, vk::DescriptorType::eStorageBuffer, 1,
                           vk::ShaderStageFlagBits::eCompute);
+  }
+  if (multiCall) {
+    for (std::uint32_t b : {iface::kBindingCalls, iface::kBindingGroupCalls}) {
+      bindings.emplace_back(b, vk::DescriptorType::eStorageBuffer, 1, vk::ShaderStageFlagBits::eCompute);
+    }
   }
   for (std::uint32_t t = 0; t < texelInputs; ++t) {
     bindings.emplace_back(iface::kBindingTexelIn0 + t, vk::DescriptorType::eUniformTexelBuffer, 1,
@@ -87,31 +80,41 @@ vk::raii::DescriptorSetLayout makeSetLayout(const vk::raii::Device& device, std:
 }
 
 vk::raii::PipelineLayout makeLayout(const vk::raii::Device& device,
-                                    const vk::raii::DescriptorSetLayout& setLayout) {
-  const vk::PushConstantRange range(vk::ShaderStageFlagBits::eCompute, 0,
-                                    sizeof(iface::PushConstants));
+                                    const vk::raii::DescriptorSetLayout& setLayout, std::uint32_t pushBytes) {
+  const vk::PushConstantRange range(vk::ShaderStageFlagBits::eCompute, 0, pushBytes);
   const vk::DescriptorSetLayout set = *setLayout;
-  return vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo({}, set, range));
+  return vk::raii::PipelineLayout(device, vk::PipelineLayoutCreateInfo({}, 1, &set, pushBytes ? 1u : 0u, &range));
 }
 
 }  // namespace
 
-const KernelSpec& kernelSpec(KernelId id) { return kSpecEntries.at(static_cast<std::size_t>(id)).spec; }
+const KernelSpec& kernelSpec(KernelId id) { return kSpecs.at(static_cast<std::size_t>(id)); }
+
+namespace {
+const VariantTables& variantTables() {
+  static const VariantTables tables;
+  return tables;
+}
+}  // namespace
 
 const KernelVariant& kernelVariant(KernelId id, DeviceClass device) {
-  static const VariantTables tables;
   const auto i = static_cast<std::size_t>(id);
-  return device == DeviceClass::Cpu ? tables.cpu.at(i) : tables.gpu.at(i);
+  return device == DeviceClass::Cpu ? variantTables().cpu.at(i) : variantTables().gpu.at(i);
 }
+
+const KernelVariant& multiCallVariant(KernelId id) { return variantTables().multi.at(static_cast<std::size_t>(id)); }
 
 Kernel::Kernel(const Context& context, const vk::raii::PipelineCache& cache,
                const KernelVariant& variant, std::uint32_t pointStride, std::uint32_t workgroupSize)
     : variant_(&variant),
       bindings_(kernelSpec(variant.id).bindings),
+      pushBytes_(variant.multiCall ? 0u
+                                   : static_cast<std::uint32_t>(sizeof(iface::CallHeader)) +
+                                         kernelSpec(variant.id).paramsBytes),
       workgroupSize_(workgroupSize),
       perInvocation_(variant.elementsPerInvocation(pointStride)),
-      setLayout_(makeSetLayout(context.device(), bindings_, variant.texelInputs)),
-      layout_(makeLayout(context.device(), setLayout_)),
+      setLayout_(makeSetLayout(context.device(), bindings_, variant.texelInputs, variant.multiCall)),
+      layout_(makeLayout(context.device(), setLayout_, pushBytes_)),
       module_(context.device(),
               vk::ShaderModuleCreateInfo({}, variant.spirv.size_bytes(), variant.spirv.data())),
       pipeline_(nullptr) {

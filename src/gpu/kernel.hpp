@@ -2,8 +2,11 @@
 #pragma once
 
 #include <cstddef>
+#include <array>
 #include <cstdint>
+#include <cstring>
 #include <span>
+#include <type_traits>
 
 #include <vulkan/vulkan_raii.hpp>
 
@@ -12,37 +15,95 @@
 
 namespace vkrot::gpu {
 
-// The std430 layout of interface.h's block; 128 bytes is the minimum maxPushConstantsSize.
-static_assert(sizeof(iface::PushConstants) == 96, "push constants: p0..p4, count, flags, 2 spare");
-static_assert(sizeof(iface::PushConstants) <= 128, "beyond the 128 bytes every device offers");
-static_assert(offsetof(iface::PushConstants, p0) == 0);
-static_assert(offsetof(iface::PushConstants, p1) == 16);
-static_assert(offsetof(iface::PushConstants, p2) == 32);
-static_assert(offsetof(iface::PushConstants, p3) == 48);
-static_assert(offsetof(iface::PushConstants, p4) == 64);
-static_assert(offsetof(iface::PushConstants, count) == 80);
-static_assert(offsetof(iface::PushConstants, flags) == 84);
+// Every kernel: its KernelId, its .comp file, its storage bindings (kBindingOut, then kBindingIn0,
+// ...) and its parameter struct from interface.h (NoParams: the header only). The KernelId enum,
+// the spec table, the SPIR-V table and ParamsOf<> below all follow from this one list.
+#define VKROT_FOR_EACH_KERNEL(X)                                           \
+  X(RotateQuat, rotate_quat, 2, iface::RotateQuatParams)                   \
+  X(RotateQuatEach, rotate_quat_each, 3, NoParams)               /* q */   \
+  X(RotateAxisAngle, rotate_axis_angle, 2, iface::RotateAxisAngleParams)   \
+  X(RotateAxisAngleEach, rotate_axis_angle_each, 3, NoParams)    /* aa */  \
+  X(SlerpEach, slerp_each, 4, NoParams)                   /* q0, q1, t */  \
+  X(SlerpArc, slerp_arc, 2, iface::SlerpArcParams)               /* t */   \
+  X(ComposeEach, compose_each, 3, NoParams)                      /* a, b */ \
+  X(ComposeRight, compose_right, 2, iface::ComposeRightParams)   /* a */   \
+  X(TransformRigid, transform_rigid, 2, iface::TransformRigidParams)       \
+  X(Deskew, deskew, 3, iface::DeskewParams)                      /* tau */
 
-// One per .comp file in shaders/.
 enum class KernelId : std::uint32_t {
-  RotateQuat,           // rotate_quat.comp
-  RotateQuatEach,       // rotate_quat_each.comp
-  RotateAxisAngle,      // rotate_axis_angle.comp
-  RotateAxisAngleEach,  // rotate_axis_angle_each.comp
-  SlerpEach,            // slerp_each.comp
-  SlerpArc,             // slerp_arc.comp
-  ComposeEach,          // compose_each.comp
-  ComposeRight,         // compose_right.comp
-  TransformRigid,       // transform_rigid.comp
-  Deskew,               // deskew.comp
+#define VKROT_KERNEL_ID(id, file, bindings, params) id,
+  VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_ID)
+#undef VKROT_KERNEL_ID
   kCount
 };
 inline constexpr std::size_t kKernelCount = static_cast<std::size_t>(KernelId::kCount);
+
+// A kernel that takes no parameters beyond the header.
+struct NoParams {};
+
+// interface.h's structs as std430 lays them out (vec3 at 16-byte alignment, structs rounded to
+// 16 bytes): the C++ copies must match byte for byte.
+static_assert(sizeof(iface::CallHeader) == 16);
+static_assert(offsetof(iface::CallHeader, end) == 0 && offsetof(iface::CallHeader, flags) == 4 &&
+              offsetof(iface::CallHeader, base) == 8 && offsetof(iface::CallHeader, baseGroup) == 12);
+static_assert(sizeof(iface::RotateQuatParams) == 16);
+static_assert(sizeof(iface::RotateAxisAngleParams) == 32 && offsetof(iface::RotateAxisAngleParams, cosAngle) == 12 &&
+              offsetof(iface::RotateAxisAngleParams, sinAngle) == 16 &&
+              offsetof(iface::RotateAxisAngleParams, oneMinusCos) == 20);
+static_assert(sizeof(iface::SlerpArcParams) == 48 && offsetof(iface::SlerpArcParams, b) == 16 &&
+              offsetof(iface::SlerpArcParams, omega) == 32 && offsetof(iface::SlerpArcParams, sincOmega) == 36);
+static_assert(sizeof(iface::ComposeRightParams) == 16);
+static_assert(sizeof(iface::TransformRigidParams) == 32 && offsetof(iface::TransformRigidParams, t) == 16);
+static_assert(sizeof(iface::DeskewParams) == 80 && offsetof(iface::DeskewParams, t0) == 48 &&
+              offsetof(iface::DeskewParams, dt) == 64);
+
+// The parameter struct of kernel K.
+template <KernelId K>
+struct KernelParams;
+#define VKROT_KERNEL_PARAMS(id, file, bindings, params) \
+  template <>                                           \
+  struct KernelParams<KernelId::id> {                   \
+    using type = params;                                \
+  };
+VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_PARAMS)
+#undef VKROT_KERNEL_PARAMS
+template <KernelId K>
+using ParamsOf = typename KernelParams<K>::type;
+template <KernelId K>
+inline constexpr std::uint32_t kParamsBytes =
+    std::is_same_v<ParamsOf<K>, NoParams> ? 0u : static_cast<std::uint32_t>(sizeof(ParamsOf<K>));
+
+// The largest parameter struct; 128 bytes is the minimum maxPushConstantsSize.
+inline constexpr std::uint32_t kMaxParamsBytes = 80;
+#define VKROT_KERNEL_FITS(id, file, bindings, params)                                         \
+  static_assert(kParamsBytes<KernelId::id> <= kMaxParamsBytes && kParamsBytes<KernelId::id> % 16 == 0, \
+                #file ": parameters beyond the push-constant block, or not whole vec4s");
+VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_FITS)
+#undef VKROT_KERNEL_FITS
+static_assert(sizeof(iface::CallHeader) + kMaxParamsBytes <= 128, "beyond the 128 bytes every device offers");
+
+// One call's push constants: the header and the kernel's parameters as bytes. Filled through
+// setParams<K> and read through params<K>, so each kernel's bytes have its struct's meaning.
+struct PushBlock {
+  iface::CallHeader head{};
+  alignas(16) std::array<std::byte, kMaxParamsBytes> params{};
+};
+template <KernelId K>
+void setParams(PushBlock& push, const ParamsOf<K>& p) {
+  if constexpr (kParamsBytes<K> > 0) std::memcpy(push.params.data(), &p, kParamsBytes<K>);
+}
+template <KernelId K>
+ParamsOf<K> params(const PushBlock& push) {
+  ParamsOf<K> p{};
+  if constexpr (kParamsBytes<K> > 0) std::memcpy(&p, push.params.data(), kParamsBytes<K>);
+  return p;
+}
 
 // Name and number of storage-buffer bindings (kBindingOut, then kBindingIn0, ...).
 struct KernelSpec {
   const char* name;
   std::uint32_t bindings;
+  std::uint32_t paramsBytes;  // kParamsBytes of its struct: pushed after the header
 };
 const KernelSpec& kernelSpec(KernelId id);
 
@@ -51,6 +112,9 @@ std::span<const std::uint32_t> spirv(KernelId id);
 
 // The embedded SPIR-V of a kernel's CPU-device variant (<name>_cpu.comp); empty if it has none.
 std::span<const std::uint32_t> cpuSpirv(KernelId id);
+
+// The embedded SPIR-V of a kernel's multi-call variant (<name>.comp with VKROT_MULTI_CALL).
+std::span<const std::uint32_t> multiSpirv(KernelId id);
 
 // Which family of kernel variants suits a device.
 enum class DeviceClass {
@@ -70,6 +134,8 @@ struct KernelVariant {
   // dispatch's count must be a multiple of it (the remainder goes to the plain kernel).
   std::uint32_t perInvocation[2] = {1, 1};
   std::uint32_t workgroupSize = iface::kDefaultWorkgroupSize;  // unless the engine sets one
+  // Multi-call: headers and parameters from the tables at kBindingCalls / kBindingGroupCalls.
+  bool multiCall = false;
 
   std::uint32_t elementsPerInvocation(std::uint32_t pointStride) const {
     return perInvocation[pointStride == 4 ? 1 : 0];
@@ -80,6 +146,8 @@ struct KernelVariant {
 // device has what it needs, see Runtime), else the plain kernel. Kernels without an entry in
 // kernel.cpp's tuning table simply run their plain form everywhere.
 const KernelVariant& kernelVariant(KernelId id, DeviceClass device);
+// The multi-call variant of kernel `id` (<name>_multi): one element per lane, like the plain one.
+const KernelVariant& multiCallVariant(KernelId id);
 
 // A compute pipeline for one kernel variant with its specialization constants fixed.
 class Kernel {
@@ -89,7 +157,10 @@ class Kernel {
 
   KernelId id() const { return variant_->id; }
   const KernelVariant& variant() const { return *variant_; }
-  std::uint32_t bindings() const { return bindings_; }  // storage buffers
+  std::uint32_t bindings() const { return bindings_; }  // storage buffers (not counting tables)
+  bool multiCall() const { return variant_->multiCall; }
+  // Bytes of push constants it reads: the header and its parameters (0 for multi-call ones).
+  std::uint32_t pushBytes() const { return pushBytes_; }
   std::uint32_t texelInputs() const { return variant_->texelInputs; }
   std::uint32_t workgroupSize() const { return workgroupSize_; }
   std::uint32_t elementsPerInvocation() const { return perInvocation_; }
@@ -100,6 +171,7 @@ class Kernel {
  private:
   const KernelVariant* variant_;
   std::uint32_t bindings_;
+  std::uint32_t pushBytes_;
   std::uint32_t workgroupSize_;
   std::uint32_t perInvocation_;
   vk::raii::DescriptorSetLayout setLayout_;

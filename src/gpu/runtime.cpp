@@ -4,6 +4,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "gpu/runtime_internal.hpp"
 #include "gpu/vk_error.hpp"
 
 namespace vkrot::gpu {
@@ -17,91 +18,16 @@ constexpr std::uint64_t kMaxSegmentBytes = std::uint64_t(1) << 30;
 // hundred KiB.
 constexpr std::uint64_t kImportMinBytes = std::uint64_t(256) << 10;
 // Staged path: bytes of the widest binding per chunk (so that the copies of one chunk overlap
-// the kernel of another), and how many chunks' device buffers are in flight.
+// the kernel of another).
 constexpr std::uint64_t kStagingChunkBytes = std::uint64_t(32) << 20;
-constexpr std::uint32_t kRing = 3;
 // A call smaller than this that does not fill whole blocks of a tuned kernel runs the plain one
 // alone: each dispatch costs lavapipe a hand-off to its compute threads (~20 us here, as much
 // as the whole submit), more than the tuned kernel saves on a few thousand points
 // (bench/vk_probe, "small calls").
 constexpr std::uint64_t kPlainBelow = 2048;
 
-std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
-
-using Stage = vk::PipelineStageFlagBits;
-using Access = vk::AccessFlagBits;
-constexpr vk::PipelineStageFlags kCopyOrKernel = Stage::eTransfer | Stage::eComputeShader;
 
 }  // namespace
-
-// How one call is run.
-struct Runtime::Plan {
-  const KernelVariant* variant = nullptr;
-  const Kernel* main = nullptr;
-  const Kernel* tail = nullptr;  // the plain kernel, for the points a tuned one does not take
-  std::uint32_t bindings = 0;
-  std::uint64_t perInvocation = 1;
-  std::uint64_t blockGranule = 1;  // the main kernel takes multiples of this many elements
-  std::uint64_t count = 0, chunk = 0, chunks = 0;
-  int alias = -1;  // the input binding the output shares (in place), or -1
-  std::array<std::uint32_t, iface::kMaxBindings> elementBytes{};
-};
-
-// Where binding b's host array is on the device's side: an imported buffer that is the caller's
-// memory (the array starts at `offset` in it), or persistent mapped segments.
-struct Runtime::Source {
-  const Buffer* imported = nullptr;
-  vk::DeviceSize offset = 0;
-  const BufferSlot* mapped = nullptr;
-  std::uint64_t segmentElements = 0;
-  std::uint32_t elementBytes = 0;
-
-  BufferRange range(std::uint64_t first, std::uint64_t n) const {
-    if (imported) return {imported->handle(), offset + first * elementBytes, n * elementBytes};
-    const std::uint64_t s = first / segmentElements;
-    return {mapped->segment(s).handle(), (first - s * segmentElements) * elementBytes,
-            n * elementBytes};
-  }
-};
-
-// The resources of one call in progress.
-struct Runtime::Lane {
-  explicit Lane(const Context& context) : descriptors(context), commands(context) {
-    imports.reserve(iface::kMaxBindings);  // Source keeps pointers into it
-  }
-  std::array<BufferSlot, iface::kMaxBindings> slots;       // mapped host-visible arrays
-  std::array<BufferSlot, iface::kMaxBindings> deviceRing;  // staged path: device-local ring
-  std::vector<Buffer> imports;                             // this call's imported arrays
-  Descriptors descriptors;
-  Commands commands;
-  CallInfo info;
-  std::uint64_t heldBytes = 0;  // staging held, as last accounted
-  std::chrono::steady_clock::time_point lastUsed = std::chrono::steady_clock::now();
-
-  std::uint64_t stagingBytes() const {
-    std::uint64_t n = 0;
-    for (const auto& s : slots) n += s.bytes();
-    for (const auto& s : deviceRing) n += s.bytes();
-    return n;
-  }
-  void releaseStaging() {
-    for (auto& s : slots) s.release();
-    for (auto& s : deviceRing) s.release();
-    descriptors.forget();
-  }
-};
-
-// A lane for the length of one call.
-class Runtime::LaneLease {
- public:
-  explicit LaneLease(Runtime& runtime) : runtime_(runtime), lane_(runtime.acquireLane()) {}
-  ~LaneLease() { runtime_.releaseLane(std::move(lane_)); }
-  Lane& operator*() { return *lane_; }
-
- private:
-  Runtime& runtime_;
-  std::unique_ptr<Lane> lane_;
-};
 
 namespace {
 ContextOptions withoutCallback(ContextOptions o) {
@@ -283,6 +209,10 @@ void Runtime::run(const Dispatch& d) {
   for (std::uint32_t b = 0; b < bindings; ++b) {
     perElement += d.arrays[b].elementBytes;
     (b == iface::kBindingOut ? bytesOut_ : bytesIn_) += d.count * d.arrays[b].elementBytes;
+  }
+  if (isSmall(d)) {
+    runSmall(d);
+    return;
   }
   // Pieces within the staging budget (whole multiples of 64 elements: whole blocks of every
   // tuned kernel, 16-byte aligned in every layout; each element is computed on its own, so
@@ -488,7 +418,7 @@ void Runtime::prepareSources(const Dispatch& d, const Plan& plan, Lane& lane,
 void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n,
                             std::span<const BufferRange> ranges, bool keep, Lane& lane) {
   const std::uint64_t body = plan.tail ? n / plan.blockGranule * plan.blockGranule : n;
-  iface::PushConstants push = d.push;
+  PushBlock push = d.push;
   // Each dispatch is bound to exactly the elements it touches, so that the two dispatches of a
   // chunk work on disjoint ranges (no barrier between them, and nothing for the validation layer
   // to flag).
@@ -501,7 +431,7 @@ void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n
     return std::span<const BufferRange>(part.data(), plan.bindings);
   };
   if (body > 0) {
-    push.count = static_cast<std::uint32_t>(body);
+    push.head.end = static_cast<std::uint32_t>(body);
     const std::uint64_t invocations = ceilDiv(body, plan.perInvocation);
     lane.commands.dispatch(*plan.main, lane.descriptors.set(*plan.main, slice(0, body), keep), push,
                            static_cast<std::uint32_t>(ceilDiv(invocations, plan.main->workgroupSize())));
@@ -510,7 +440,7 @@ void Runtime::dispatchChunk(const Plan& plan, const Dispatch& d, std::uint64_t n
   if (body < n) {
     // The last few points, which do not fill a block of the tuned kernel: the plain kernel.
     const auto rest = slice(body, n - body);
-    push.count = static_cast<std::uint32_t>(n - body);
+    push.head.end = static_cast<std::uint32_t>(n - body);
     lane.commands.dispatch(*plan.tail, lane.descriptors.set(*plan.tail, rest, keep), push,
                            static_cast<std::uint32_t>(ceilDiv(n - body, plan.tail->workgroupSize())));
     ++lane.info.dispatches;
@@ -528,67 +458,6 @@ void Runtime::runDirect(const Dispatch& d, const Plan& plan,
     for (std::uint32_t b = 0; b < plan.bindings; ++b) ranges[b] = sources[b].range(first, n);
     dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), keep, lane);
   }
-  submit(lane, plan.count * plan.elementBytes[iface::kBindingOut]);
-}
-
-void Runtime::runStaged(const Dispatch& d, const Plan& plan,
-                        const std::array<Source, iface::kMaxBindings>& sources, Lane& lane) {
-  // A ring of device-local buffers, kRing chunks deep, per binding (in place: the output uses its
-  // input's). Chunk c: copy in -> kernel -> copy out, ordered by events so that chunk c's kernel
-  // runs while chunk c+1 is copied in and chunk c-1 copied out:
-  //   copy-in(c) waits for copy-out(c - kRing) (its ring slot is free again);
-  //   kernel(c) waits for copy-in(c) (event in[c]);
-  //   copy-out(c) waits for kernel(c) (a barrier: later copies may wait for it too, they are
-  //   recorded after kernel(c+1) was).
-  const std::uint64_t ring = std::min<std::uint64_t>(kRing, plan.chunks);
-  bool replaced = false;
-  for (std::uint32_t b = 0; b < plan.bindings; ++b) {
-    if (b == iface::kBindingOut && plan.alias >= 0) continue;
-    // As large as one chunk of this call, not of the largest call (small calls stay small).
-    replaced |= lane.deviceRing[b].reserve(context(), ring,
-                                           std::min(plan.chunk, plan.count) * plan.elementBytes[b],
-                                           MemoryKind::DeviceLocal, maxAllocation_);
-  }
-  if (replaced) lane.descriptors.forget();
-  const std::uint32_t outRing =
-      plan.alias >= 0 ? static_cast<std::uint32_t>(plan.alias) : iface::kBindingOut;
-  auto deviceRange = [&](std::uint32_t b, std::uint64_t c, std::uint64_t n) {
-    const std::uint32_t r = b == iface::kBindingOut ? outRing : b;
-    return BufferRange{lane.deviceRing[r].segment(c % ring).handle(), 0, n * plan.elementBytes[b]};
-  };
-  auto chunkSize = [&](std::uint64_t c) { return std::min(plan.chunk, plan.count - c * plan.chunk); };
-  auto inEvent = [](std::uint64_t c) { return 2 * c; };
-  auto outEvent = [](std::uint64_t c) { return 2 * c + 1; };
-  // Writes by copies and kernels before an event, made visible to what waits for it.
-  const vk::MemoryBarrier toKernel(Access::eTransferWrite | Access::eShaderWrite,
-                                   Access::eShaderRead | Access::eShaderWrite);
-  const vk::MemoryBarrier toCopyIn(Access::eTransferWrite | Access::eShaderWrite, Access::eTransferWrite);
-  const vk::MemoryBarrier toCopyOut(Access::eShaderWrite, Access::eTransferRead);
-
-  auto process = [&](std::uint64_t c) {
-    const std::uint64_t n = chunkSize(c);
-    lane.commands.waitEvent(inEvent(c), kCopyOrKernel, Stage::eComputeShader, toKernel);
-    std::array<BufferRange, iface::kMaxBindings> ranges;
-    for (std::uint32_t b = 0; b < plan.bindings; ++b) ranges[b] = deviceRange(b, c, n);
-    dispatchChunk(plan, d, n, std::span(ranges.data(), plan.bindings), true, lane);
-    lane.commands.barrier(Stage::eComputeShader, Stage::eTransfer, toCopyOut);
-    const BufferRange dst = sources[iface::kBindingOut].range(c * plan.chunk, n);
-    lane.commands.copy(ranges[iface::kBindingOut].buffer, 0, dst.buffer, dst.offset, dst.size);
-    lane.commands.setEvent(outEvent(c), kCopyOrKernel);
-  };
-
-  lane.commands.prepareEvents(2 * plan.chunks);
-  for (std::uint64_t c = 0; c < plan.chunks; ++c) {
-    const std::uint64_t n = chunkSize(c);
-    if (c >= ring) lane.commands.waitEvent(outEvent(c - ring), kCopyOrKernel, Stage::eTransfer, toCopyIn);
-    for (std::uint32_t b = 1; b < plan.bindings; ++b) {
-      const BufferRange src = sources[b].range(c * plan.chunk, n);
-      lane.commands.copy(src.buffer, src.offset, deviceRange(b, c, n).buffer, 0, src.size);
-    }
-    lane.commands.setEvent(inEvent(c), kCopyOrKernel);
-    if (c >= 1) process(c - 1);
-  }
-  process(plan.chunks - 1);
   submit(lane, plan.count * plan.elementBytes[iface::kBindingOut]);
 }
 

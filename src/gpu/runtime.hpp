@@ -16,9 +16,11 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -65,7 +67,7 @@ struct HostArray {
 struct Dispatch {
   KernelId kernel{};
   std::uint32_t pointStride = 4;  // the kSpecPointStride specialization (3 or 4)
-  iface::PushConstants push{};    // count is filled in per chunk
+  PushBlock push{};               // parameters (setParams); the header's end is set per chunk
   std::size_t count = 0;          // elements
   // Index iface::kBindingOut is the output; the rest are inputs, as the kernel's spec says.
   std::array<HostArray, iface::kMaxBindings> arrays{};
@@ -85,10 +87,20 @@ struct CallInfo {
 // Runs kernels on a SharedDevice for one Engine. Thread-safe: each call takes a lane (command
 // buffer, fence, events, descriptor sets, staging buffers) from a pool of up to kMaxLanes, so
 // any number of threads may call run() at once; their submissions are batched by the device.
+//
+// Small calls (fewer than kSmallCall elements) are batched further: the calls that wait while
+// one batch runs are packed into one command buffer, with one dispatch per kernel and layout
+// that runs all of them (the <kernel>_multi variants read each call's header and parameters from
+// a table), and one submit. Every small call takes that path, alone or not, so a call's bits
+// never depend on what ran beside it.
 class Runtime {
  public:
   // Most lanes (concurrent calls being recorded or in flight); more callers wait for one.
   static constexpr std::size_t kMaxLanes = 32;
+  // Calls with fewer elements than this are batched as small calls.
+  static constexpr std::size_t kSmallCall = 2048;
+  // Most calls in one batch of small calls.
+  static constexpr std::size_t kMaxBatchCalls = 256;
 
   explicit Runtime(RuntimeOptions options);
   ~Runtime();
@@ -118,6 +130,9 @@ class Runtime {
   struct Source;
   struct Lane;
   class LaneLease;
+  struct SmallCall;
+  struct BatchGroup;
+  struct BatchLayout;
 
   const KernelVariant& variant(KernelId id) const;
   const Kernel& kernel(const KernelVariant& variant, std::uint32_t stride);
@@ -132,6 +147,18 @@ class Runtime {
   void runDirect(const Dispatch& d, const Plan& plan, const std::array<Source, iface::kMaxBindings>& sources, Lane& lane);
   void runStaged(const Dispatch& d, const Plan& plan, const std::array<Source, iface::kMaxBindings>& sources, Lane& lane);
   void submit(Lane& lane, std::uint64_t bytes);
+  // Small calls (small_calls.cpp).
+  bool isSmall(const Dispatch& d) const;
+  std::uint64_t stagingPerByte() const;     // 2 on the staged path (host and device copies)
+  std::uint64_t minBatchSlotBytes() const;  // the least a batch's buffer is made
+  std::uint64_t batchBudget() const;        // staging for a batch's arrays
+  void runSmall(const Dispatch& d);
+  std::vector<SmallCall*> takeBatch();
+  void runBatch(std::span<SmallCall* const> batch, Lane& lane);
+  BatchLayout layoutBatch(std::span<SmallCall* const> batch);
+  void reserveBatch(const BatchLayout& layout, Lane& lane);
+  void packBatch(const BatchLayout& layout, Lane& lane);
+  void recordBatch(std::span<const BatchGroup> groups, Lane& lane);
   std::unique_ptr<Lane> acquireLane();
   void releaseLane(std::unique_ptr<Lane> lane);
   void accountStaging(Lane& lane);
@@ -153,6 +180,11 @@ class Runtime {
   std::condition_variable laneFreed_;
   std::vector<std::unique_ptr<Lane>> freeLanes_;  // most recently used last
   std::size_t lanes_ = 0;                         // made, free or in use
+
+  std::mutex smallMutex_;                 // the queue of small calls and its leader
+  std::condition_variable smallChanged_;  // (batch delay) a call arrived
+  std::deque<SmallCall*> smallQueue_;     // not yet taken into a batch
+  bool smallLeader_ = false;              // a caller leads: runs a batch or is about to
 
   mutable std::mutex callsMutex_;
   mutable std::map<std::thread::id, CallInfo> calls_;  // the last call of each thread

@@ -1,10 +1,23 @@
-// The only translation unit that includes the generated SPIR-V headers.
+// The only translation unit that includes the generated SPIR-V headers: each kernel of
+// VKROT_FOR_EACH_KERNEL has <file>.spv.h and <file>_multi.spv.h (k<Id>Spirv, k<Id>MultiSpirv).
+#include "gpu/kernel.hpp"
+
 #include <array>
+
+#include "compose_each_multi.spv.h"
+#include "compose_right_multi.spv.h"
+#include "deskew_multi.spv.h"
+#include "rotate_axis_angle_multi.spv.h"
+#include "rotate_axis_angle_each_multi.spv.h"
+#include "rotate_quat_multi.spv.h"
+#include "rotate_quat_each_multi.spv.h"
+#include "slerp_arc_multi.spv.h"
+#include "slerp_each_multi.spv.h"
+#include "transform_rigid_multi.spv.h"
 
 #include "compose_each.spv.h"
 #include "compose_right.spv.h"
 #include "deskew.spv.h"
-#include "gpu/kernel.hpp"
 #include "rotate_axis_angle.spv.h"
 #include "rotate_axis_angle_cpu.spv.h"
 #include "rotate_axis_angle_each.spv.h"
@@ -19,34 +32,22 @@
 
 namespace vkrot::gpu {
 
-namespace {
-struct Module {
-  KernelId id;
-  std::span<const std::uint32_t> spirv;
-};
-}  // namespace
-
 std::span<const std::uint32_t> spirv(KernelId id) {
-  // Entry i must be kernel i (checked below at compile time).
-  static constexpr std::array<Module, kKernelCount> kModules{{
-      {KernelId::RotateQuat, kRotateQuatSpirv},
-      {KernelId::RotateQuatEach, kRotateQuatEachSpirv},
-      {KernelId::RotateAxisAngle, kRotateAxisAngleSpirv},
-      {KernelId::RotateAxisAngleEach, kRotateAxisAngleEachSpirv},
-      {KernelId::SlerpEach, kSlerpEachSpirv},
-      {KernelId::SlerpArc, kSlerpArcSpirv},
-      {KernelId::ComposeEach, kComposeEachSpirv},
-      {KernelId::ComposeRight, kComposeRightSpirv},
-      {KernelId::TransformRigid, kTransformRigidSpirv},
-      {KernelId::Deskew, kDeskewSpirv},
+  static constexpr std::array<std::span<const std::uint32_t>, kKernelCount> kModules{{
+#define VKROT_KERNEL_SPIRV(id, file, bindings, params) k##id##Spirv,
+      VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_SPIRV)
+#undef VKROT_KERNEL_SPIRV
   }};
-  static_assert([] {
-    for (std::size_t i = 0; i < kKernelCount; ++i) {
-      if (static_cast<std::size_t>(kModules[i].id) != i) return false;
-    }
-    return true;
-  }(), "kModules: one entry per KernelId, in enum order");
-  return kModules.at(static_cast<std::size_t>(id)).spirv;
+  return kModules.at(static_cast<std::size_t>(id));
+}
+
+std::span<const std::uint32_t> multiSpirv(KernelId id) {
+  static constexpr std::array<std::span<const std::uint32_t>, kKernelCount> kModules{{
+#define VKROT_KERNEL_SPIRV(id, file, bindings, params) k##id##MultiSpirv,
+      VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_SPIRV)
+#undef VKROT_KERNEL_SPIRV
+  }};
+  return kModules.at(static_cast<std::size_t>(id));
 }
 
 std::span<const std::uint32_t> cpuSpirv(KernelId id) {

@@ -94,8 +94,9 @@ struct EngineOptions {
   // validation setting and pipeline-cache directory (instance, device, queue, pipelines: made
   // once, ~85 ms saved per Engine). false: a device of this Engine's own.
   bool shareDevice = true;
-  // How long a call about to be submitted waits for other calls to join its submission (0: no
-  // added latency; calls that arrive while the device is busy are batched anyway).
+  // How long a call about to be submitted (or a batch of small calls about to be packed)
+  // waits for other calls to join it (0: no added latency; calls that arrive while the device
+  // is busy are batched anyway).
   std::chrono::microseconds maxBatchDelay{0};
   // Most bytes of host-visible and device-local staging this Engine keeps (default 256 MiB).
   // Staging grows with the calls up to this, never past a device limit; a call that needs more
@@ -202,7 +203,10 @@ class ConstPointSpan {
 // same time (construction, move and destruction excepted), with results bit-identical to the
 // same calls made one after another. Each call takes its own command buffer, fence, descriptor
 // sets and staging from pools; submissions to the shared queue are serialised, and calls that
-// arrive while the device is busy go out together in one vkQueueSubmit. On CpuFast concurrent
+// arrive while the device is busy go out together in one vkQueueSubmit. Small Vulkan calls
+// (under 2048 elements) are batched further: the calls waiting while a batch runs are packed
+// into one command buffer and one dispatch per kernel and layout; every small call takes that
+// path, alone or not, so batching never changes a bit. On CpuFast concurrent
 // large calls share the pool's workers without putting more threads to work than there are
 // workers plus callers. Calls on overlapping output arrays from different threads at once are
 // the caller's race, as with any function writing memory.
