@@ -39,6 +39,10 @@ add_executable(paths_test paths_test.cpp)
 target_link_libraries(paths_test PRIVATE vkrot_gpu_test_support vkrot_gpu vkrot_warnings GTest::gtest GTest::gmock)
 gtest_discover_tests(paths_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 ENVIRONMENT "${vkrot_syncval}")
 
+# The host-shader contract in the sources: each kernel's parameter struct on both sides.
+vkrot_add_test(interface_test LIBS vkrot_gpu GTest::gtest_main SOURCES interface_test.cpp)
+target_compile_definitions(interface_test PRIVATE VKROT_SHADERS_DIR="${PROJECT_SOURCE_DIR}/shaders")
+
 # Small calls batched into one dispatch per kernel (multi-call kernels): each call's bits alone,
 # within the device limits and the staging budget; also on the staged (discrete-GPU) path.
 vkrot_add_test(small_calls_test LIBS vkrot_gpu_test_support SOURCES small_calls_test.cpp)

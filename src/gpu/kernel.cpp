@@ -7,8 +7,18 @@
 namespace vkrot::gpu {
 namespace {
 
+// "iface::RotateQuatParams" -> "RotateQuatParams".
+constexpr const char* unqualified(const char* name) {
+  const char* last = name;
+  for (const char* p = name; *p; ++p) {
+    if (*p == ':') last = p + 1;
+  }
+  return last;
+}
+
 constexpr std::array<KernelSpec, kKernelCount> kSpecs{{
-#define VKROT_KERNEL_SPEC(id, file, bindings, params) {#file, bindings, kParamsBytes<KernelId::id>},
+#define VKROT_KERNEL_SPEC(id, file, bindings, params) \
+  {#file, bindings, kParamsBytes<KernelId::id>, unqualified(#params)},
     VKROT_FOR_EACH_KERNEL(VKROT_KERNEL_SPEC)
 #undef VKROT_KERNEL_SPEC
 }};

@@ -104,6 +104,7 @@ struct KernelSpec {
   const char* name;
   std::uint32_t bindings;
   std::uint32_t paramsBytes;  // kParamsBytes of its struct: pushed after the header
+  const char* paramsName;     // its struct's name in interface.h ("RotateQuatParams"; "NoParams")
 };
 const KernelSpec& kernelSpec(KernelId id);
 
