@@ -43,7 +43,8 @@ if [[ "$mode" == all ]]; then
 fi
 if [[ "$mode" == all || "$mode" == --tsan ]]; then
   # The concurrency tests only (tests/concurrency_test.cpp: threads and async calls on one
-  # Engine per backend, batching, shared devices), with ThreadSanitizer; any report fails the
+  # Engine per backend, batching, shared devices; tests/small_calls_test.cpp: batches of small
+  # calls), with ThreadSanitizer; any report fails the
   # run. 200 calls per thread in the stress test instead of 2000 (TSan is ~10x slower); the
   # driver (lavapipe, the loader, the validation layer) is not instrumented, and
   # scripts/tsan.supp lists the suppressions it needs, each with its reason.
@@ -51,10 +52,12 @@ if [[ "$mode" == all || "$mode" == --tsan ]]; then
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON \
     -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
     -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF >/dev/null
-  cmake --build build-tsan --target concurrency_test cache_writer
-  TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp" \
-    VKROT_STRESS_CALLS=200 VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT \
+  cmake --build build-tsan --target concurrency_test cache_writer small_calls_test
+  export TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp"
+  VKROT_STRESS_CALLS=200 VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT \
     build-tsan/tests/concurrency_test
+  VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT build-tsan/tests/small_calls_test
+  unset TSAN_OPTIONS
 fi
 if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   echo "== the suite under ASan + UBSan"
