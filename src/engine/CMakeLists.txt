@@ -7,6 +7,7 @@ add_library(vkrot STATIC
   engine.cpp
   environment.cpp
   future.cpp
+  record.cpp
   uniforms.cpp)
 target_include_directories(vkrot PUBLIC "${PROJECT_SOURCE_DIR}/src/include" PRIVATE "${PROJECT_SOURCE_DIR}/src")
 target_link_libraries(vkrot PUBLIC vkrot_reference glm::glm PRIVATE vkrot_gpu vkrot_cpufast vkrot_warnings)

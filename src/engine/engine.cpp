@@ -16,6 +16,8 @@
 #include "gpu/context.hpp"
 #include "gpu/runtime.hpp"
 #include "gpu/shared_device.hpp"
+#include "engine/op_builders.hpp"
+#include "vkrot/external.hpp"
 
 namespace vkrot {
 namespace {
@@ -127,8 +129,10 @@ BackendChoice choose(const EngineOptions& options, std::unique_ptr<gpu::Enumerat
 }
 
 std::unique_ptr<gpu::Runtime> makeRuntime(const EngineOptions& options,
-                                          std::unique_ptr<gpu::Enumeration> enumeration) {
+                                          std::unique_ptr<gpu::Enumeration> enumeration,
+                                          const ExternalDevice* external = nullptr) {
   gpu::RuntimeOptions runtime;
+  if (external) runtime.context.external = *external;
   runtime.context.device = engine::effectiveSelector(options.device);
   runtime.context.validation = options.validation;
   runtime.context.onValidationMessage = options.onValidationMessage;
@@ -403,6 +407,20 @@ Engine::Engine(const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
   if (impl_->backend == Backend::Cpu) impl_->exec = engine::makeCpuBackend();
 }
 
+Engine::Engine(const ExternalDevice& device, const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
+  constexpr const char* kCall = "Engine(ExternalDevice): ";
+  if (options.backend != Backend::Auto && options.backend != Backend::Vulkan) {
+    reject(std::string(kCall) + "the backend is the caller's Vulkan device; EngineOptions::backend is " +
+           toString(options.backend) + " (use Auto or Vulkan)");
+  }
+  if (!options.device.empty()) reject(std::string(kCall) + "EngineOptions::device does not apply: the device is the caller's");
+  if (options.validation) {
+    reject(std::string(kCall) + "EngineOptions::validation does not apply: enable the validation layer on your own instance");
+  }
+  impl_->backend = Backend::Vulkan;
+  impl_->exec = engine::makeVulkanBackend(makeRuntime(options, nullptr, &device));
+}
+
 Engine::~Engine() = default;
 
 gpu::Runtime* EngineAccess::runtime(Engine& engine) { return engine.impl_->exec->runtime(); }
@@ -481,5 +499,39 @@ VKROT_OP(transformInterpolated, transformInterpolatedAsync,
          deskewOp(start, end, tau, in, out, rotateOnly))
 
 #undef VKROT_OP
+
+// ---- the same Dispatches for Recorder (src/engine/record.cpp), which passes the ranges of the
+// caller's buffers as addresses of a synthetic space (see there).
+namespace engine::builders {
+Dispatch rotate(const glm::quat& q, ConstPointSpan in, PointSpan out) { return rotateOp(q, in, out); }
+Dispatch rotateEach(std::span<const glm::quat> q, ConstPointSpan in, PointSpan out) {
+  return rotateEachOp(q, in, out);
+}
+Dispatch rotateAxisAngle(const glm::dvec3& axis, double angle, ConstPointSpan in, PointSpan out) {
+  return rodriguesOp(axis, angle, in, out);
+}
+Dispatch rotateAxisAngleEach(std::span<const glm::vec4> axisAngle, ConstPointSpan in, PointSpan out) {
+  return rodriguesEachOp(axisAngle, in, out);
+}
+Dispatch transform(const Pose& pose, ConstPointSpan in, PointSpan out) { return transformOp(pose, in, out); }
+Dispatch transformInterpolated(const Pose& start, const Pose& end, std::span<const float> tau, ConstPointSpan in,
+                               PointSpan out, bool rotateOnly) {
+  return deskewOp(start, end, tau, in, out, rotateOnly);
+}
+Dispatch slerp(std::span<const glm::quat> q0, std::span<const glm::quat> q1, std::span<const float> t,
+               std::span<glm::quat> out, SlerpPath path) {
+  return slerpEachOp(q0, q1, t, out, path);
+}
+Dispatch slerpArc(const glm::quat& q0, const glm::quat& q1, std::span<const float> t, std::span<glm::quat> out,
+                  SlerpPath path) {
+  return slerpArcOp(q0, q1, t, out, path);
+}
+Dispatch compose(std::span<const glm::quat> a, std::span<const glm::quat> b, std::span<glm::quat> out) {
+  return composeEachOp(a, b, out);
+}
+Dispatch composeRight(std::span<const glm::quat> a, const glm::quat& b, std::span<glm::quat> out) {
+  return composeRightOp(a, b, out);
+}
+}  // namespace engine::builders
 
 }  // namespace vkrot

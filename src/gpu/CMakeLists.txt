@@ -5,6 +5,7 @@ add_library(vkrot_gpu STATIC
   buffer.cpp
   commands.cpp
   context.cpp
+  external_context.cpp
   descriptors.cpp
   kernel.cpp
   pipeline_cache.cpp

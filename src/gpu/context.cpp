@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "gpu/external_context.hpp"
 #include "gpu/vk_error.hpp"
 #include "vkrot/error.hpp"
 
@@ -68,7 +69,9 @@ std::optional<std::uint32_t> computeQueueFamily(const vk::raii::PhysicalDevice& 
   return std::nullopt;
 }
 
-DeviceInfo describe(const vk::raii::PhysicalDevice& pd, std::uint32_t index) {
+}  // namespace
+
+DeviceInfo describeDevice(const vk::raii::PhysicalDevice& pd, std::uint32_t index) {
   auto chain = pd.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties,
                                  vk::PhysicalDeviceSubgroupProperties>();
   const auto& props = chain.get<vk::PhysicalDeviceProperties2>().properties;
@@ -100,6 +103,8 @@ DeviceInfo describe(const vk::raii::PhysicalDevice& pd, std::uint32_t index) {
   info.usable = info.rejected.empty();
   return info;
 }
+
+namespace {
 
 vk::raii::Instance createInstance(const vk::raii::Context& context, bool validation,
                                   const vk::DebugUtilsMessengerCreateInfoEXT* messengerInfo) {
@@ -281,7 +286,7 @@ Enumeration::Enumeration(const ContextOptions& options) : state_(std::make_uniqu
     if (s.validation) s.messenger = vk::raii::DebugUtilsMessengerEXT(s.instance, messengerInfo);
     s.physical = vk::raii::PhysicalDevices(s.instance);
     for (std::uint32_t i = 0; i < s.physical.size(); ++i) {
-      s.devices.push_back(describe(s.physical[i], i));
+      s.devices.push_back(describeDevice(s.physical[i], i));
       s.types.push_back(s.physical[i].getProperties().deviceType);
     }
   });
@@ -306,10 +311,15 @@ std::vector<DeviceInfo> listDevices(const std::string& selector) {
 }
 
 Context::Context(const ContextOptions& options)
-    : Context(options, std::make_unique<Enumeration>(options)) {}
+    : Context(options, options.external ? nullptr : std::make_unique<Enumeration>(options)) {}
 
 Context::Context(const ContextOptions& options, std::unique_ptr<Enumeration> enumeration)
     : instance_(std::move(enumeration)) {
+  if (options.external) {
+    instance_.reset();
+    adopt(*options.external);
+    return;
+  }
   if (instance_->validation() != options.validation) instance_ = std::make_unique<Enumeration>(options);
   translateVulkanErrors("creating the Vulkan device", [&] { open(options); });
 }
@@ -348,7 +358,6 @@ void Context::open(const ContextOptions& options) {
   queue_ = device_.getQueue(queueFamily_, 0);
 }
 
-Context::~Context() = default;
 
 }  // namespace vkrot::gpu
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include <vulkan/vulkan_raii.hpp>
 
 #include "vkrot/device.hpp"
+#include "vkrot/external.hpp"
 
 namespace vkrot::gpu {
 
@@ -22,6 +24,9 @@ struct ContextOptions {
   bool validation = false;
   // Receives validation messages of warning and error severity (and info when set).
   std::function<void(const ValidationMessage&)> onValidationMessage;
+  // The caller's device (Engine(ExternalDevice)): borrowed, not made; `device` and `validation`
+  // do not apply (the instance and its layers are the caller's). See gpu/external_context.hpp.
+  std::optional<ExternalDevice> external;
 };
 
 // The usage of every buffer vkrot makes: bound as storage buffers and (CPU-device kernels) as
@@ -60,8 +65,18 @@ std::vector<DeviceInfo> listDevices(const std::string& selector);
 
 bool validationLayerAvailable();
 
+// What vkrot reports about a physical device, and why it cannot use it (`rejected`).
+DeviceInfo describeDevice(const vk::raii::PhysicalDevice& physicalDevice, std::uint32_t index);
+
+struct BorrowedInstance;
+
 // Owns the instance, the optional debug messenger, the chosen device and its compute queue.
 // Members are declared in creation order, so they are destroyed in reverse.
+//
+// On a device of the caller's (ContextOptions::external) it owns none of these: the vk::raii
+// wrappers hold the caller's handles (so that vkrot's code is the same on both), and the
+// destructor release()s them instead of destroying them (external_context.cpp). Every handle
+// vkrot creates on that device is still owned by a vk::raii object of its own.
 class Context {
  public:
   // Throws Error(Kind::NoDevice) naming the problem: no loader, no driver, no device, a selector
@@ -79,7 +94,10 @@ class Context {
   std::uint32_t queueFamily() const { return queueFamily_; }
   const DeviceInfo& info() const { return info_; }
   // Every device of this context's instance, `chosen` marked per `selector`.
-  std::vector<DeviceInfo> devices(const std::string& selector) const { return instance_->devices(selector); }
+  // (On a borrowed device: this device only.)
+  std::vector<DeviceInfo> devices(const std::string& selector) const {
+    return instance_ ? instance_->devices(selector) : std::vector<DeviceInfo>{info_};
+  }
   const vk::PhysicalDeviceLimits& limits() const { return limits_; }
   // vendorID, deviceID, driverVersion, pipelineCacheUUID, deviceType, ...
   const vk::PhysicalDeviceProperties& properties() const { return properties_; }
@@ -89,11 +107,17 @@ class Context {
   // VK_EXT_external_memory_host is enabled: host pointers aligned to this many bytes can be
   // imported as device memory. 0 when the device cannot.
   vk::DeviceSize hostImportAlignment() const { return hostImportAlignment_; }
+  // The device is the caller's (ContextOptions::external): no handle of it is destroyed here.
+  bool borrowed() const { return borrowed_ != nullptr; }
+  // The caller's lock around queue submissions (ExternalDevice::queueMutex), or nullptr.
+  std::mutex* callerQueueMutex() const { return callerQueueMutex_; }
 
  private:
   void open(const ContextOptions& options);
+  void adopt(const ExternalDevice& external);  // external_context.cpp
 
   std::unique_ptr<Enumeration> instance_;  // loader, instance, messenger, physical devices
+  std::unique_ptr<BorrowedInstance> borrowed_;  // or: the caller's loader and instance
   vk::raii::PhysicalDevice physicalDevice_{nullptr};
   std::uint32_t queueFamily_ = 0;
   vk::raii::Device device_{nullptr};
@@ -104,6 +128,7 @@ class Context {
   bool validation_ = false;
   bool shaderInt64_ = false;
   vk::DeviceSize hostImportAlignment_ = 0;
+  std::mutex* callerQueueMutex_ = nullptr;
 };
 
 }  // namespace vkrot::gpu

@@ -13,6 +13,7 @@ using Key = std::tuple<std::string, bool, std::string>;  // selector, validation
 struct Registry {
   std::mutex mutex;
   std::map<Key, std::weak_ptr<SharedDevice>> devices;
+  std::map<VkDevice, std::weak_ptr<SharedDevice>> external;  // callers' devices, by handle
 };
 
 Registry& registry() {
@@ -27,9 +28,18 @@ std::shared_ptr<SharedDevice> SharedDevice::acquire(const ContextOptions& option
                                                     std::unique_ptr<Enumeration> enumeration) {
   if (!share) return std::make_shared<SharedDevice>(options, cacheDir, std::move(enumeration));
   auto& r = registry();
-  const Key key{options.device, options.validation, cacheDir};
   // Made under the lock: two Engines created at once get one device.
   std::lock_guard lock(r.mutex);
+  if (options.external) {
+    // Every Engine on one device of the caller's shares its pipelines (the first one's cache
+    // directory is used).
+    auto& slot = r.external[options.external->device];
+    if (auto device = slot.lock(); device && !device->lost()) return device;
+    auto device = std::make_shared<SharedDevice>(options, cacheDir, nullptr);
+    slot = device;
+    return device;
+  }
+  const Key key{options.device, options.validation, cacheDir};
   if (auto it = r.devices.find(key); it != r.devices.end()) {
     if (auto device = it->second.lock(); device && !device->lost()) return device;
   }
@@ -62,7 +72,8 @@ std::unique_ptr<Enumeration> withCallback(std::unique_ptr<Enumeration> e,
 SharedDevice::SharedDevice(const ContextOptions& options, const std::string& cacheDir,
                            std::unique_ptr<Enumeration> enumeration)
     : context_(withCallback(options, [this](const ValidationMessage& m) { deliver(m); }),
-               enumeration ? withCallback(std::move(enumeration), [this](const ValidationMessage& m) { deliver(m); })
+               options.external ? nullptr  // the caller's instance (gpu/external_context.hpp)
+               : enumeration ? withCallback(std::move(enumeration), [this](const ValidationMessage& m) { deliver(m); })
                            : std::make_unique<Enumeration>(withCallback(options, [this](const ValidationMessage& m) { deliver(m); }))),
       cache_(context_, cacheDir) {}
 
@@ -143,6 +154,10 @@ void SharedDevice::markLost() {
     auto device = it->second.lock();
     it = !device || device.get() == this ? r.devices.erase(it) : std::next(it);
   }
+  for (auto it = r.external.begin(); it != r.external.end();) {
+    auto device = it->second.lock();
+    it = !device || device.get() == this ? r.external.erase(it) : std::next(it);
+  }
 }
 
 vk::Result SharedDevice::submitAndWait(SubmitTicket& ticket, const vk::raii::Fence& fence,
@@ -187,6 +202,9 @@ vk::Result SharedDevice::submitAndWait(SubmitTicket& ticket, const vk::raii::Fen
       const auto& device = context_.device();
       device.resetFences(*fence);
       {
+        // The caller's lock first (a device of the caller's that it submits to as well).
+        std::unique_lock<std::mutex> callerQueue;
+        if (std::mutex* m = context_.callerQueueMutex()) callerQueue = std::unique_lock(*m);
         std::lock_guard queue(queueMutex_);
         context_.queue().submit(vk::SubmitInfo({}, {}, buffers), *fence);
       }

@@ -53,7 +53,8 @@ class SharedDevice {
   static constexpr std::uint64_t kBatchBytes = std::uint64_t(256) << 20;
 
   // The device for `options` and pipeline-cache directory `cacheDir`: the live one made with the
-  // same selector, validation setting and cache directory, else a new one (on `enumeration`
+  // same selector, validation setting and cache directory (for a device of the caller's,
+  // ContextOptions::external: the live one on the same VkDevice), else a new one (on `enumeration`
   // when given, else on a new instance). `share` false: always a new, private one. A device
   // that was lost is never handed out again. Throws Error(Kind::NoDevice) as Context does.
   static std::shared_ptr<SharedDevice> acquire(const ContextOptions& options,

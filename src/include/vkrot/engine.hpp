@@ -40,6 +40,8 @@
 
 namespace vkrot {
 
+struct ExternalDevice;  // vkrot/external.hpp
+
 using ref::SlerpPath;
 
 enum class Backend {
@@ -218,6 +220,17 @@ class Engine {
   // if it picked a hardware GPU by itself and that device then cannot be set up, it uses
   // CpuFast and describe() gives the error.
   explicit Engine(const EngineOptions& options = {});
+
+  // --- Embedding (vkrot/external.hpp, vkrot/record.hpp): a Vulkan Engine on the caller's own
+  // device. It creates no instance or device and destroys none of the caller's handles; its
+  // pipelines, pipeline cache and pools are made on that device (and are vkrot's). Host-array
+  // calls work as usual and submit to device.queueFamily/queueIndex (see
+  // ExternalDevice::queueMutex); vkrot::Recorder records kernels into the caller's command
+  // buffers over the caller's VkBuffers. Engines on one VkDevice share their pipelines.
+  // options.backend must be Auto or Vulkan; options.device and options.validation do not apply
+  // (the caller's instance has the layers it was made with): Error(Kind::InvalidArgument) when
+  // set. Errors of a device that cannot be used: see ExternalDevice.
+  explicit Engine(const ExternalDevice& device, const EngineOptions& options = {});
   ~Engine();
   Engine(Engine&&) noexcept;
   Engine& operator=(Engine&&) noexcept;
