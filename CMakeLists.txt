@@ -18,6 +18,7 @@ option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(VKROT_BUILD_TESTS "Build the test suite" ON)
 option(VKROT_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only; see scripts/fuzz.sh)" OFF)
 option(VKROT_BUILD_BENCH "Build the benchmark (vkrot_bench; see BENCHMARKS.md)" ON)
+option(VKROT_BUILD_EXAMPLES "Build examples/ (run by ctest when the tests are built)" ON)
 option(VKROT_BUILD_PROBE "Build bench/vk_probe, the Vulkan kernel probe (not run by ctest)" ON)
 
 add_library(vkrot_warnings INTERFACE)
@@ -60,6 +61,11 @@ endif()
 if(VKROT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# After the tests, so that the examples are registered with ctest.
+if(VKROT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 # After the tests, so that the benchmark's smoke test is registered with ctest.
