@@ -116,3 +116,11 @@ vkrot_add_test(cli_hardening_test LIBS GTest::gtest_main SOURCES cli_hardening_t
 target_compile_definitions(cli_hardening_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 target_link_libraries(cli_hardening_test PRIVATE vkrot_io)
 add_dependencies(cli_hardening_test vkrot_cli)
+
+# Embedding (issue 8): an Engine on the test's own device and instance (validation layer and
+# synchronization validation on, its own messenger: 0 messages after the device is destroyed),
+# vkrot::Recorder into the test's command buffers: every operation against the host-array call,
+# a chain with the documented barriers, chunking, and the rejected calls and devices.
+add_executable(embed_test embed_test.cpp)
+target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
+gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")

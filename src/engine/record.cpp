@@ -196,74 +196,81 @@ std::size_t Recorder::dispatches() const { return impl_->dispatches; }
 
 namespace builders = engine::builders;
 
+// Each builds its arrays in the order of the op's fields (so the first bad field is reported).
 void Recorder::record(VkCommandBuffer commands, const op::Rotate& o) {
   impl_->record(commands, "rotate", [&](Ranges& r) {
-    return builders::rotate(o.q, r.inPoints(o.in, o.count, o.layout, "in"), r.outPoints(o.out, o.count, o.layout, "out"));
+    const auto in = r.inPoints(o.in, o.count, o.layout, "in");
+    return builders::rotate(o.q, in, r.outPoints(o.out, o.count, o.layout, "out"));
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::RotateEach& o) {
   impl_->record(commands, "rotate", [&](Ranges& r) {
-    return builders::rotateEach(r.array<const glm::quat>(o.q, o.count, "q"), r.inPoints(o.in, o.count, o.layout, "in"),
-                                r.outPoints(o.out, o.count, o.layout, "out"));
+    const auto q = r.array<const glm::quat>(o.q, o.count, "q");
+    const auto in = r.inPoints(o.in, o.count, o.layout, "in");
+    return builders::rotateEach(q, in, r.outPoints(o.out, o.count, o.layout, "out"));
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::RotateAxisAngle& o) {
   impl_->record(commands, "rotateAxisAngle", [&](Ranges& r) {
-    return builders::rotateAxisAngle(o.axis, o.angle, r.inPoints(o.in, o.count, o.layout, "in"),
-                                     r.outPoints(o.out, o.count, o.layout, "out"));
+    const auto in = r.inPoints(o.in, o.count, o.layout, "in");
+    return builders::rotateAxisAngle(o.axis, o.angle, in, r.outPoints(o.out, o.count, o.layout, "out"));
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::RotateAxisAngleEach& o) {
   impl_->record(commands, "rotateAxisAngle", [&](Ranges& r) {
-    return builders::rotateAxisAngleEach(r.array<const glm::vec4>(o.axisAngle, o.count, "axisAngle"),
-                                         r.inPoints(o.in, o.count, o.layout, "in"),
-                                         r.outPoints(o.out, o.count, o.layout, "out"));
+    const auto axisAngle = r.array<const glm::vec4>(o.axisAngle, o.count, "axisAngle");
+    const auto in = r.inPoints(o.in, o.count, o.layout, "in");
+    return builders::rotateAxisAngleEach(axisAngle, in, r.outPoints(o.out, o.count, o.layout, "out"));
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::Transform& o) {
   impl_->record(commands, "transform", [&](Ranges& r) {
-    return builders::transform(o.pose, r.inPoints(o.in, o.count, o.layout, "in"),
-                               r.outPoints(o.out, o.count, o.layout, "out"));
+    const auto in = r.inPoints(o.in, o.count, o.layout, "in");
+    return builders::transform(o.pose, in, r.outPoints(o.out, o.count, o.layout, "out"));
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::TransformInterpolated& o) {
   impl_->record(commands, "transformInterpolated", [&](Ranges& r) {
-    return builders::transformInterpolated(o.start, o.end, r.array<const float>(o.tau, o.count, "tau"),
-                                           r.inPoints(o.in, o.count, o.layout, "in"),
-                                           r.outPoints(o.out, o.count, o.layout, "out"), o.rotateOnly);
+    const auto tau = r.array<const float>(o.tau, o.count, "tau");
+    const auto in = r.inPoints(o.in, o.count, o.layout, "in");
+    return builders::transformInterpolated(o.start, o.end, tau, in, r.outPoints(o.out, o.count, o.layout, "out"),
+                                           o.rotateOnly);
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::Slerp& o) {
   impl_->record(commands, "slerp", [&](Ranges& r) {
-    return builders::slerp(r.array<const glm::quat>(o.q0, o.count, "q0"), r.array<const glm::quat>(o.q1, o.count, "q1"),
-                           r.array<const float>(o.t, o.count, "t"), r.array<glm::quat>(o.out, o.count, "out"), o.path);
+    const auto q0 = r.array<const glm::quat>(o.q0, o.count, "q0");
+    const auto q1 = r.array<const glm::quat>(o.q1, o.count, "q1");
+    const auto t = r.array<const float>(o.t, o.count, "t");
+    return builders::slerp(q0, q1, t, r.array<glm::quat>(o.out, o.count, "out"), o.path);
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::SlerpArc& o) {
   impl_->record(commands, "slerp", [&](Ranges& r) {
-    return builders::slerpArc(o.q0, o.q1, r.array<const float>(o.t, o.count, "t"),
-                              r.array<glm::quat>(o.out, o.count, "out"), o.path);
+    const auto t = r.array<const float>(o.t, o.count, "t");
+    return builders::slerpArc(o.q0, o.q1, t, r.array<glm::quat>(o.out, o.count, "out"), o.path);
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::Compose& o) {
   impl_->record(commands, "compose", [&](Ranges& r) {
-    return builders::compose(r.array<const glm::quat>(o.a, o.count, "a"), r.array<const glm::quat>(o.b, o.count, "b"),
-                             r.array<glm::quat>(o.out, o.count, "out"));
+    const auto a = r.array<const glm::quat>(o.a, o.count, "a");
+    const auto b = r.array<const glm::quat>(o.b, o.count, "b");
+    return builders::compose(a, b, r.array<glm::quat>(o.out, o.count, "out"));
   });
 }
 
 void Recorder::record(VkCommandBuffer commands, const op::ComposeRight& o) {
   impl_->record(commands, "compose", [&](Ranges& r) {
-    return builders::composeRight(r.array<const glm::quat>(o.a, o.count, "a"), o.b,
-                                  r.array<glm::quat>(o.out, o.count, "out"));
+    const auto a = r.array<const glm::quat>(o.a, o.count, "a");
+    return builders::composeRight(a, o.b, r.array<glm::quat>(o.out, o.count, "out"));
   });
 }
 
