@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -72,11 +73,14 @@ struct CallerDevice {
     const vk::ApplicationInfo app("embed_test", 1, nullptr, 0, VK_API_VERSION_1_1);
     instance = vk::raii::Instance(context, vk::InstanceCreateInfo({}, &app, layers, extensions, &messengerInfo));
     messenger = vk::raii::DebugUtilsMessengerEXT(instance, messengerInfo);
+    // No device, or no validation layer (vkCreateInstance throws): the test fails, never skips.
     vk::raii::PhysicalDevices all(instance);
+    if (all.empty()) throw std::runtime_error("no Vulkan device: the embedding tests need one (lavapipe)");
     gpu = std::move(all.front());
     const auto props = gpu.getQueueFamilyProperties();
     families = static_cast<std::uint32_t>(props.size());
-    while (!(props[family].queueFlags & vk::QueueFlagBits::eCompute)) ++family;
+    while (family < families && !(props[family].queueFlags & vk::QueueFlagBits::eCompute)) ++family;
+    if (family == families) throw std::runtime_error("the first Vulkan device has no compute queue");
     const float priority = 1.0f;
     const vk::DeviceQueueCreateInfo queueInfo({}, family, 1, &priority);
     device = vk::raii::Device(gpu, vk::DeviceCreateInfo({}, queueInfo));

@@ -48,7 +48,8 @@
 // device's minStorageBufferOffsetAlignment and of the element's alignment (BufferRef), and a
 // range that does not run past the buffer's memory requirements (vkGetBufferMemoryRequirements:
 // a range within that size but past the buffer's own size is not caught). Error(Kind::Vulkan)
-// when descriptor sets cannot be allocated; the command buffer may then hold part of the call.
+// when a pipeline or descriptor sets cannot be made; those are made before the first command
+// is recorded, so a failed call records nothing either.
 #pragma once
 
 #include <cstddef>
