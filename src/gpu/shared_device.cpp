@@ -13,7 +13,8 @@ using Key = std::tuple<std::string, bool, std::string>;  // selector, validation
 struct Registry {
   std::mutex mutex;
   std::map<Key, std::weak_ptr<SharedDevice>> devices;
-  std::map<VkDevice, std::weak_ptr<SharedDevice>> external;  // callers' devices, by handle
+  // Callers' devices, by handle, queue family and queue index.
+  std::map<std::tuple<VkDevice, std::uint32_t, std::uint32_t>, std::weak_ptr<SharedDevice>> external;
 };
 
 Registry& registry() {
@@ -31,9 +32,10 @@ std::shared_ptr<SharedDevice> SharedDevice::acquire(const ContextOptions& option
   // Made under the lock: two Engines created at once get one device.
   std::lock_guard lock(r.mutex);
   if (options.external) {
-    // Every Engine on one device of the caller's shares its pipelines (the first one's cache
-    // directory is used).
-    auto& slot = r.external[options.external->device];
+    // Every Engine on one queue of a device of the caller's shares its pipelines (the first
+    // one's cache directory and queue mutex are used).
+    const auto& e = *options.external;
+    auto& slot = r.external[{e.device, e.queueFamily, e.queueIndex}];
     if (auto device = slot.lock(); device && !device->lost()) return device;
     auto device = std::make_shared<SharedDevice>(options, cacheDir, nullptr);
     slot = device;

@@ -54,7 +54,7 @@ class SharedDevice {
 
   // The device for `options` and pipeline-cache directory `cacheDir`: the live one made with the
   // same selector, validation setting and cache directory (for a device of the caller's,
-  // ContextOptions::external: the live one on the same VkDevice), else a new one (on `enumeration`
+  // ContextOptions::external: the live one on the same VkDevice and queue), else a new one (on `enumeration`
   // when given, else on a new instance). `share` false: always a new, private one. A device
   // that was lost is never handed out again. Throws Error(Kind::NoDevice) as Context does.
   static std::shared_ptr<SharedDevice> acquire(const ContextOptions& options,

@@ -226,7 +226,7 @@ class Engine {
   // pipelines, pipeline cache and pools are made on that device (and are vkrot's). Host-array
   // calls work as usual and submit to device.queueFamily/queueIndex (see
   // ExternalDevice::queueMutex); vkrot::Recorder records kernels into the caller's command
-  // buffers over the caller's VkBuffers. Engines on one VkDevice share their pipelines.
+  // buffers over the caller's VkBuffers. Engines on one VkDevice and queue share their pipelines.
   // options.backend must be Auto or Vulkan; options.device and options.validation do not apply
   // (the caller's instance has the layers it was made with): Error(Kind::InvalidArgument) when
   // set. Errors of a device that cannot be used: see ExternalDevice.
