@@ -120,7 +120,8 @@ add_dependencies(cli_hardening_test vkrot_cli)
 # Embedding (issue 8): an Engine on the test's own device and instance (validation layer and
 # synchronization validation on, its own messenger: 0 messages after the device is destroyed),
 # vkrot::Recorder into the test's command buffers: every operation against the host-array call,
-# a chain with the documented barriers, chunking, and the rejected calls and devices.
+# a chain with the documented barriers, chunking, two Engines on one device, and the rejected
+# calls and devices.
 add_executable(embed_test embed_test.cpp)
 target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
 gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")

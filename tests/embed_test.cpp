@@ -437,3 +437,31 @@ TEST_F(Embed, EnginesThatCannotRecordAndBadDevicesAreRejected) {
   caller().begin();
   caller().submitAndWait();
 }
+
+// Two Engines on one device and queue of the caller's share it (one set of pipelines); one may
+// go while the other goes on recording, and the caller's queue is still the caller's.
+TEST_F(Embed, TwoEnginesOnOneCallersDevice) {
+  constexpr std::size_t n = 300;
+  const auto points = randomPoints(n, 11);
+  auto p = caller().buffer(n * 16);
+  std::memcpy(p.mapped, points.data(), n * 16);
+  const glm::quat q = vkrot::ref::quatFromWxyz(0.6f, 0.0f, 0.8f, 0.0f);
+  auto second = std::make_unique<vkrot::Engine>(caller().external());
+  vkrot::Engine first(caller().external());
+  {
+    vkrot::Recorder recorder(*second);
+    caller().begin();
+    recorder.record(*caller().cmd, vkrot::op::Rotate{q, p.at(), p.at(), n});
+    caller().submitAndWait();
+  }
+  second.reset();
+  vkrot::Recorder recorder(first);
+  caller().begin();
+  caller().computeBarrier();  // after the first submission's writes, which this one rewrites
+  recorder.record(*caller().cmd, vkrot::op::Rotate{q, p.at(), p.at(), n});
+  caller().submitAndWait();
+  std::vector<glm::vec4> once(n), twice(n);
+  first.rotate(q, points, once);
+  first.rotate(q, once, twice);
+  expectBitsEqual(p.as<glm::vec4>(), twice, "rotated twice by two engines");
+}
