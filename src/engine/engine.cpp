@@ -17,6 +17,7 @@
 #include "gpu/context.hpp"
 #include "gpu/runtime.hpp"
 #include "gpu/shared_device.hpp"
+#include "vkrot/external.hpp"
 
 namespace vkrot {
 namespace {
@@ -76,8 +77,10 @@ BackendChoice choose(const EngineOptions& options, std::unique_ptr<gpu::Enumerat
 }
 
 std::unique_ptr<gpu::Runtime> makeRuntime(const EngineOptions& options,
-                                          std::unique_ptr<gpu::Enumeration> enumeration) {
+                                          std::unique_ptr<gpu::Enumeration> enumeration,
+                                          const ExternalDevice* external = nullptr) {
   gpu::RuntimeOptions runtime;
+  if (external) runtime.context.external = *external;
   runtime.context.device = engine::effectiveSelector(options.device);
   runtime.context.validation = options.validation;
   runtime.context.onValidationMessage = options.onValidationMessage;
@@ -217,6 +220,20 @@ Engine::Engine(const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
   }
   if (impl_->backend == Backend::CpuFast) impl_->exec = engine::makeCpuFastBackend(options.threads);
   if (impl_->backend == Backend::Cpu) impl_->exec = engine::makeCpuBackend();
+}
+
+Engine::Engine(const ExternalDevice& device, const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
+  constexpr const char* kCall = "Engine(ExternalDevice): ";
+  if (options.backend != Backend::Auto && options.backend != Backend::Vulkan) {
+    reject(std::string(kCall) + "the backend is the caller's Vulkan device; EngineOptions::backend is " +
+           toString(options.backend) + " (use Auto or Vulkan)");
+  }
+  if (!options.device.empty()) reject(std::string(kCall) + "EngineOptions::device does not apply: the device is the caller's");
+  if (options.validation) {
+    reject(std::string(kCall) + "EngineOptions::validation does not apply: enable the validation layer on your own instance");
+  }
+  impl_->backend = Backend::Vulkan;
+  impl_->exec = engine::makeVulkanBackend(makeRuntime(options, nullptr, &device));
 }
 
 Engine::~Engine() = default;
