@@ -36,9 +36,10 @@ std::uint64_t recordBytes(KernelId id) {
 
 struct Runtime::SmallCall {
   const Dispatch* d = nullptr;
-  bool done = false;  // its batch ran (guarded by smallMutex_)
-  bool lead = false;  // its caller is to run the next batch (guarded by smallMutex_)
+  std::mutex mutex;              // guards done and lead
   std::condition_variable wake;  // done or lead
+  bool done = false;             // its batch ran: error and info are set
+  bool lead = false;             // its caller is to run the next batch
   std::exception_ptr error;
   CallInfo info;
 };
@@ -91,25 +92,34 @@ bool Runtime::isSmall(const Dispatch& d) const {
 void Runtime::runSmall(const Dispatch& d) {
   SmallCall call;
   call.d = &d;
-  std::unique_lock lock(smallMutex_);
-  smallQueue_.push_back(&call);
-  if (!smallLeader_) {
-    smallLeader_ = true;
-    call.lead = true;
-  } else if (batchDelay_.count() > 0) {
-    smallChanged_.notify_all();  // the leader may be waiting for batch-mates
+  bool lead = false;
+  {
+    std::lock_guard queue(smallMutex_);
+    smallQueue_.push_back(&call);
+    if (!smallLeader_) {
+      smallLeader_ = lead = true;
+    } else if (batchDelay_.count() > 0) {
+      smallChanged_.notify_all();  // the leader may be waiting for batch-mates
+    }
   }
-  while (!call.done) {
-    if (!call.lead) {
-      call.wake.wait(lock, [&] { return call.done || call.lead; });
-      continue;
+  for (;;) {
+    if (!lead) {
+      // Each caller waits on its own mutex, so that waking the calls of a batch is one hand-off
+      // each, not a stampede on the queue's lock.
+      std::unique_lock own(call.mutex);
+      call.wake.wait(own, [&] { return call.done || call.lead; });
+      if (call.done) break;
+      call.lead = false;
     }
-    call.lead = false;
-    if (batchDelay_.count() > 0) {
-      smallChanged_.wait_for(lock, batchDelay_, [&] { return smallQueue_.size() >= kMaxBatchCalls; });
+    lead = false;
+    std::vector<SmallCall*> batch;
+    {
+      std::unique_lock queue(smallMutex_);
+      if (batchDelay_.count() > 0) {
+        smallChanged_.wait_for(queue, batchDelay_, [&] { return smallQueue_.size() >= kMaxBatchCalls; });
+      }
+      batch = takeBatch();
     }
-    std::vector<SmallCall*> batch = takeBatch();
-    lock.unlock();
     try {
       LaneLease lease(*this);
       runBatch(batch, *lease);
@@ -119,22 +129,32 @@ void Runtime::runSmall(const Dispatch& d) {
     } catch (...) {
       for (SmallCall* c : batch) c->error = std::current_exception();
     }
-    lock.lock();
-    for (SmallCall* c : batch) {
-      c->done = true;
-      if (c != &call) c->wake.notify_one();
-    }
     // The oldest waiting call leads the next batch (it takes everything that queued up
-    // meanwhile); with none waiting, the next call to arrive leads.
-    if (smallQueue_.empty()) {
-      smallLeader_ = false;
-    } else {
-      SmallCall* next = smallQueue_.front();
-      next->lead = true;
-      if (next != &call) next->wake.notify_one();
+    // meanwhile); with none waiting, the next call to arrive leads. A call still queued cannot
+    // return before it is done, so `next` stays valid until it is told.
+    SmallCall* next = nullptr;
+    {
+      std::lock_guard queue(smallMutex_);
+      if (smallQueue_.empty()) {
+        smallLeader_ = false;
+      } else {
+        next = smallQueue_.front();
+      }
     }
+    if (next) {
+      std::lock_guard other(next->mutex);
+      next->lead = true;
+      next->wake.notify_one();
+    }
+    // Each caller returns once it holds its mutex, which is after the notify below.
+    for (SmallCall* c : batch) {
+      if (c == &call) continue;
+      std::lock_guard other(c->mutex);
+      c->done = true;
+      c->wake.notify_one();
+    }
+    if (std::find(batch.begin(), batch.end(), &call) != batch.end()) break;
   }
-  lock.unlock();
   {
     std::lock_guard calls(callsMutex_);
     calls_[std::this_thread::get_id()] = call.info;
