@@ -60,8 +60,8 @@ Timing measure(const std::function<void(int passes)>& run, const TimingOptions& 
   // start-up in the all-threads stream, a submit in the Vulkan paths).
   constexpr int kMaxPasses = 1 << 24;
   int passes = 1;
-  double rep = timed(1);                               // warm-up
-  if (rep < options.minSampleSeconds) rep = timed(1);  // the warm-up paid for first touches
+  timed(1);                // warm-up: first touches, a pipeline compiled on first use
+  double rep = timed(1);   // calibration starts from a warm pass
   while (rep < options.minSampleSeconds && passes < kMaxPasses) {
     const double grow =
         std::clamp(1.2 * options.minSampleSeconds / std::max(rep, 1e-9), 1.5, 100.0);

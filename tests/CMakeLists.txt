@@ -44,8 +44,11 @@ vkrot_add_test(interface_test LIBS vkrot_gpu GTest::gtest_main SOURCES interface
 target_compile_definitions(interface_test PRIVATE VKROT_SHADERS_DIR="${PROJECT_SOURCE_DIR}/shaders")
 
 # Small calls batched into one dispatch per kernel (multi-call kernels): each call's bits alone,
-# within the device limits and the staging budget; also on the staged (discrete-GPU) path.
-vkrot_add_test(small_calls_test LIBS vkrot_gpu_test_support SOURCES small_calls_test.cpp)
+# within the device limits and the staging budget; also with the GPU kernels (which batch calls
+# up to 2047 elements) and on the staged (discrete-GPU) path.
+vkrot_add_test(small_calls_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES small_calls_test.cpp)
+gtest_discover_tests(small_calls_test TEST_PREFIX "plain." DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_PLAIN_KERNELS=1")
 gtest_discover_tests(small_calls_test TEST_PREFIX "staged." DISCOVERY_TIMEOUT 120
   PROPERTIES TIMEOUT 600 ENVIRONMENT "VKROT_TEST_STAGING=1")
 

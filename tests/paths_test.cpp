@@ -190,12 +190,15 @@ TEST_F(VariantTest, CpuDevicesGetTheTunedRotateKernelsAndTheKnobTurnsThemOff) {
     EXPECT_EQ(lastCall(tuned).dispatches, 2u);
     c.run(tuned, 2048);  // the smallest call that is not batched, on the same path
     EXPECT_EQ(std::string(lastCall(tuned).variant), std::string(c.plainName) + "_cpu");
-    c.run(tuned, 1027);  // a small call: batched, in the multi-call form of the plain kernel
+    c.run(tuned, 1027);  // small and ragged: the plain kernel alone is quicker
+    EXPECT_STREQ(lastCall(tuned).variant, c.plainName);
+    EXPECT_EQ(lastCall(tuned).dispatches, 1u);
+    c.run(tuned, 100);  // a small call: batched, in the multi-call form of the plain kernel
     EXPECT_EQ(std::string(lastCall(tuned).variant), std::string(c.plainName) + "_multi");
     EXPECT_EQ(lastCall(tuned).dispatches, 1u);
     c.run(plain, 4096);
     EXPECT_STREQ(lastCall(plain).variant, c.plainName);
-    c.run(plain, 64);
+    c.run(plain, 1027);  // GPU-class kernels batch calls under 2048 elements
     EXPECT_EQ(std::string(lastCall(plain).variant), std::string(c.plainName) + "_multi");
   }
   // Kernels without a tuned variant run their plain form.

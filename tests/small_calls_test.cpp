@@ -1,4 +1,5 @@
-// Small calls (fewer than gpu::Runtime::kSmallCall elements) on the Vulkan engine are batched:
+// Small calls (fewer than Runtime::smallCallElements(): 2048 elements with the GPU kernels, 128
+// on a CPU device with its tuned ones) on the Vulkan engine are batched:
 // the calls that wait while a batch runs are packed into one dispatch per kernel and layout (the
 // <kernel>_multi variants read each call's header and parameters from a table), one command
 // buffer and one submit. These tests hold a batch together with EngineOptions::maxBatchDelay
@@ -13,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/engine_access.hpp"
+#include "gpu/runtime.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
@@ -55,7 +58,7 @@ std::vector<std::byte> bytesOf(const std::vector<T>& v) {
 }
 
 // Call k of a mixed set: every kernel, both point layouts, in and out of place, sizes from 1 to
-// kSmallCall - 1 that end in partial workgroups.
+// `limit` - 1 (the engine's small-call limit), most ending in partial workgroups.
 using CallFn = std::function<std::vector<std::byte>(Engine&, const CallData&)>;
 struct Call {
   std::string name;
@@ -63,8 +66,8 @@ struct Call {
   CallFn run;
 };
 
-std::vector<Call> mixedCalls() {
-  const std::size_t sizes[] = {1, 5, 63, 64, 65, 100, 777, 2047};
+std::vector<Call> mixedCalls(std::size_t limit) {
+  const std::size_t sizes[] = {1, 5, 63, 64, 65, limit / 2 + 1, limit - 33, limit - 1};
   std::vector<std::pair<std::string, CallFn>> kinds = {
       {"rotate q, xyz", [](Engine& e, const CallData& d) { auto o = d.p3; e.rotate(d.r, d.p3, o); return bytesOf(o); }},
       {"rotate q, xyzw in place", [](Engine& e, const CallData& d) { auto o = d.p4; e.rotate(d.r, o); return bytesOf(o); }},
@@ -115,7 +118,8 @@ std::vector<std::vector<std::byte>> runTogether(Engine& e, const std::vector<Cal
 class SmallCalls : public GpuTest {};
 
 TEST_F(SmallCalls, OneBatchOfEveryKernelGivesEachCallItsBitsAlone) {
-  const auto calls = mixedCalls();
+  Engine together(delayed(milliseconds(2000)));
+  const auto calls = mixedCalls(EngineAccess::runtime(together)->smallCallElements());
   std::vector<CallData> data;
   for (std::size_t k = 0; k < calls.size(); ++k) data.emplace_back(calls[k].n, 500 + k);
   // Alone: one call at a time, nothing to batch with.
@@ -125,7 +129,6 @@ TEST_F(SmallCalls, OneBatchOfEveryKernelGivesEachCallItsBitsAlone) {
   EXPECT_EQ(alone.stats().submits, calls.size());
 
   // Together: the first caller waits up to 2 s for the others, so all join one batch.
-  Engine together(delayed(milliseconds(2000)));
   const auto got = runTogether(together, calls, data);
   for (std::size_t k = 0; k < calls.size(); ++k) {
     EXPECT_TRUE(got[k] == want[k]) << calls[k].name << ": other bits than alone";
@@ -146,11 +149,13 @@ TEST_F(SmallCalls, OneBatchOfEveryKernelGivesEachCallItsBitsAlone) {
     std::vector<float> a(ref.size() / 4), b(ref.size() / 4);
     std::memcpy(a.data(), ref.data(), ref.size());
     std::memcpy(b.data(), got[k].data(), ref.size());
-    float worst = 0;
+    // Relative to the largest magnitude in the call (the bounds scale with |p|, |t|, |q|).
+    float worst = 0, scale = 1;
     for (std::size_t i = 0; i < a.size(); ++i) {
-      worst = std::max(worst, std::abs(a[i] - b[i]) / std::max(1.0f, std::abs(a[i])));
+      worst = std::max(worst, std::abs(a[i] - b[i]));
+      scale = std::max(scale, std::abs(a[i]));
     }
-    EXPECT_LT(worst, 1e-5f) << calls[k].name;
+    EXPECT_LT(worst / scale, 1e-5f) << calls[k].name;
   }
 }
 

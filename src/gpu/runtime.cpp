@@ -46,6 +46,7 @@ Runtime::Runtime(RuntimeOptions options)
                        : DeviceClass::Gpu),
       staged_(options.forceStaging ||
               context().properties().deviceType == vk::PhysicalDeviceType::eDiscreteGpu),
+      smallCall_(deviceClass_ == DeviceClass::Cpu ? kSmallCallCpuDevice : kSmallCallGpu),
       maxRange_(context().limits().maxStorageBufferRange),
       maxGroups_(context().limits().maxComputeWorkGroupCount[0]),
       workgroupSize_(options.workgroupSize),

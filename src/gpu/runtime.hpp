@@ -88,7 +88,7 @@ struct CallInfo {
 // buffer, fence, events, descriptor sets, staging buffers) from a pool of up to kMaxLanes, so
 // any number of threads may call run() at once; their submissions are batched by the device.
 //
-// Small calls (fewer than kSmallCall elements) are batched further: the calls that wait while
+// Small calls (fewer than smallCallElements()) are batched further: the calls that wait while
 // one batch runs are packed into one command buffer, with one dispatch per kernel and layout
 // that runs all of them (the <kernel>_multi variants read each call's header and parameters from
 // a table), and one submit. Every small call takes that path, alone or not, so a call's bits
@@ -97,8 +97,13 @@ class Runtime {
  public:
   // Most lanes (concurrent calls being recorded or in flight); more callers wait for one.
   static constexpr std::size_t kMaxLanes = 32;
-  // Calls with fewer elements than this are batched as small calls.
-  static constexpr std::size_t kSmallCall = 2048;
+  // Calls with fewer elements than this are batched as small calls: on GPUs, where reading a
+  // call's record from the table costs little; on CPU devices (lavapipe) only the smallest,
+  // since there every table read is a loop over the SIMD lanes: measured with vkrot_bench, the
+  // multi-call kernel was 10-25% slower than a single call's for 128 to 2047 points, and as
+  // fast for 64.
+  static constexpr std::size_t kSmallCallGpu = 2048;
+  static constexpr std::size_t kSmallCallCpuDevice = 128;
   // Most calls in one batch of small calls.
   static constexpr std::size_t kMaxBatchCalls = 256;
 
@@ -121,6 +126,9 @@ class Runtime {
   // What the calling thread's last run() on this runtime did.
   const CallInfo& lastCall() const;
   RuntimeStats stats() const;
+
+  // Calls with fewer elements than this are batched as small calls (kSmallCall*).
+  std::size_t smallCallElements() const { return smallCall_; }
 
   // Elements per chunk for a dispatch (for tests).
   std::size_t chunkElements(const Dispatch& dispatch) const;
@@ -167,6 +175,7 @@ class Runtime {
   std::uint64_t subscription_ = 0;
   DeviceClass deviceClass_;
   bool staged_;
+  std::size_t smallCall_;
   std::uint64_t maxRange_;
   std::uint32_t maxGroups_;
   std::uint32_t workgroupSize_;  // 0: the variant's

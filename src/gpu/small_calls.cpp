@@ -1,4 +1,4 @@
-// Runtime's small calls: calls of fewer than kSmallCall elements are queued; one caller at a time
+// Runtime's small calls: calls of fewer than smallCallElements() are queued; one caller at a time
 // (the leader) takes every queued call (up to kMaxBatchCalls and the device's limits), packs
 // their arrays one after another into the lane's mapped buffers, writes one record per call
 // (header and parameters) and one call index per workgroup, and runs each group of calls with
@@ -72,7 +72,7 @@ struct Runtime::BatchLayout {
 };
 
 bool Runtime::isSmall(const Dispatch& d) const {
-  if (d.count >= kSmallCall) return false;
+  if (d.count >= smallCall_) return false;
   const std::uint32_t bindings = kernelSpec(d.kernel).bindings;
   const std::uint64_t groups = ceilDiv(d.count, workgroupSize(multiCallVariant(d.kernel)));
   if (groups > maxGroups_) return false;

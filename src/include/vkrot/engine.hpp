@@ -206,7 +206,7 @@ class ConstPointSpan {
 // same calls made one after another. Each call takes its own command buffer, fence, descriptor
 // sets and staging from pools; submissions to the shared queue are serialised, and calls that
 // arrive while the device is busy go out together in one vkQueueSubmit. Small Vulkan calls
-// (under 2048 elements) are batched further: the calls waiting while a batch runs are packed
+// (under 2048 elements; 128 on CPU devices) are batched further: the calls waiting while a batch runs are packed
 // into one command buffer and one dispatch per kernel and layout; every small call takes that
 // path, alone or not, so batching never changes a bit. On CpuFast concurrent
 // large calls share the pool's workers without putting more threads to work than there are
