@@ -5,7 +5,6 @@
 // every kernel has a multi-call module of its own.
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -26,11 +25,15 @@ std::string read(const std::filesystem::path& path) {
   return s.str();
 }
 
-// The struct a shader source names in `#define KERNEL_PARAMS <name>`, or "NoParams".
+// The struct a shader source names in `#define KERNEL_PARAMS <name>`, or "NoParams". (Plain
+// string search: GCC 12's std::regex trips -Wmaybe-uninitialized under the sanitizers.)
 std::string paramsNamedIn(const std::string& source) {
-  std::smatch m;
-  if (std::regex_search(source, m, std::regex(R"(#define\s+KERNEL_PARAMS\s+(\w+))"))) return m[1];
-  return "NoParams";
+  const std::string directive = "#define KERNEL_PARAMS ";
+  const auto at = source.find(directive);
+  if (at == std::string::npos) return "NoParams";
+  const auto begin = at + directive.size();
+  const auto end = source.find_first_of(" \t\r\n", begin);
+  return source.substr(begin, end - begin);
 }
 
 TEST(Interface, EachShaderReadsTheParameterStructOfItsKernelId) {
