@@ -2,7 +2,6 @@
 // naming the call and the argument), uniforms prepared in double (uniforms.hpp), arrays bound.
 #include "engine/ops.hpp"
 
-#include <cstring>
 #include <string>
 
 #include "engine/uniforms.hpp"

@@ -1,8 +1,8 @@
 // Compute kernels: which shaders exist, what they bind, and their pipelines.
 #pragma once
 
-#include <cstddef>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <span>
