@@ -62,7 +62,9 @@ fi
 if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   echo "== the suite under ASan + UBSan"
   # lavapipe's JIT and the loader keep a few allocations for the process lifetime. The
-  # benchmark and the probes are left out here (their smoke test ran in the first suite).
-  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  # benchmark and the probes are left out here (their smoke test ran in the first suite), and
+  # the stress test makes 500 calls per thread instead of 2000 (the first suite ran them all;
+  # under ASan they cost about 2 minutes of the run's 45).
+  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
     suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF
 fi
