@@ -14,6 +14,7 @@
 #include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/scoped_env.hpp"
+#include "support/kernel_inputs.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
 
@@ -163,18 +164,13 @@ TEST_F(ChunkTest, EveryKernelGivesTheSameBitsWhenSplit) {
   // 192 elements per chunk here (3 groups of 64); sizes around chunk boundaries and many chunks.
   for (std::size_t n : {0u, 1u, 191u, 192u, 193u, 255u, 257u, 384u, 385u, 5000u}) {
     SCOPED_TRACE("N = " + std::to_string(n));
-    std::vector<glm::vec3> p3(n);
-    std::vector<glm::vec4> p4(n), aa(n);
-    std::vector<glm::quat> qa(n), qb(n);
-    std::vector<float> t(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      p3[i] = rnd.point();
-      p4[i] = glm::vec4(rnd.point(), float(i));
-      aa[i] = glm::vec4(glm::vec3(rnd.direction()), float(rnd.uniform(-3, 3)));
-      qa[i] = rnd.quat(0.5, 2);
-      qb[i] = rnd.quat(0.5, 2);
-      t[i] = float(rnd.uniform(-0.5, 1.5));
-    }
+    const Inputs in(n, 901 + n);
+    const auto& p3 = in.p3;
+    const auto& p4 = in.p4;
+    const auto& aa = in.aa;
+    const auto& qa = in.qa;
+    const auto& qb = in.qb;
+    const auto& t = in.t;
     auto same = [](const auto& a, const auto& b, const char* what) {
       // (memcmp's pointers must not be null, even for 0 bytes: empty vectors are skipped.)
       EXPECT_TRUE(a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0)

@@ -26,6 +26,7 @@
 #include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/temp_dir.hpp"
+#include "support/kernel_inputs.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
 
@@ -80,27 +81,6 @@ void expectSameBits(const std::vector<T>& a, const std::vector<T>& b, const std:
   EXPECT_EQ(first, a.size()) << what << ": first differing element " << first << " of " << a.size();
 }
 
-// Inputs for every kernel, n elements each.
-struct Inputs {
-  std::vector<glm::vec3> p3;
-  std::vector<glm::vec4> p4, aa;
-  std::vector<glm::quat> qa, qb;
-  std::vector<float> t;
-  glm::quat r;
-
-  Inputs(std::size_t n, std::uint64_t seed) : p3(n), p4(n), aa(n), qa(n), qb(n), t(n) {
-    RandomData rnd(seed);
-    for (std::size_t i = 0; i < n; ++i) {
-      p3[i] = rnd.point();
-      p4[i] = glm::vec4(rnd.point(), float(i));
-      aa[i] = glm::vec4(glm::vec3(rnd.direction()), float(rnd.uniform(-3, 3)));
-      qa[i] = rnd.quat(0.5, 2);
-      qb[i] = rnd.quat(0.5, 2);
-      t[i] = float(rnd.uniform(-0.5, 1.5));
-    }
-    r = rnd.unitQuat();
-  }
-};
 
 // Runs every kernel on `e`, out of place and in place, and returns all results.
 struct Results {

@@ -17,6 +17,7 @@
 #include "engine/engine_access.hpp"
 #include "gpu/runtime.hpp"
 #include "support/gpu_environment.hpp"
+#include "support/kernel_inputs.hpp"
 #include "support/random_data.hpp"
 #include "vkrot/engine.hpp"
 
@@ -25,26 +26,12 @@ namespace {
 
 using std::chrono::milliseconds;
 
-// One call's inputs (n elements of every kind) and its output bytes.
-struct CallData {
-  std::vector<glm::vec3> p3;
-  std::vector<glm::vec4> p4, aa;
-  std::vector<glm::quat> qa, qb;
-  std::vector<float> t;
-  glm::quat r;
+// One call's inputs: every kind, n elements each, and two poses.
+struct CallData : Inputs {
   Pose start, end;
 
-  CallData(std::size_t n, std::uint64_t seed) : p3(n), p4(n), aa(n), qa(n), qb(n), t(n) {
-    RandomData rnd(seed);
-    for (std::size_t i = 0; i < n; ++i) {
-      p3[i] = rnd.point();
-      p4[i] = glm::vec4(rnd.point(), float(i));
-      aa[i] = glm::vec4(glm::vec3(rnd.direction()), float(rnd.uniform(-3, 3)));
-      qa[i] = rnd.quat(0.5, 2);
-      qb[i] = rnd.quat(0.5, 2);
-      t[i] = float(rnd.uniform(-0.5, 1.5));
-    }
-    r = rnd.unitQuat();
+  CallData(std::size_t n, std::uint64_t seed) : Inputs(n, seed) {
+    RandomData rnd(seed + 7919);
     start = Pose::fromRotation(glm::dquat(rnd.unitQuat()), glm::dvec3(rnd.point()));
     end = Pose::fromRotation(glm::dquat(rnd.unitQuat()), glm::dvec3(rnd.point()));
   }
