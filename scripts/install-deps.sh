@@ -17,6 +17,10 @@ packages=(
   clang libclang-rt-14-dev  # libFuzzer targets for the file readers
   python3-matplotlib     # the benchmark plot
   time                   # /usr/bin/time for peak-memory measurements
+  # vkrot serve (the gRPC service), its clients and their tests
+  libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc prometheus-cpp-dev
+  python3-grpcio python3-protobuf python3-numpy python3-pytest
+  openssl                # the TLS test's certificates are made with it
 )
 
 missing=()
