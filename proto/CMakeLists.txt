@@ -1,6 +1,7 @@
 # The service protocol (vkrot/v1/rotation.proto), compiled at build time: C++ messages and gRPC
 # stubs into vkrot_proto (used by src/service and src/client), Python messages and stubs into
-# ${PROJECT_BINARY_DIR}/python/vkrot_grpc (used by python/vkrot_client).
+# the build tree's Python package, ${PROJECT_BINARY_DIR}/python/vkrot/v1 (python/ is copied there).
+
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
