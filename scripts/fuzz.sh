@@ -13,7 +13,7 @@ seconds=${1:-60}
 seed=${FUZZ_SEED:-1}
 dir=build-fuzz
 cmake -S . -B "$dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DVKROT_FUZZ=ON -DVKROT_BUILD_TESTS=OFF -DVKROT_WERROR=ON >/dev/null
+  -DVKROT_FUZZ=ON -DVKROT_BUILD_TESTS=OFF -DVKROT_SERVICE=OFF -DVKROT_WERROR=ON >/dev/null
 cmake --build "$dir" -j2 --target ply_reader_fuzz xyz_reader_fuzz
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
