@@ -21,3 +21,12 @@ set_target_properties(vkrot_cli PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_compile_definitions(vkrot_cli PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot vkrot_pointcloud CLI11::CLI11 vkrot_warnings)
+target_sources(vkrot_cli PRIVATE remote.cpp)
+if(VKROT_SERVICE)
+  # --remote on rotate and slerp, and the loadgen command, through vkrot::Client.
+  target_sources(vkrot_cli PRIVATE loadgen.cpp loadgen_bench.cpp)
+  target_link_libraries(vkrot_cli PRIVATE vkrot_client)
+  target_compile_definitions(vkrot_cli PRIVATE VKROT_SERVICE=1)
+else()
+  target_compile_definitions(vkrot_cli PRIVATE VKROT_SERVICE=0)
+endif()

@@ -19,6 +19,7 @@
 #include "flags.hpp"
 #include "io.hpp"
 #include "report.hpp"
+#include "remote.hpp"
 #include "text_format.hpp"
 #include "io/output_file.hpp"
 #include "pointcloud/job.hpp"
@@ -334,6 +335,7 @@ int runRotate(const RotateOptions& o) {
     std::fprintf(stderr, "vkrot: warning: %s\n", message.c_str());
   };
   readInputHint(o.input, "points");
+  if (o.remote) return runRotateRemote(o, job);
   Engine engine = makeEngine(backend, o.common);
   const double initSeconds = clock.lap();
   const pointcloud::JobStats stats = pointcloud::run(engine, job);
@@ -523,7 +525,7 @@ struct SlerpTimes {
   double parse = 0, init = 0, slerp = 0, check = 0, write = 0;
 };
 
-void reportSlerp(const SlerpOptions& o, const SlerpInputs& in, const Engine& engine,
+void reportSlerp(const SlerpOptions& o, const SlerpInputs& in, const std::string& backendText,
                  const SlerpTimes& times, const std::string& checkText,
                  const std::string& outputName, std::uint64_t written, double total) {
   const char* pathName = o.direct ? "direct path" : "shortest path";
@@ -533,7 +535,7 @@ void reportSlerp(const SlerpOptions& o, const SlerpInputs& in, const Engine& eng
                                  " (w, x, y, z, normalised), " + pathName
                            : "vkrot slerp: " + count(n, "element-wise interpolation") + ", " +
                                  pathName);
-  report.info("backend", engine.describe());
+  report.info("backend", backendText);
   report.step(in.uniform ? "parse" : "read+parse", times.parse,
               in.uniform ? std::string()
                          : describeSource(in.source, in.text.size(), n, "line") +
@@ -564,15 +566,22 @@ int runSlerp(const SlerpOptions& o) {
   SlerpTimes times;
   times.parse = clock.lap();
 
-  Engine engine = makeEngine(backend, o.common);
+  std::optional<Engine> engine;
+  if (!o.remote) engine.emplace(makeEngine(backend, o.common));
   times.init = clock.lap();
 
   std::vector<glm::quat> out(in.t.size());
-  if (!in.t.empty()) {
-    if (in.uniform) {
-      engine.slerp(in.q0[0], in.q1[0], in.t, out, path);
-    } else {
-      engine.slerp(in.q0, in.q1, in.t, out, path);
+  std::string backendText;
+  if (o.remote) {
+    backendText = remoteSlerp(*o.remote, in.uniform, in.q0, in.q1, in.t, out, path);
+  } else {
+    backendText = engine->describe();
+    if (!in.t.empty()) {
+      if (in.uniform) {
+        engine->slerp(in.q0[0], in.q1[0], in.t, out, path);
+      } else {
+        engine->slerp(in.q0, in.q1, in.t, out, path);
+      }
     }
   }
   times.slerp = clock.lap();
@@ -587,7 +596,7 @@ int runSlerp(const SlerpOptions& o) {
   times.write = clock.lap();
 
   if (o.stats) {
-    reportSlerp(o, in, engine, times, checkText, outputName, written, clock.total());
+    reportSlerp(o, in, backendText, times, checkText, outputName, written, clock.total());
   } else if (o.check) {
     std::fprintf(stderr, "vkrot slerp --check: %s\n", checkText.c_str());
   }

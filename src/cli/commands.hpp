@@ -57,6 +57,7 @@ struct RotateOptions {
   bool check = false;
   bool stats = false;
   bool roundIntegerPositions = false;  // --round-integer-positions
+  std::optional<std::string> remote;   // --remote ADDR: run through a service (remote.hpp)
 };
 
 struct SlerpOptions {
@@ -70,6 +71,7 @@ struct SlerpOptions {
   bool xyzw = false;    // input rows and output in x y z w order
   bool check = false;
   bool stats = false;
+  std::optional<std::string> remote;  // --remote ADDR
 };
 
 int runDevices(const DevicesOptions& options);

@@ -14,6 +14,9 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#if VKROT_SERVICE
+#include "loadgen.hpp"
+#endif
 #include "flags.hpp"
 #include "vkrot/error.hpp"
 
@@ -164,6 +167,16 @@ void addCommon(CLI::App& command, CommonOptions& common) {
       ->capture_default_str();
 }
 
+// --remote ADDR: the command runs through a rotation service (`vkrot serve`).
+void addRemote(CLI::App& command, std::string& value, CLI::Option*& option) {
+  option = command.add_option(
+      "--remote", value,
+      "run through the rotation service at ADDR (unix:PATH or host:port, as 'vkrot serve "
+      "--listen' takes) instead of on this machine: the same output; --backend and --device "
+      "are then the server's");
+  option->type_name("ADDR");
+}
+
 void addOutput(CLI::App& command, std::string& input, std::string& output) {
   command.add_option("input", input, "input text file; standard input when absent or '-'")
       ->type_name("FILE");
@@ -258,6 +271,8 @@ struct RotateCommand {
   CLI::Option* timePropertyOption = nullptr;
   CLI::Option* timeRangeOption = nullptr;
   CLI::Option* formatOption = nullptr;
+  std::string remote;
+  CLI::Option* remoteOption = nullptr;
 
   RotateOptions parsed() const {
     RotateOptions o = options;
@@ -268,6 +283,7 @@ struct RotateCommand {
     if (timePropertyOption->count() > 0) o.timeProperty = timeProperty;
     if (timeRangeOption->count() > 0) o.timeRange = timeRange;
     if (formatOption->count() > 0) o.format = format;
+    if (remoteOption->count() > 0) o.remote = remote;
     return o;
   }
 };
@@ -379,6 +395,7 @@ void addRotate(CLI::App& app, RotateCommand& c) {
                      "times of read+parse, engine setup, rotation, check and write");
   addOutput(rotateCmd, rotate.input, rotate.output);
   addCommon(rotateCmd, rotate.common);
+  addRemote(rotateCmd, c.remote, c.remoteOption);
   rotateCmd.footer(std::string(kRotateFooter) + kExitCodes);
 }
 
@@ -389,11 +406,14 @@ struct SlerpCommand {
   std::vector<NamedValue> ends;
   std::string t;
   CLI::Option* tOption = nullptr;
+  std::string remote;
+  CLI::Option* remoteOption = nullptr;
 
   SlerpOptions parsed() const {
     SlerpOptions o = options;
     for (const FlagValue& f : given(ends)) (f.flag.starts_with("--from") ? o.from : o.to).push_back(f);
     if (tOption->count() > 0) o.t = t;
+    if (remoteOption->count() > 0) o.remote = remote;
     return o;
   }
 };
@@ -429,8 +449,53 @@ void addSlerp(CLI::App& app, SlerpCommand& c) {
                     "print to stderr what was done: backend and device, count, times");
   addOutput(slerpCmd, slerp.input, slerp.output);
   addCommon(slerpCmd, slerp.common);
+  addRemote(slerpCmd, c.remote, c.remoteOption);
   slerpCmd.footer(std::string(kSlerpFooter) + kInputFormat + kExitCodes);
 }
+
+#if VKROT_SERVICE
+// The loadgen command (loadgen.hpp).
+CLI::App* addLoadgen(CLI::App& app, LoadgenOptions& o) {
+  CLI::App* c = app.add_subcommand(
+      "loadgen",
+      "Load a rotation service (vkrot serve) from N clients, every response checked against "
+      "the CPU reference; or --bench: the service benchmark");
+  c->add_option("--remote", o.remote, "the service: unix:PATH or host:port")
+      ->type_name("ADDR")
+      ->required();
+  c->add_option("--clients", o.clients, "concurrent clients, one connection each")
+      ->capture_default_str();
+  c->add_option("--calls", o.calls, "calls in all (default 1000 when no --duration)");
+  c->add_option("--duration", o.duration, "stop after SECONDS")->type_name("SECONDS");
+  c->add_option("--ops", o.ops,
+                "operations, comma-separated: rotate, axis-angle, euler, per-point, slerp, "
+                "slerp-arc, compose, transform, deskew, shared")
+      ->capture_default_str();
+  c->add_option("--sizes", o.sizes, "points (elements) per call, one picked at random per call")
+      ->capture_default_str();
+  c->add_option("--stream-fraction", o.streamFraction,
+                "share of point calls sent through the streaming RPCs in chunks")
+      ->capture_default_str();
+  c->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  c->add_flag("--shared", o.shared, "also rotate in a shared-memory region (unix: only)");
+  c->add_flag("--quiet", o.quiet, "print the summary line only");
+  c->add_flag("--bench", o.bench,
+              "the benchmark: 64 clients x 64-point Rotate vs Empty, one OS1-128 frame Deskew "
+              "over TCP (--tcp) vs a raw TCP echo, and over shared memory vs the in-process "
+              "Engine");
+  c->add_option("--tcp", o.tcp, "--bench: the server's TCP address")->type_name("HOST:PORT");
+  c->add_option("--bench-seconds", o.benchSeconds, "--bench: seconds per measurement")
+      ->capture_default_str();
+  c->add_option("--backend", o.backend, "--bench: the in-process Engine's backend")
+      ->capture_default_str();
+  c->footer(
+      "Exit code 0 when every call succeeded and every result was within its bound of the CPU "
+      "reference; 1 on any error or mismatch (the first ones are printed to stderr).\n\n"
+      "Example:\n"
+      "  vkrot loadgen --remote unix:$XDG_RUNTIME_DIR/vkrot.sock --clients 8 --duration 10\n\n");
+  return c;
+}
+#endif
 
 int run(int argc, char** argv) {
   CLI::App app("vkrot " VKROT_VERSION
@@ -452,6 +517,10 @@ int run(int argc, char** argv) {
   addRotate(app, rotate);
   SlerpCommand slerp;
   addSlerp(app, slerp);
+#if VKROT_SERVICE
+  LoadgenOptions loadgen;
+  CLI::App* loadgenCmd = addLoadgen(app, loadgen);
+#endif
 
   for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
     for (CLI::Option* option : command->get_options()) {
@@ -481,6 +550,9 @@ int run(int argc, char** argv) {
   }
 
   if (devicesCmd.parsed()) return runDevices(devices);
+#if VKROT_SERVICE
+  if (loadgenCmd->parsed()) return runLoadgen(loadgen);
+#endif
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
   return runSlerp(slerp.parsed());
 }
