@@ -21,3 +21,10 @@ set_target_properties(vkrot_cli PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_compile_definitions(vkrot_cli PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot vkrot_pointcloud CLI11::CLI11 vkrot_warnings)
+
+# `vkrot serve` (src/service) when the service is built.
+if(VKROT_SERVICE)
+  target_sources(vkrot_cli PRIVATE serve.cpp)
+  target_compile_definitions(vkrot_cli PRIVATE VKROT_HAVE_SERVICE=1)
+  target_link_libraries(vkrot_cli PRIVATE vkrot_service)
+endif()

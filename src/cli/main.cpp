@@ -15,6 +15,9 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
+#ifdef VKROT_HAVE_SERVICE
+#include "serve.hpp"
+#endif
 #include "vkrot/error.hpp"
 
 namespace vkrot::cli {
@@ -452,6 +455,10 @@ int run(int argc, char** argv) {
   addRotate(app, rotate);
   SlerpCommand slerp;
   addSlerp(app, slerp);
+#ifdef VKROT_HAVE_SERVICE
+  ServeCommand serve;
+  addServe(app, serve);
+#endif
 
   for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
     for (CLI::Option* option : command->get_options()) {
@@ -482,6 +489,9 @@ int run(int argc, char** argv) {
 
   if (devicesCmd.parsed()) return runDevices(devices);
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
+#ifdef VKROT_HAVE_SERVICE
+  if (serve.app->parsed()) return runServe(serve);
+#endif
   return runSlerp(slerp.parsed());
 }
 

@@ -1,0 +1,15 @@
+# vkrot_service: `vkrot serve`, the gRPC rotation service on one shared vkrot::Engine (public API
+# only). Linked by the vkrot tool (src/cli/serve.cpp) and the service tests.
+find_package(gRPC CONFIG REQUIRED)
+
+add_library(vkrot_service STATIC
+  admission.cpp
+  decode.cpp
+  log.cpp
+  ops.cpp
+  rotation_service.cpp
+  server.cpp)
+target_include_directories(vkrot_service PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(vkrot_service PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
+target_link_libraries(vkrot_service PUBLIC vkrot vkrot_proto gRPC::grpc++ gRPC::grpc++_reflection
+  PRIVATE vkrot_warnings)

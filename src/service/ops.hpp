@@ -1,0 +1,25 @@
+// The work of each point and quaternion RPC on the Engine: decode (decode.hpp), one Engine
+// call, encode. Throws vkrot::Error (InvalidArgument for a bad request, Vulkan for a device
+// failure) or StatusError.
+#pragma once
+
+#include <string>
+
+#include "vkrot/engine.hpp"
+#include "vkrot/v1/rotation.pb.h"
+
+namespace vkrot::service {
+
+// A failure with its own gRPC status code (grpc::StatusCode values).
+struct StatusError {
+  int code;
+  std::string message;
+};
+
+void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response);
+void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response);
+void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response);
+void runSlerp(Engine& engine, const v1::SlerpRequest& request, v1::QuaternionsResponse* response);
+void runCompose(Engine& engine, const v1::ComposeRequest& request, v1::QuaternionsResponse* response);
+
+}  // namespace vkrot::service

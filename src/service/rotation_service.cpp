@@ -1,0 +1,306 @@
+#include "rotation_service.hpp"
+
+#include <chrono>
+
+#include "ops.hpp"
+#include "vkrot/error.hpp"
+
+#ifndef VKROT_VERSION
+#define VKROT_VERSION "unknown"
+#endif
+
+namespace vkrot::service {
+namespace {
+
+constexpr std::int32_t kDeviceLost = -4;  // VK_ERROR_DEVICE_LOST
+
+// The state a queued unary call shares with its reactor: whether it was started, cancelled or
+// finished, and its place in the admission budget.
+class CallControl {
+ public:
+  CallControl(ServiceCore& core, grpc::ServerUnaryReactor* reactor) : core_(core), reactor_(reactor) {}
+
+  void setTicket(Admission::Ticket ticket) {
+    std::lock_guard lock(mutex_);
+    ticket_ = std::move(ticket);
+    accepted_ = true;
+    core_.inFlight++;
+  }
+  // A worker takes the call: false if it was cancelled or finished meanwhile.
+  bool start() {
+    std::lock_guard lock(mutex_);
+    if (phase_ != Phase::Queued) return false;
+    phase_ = Phase::Running;
+    return true;
+  }
+  // The client cancelled (or the deadline passed): a queued call gives its place back now.
+  void cancelled() {
+    {
+      std::lock_guard lock(mutex_);
+      if (phase_ != Phase::Queued) return;
+      phase_ = Phase::Cancelled;
+    }
+    finish(grpc::Status::CANCELLED);
+  }
+  void finish(const grpc::Status& status) {
+    grpc::ServerUnaryReactor* reactor = nullptr;
+    bool accepted = false;
+    {
+      std::lock_guard lock(mutex_);
+      if (finished_) return;
+      finished_ = true;
+      if (phase_ == Phase::Queued) phase_ = Phase::Cancelled;
+      reactor = reactor_;
+      accepted = accepted_;
+      ticket_.release();
+    }
+    if (accepted) {
+      core_.completed++;
+      core_.inFlight--;
+    }
+    reactor->Finish(status);
+  }
+
+ private:
+  enum class Phase { Queued, Running, Cancelled };
+  ServiceCore& core_;
+  grpc::ServerUnaryReactor* reactor_;
+  std::mutex mutex_;
+  Phase phase_ = Phase::Queued;
+  bool finished_ = false;
+  bool accepted_ = false;
+  Admission::Ticket ticket_;
+};
+
+class UnaryCall final : public grpc::ServerUnaryReactor {
+ public:
+  explicit UnaryCall(ServiceCore& core) : control(std::make_shared<CallControl>(core, this)) {}
+  void OnCancel() override { control->cancelled(); }
+  void OnDone() override { delete this; }
+  std::shared_ptr<CallControl> control;
+};
+
+
+}  // namespace
+
+ServiceCore::ServiceCore(const ServeOptions& options, Logger& log)
+    : options_(options), log_(log), admission_(options.maxQueueBytes), pool_(options.workers) {}
+
+ServiceCore::~ServiceCore() {
+  pool_.stop();
+  if (recovery_.joinable()) recovery_.join();
+}
+
+EngineOptions ServiceCore::engineOptions() const {
+  EngineOptions o;
+  o.backend = options_.backend;
+  o.device = options_.device;
+  o.maxBatchDelay = std::chrono::microseconds(options_.maxBatchDelayUs);
+  return o;
+}
+
+void ServiceCore::start() {
+  auto engine = std::make_shared<Engine>(engineOptions());
+  std::lock_guard lock(engineMutex_);
+  engine_ = std::move(engine);
+}
+
+std::shared_ptr<Engine> ServiceCore::engine() const {
+  std::lock_guard lock(engineMutex_);
+  return engine_;
+}
+
+void ServiceCore::beginDrain() {
+  draining_ = true;
+  if (setServing) setServing(false);
+}
+
+void ServiceCore::deviceLost(const std::shared_ptr<Engine>& failed) {
+  std::lock_guard lock(engineMutex_);
+  if (engine_ != failed || recovering_) return;
+  recovering_ = true;
+  deviceLosses++;
+  if (setServing) setServing(false);
+  log_.write(LogLine("device-lost").add("action", "recreating the engine"));
+  if (recovery_.joinable()) recovery_.join();
+  recovery_ = std::thread([this] {
+    try {
+      auto fresh = std::make_shared<Engine>(engineOptions());
+      const std::string description = fresh->describe();
+      {
+        std::lock_guard inner(engineMutex_);
+        engine_ = std::move(fresh);
+      }
+      recovering_ = false;
+      log_.write(LogLine("device-recovered").add("description", description));
+      if (setServing && !draining_) setServing(true);
+    } catch (const std::exception& e) {
+      log_.write(LogLine("fatal").add("message", std::string("the engine cannot be recreated: ") + e.what()));
+      if (onFatal) onFatal(4);
+    }
+  });
+}
+
+grpc::Status statusOfCurrentException(ServiceCore& core, const std::shared_ptr<Engine>& engine) {
+  try {
+    throw;
+  } catch (const StatusError& e) {
+    return grpc::Status(static_cast<grpc::StatusCode>(e.code), e.message);
+  } catch (const Error& e) {
+    switch (e.kind()) {
+      case Error::Kind::InvalidArgument:
+      case Error::Kind::Input: return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, e.what());
+      case Error::Kind::Vulkan:
+        if (e.vkResult() == kDeviceLost) {
+          core.deviceLost(engine);
+          return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                              std::string("device lost (the engine is being recreated): ") + e.what());
+        }
+        return grpc::Status(grpc::StatusCode::INTERNAL, e.what());
+      case Error::Kind::NoDevice: return grpc::Status(grpc::StatusCode::UNAVAILABLE, e.what());
+      case Error::Kind::Io: return grpc::Status(grpc::StatusCode::INTERNAL, e.what());
+    }
+    return grpc::Status(grpc::StatusCode::INTERNAL, e.what());
+  } catch (const std::bad_alloc&) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "out of memory");
+  } catch (const std::exception& e) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, e.what());
+  }
+}
+
+template <class Request, class Response, class Work>
+grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext* ctx,
+                                                     const Request* request, Response* response,
+                                                     Work work) {
+  auto* call = new UnaryCall(core_);
+  std::shared_ptr<CallControl> control = call->control;
+  if (core_.draining()) {
+    core_.refusedDraining++;
+    control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+    return call;
+  }
+  if (core_.recovering()) {
+    control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                 "the device was lost and the engine is being recreated; retry"));
+    return call;
+  }
+  const std::uint64_t size = request->ByteSizeLong();
+  if (size > core_.options().maxMessageBytes) {
+    control->finish(grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        "request of " + std::to_string(size) + " bytes is larger than --max-message-bytes (" +
+            std::to_string(core_.options().maxMessageBytes) +
+            "): raise --max-message-bytes or use the streaming RPC"));
+    return call;
+  }
+  // The request and the response it makes (about as large).
+  std::optional<Admission::Ticket> ticket = core_.admission().tryAdmit(2 * size + 256);
+  if (!ticket) {
+    core_.refusedFull++;
+    control->finish(grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        "the server's queue is full (--max-queue-bytes " + std::to_string(core_.admission().maxBytes()) +
+            "): retry later"));
+    return call;
+  }
+  control->setTicket(std::move(*ticket));
+  ServiceCore& core = core_;
+  core_.pool().submit(Task{
+      [control, ctx, request, response, work, &core] {
+        if (!control->start()) return;
+        if (ctx->IsCancelled()) {
+          control->finish(grpc::Status::CANCELLED);
+          return;
+        }
+        if (std::chrono::system_clock::now() > ctx->deadline()) {
+          control->finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                                       "the deadline passed while the request was queued; not run"));
+          return;
+        }
+        std::shared_ptr<Engine> engine = core.engine();
+        grpc::Status status;
+        try {
+          work(*engine, *request, response);
+        } catch (...) {
+          status = statusOfCurrentException(core, engine);
+        }
+        control->finish(status);
+      },
+      [control] {
+        control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                     "the server is shutting down (--drain-timeout passed before "
+                                     "the request ran)"));
+      }});
+  return call;
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Rotate(grpc::CallbackServerContext* ctx,
+                                                      const v1::RotateRequest* request,
+                                                      v1::PointsResponse* response) {
+  return unary(ctx, request, response, runRotate);
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Slerp(grpc::CallbackServerContext* ctx,
+                                                     const v1::SlerpRequest* request,
+                                                     v1::QuaternionsResponse* response) {
+  return unary(ctx, request, response, runSlerp);
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Compose(grpc::CallbackServerContext* ctx,
+                                                       const v1::ComposeRequest* request,
+                                                       v1::QuaternionsResponse* response) {
+  return unary(ctx, request, response, runCompose);
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Transform(grpc::CallbackServerContext* ctx,
+                                                         const v1::TransformRequest* request,
+                                                         v1::PointsResponse* response) {
+  return unary(ctx, request, response, runTransform);
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Deskew(grpc::CallbackServerContext* ctx,
+                                                      const v1::DeskewRequest* request,
+                                                      v1::PointsResponse* response) {
+  return unary(ctx, request, response, runDeskew);
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Info(grpc::CallbackServerContext* ctx,
+                                                    const v1::InfoRequest*,
+                                                    v1::InfoResponse* response) {
+  const std::shared_ptr<Engine> engine = core_.engine();
+  const ServeOptions& o = core_.options();
+  response->set_version(VKROT_VERSION);
+  response->set_backend(toString(engine->backend()));
+  response->set_description(engine->describe());
+  const DeviceInfo* chosen = engine->device();
+  try {
+    for (const DeviceInfo& d : listDevices(o.device)) {
+      v1::DeviceInfo* out = response->add_devices();
+      out->set_name(d.name);
+      out->set_type(d.type);
+      out->set_driver(d.driver);
+      out->set_chosen(chosen != nullptr && chosen->index == d.index);
+    }
+  } catch (const Error&) {
+    // No Vulkan driver: no devices to list.
+  }
+  v1::Limits* limits = response->mutable_limits();
+  limits->set_max_message_bytes(o.maxMessageBytes);
+  limits->set_max_queue_bytes(o.maxQueueBytes);
+  limits->set_max_batch_delay_us(o.maxBatchDelayUs);
+  limits->set_max_regions(o.maxRegions);
+  response->set_shared_memory(false);
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::Empty(grpc::CallbackServerContext* ctx,
+                                                     const v1::EmptyRequest*, v1::EmptyResponse*) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(core_.draining() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down")
+                                   : grpc::Status::OK);
+  return reactor;
+}
+
+}  // namespace vkrot::service

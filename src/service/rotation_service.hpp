@@ -1,0 +1,105 @@
+// The RotationService implementation (gRPC callback API) and the state it shares: the one
+// Engine (recreated after a device loss), the admission budget, the worker pool, the drain flag
+// and the call counters.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <grpcpp/grpcpp.h>
+
+#include "admission.hpp"
+#include "log.hpp"
+#include "serve_options.hpp"
+#include "vkrot/engine.hpp"
+#include "vkrot/v1/rotation.grpc.pb.h"
+
+namespace vkrot::service {
+
+// What every call shares. Thread-safe.
+class ServiceCore {
+ public:
+  ServiceCore(const ServeOptions& options, Logger& log);
+  ~ServiceCore();
+
+  const ServeOptions& options() const { return options_; }
+  Logger& log() { return log_; }
+  Admission& admission() { return admission_; }
+  WorkPool& pool() { return pool_; }
+
+  // The Engine calls run on now (the same one until a device loss replaces it).
+  std::shared_ptr<Engine> engine() const;
+  // Creates the first Engine (throws vkrot::Error as Engine's constructor does).
+  void start();
+  // An engine call failed with VK_ERROR_DEVICE_LOST on `failed`: health NOT_SERVING, a new
+  // Engine is made on a recovery thread, then SERVING again; if that fails, onFatal(code).
+  void deviceLost(const std::shared_ptr<Engine>& failed);
+  bool recovering() const { return recovering_.load(); }
+
+  // Health (set by the server once it is built): serving or not.
+  std::function<void(bool)> setServing;
+  // A failure the process cannot continue after (the exit code); set by the server.
+  std::function<void(int)> onFatal;
+
+  // Drain: new calls get UNAVAILABLE.
+  void beginDrain();
+  bool draining() const { return draining_.load(); }
+
+  // Accepted calls not yet finished, and the totals of finished and refused ones.
+  std::atomic<std::int64_t> inFlight{0};
+  std::atomic<std::uint64_t> completed{0};
+  std::atomic<std::uint64_t> refusedDraining{0};
+  std::atomic<std::uint64_t> refusedFull{0};
+  std::atomic<std::uint64_t> deviceLosses{0};
+
+ private:
+  EngineOptions engineOptions() const;
+  ServeOptions options_;
+  Logger& log_;
+  Admission admission_;
+  WorkPool pool_;
+  mutable std::mutex engineMutex_;
+  std::shared_ptr<Engine> engine_;
+  std::atomic<bool> recovering_{false};
+  std::atomic<bool> draining_{false};
+  std::thread recovery_;
+};
+
+// The service: unary calls are admitted, queued on the pool and finished from a worker;
+// streams (stream_calls.cpp) run one request at a time each, in order.
+class RotationServiceImpl final : public v1::RotationService::CallbackService {
+ public:
+  explicit RotationServiceImpl(ServiceCore& core) : core_(core) {}
+
+  grpc::ServerUnaryReactor* Rotate(grpc::CallbackServerContext* ctx, const v1::RotateRequest* request,
+                                   v1::PointsResponse* response) override;
+  grpc::ServerUnaryReactor* Slerp(grpc::CallbackServerContext* ctx, const v1::SlerpRequest* request,
+                                  v1::QuaternionsResponse* response) override;
+  grpc::ServerUnaryReactor* Compose(grpc::CallbackServerContext* ctx, const v1::ComposeRequest* request,
+                                    v1::QuaternionsResponse* response) override;
+  grpc::ServerUnaryReactor* Transform(grpc::CallbackServerContext* ctx,
+                                      const v1::TransformRequest* request,
+                                      v1::PointsResponse* response) override;
+  grpc::ServerUnaryReactor* Deskew(grpc::CallbackServerContext* ctx, const v1::DeskewRequest* request,
+                                   v1::PointsResponse* response) override;
+  grpc::ServerUnaryReactor* Info(grpc::CallbackServerContext* ctx, const v1::InfoRequest* request,
+                                 v1::InfoResponse* response) override;
+  grpc::ServerUnaryReactor* Empty(grpc::CallbackServerContext* ctx, const v1::EmptyRequest* request,
+                                  v1::EmptyResponse* response) override;
+
+ private:
+  template <class Request, class Response, class Work>
+  grpc::ServerUnaryReactor* unary(grpc::CallbackServerContext* ctx, const Request* request,
+                                  Response* response, Work work);
+  ServiceCore& core_;
+};
+
+// The status for an exception thrown by an engine call (and, for a device loss, tells `core`).
+grpc::Status statusOfCurrentException(ServiceCore& core, const std::shared_ptr<Engine>& engine);
+
+}  // namespace vkrot::service

@@ -1,0 +1,35 @@
+// The settings of `vkrot serve`: one field per command-line flag (src/cli/serve.cpp).
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vkrot/engine.hpp"
+
+namespace vkrot::service {
+
+// Every flag of `vkrot serve`, with its default.
+struct ServeOptions {
+  std::vector<std::string> listen;  // "unix:PATH" or "host:port"; empty: the default socket
+  // Largest unary request or response (default 16 MiB: an OS1-128 frame of 4,194,304 B plus
+  // its times and overhead). Larger unary requests get RESOURCE_EXHAUSTED naming the flag.
+  std::uint64_t maxMessageBytes = std::uint64_t(16) << 20;
+  std::uint64_t maxQueueBytes = std::uint64_t(256) << 20;  // bytes queued or running at once
+  std::uint64_t maxBatchDelayUs = 0;                       // EngineOptions::maxBatchDelay
+  std::chrono::milliseconds drainTimeout{10000};
+  std::string tlsCert, tlsKey, tlsClientCa;  // PEM files
+  bool insecure = false;                     // allow non-loopback TCP without TLS
+  std::string metricsListen;                 // "host:port" for Prometheus; empty: none
+  std::string logFormat = "text";            // "text" or "json"
+  Backend backend = Backend::Auto;
+  std::string device;
+  std::size_t maxRegions = 64;
+  // Threads that run engine calls (each blocks in one call; concurrent small calls reach the
+  // engine together so that it batches them).
+  unsigned workers = 64;
+};
+
+}  // namespace vkrot::service
