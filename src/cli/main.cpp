@@ -14,10 +14,13 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#if VKROT_SERVICE
+#ifdef VKROT_HAVE_SERVICE
 #include "loadgen.hpp"
 #endif
 #include "flags.hpp"
+#ifdef VKROT_HAVE_SERVICE
+#include "serve.hpp"
+#endif
 #include "vkrot/error.hpp"
 
 namespace vkrot::cli {
@@ -453,7 +456,7 @@ void addSlerp(CLI::App& app, SlerpCommand& c) {
   slerpCmd.footer(std::string(kSlerpFooter) + kInputFormat + kExitCodes);
 }
 
-#if VKROT_SERVICE
+#ifdef VKROT_HAVE_SERVICE
 // The loadgen command (loadgen.hpp).
 CLI::App* addLoadgen(CLI::App& app, LoadgenOptions& o) {
   CLI::App* c = app.add_subcommand(
@@ -517,9 +520,11 @@ int run(int argc, char** argv) {
   addRotate(app, rotate);
   SlerpCommand slerp;
   addSlerp(app, slerp);
-#if VKROT_SERVICE
+#ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
+  ServeCommand serve;
+  addServe(app, serve);
 #endif
 
   for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; })) {
@@ -550,10 +555,13 @@ int run(int argc, char** argv) {
   }
 
   if (devicesCmd.parsed()) return runDevices(devices);
-#if VKROT_SERVICE
+#ifdef VKROT_HAVE_SERVICE
   if (loadgenCmd->parsed()) return runLoadgen(loadgen);
 #endif
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
+#ifdef VKROT_HAVE_SERVICE
+  if (serve.app->parsed()) return runServe(serve);
+#endif
   return runSlerp(slerp.parsed());
 }
 

@@ -9,12 +9,12 @@
 #include "io.hpp"
 #include "io/output_file.hpp"
 #include "report.hpp"
-#if VKROT_SERVICE
+#ifdef VKROT_HAVE_SERVICE
 #include "vkrot/client.hpp"
 #endif
 
 namespace vkrot::cli {
-#if VKROT_SERVICE
+#ifdef VKROT_HAVE_SERVICE
 namespace {
 
 const char* cloudFormat(pointcloud::OutputFormat f) {
