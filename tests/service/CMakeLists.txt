@@ -7,3 +7,4 @@ target_link_libraries(service_test PRIVATE vkrot vkrot_proto gRPC::grpc++ vkrot_
 target_compile_definitions(service_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(service_test vkrot_cli)
 gtest_discover_tests(service_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
+include(client.cmake)
