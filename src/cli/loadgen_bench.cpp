@@ -229,7 +229,16 @@ int runServiceBench(const LoadgenOptions& o) {
   Frame frame = makeFrame();
   std::vector<glm::vec3> out(kFramePoints);
   // 2. Deskew over TCP vs a raw TCP echo of the request's bytes.
-  if (!o.tcp.empty()) {
+  // A part that fails (an RPC the server lacks, say) is reported and counted; the others run.
+  const auto guarded = [&](const char* part, const auto& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      ++errors;
+      std::printf("%s failed: %s\n", part, e.what());
+    }
+  };
+  if (!o.tcp.empty()) guarded("2.", [&] {
     Client c(o.tcp);
     const double deskew = repeatMedian(d, [&] { c.deskew(frame.spec, frame.points, out); });
     EchoServer echo;
@@ -252,12 +261,13 @@ int runServiceBench(const LoadgenOptions& o) {
     std::printf("2. OS1-128 frame (262,144 points, 4,194,304 B) over TCP: Deskew round trip %s, "
                 "raw TCP echo of the same bytes %s: %.0f%% of the echo (target >= 50%%: %s)\n",
                 duration(deskew).c_str(), duration(rawEcho).c_str(), 100 * r2, verdict(r2, 0.5));
-  } else {
+  });
+  else {
     std::printf("2. skipped: give --tcp HOST:PORT (the server's TCP address)\n");
   }
 
   // 3. The frame in a shared-memory region vs the in-process Engine.
-  if (o.remote.starts_with("unix:")) {
+  if (o.remote.starts_with("unix:")) guarded("3.", [&] {
     Client c(o.remote);
     auto region = c.createRegion(kFramePoints * sizeof(glm::vec3));
     auto p = region.as<glm::vec3>(kFramePoints);
@@ -285,7 +295,8 @@ int runServiceBench(const LoadgenOptions& o) {
                 "the Engine call (target >= 70%%: %s)\n",
                 duration(shm).c_str(), engine.describe().c_str(), duration(local).c_str(),
                 100 * r3, verdict(r3, 0.7));
-  } else {
+  });
+  else {
     std::printf("3. skipped: --remote must be a unix: address for shared memory\n");
   }
   if (errors) std::printf("errors: %llu\n", static_cast<unsigned long long>(errors));

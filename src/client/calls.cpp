@@ -116,7 +116,8 @@ PointIo regionIo(const RegionPoints& region) {
 // One point call: `prototype` holds everything but the points; `extra(r, begin, end)` adds the
 // per-point arrays other than the points (bytesPerPoint bytes each).
 template <class Req, class Unary, class Stream, class Extra>
-void pointCall(Client::Impl& impl, const char* rpc, const Req& prototype, const PointIo& io,
+void pointCall(Client::Impl& impl, const char* rpc, const char* streamRpc, const Req& prototype,
+               const PointIo& io,
                std::size_t extraBytesPerPoint, const Extra& extra, Unary unary, Stream stream) {
   const std::size_t n = io.count();
   const std::size_t perPoint = io.bytesPerPoint() + extraBytesPerPoint;
@@ -149,23 +150,24 @@ void pointCall(Client::Impl& impl, const char* rpc, const Req& prototype, const 
     v1::PointsResponse response;
     while (done < n && rw->Read(&response)) {
       const std::size_t end = std::min(n, done + chunk);
-      io.take(response, done, end, rpc);
+      io.take(response, done, end, streamRpc);
       done = end;
     }
   } catch (...) {
     failure = std::current_exception();
   }
-  if (failure || done < n) {
+  if (failure) {
     stop = true;
     ctx->TryCancel();
   }
+  // A stream the server ended early fails the writer's next Write, so the join returns.
   writer.join();
   const grpc::Status status = rw->Finish();
   if (failure) std::rethrow_exception(failure);
-  check(status, rpc);
+  check(status, streamRpc);
   if (done < n) {
     throw ServiceError(Error::Kind::Io,
-                       std::string("vkrot service ") + rpc + ": the stream ended after " +
+                       std::string("vkrot service ") + streamRpc + ": the stream ended after " +
                            std::to_string(done) + " of " + std::to_string(n) + " points",
                        13);
   }
@@ -179,7 +181,7 @@ void rotateCall(Client::Impl& impl, const v1::RotateRequest& prototype, const Po
                     kNoExtra) {
   v1::RotationService::Stub& stub = *impl.stub;
   pointCall(
-      impl, "Rotate", prototype, io, extraBytes, extra,
+      impl, "Rotate", "RotateStream", prototype, io, extraBytes, extra,
       [&](grpc::ClientContext* c, const v1::RotateRequest& r, v1::PointsResponse* p) {
         return stub.Rotate(c, r, p);
       },
@@ -218,7 +220,7 @@ void transformCall(Client::Impl& impl, const Pose& pose, const PointIo& io,
   }
   v1::RotationService::Stub& stub = *impl.stub;
   pointCall(
-      impl, "Transform", req, io, 0, kNoExtra,
+      impl, "Transform", "TransformStream", req, io, 0, kNoExtra,
       [&](grpc::ClientContext* c, const v1::TransformRequest& r, v1::PointsResponse* p) {
         return stub.Transform(c, r, p);
       },
@@ -257,7 +259,7 @@ void deskewCall(Client::Impl& impl, const DeskewSpec& spec, const PointIo& io) {
   };
   v1::RotationService::Stub& stub = *impl.stub;
   pointCall(
-      impl, "Deskew", req, io, timeBytes, extra,
+      impl, "Deskew", "DeskewStream", req, io, timeBytes, extra,
       [&](grpc::ClientContext* c, const v1::DeskewRequest& r, v1::PointsResponse* p) {
         return stub.Deskew(c, r, p);
       },

@@ -9,7 +9,9 @@
 
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "service/server_process.hpp"
