@@ -228,6 +228,23 @@ int runServiceBench(const LoadgenOptions& o) {
 
   Frame frame = makeFrame();
   std::vector<glm::vec3> out(kFramePoints);
+  // The in-process Engine on the same frame: part 3's baseline, and what part 2's compute costs.
+  EngineOptions eo;
+  const std::string b = o.backend;
+  eo.backend = b == "vulkan" ? Backend::Vulkan : b == "cpu" ? Backend::Cpu
+               : b == "cpu-fast" ? Backend::CpuFast : Backend::Auto;
+  Engine engine(eo);
+  const double local = repeatMedian(d, [&] {
+    std::copy(frame.points.begin(), frame.points.end(), out.begin());
+    // tau from the times, as the server does, inside the timed call.
+    for (std::size_t i = 0; i < kFramePoints; ++i) {
+      frame.tau[i] = static_cast<float>((double(frame.times[i]) - 0.0) / 0.1);
+    }
+    engine.transformInterpolated(frame.spec.start, frame.spec.end, frame.tau,
+                                 std::span<glm::vec3>(out));
+  });
+  std::printf("   the frame's Deskew in this process (%s): %s\n", engine.describe().c_str(),
+              duration(local).c_str());
   // 2. Deskew over TCP vs a raw TCP echo of the request's bytes.
   // A part that fails (an RPC the server lacks, say) is reported and counted; the others run.
   const auto guarded = [&](const char* part, const auto& f) {
@@ -276,25 +293,10 @@ int runServiceBench(const LoadgenOptions& o) {
       std::copy(frame.points.begin(), frame.points.end(), p.begin());
       c.deskew(frame.spec, rp);
     });
-    EngineOptions eo;
-    const std::string b = o.backend;
-    eo.backend = b == "vulkan" ? Backend::Vulkan : b == "cpu" ? Backend::Cpu
-                 : b == "cpu-fast" ? Backend::CpuFast : Backend::Auto;
-    Engine engine(eo);
-    const double local = repeatMedian(d, [&] {
-      std::copy(frame.points.begin(), frame.points.end(), out.begin());
-      // tau from the times, as the server does, inside the timed call.
-      for (std::size_t i = 0; i < kFramePoints; ++i) {
-        frame.tau[i] = static_cast<float>((double(frame.times[i]) - 0.0) / 0.1);
-      }
-      engine.transformInterpolated(frame.spec.start, frame.spec.end, frame.tau,
-                                   std::span<glm::vec3>(out));
-    });
     const double r3 = local / shm;
-    std::printf("3. the frame in shared memory: Deskew %s; in-process Engine (%s) %s: %.0f%% of "
+    std::printf("3. the frame in shared memory: Deskew %s, in-process Engine %s: %.0f%% of "
                 "the Engine call (target >= 70%%: %s)\n",
-                duration(shm).c_str(), engine.describe().c_str(), duration(local).c_str(),
-                100 * r3, verdict(r3, 0.7));
+                duration(shm).c_str(), duration(local).c_str(), 100 * r3, verdict(r3, 0.7));
   });
   else {
     std::printf("3. skipped: --remote must be a unix: address for shared memory\n");

@@ -470,7 +470,7 @@ TEST_F(ClientTest, CliSlerpRemoteIsByteIdenticalToLocal) {
 TEST_F(ClientTest, LoadgenChecksEveryResponse) {
   TempDir dir("vkrot-client-loadgen");
   const Outcome r = runCli({"loadgen", "--remote", server_->unixAddress(), "--clients", "3",
-                            "--calls", "150", "--sizes", "1,64,3000", "--quiet",
+                            "--calls", "150", "--sizes", "1,64,3000", "--quiet", "--shared",
                             "--ops", "rotate,axis-angle,euler,slerp,slerp-arc,compose,transform,deskew,per-point"},
                            dir.dir());
   EXPECT_TRUE(r.exited && r.code == 0) << r.describe() << r.out << r.err;
