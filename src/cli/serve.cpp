@@ -91,12 +91,15 @@ void addServe(CLI::App& app, ServeCommand& c) {
   cmd.add_option("--max-regions", o.maxRegions, "shared-memory regions registered at once")
       ->type_name("N")->capture_default_str();
   cmd.add_option("--workers", o.workers, "threads running engine calls")->type_name("N")->capture_default_str();
+  cmd.add_option("--test-call-delay-ms", c.testDelayMs, "testing: each call waits this long first")
+      ->group("");  // hidden
   cmd.footer(kServeFooter);
 }
 
 int runServe(ServeCommand& c) {
   c.options.backend = backendNamed(c.backend);
   c.options.drainTimeout = parseDuration("--drain-timeout", c.drainTimeout);
+  c.options.testCallDelay = std::chrono::milliseconds(c.testDelayMs);
   return service::runServer(c.options);
 }
 

@@ -16,6 +16,7 @@ struct ServeCommand {
   service::ServeOptions options;
   std::string backend = "auto";
   std::string drainTimeout = "10s";
+  unsigned testDelayMs = 0;
 };
 
 // Adds the `serve` subcommand to `app`.

@@ -4,6 +4,7 @@ find_package(gRPC CONFIG REQUIRED)
 
 add_library(vkrot_service STATIC
   admission.cpp
+  call_tracker.cpp
   decode.cpp
   log.cpp
   ops.cpp

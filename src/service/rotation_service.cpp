@@ -40,6 +40,7 @@ class CallControl {
       if (phase_ != Phase::Queued) return;
       phase_ = Phase::Cancelled;
     }
+    core_.cancelledInQueue++;
     finish(grpc::Status::CANCELLED);
   }
   void finish(const grpc::Status& status) {
@@ -111,6 +112,7 @@ std::shared_ptr<Engine> ServiceCore::engine() const {
 }
 
 void ServiceCore::beginDrain() {
+  tracker_.beginDrain();
   draining_ = true;
   if (setServing) setServing(false);
 }
@@ -174,7 +176,7 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
                                                      Work work) {
   auto* call = new UnaryCall(core_);
   std::shared_ptr<CallControl> control = call->control;
-  if (core_.draining()) {
+  if (core_.refuseForDrain(ctx)) {
     core_.refusedDraining++;
     control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
     return call;
@@ -209,14 +211,17 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
       [control, ctx, request, response, work, &core] {
         if (!control->start()) return;
         if (ctx->IsCancelled()) {
+          core.cancelledInQueue++;
           control->finish(grpc::Status::CANCELLED);
           return;
         }
         if (std::chrono::system_clock::now() > ctx->deadline()) {
+          core.expiredInQueue++;
           control->finish(grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
                                        "the deadline passed while the request was queued; not run"));
           return;
         }
+        if (core.options().testCallDelay.count() > 0) std::this_thread::sleep_for(core.options().testCallDelay);
         std::shared_ptr<Engine> engine = core.engine();
         grpc::Status status;
         try {
@@ -298,7 +303,7 @@ grpc::ServerUnaryReactor* RotationServiceImpl::Info(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* RotationServiceImpl::Empty(grpc::CallbackServerContext* ctx,
                                                      const v1::EmptyRequest*, v1::EmptyResponse*) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish(core_.draining() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down")
+  reactor->Finish(core_.refuseForDrain(ctx) ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down")
                                    : grpc::Status::OK);
   return reactor;
 }

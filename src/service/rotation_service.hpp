@@ -14,6 +14,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "admission.hpp"
+#include "call_tracker.hpp"
 #include "log.hpp"
 #include "serve_options.hpp"
 #include "vkrot/engine.hpp"
@@ -46,9 +47,14 @@ class ServiceCore {
   // A failure the process cannot continue after (the exit code); set by the server.
   std::function<void(int)> onFatal;
 
-  // Drain: new calls get UNAVAILABLE.
+  // Drain: calls begun from now on get UNAVAILABLE.
   void beginDrain();
   bool draining() const { return draining_.load(); }
+  // Whether a call (its server context) must be refused because it began during the drain.
+  bool refuseForDrain(const void* context) const {
+    return draining_.load() && !tracker_.beganBeforeDrain(context);
+  }
+  CallTracker& tracker() { return tracker_; }
 
   // Accepted calls not yet finished, and the totals of finished and refused ones.
   std::atomic<std::int64_t> inFlight{0};
@@ -56,6 +62,8 @@ class ServiceCore {
   std::atomic<std::uint64_t> refusedDraining{0};
   std::atomic<std::uint64_t> refusedFull{0};
   std::atomic<std::uint64_t> deviceLosses{0};
+  std::atomic<std::uint64_t> expiredInQueue{0};    // deadline passed before a worker took it
+  std::atomic<std::uint64_t> cancelledInQueue{0};  // cancelled before a worker took it
 
  private:
   EngineOptions engineOptions() const;
@@ -67,6 +75,7 @@ class ServiceCore {
   std::shared_ptr<Engine> engine_;
   std::atomic<bool> recovering_{false};
   std::atomic<bool> draining_{false};
+  CallTracker tracker_;
   std::thread recovery_;
 };
 

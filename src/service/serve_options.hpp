@@ -30,6 +30,9 @@ struct ServeOptions {
   // Threads that run engine calls (each blocks in one call; concurrent small calls reach the
   // engine together so that it batches them).
   unsigned workers = 64;
+  // Testing knob (--test-call-delay-ms, hidden): each admitted call waits this long on its
+  // worker before its engine work, so that tests can fill the queue deterministically.
+  std::chrono::milliseconds testCallDelay{0};
 };
 
 }  // namespace vkrot::service

@@ -9,6 +9,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <climits>
@@ -175,6 +176,11 @@ int runServer(const ServeOptions& options) {
   builder.SetMaxReceiveMessageSize(grpcLimit(options.maxMessageBytes));
   builder.SetMaxSendMessageSize(grpcLimit(options.maxMessageBytes));
   builder.RegisterService(&service);
+  {
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+    interceptors.push_back(core.tracker().factory());
+    builder.experimental().SetInterceptorCreators(std::move(interceptors));
+  }
   std::vector<int> ports(addresses.size(), 0);
   const mode_t oldMask = ::umask(0077);  // sockets made 0600
   for (std::size_t i = 0; i < addresses.size(); ++i) {
@@ -258,15 +264,29 @@ int runServer(const ServeOptions& options) {
   // Drain: NOT_SERVING, new calls refused, accepted ones finished within --drain-timeout.
   const auto drainStart = std::chrono::steady_clock::now();
   core.beginDrain();
+  const long long callsAtSignal = core.tracker().beforeDrainActive();
+  const long long queuedAtSignal = core.inFlight.load();
   const auto deadline = drainStart + options.drainTimeout;
-  while (core.inFlight.load() > 0 && std::chrono::steady_clock::now() < deadline) {
+  while ((core.inFlight.load() > 0 || core.tracker().beforeDrainActive() > 0) &&
+         std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   const std::size_t refusedQueued = core.pool().refuseQueued();
   // Calls already running on the engine cannot be interrupted: they finish.
   while (core.inFlight.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  // Calls begun during the drain are being refused (UNAVAILABLE): let those in progress get
+  // their answer rather than be cancelled by the shutdown.
+  const auto grace = std::max(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
+  // ... and wait for a quiet moment (no call begun for 50 ms), so that clients told UNAVAILABLE
+  // are not sent CANCELLED by the shutdown for a call they had just started.
+  const auto quiet = std::chrono::milliseconds(50);
+  while ((core.tracker().active() > 0 || std::chrono::steady_clock::now() - core.tracker().lastBegan() < quiet) &&
+         std::chrono::steady_clock::now() < grace) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const long long callsAtShutdown = core.tracker().active();
   if (health) health->SetServingStatus(false);
-  server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(1000));
   server->Wait();
   core.pool().stop();
   for (const Address& a : addresses) {
@@ -276,10 +296,15 @@ int runServer(const ServeOptions& options) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - drainStart).count();
   log.write(LogLine("stop")
                 .add("reason", reason)
+                .add("calls_at_signal", callsAtSignal)
+                .add("accepted_at_signal", queuedAtSignal)
+                .add("calls_at_shutdown", callsAtShutdown)
                 .add("completed", static_cast<long long>(core.completed.load()))
                 .add("refused_draining", static_cast<long long>(core.refusedDraining.load()))
                 .add("refused_at_drain_timeout", static_cast<long long>(refusedQueued))
                 .add("refused_queue_full", static_cast<long long>(core.refusedFull.load()))
+                .add("expired_in_queue", static_cast<long long>(core.expiredInQueue.load()))
+                .add("cancelled_in_queue", static_cast<long long>(core.cancelledInQueue.load()))
                 .add("device_losses", static_cast<long long>(core.deviceLosses.load()))
                 .add("drain_seconds", RawJson{std::to_string(seconds)})
                 .add("exit_code", static_cast<long long>(exitCode)));
