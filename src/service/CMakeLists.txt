@@ -9,7 +9,8 @@ add_library(vkrot_service STATIC
   log.cpp
   ops.cpp
   rotation_service.cpp
-  server.cpp)
+  server.cpp
+  stream_calls.cpp)
 target_include_directories(vkrot_service PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(vkrot_service PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vkrot_service PUBLIC vkrot vkrot_proto gRPC::grpc++ gRPC::grpc++_reflection

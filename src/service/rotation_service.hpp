@@ -98,6 +98,12 @@ class RotationServiceImpl final : public v1::RotationService::CallbackService {
                                    v1::PointsResponse* response) override;
   grpc::ServerUnaryReactor* Info(grpc::CallbackServerContext* ctx, const v1::InfoRequest* request,
                                  v1::InfoResponse* response) override;
+  grpc::ServerBidiReactor<v1::RotateRequest, v1::PointsResponse>* RotateStream(
+      grpc::CallbackServerContext* ctx) override;
+  grpc::ServerBidiReactor<v1::TransformRequest, v1::PointsResponse>* TransformStream(
+      grpc::CallbackServerContext* ctx) override;
+  grpc::ServerBidiReactor<v1::DeskewRequest, v1::PointsResponse>* DeskewStream(
+      grpc::CallbackServerContext* ctx) override;
   grpc::ServerUnaryReactor* Empty(grpc::CallbackServerContext* ctx, const v1::EmptyRequest* request,
                                   v1::EmptyResponse* response) override;
 
