@@ -97,6 +97,9 @@ EngineOptions ServiceCore::engineOptions() const {
   o.backend = options_.backend;
   o.device = options_.device;
   o.maxBatchDelay = std::chrono::microseconds(options_.maxBatchDelayUs);
+  // The server's one Engine owns its device: after a device loss the new Engine gets a fresh
+  // one rather than the process-wide shared device that was lost.
+  o.shareDevice = false;
   return o;
 }
 

@@ -1,9 +1,12 @@
 # The service tests: `vkrot serve` run as a child (server_process.hpp) and called over gRPC.
 find_package(gRPC CONFIG REQUIRED)
-add_executable(service_test service_test.cpp lifecycle_test.cpp stream_test.cpp tls_test.cpp)
+add_executable(service_test service_test.cpp lifecycle_test.cpp stream_test.cpp tls_test.cpp device_lost_test.cpp)
 target_include_directories(service_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_link_libraries(service_test PRIVATE vkrot vkrot_proto gRPC::grpc++ vkrot_warnings
   GTest::gtest GTest::gtest_main)
 target_compile_definitions(service_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
-add_dependencies(service_test vkrot_cli)
+# The device-lost test loads tests/fault's Vulkan fault layer through its manifest's directory.
+target_compile_definitions(service_test PRIVATE
+  VKROT_VK_FAULT_LAYER_DIR="${PROJECT_BINARY_DIR}/tests/fault/vk_layer")
+add_dependencies(service_test vkrot_cli vkrot_vk_fault_layer)
 gtest_discover_tests(service_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
