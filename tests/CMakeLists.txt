@@ -138,3 +138,8 @@ add_dependencies(cli_hardening_test vkrot_cli)
 add_executable(embed_test embed_test.cpp)
 target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
 gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")
+
+# The service (issue 9): tests/service/.
+if(VKROT_SERVICE)
+  add_subdirectory(service)
+endif()

@@ -5,7 +5,6 @@
 
 #include <sys/types.h>
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -42,9 +41,10 @@ class UnixListener {
   // Starts the accept thread; `server` must already be started (BuildAndStart) and must outlive
   // stop(). Connections that arrive before start() wait in the listen backlog. Call once.
   void start(grpc::Server& server);
-  // Stops accepting (for the drain): joins the accept thread; connections already handed to
-  // gRPC stay until the server shuts them down; new ones are refused once the socket closes
-  // (at destruction). Idempotent; safe without start().
+  // Stops accepting (for the drain; call it before grpc::Server::Shutdown): joins the accept
+  // thread and closes the listening socket, so new connections are refused at once (the file
+  // stays until destruction). Connections already handed to gRPC stay until the server shuts
+  // them down. Idempotent; safe without start().
   void stop();
 
   // The credentials of the connection that `peer` (grpc::ServerContextBase::peer() of a call)

@@ -1,0 +1,215 @@
+#include "service/metrics.hpp"
+
+#include <prometheus/collectable.h>
+#include <prometheus/counter.h>
+#include <prometheus/exposer.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/metric_family.h>
+#include <prometheus/registry.h>
+#include <prometheus/text_serializer.h>
+
+#include <array>
+#include <exception>
+#include <mutex>
+#include <vector>
+
+#include "service/listen_address.hpp"
+#include "vkrot/error.hpp"
+
+namespace vkrot::service {
+namespace {
+
+// grpc::StatusCode's names, by value (as grpc_status_code_to_string spells them).
+constexpr std::array<const char*, 17> kCodeNames = {
+    "OK",           "CANCELLED",         "UNKNOWN",          "INVALID_ARGUMENT",
+    "DEADLINE_EXCEEDED", "NOT_FOUND",    "ALREADY_EXISTS",   "PERMISSION_DENIED",
+    "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION", "ABORTED",  "OUT_OF_RANGE",
+    "UNIMPLEMENTED", "INTERNAL",         "UNAVAILABLE",      "DATA_LOSS",
+    "UNAUTHENTICATED"};
+
+std::string codeName(int code) {
+  if (code >= 0 && code < static_cast<int>(kCodeNames.size())) return kCodeNames[code];
+  return std::to_string(code);
+}
+
+// 10 us .. ~21 s, doubling: queue waits on an idle server to a long drain.
+prometheus::Histogram::BucketBoundaries durationBuckets() {
+  prometheus::Histogram::BucketBoundaries out;
+  for (double b = 1e-5; b < 30; b *= 2) out.push_back(b);
+  return out;
+}
+
+// 1 .. 1024 requests per batch.
+prometheus::Histogram::BucketBoundaries batchBuckets() {
+  prometheus::Histogram::BucketBoundaries out;
+  for (double b = 1; b <= 1024; b *= 2) out.push_back(b);
+  return out;
+}
+
+prometheus::MetricFamily oneValue(const std::string& name, const std::string& help,
+                                  prometheus::MetricType type, double value) {
+  prometheus::MetricFamily family;
+  family.name = name;
+  family.help = help;
+  family.type = type;
+  prometheus::ClientMetric metric;
+  if (type == prometheus::MetricType::Counter) {
+    metric.counter.value = value;
+  } else {
+    metric.gauge.value = value;
+  }
+  family.metric.push_back(metric);
+  return family;
+}
+
+// The engine's counters, read from the source at each scrape.
+class EngineCollectable : public prometheus::Collectable {
+ public:
+  void set(std::function<vkrot::EngineStats()> source) {
+    std::lock_guard lock(mutex_);
+    source_ = std::move(source);
+  }
+  std::vector<prometheus::MetricFamily> Collect() const override {
+    std::function<vkrot::EngineStats()> source;
+    {
+      std::lock_guard lock(mutex_);
+      source = source_;
+    }
+    if (!source) return {};
+    vkrot::EngineStats s;
+    try {
+      s = source();
+    } catch (const std::exception&) {
+      return {};  // an engine being recreated: this scrape goes without its counters
+    }
+    using prometheus::MetricType;
+    const auto d = [](std::uint64_t v) { return static_cast<double>(v); };
+    return {
+        oneValue("vkrot_device_submits_total", "Vulkan queue submissions (0 on the CPU backends)",
+                 MetricType::Counter, d(s.submits)),
+        oneValue("vkrot_engine_calls_total", "Engine operations run", MetricType::Counter,
+                 d(s.calls)),
+        oneValue("vkrot_engine_queue_waits_total",
+                 "Engine calls that waited for another's submission or a free lane",
+                 MetricType::Counter, d(s.queueWaits)),
+        oneValue("vkrot_engine_bytes_in_total", "Bytes of engine input arrays",
+                 MetricType::Counter, d(s.bytesIn)),
+        oneValue("vkrot_engine_bytes_out_total", "Bytes of engine output arrays",
+                 MetricType::Counter, d(s.bytesOut)),
+        oneValue("vkrot_staging_bytes", "Staging memory the engine holds now", MetricType::Gauge,
+                 d(s.stagingBytes)),
+        oneValue("vkrot_staging_peak_bytes", "Most staging memory the engine held at once",
+                 MetricType::Gauge, d(s.peakStagingBytes)),
+    };
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::function<vkrot::EngineStats()> source_;
+};
+
+}  // namespace
+
+struct Metrics::State {
+  std::shared_ptr<prometheus::Registry> registry = std::make_shared<prometheus::Registry>();
+  std::shared_ptr<EngineCollectable> engine = std::make_shared<EngineCollectable>();
+  prometheus::Family<prometheus::Counter>& requests =
+      prometheus::BuildCounter()
+          .Name("vkrot_requests_total")
+          .Help("Finished RPCs by method and gRPC status code")
+          .Register(*registry);
+  prometheus::Family<prometheus::Histogram>& durations =
+      prometheus::BuildHistogram()
+          .Name("vkrot_request_duration_seconds")
+          .Help("Seconds a request spent queued (stage=queue) and computing (stage=compute)")
+          .Register(*registry);
+  prometheus::Histogram& queueSeconds = durations.Add({{"stage", "queue"}}, durationBuckets());
+  prometheus::Histogram& computeSeconds =
+      durations.Add({{"stage", "compute"}}, durationBuckets());
+  prometheus::Gauge& depthRequests = prometheus::BuildGauge()
+                                         .Name("vkrot_queue_depth_requests")
+                                         .Help("Requests queued or running now")
+                                         .Register(*registry)
+                                         .Add({});
+  prometheus::Gauge& depthBytes = prometheus::BuildGauge()
+                                      .Name("vkrot_queue_depth_bytes")
+                                      .Help("Bytes of requests queued or running now")
+                                      .Register(*registry)
+                                      .Add({});
+  prometheus::Histogram& batch = prometheus::BuildHistogram()
+                                     .Name("vkrot_batch_size")
+                                     .Help("Requests that ran together in one batch")
+                                     .Register(*registry)
+                                     .Add({}, batchBuckets());
+  prometheus::Counter& points = prometheus::BuildCounter()
+                                    .Name("vkrot_points_processed_total")
+                                    .Help("Points, quaternions or elements processed")
+                                    .Register(*registry)
+                                    .Add({});
+  std::string host;
+  std::unique_ptr<prometheus::Exposer> exposer;  // last: stops serving before the rest goes
+};
+
+Metrics::Metrics(const std::string& listen) : state_(std::make_shared<State>()) {
+  if (listen.empty()) return;
+  const ListenAddress address = parseListenAddress(listen);
+  if (address.kind != ListenAddress::Kind::Tcp) {
+    throw Error(Error::Kind::InvalidArgument,
+                "--metrics-listen '" + listen + "': metrics are served over HTTP on host:port");
+  }
+  // civetweb takes numeric addresses only.
+  state_->host = address.host == "localhost" ? "127.0.0.1" : address.host;
+  try {
+    state_->exposer = std::make_unique<prometheus::Exposer>(
+        state_->host + ":" + std::to_string(address.port), 2);
+  } catch (const std::exception& e) {
+    throw Error(Error::Kind::InvalidArgument,
+                "--metrics-listen '" + listen + "': cannot serve HTTP there (" + e.what() + ")");
+  }
+  state_->exposer->RegisterCollectable(state_->registry);
+  state_->exposer->RegisterCollectable(state_->engine);
+}
+
+Metrics::~Metrics() { state_->exposer.reset(); }
+
+std::string Metrics::boundAddress() const {
+  if (!state_->exposer) return "";
+  const std::vector<int> ports = state_->exposer->GetListeningPorts();
+  if (ports.empty()) return "";
+  return state_->host + ":" + std::to_string(ports.front());
+}
+
+void Metrics::requestFinished(std::string_view method, int grpcCode, double queueSeconds,
+                              double computeSeconds) {
+  state_->requests.Add({{"method", std::string(method)}, {"code", codeName(grpcCode)}})
+      .Increment();
+  state_->queueSeconds.Observe(queueSeconds);
+  state_->computeSeconds.Observe(computeSeconds);
+}
+
+void Metrics::pointsProcessed(std::uint64_t n) {
+  state_->points.Increment(static_cast<double>(n));
+}
+
+void Metrics::batchSize(std::size_t calls) {
+  state_->batch.Observe(static_cast<double>(calls));
+}
+
+void Metrics::queueDepth(std::int64_t requests, std::int64_t bytes) {
+  state_->depthRequests.Set(static_cast<double>(requests));
+  state_->depthBytes.Set(static_cast<double>(bytes));
+}
+
+void Metrics::setEngineStats(std::function<vkrot::EngineStats()> source) {
+  state_->engine->set(std::move(source));
+}
+
+std::string Metrics::text() const {
+  std::vector<prometheus::MetricFamily> families = state_->registry->Collect();
+  for (auto& family : state_->engine->Collect()) families.push_back(std::move(family));
+  return prometheus::TextSerializer().Serialize(families);
+}
+
+}  // namespace vkrot::service

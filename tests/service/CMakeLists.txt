@@ -1,0 +1,2 @@
+# Provisional (branch h-transport): the service tests' CMakeLists merges this include.
+include("${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake")
