@@ -10,7 +10,15 @@
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <array>
+#include <atomic>
+#include <chrono>
+#include <thread>
 #include <exception>
 #include <mutex>
 #include <vector>
@@ -159,6 +167,12 @@ Metrics::Metrics(const std::string& listen) : state_(std::make_shared<State>()) 
     throw Error(Error::Kind::InvalidArgument,
                 "--metrics-listen '" + listen + "': metrics are served over HTTP on host:port");
   }
+  if (address.host.starts_with("[")) {
+    throw Error(Error::Kind::InvalidArgument,
+                "--metrics-listen '" + listen +
+                    "': the HTTP server (Debian's civetweb) listens on IPv4 only; give "
+                    "127.0.0.1:PORT or 0.0.0.0:PORT");
+  }
   // civetweb takes numeric addresses only.
   state_->host = address.host == "localhost" ? "127.0.0.1" : address.host;
   try {
@@ -172,7 +186,56 @@ Metrics::Metrics(const std::string& listen) : state_(std::make_shared<State>()) 
   state_->exposer->RegisterCollectable(state_->engine);
 }
 
-Metrics::~Metrics() { state_->exposer.reset(); }
+namespace {
+
+// One connection to host:port, closed at once (a numeric host, brackets allowed).
+void touch(std::string host, int port) {
+  if (host == "0.0.0.0") host = "127.0.0.1";
+  if (host == "[::]") host = "[::1]";
+  const bool v6 = host.starts_with("[");
+  if (v6) host = host.substr(1, host.size() - 2);
+  sockaddr_storage storage{};
+  socklen_t length = 0;
+  if (v6) {
+    auto* a = reinterpret_cast<sockaddr_in6*>(&storage);
+    a->sin6_family = AF_INET6;
+    a->sin6_port = htons(static_cast<std::uint16_t>(port));
+    if (inet_pton(AF_INET6, host.c_str(), &a->sin6_addr) != 1) return;
+    length = sizeof(*a);
+  } else {
+    auto* a = reinterpret_cast<sockaddr_in*>(&storage);
+    a->sin_family = AF_INET;
+    a->sin_port = htons(static_cast<std::uint16_t>(port));
+    if (inet_pton(AF_INET, host.c_str(), &a->sin_addr) != 1) return;
+    length = sizeof(*a);
+  }
+  const int fd = socket(storage.ss_family, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return;
+  connect(fd, reinterpret_cast<const sockaddr*>(&storage), length);
+  close(fd);
+}
+
+}  // namespace
+
+Metrics::~Metrics() {
+  if (!state_->exposer) return;
+  // civetweb's listening thread notices the stop only when its poll() returns, which it does
+  // every 2 s when idle: connections to the port wake it, so that stopping takes milliseconds.
+  const std::vector<int> ports = state_->exposer->GetListeningPorts();
+  std::atomic<bool> stopped{false};
+  std::thread waker;
+  if (!ports.empty()) {
+    waker = std::thread([&stopped, host = state_->host, port = ports.front()] {
+      while (!stopped.load()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        touch(host, port);
+      }
+    });
+  }
+  state_->exposer.reset();
+  stopped = true;
+  if (waker.joinable()) waker.join();
+}
 
 std::string Metrics::boundAddress() const {
   if (!state_->exposer) return "";

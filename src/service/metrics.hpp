@@ -25,15 +25,15 @@ namespace vkrot::service {
 // Thread-safe: every method may be called from any thread.
 class Metrics {
  public:
-  // Serves GET /metrics on `listen`, "host:port" ("[v6]:port"; port 0: a free one), or nothing
-  // over HTTP for "". Throws vkrot::Error(InvalidArgument) naming the address when it cannot be
-  // parsed or bound.
+  // Serves GET /metrics on `listen`, "host:port" with an IPv4 or "localhost" host (port 0: a
+  // free one), or nothing over HTTP for "". Throws vkrot::Error(InvalidArgument) naming the
+  // address when it cannot be parsed or bound, or is IPv6 (Debian's civetweb has no IPv6).
   explicit Metrics(const std::string& listen);
   ~Metrics();
   Metrics(const Metrics&) = delete;
   Metrics& operator=(const Metrics&) = delete;
 
-  // "127.0.0.1:40124" with the real bound port ("[::1]:40124" for IPv6), "" when no HTTP.
+  // "127.0.0.1:40124" with the real bound port ("localhost" given as 127.0.0.1), "" when no HTTP.
   std::string boundAddress() const;
 
   // One finished RPC: `method` ("Rotate", "DeskewStream", ...), its gRPC status code (0 = OK),

@@ -406,6 +406,7 @@ TEST(UnixListener, TenThousandConnectionsOpenedAndDropped) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     fdsAfter = openFdCount();
   }
+  std::printf("open fds: %d before, %d after\n", fdsBefore, fdsAfter);
   EXPECT_LE(fdsAfter, fdsBefore) << "fds leaked: " << fdsBefore << " before, " << fdsAfter;
   // The server still answers, on the old connection and on a new one.
   EXPECT_TRUE(callEmpty(*stub).ok());
@@ -623,8 +624,8 @@ TEST(Regions, ShmPaths) {
 
 // ------------------------------------------------------------------------------ metrics
 
-// GET `path` from host:port over a plain TCP socket (HTTP/1.0: the server closes at the end);
-// the whole response, headers and body.
+// GET `path` from host:port over a plain TCP socket; the whole response, headers and body (read
+// up to its Content-Length, or to the end of the connection).
 std::string httpGet(const std::string& hostPort, const std::string& path) {
   const ListenAddress address = parseListenAddress(hostPort);
   const int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -636,7 +637,7 @@ std::string httpGet(const std::string& hostPort, const std::string& path) {
     close(fd);
     return "connect failed: " + std::string(std::strerror(errno));
   }
-  const std::string request = "GET " + path + " HTTP/1.0\r\nHost: " + hostPort + "\r\n\r\n";
+  const std::string request = "GET " + path + " HTTP/1.1\r\nHost: " + hostPort + "\r\nConnection: close\r\n\r\n";
   if (write(fd, request.data(), request.size()) != static_cast<ssize_t>(request.size())) {
     close(fd);
     return "write failed";
@@ -653,6 +654,12 @@ std::string httpGet(const std::string& hostPort, const std::string& path) {
     const ssize_t n = read(fd, buffer, sizeof(buffer));
     if (n <= 0) break;
     response.append(buffer, static_cast<std::size_t>(n));
+    const auto headersEnd = response.find("\r\n\r\n");
+    const auto length = response.find("Content-Length: ");
+    if (headersEnd != std::string::npos && length != std::string::npos && length < headersEnd &&
+        response.size() >= headersEnd + 4 + std::stoul(response.substr(length + 16))) {
+      break;
+    }
   }
   close(fd);
   return response;
@@ -751,6 +758,10 @@ TEST(Metrics, NoHttpAndBadAddresses) {
 
   EXPECT_NE(errorOf([] { Metrics m("unix:/tmp/m.sock"); }).find("host:port"), std::string::npos);
   EXPECT_NE(errorOf([] { Metrics m("127.0.0.1:x"); }).find("'127.0.0.1:x'"), std::string::npos);
+  EXPECT_NE(errorOf([] { Metrics m("[::1]:0"); }).find("IPv4 only"), std::string::npos);
+  Metrics local("localhost:0");
+  EXPECT_TRUE(local.boundAddress().starts_with("127.0.0.1:")) << local.boundAddress();
+  EXPECT_TRUE(httpGet(local.boundAddress(), "/metrics").starts_with("HTTP/1.1 200"));
   // A port already taken.
   Metrics first("127.0.0.1:0");
   const std::string taken = first.boundAddress();
