@@ -248,8 +248,8 @@ void Metrics::requestFinished(std::string_view method, int grpcCode, double queu
                               double computeSeconds) {
   state_->requests.Add({{"method", std::string(method)}, {"code", codeName(grpcCode)}})
       .Increment();
-  state_->queueSeconds.Observe(queueSeconds);
-  state_->computeSeconds.Observe(computeSeconds);
+  if (queueSeconds >= 0) state_->queueSeconds.Observe(queueSeconds);
+  if (computeSeconds >= 0) state_->computeSeconds.Observe(computeSeconds);
 }
 
 void Metrics::pointsProcessed(std::uint64_t n) {

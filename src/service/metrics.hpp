@@ -37,7 +37,8 @@ class Metrics {
   std::string boundAddress() const;
 
   // One finished RPC: `method` ("Rotate", "DeskewStream", ...), its gRPC status code (0 = OK),
-  // and the seconds it spent queued and computing (each observed in the duration histogram).
+  // and the seconds it spent queued and computing, each observed in the duration histogram
+  // unless negative (a call refused before it queued, or that never ran: pass -1).
   void requestFinished(std::string_view method, int grpcCode, double queueSeconds,
                        double computeSeconds);
   // Points (or quaternions, or elements) processed.

@@ -700,6 +700,7 @@ TEST(Metrics, ScrapedOverHttpWithCountersMoving) {
   metrics.requestFinished("Rotate", 0, 0.0002, 0.003);
   metrics.requestFinished("Rotate", 8, 0.0, 0.0);
   metrics.requestFinished("Deskew", 14, 0.5, 0.0);
+  metrics.requestFinished("Deskew", 8, -1, -1);  // refused before it queued: not observed
   metrics.pointsProcessed(262144);
   metrics.pointsProcessed(64);
   metrics.batchSize(3);
@@ -715,6 +716,9 @@ TEST(Metrics, ScrapedOverHttpWithCountersMoving) {
                    {"method=\"Rotate\"", "code=\"RESOURCE_EXHAUSTED\""}),
             1);
   EXPECT_EQ(sample(body, "vkrot_requests_total", {"method=\"Deskew\"", "code=\"UNAVAILABLE\""}),
+            1);
+  EXPECT_EQ(sample(body, "vkrot_requests_total",
+                   {"method=\"Deskew\"", "code=\"RESOURCE_EXHAUSTED\""}),
             1);
   EXPECT_EQ(sample(body, "vkrot_request_duration_seconds_count", {"stage=\"queue\""}), 4);
   EXPECT_EQ(sample(body, "vkrot_request_duration_seconds_count", {"stage=\"compute\""}), 4);
