@@ -100,6 +100,10 @@ gtest_discover_tests(harness_test TEST_FILTER "Harness.*" DISCOVERY_TIMEOUT 120 
 # Fault injection: signals, failing file operations (an LD_PRELOAD shim) and failing Vulkan
 # calls (a test-only layer); see tests/fault/.
 add_subdirectory(fault)
+# vkrot serve, end to end (tests/service).
+if(VKROT_SERVICE)
+  add_subdirectory(service)
+endif()
 
 # Many callers on one Engine: threads, async calls, batching, cancellation, several Engines on
 # one shared device, device loss, the staging budget, the pipeline-cache race (eight
@@ -138,8 +142,3 @@ add_dependencies(cli_hardening_test vkrot_cli)
 add_executable(embed_test embed_test.cpp)
 target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
 gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")
-
-# The service (issue 9): tests/service/.
-if(VKROT_SERVICE)
-  add_subdirectory(service)
-endif()
