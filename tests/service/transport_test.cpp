@@ -179,9 +179,11 @@ struct TestServer {
   std::unique_ptr<UnixListener> listener;
   int tcpPort = 0;
 
-  explicit TestServer(const std::string& path, bool tcp = false) {
+  // maxReceive: grpc::ServerBuilder::SetMaxReceiveMessageSize, when positive.
+  explicit TestServer(const std::string& path, bool tcp = false, int maxReceive = 0) {
     grpc::ServerBuilder builder;
     if (tcp) builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &tcpPort);
+    if (maxReceive > 0) builder.SetMaxReceiveMessageSize(maxReceive);
     builder.RegisterService(&service);
     server = builder.BuildAndStart();
     if (!server) throw std::runtime_error("BuildAndStart failed");
@@ -315,6 +317,25 @@ TEST(UnixListener, StaleSocketReplacedLiveOneRefused) {
   EXPECT_NE(errorOf([&] { UnixListener tooLong("/tmp/" + std::string(120, 'y')); })
                 .find("must be 1 to 107"),
             std::string::npos);
+}
+
+// The server's channel arguments (here the message limit behind --max-message-bytes) hold on the
+// connections the listener hands over, as on the server's own ports.
+TEST(UnixListener, ServerLimitsApplyToItsConnections) {
+  TempDir dir;
+  TestServer server(dir.file("l.sock"), /*tcp=*/false, /*maxReceive=*/4096);
+  auto stub = stubFor("unix:" + dir.file("l.sock"));
+  const auto rotate = [&](std::size_t bytes) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+    vkrot::v1::RotateRequest request;
+    request.mutable_points()->set_data(std::string(bytes, '\0'));
+    vkrot::v1::PointsResponse response;
+    return stub->Rotate(&context, request, &response).error_code();
+  };
+  EXPECT_EQ(rotate(1200), grpc::StatusCode::UNIMPLEMENTED);  // reached the (absent) method
+  EXPECT_EQ(rotate(12000), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_TRUE(callEmpty(*stub).ok());
 }
 
 TEST(UnixListener, StopRefusesNewConnectionsKeepsTheServer) {
