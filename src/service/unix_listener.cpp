@@ -40,14 +40,15 @@ sockaddr_un socketAddress(const std::string& path) {
   return address;
 }
 
-// Whether a server accepts connections on the socket file at `path`.
+// Whether a server listens on the socket file at `path`. Non-blocking, so that a live server
+// whose backlog is full (connect() would wait) counts as live at once (EAGAIN).
 bool answers(const sockaddr_un& address) {
-  const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (probe < 0) failErrno("socket(AF_UNIX)");
   const int rc = connect(probe, reinterpret_cast<const sockaddr*>(&address), sizeof(address));
   const int error = errno;
   close(probe);
-  if (rc == 0) return true;
+  if (rc == 0 || error == EAGAIN || error == EINPROGRESS) return true;
   if (error == ECONNREFUSED || error == ENOENT) return false;
   errno = error;
   failErrno(std::string("connecting to the existing socket ") + address.sun_path);

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "service/listen_address.hpp"
 #include "service/unix_listener.hpp"
@@ -317,6 +318,34 @@ TEST(UnixListener, StaleSocketReplacedLiveOneRefused) {
   EXPECT_NE(errorOf([&] { UnixListener tooLong("/tmp/" + std::string(120, 'y')); })
                 .find("must be 1 to 107"),
             std::string::npos);
+}
+
+// A live server that is not accepting (its backlog full) is live: refused at once, not waited on.
+TEST(UnixListener, BusyLiveSocketRefusedAtOnce) {
+  TempDir dir;
+  const std::string path = dir.file("busy.sock");
+  const int busy = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::strcpy(address.sun_path, path.c_str());
+  ASSERT_EQ(bind(busy, reinterpret_cast<const sockaddr*>(&address), sizeof(address)), 0);
+  ASSERT_EQ(listen(busy, 0), 0);
+  std::vector<int> waiting;  // connections that fill the backlog, never accepted
+  bool full = false;
+  for (int i = 0; i < 64 && !full; ++i) {
+    const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    const int rc = connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address));
+    waiting.push_back(fd);
+    full = rc != 0 && errno == EAGAIN;
+  }
+  ASSERT_TRUE(full) << "the backlog never filled";
+  const auto start = Clock::now();
+  const std::string message = errorOf([&] { UnixListener second(path); });
+  EXPECT_NE(message.find("another server is listening on '" + path + "'"), std::string::npos)
+      << message;
+  EXPECT_LT(Clock::now() - start, std::chrono::seconds(2));
+  for (const int fd : waiting) close(fd);
+  close(busy);
 }
 
 // The server's channel arguments (here the message limit behind --max-message-bytes) hold on the
