@@ -2,6 +2,7 @@
 // `--metrics-listen`, GET /metrics, text exposition format 0.0.4.
 //
 //   vkrot_requests_total{method,code}               counter: finished RPCs by method and status
+//                                                   (code: the status's name, "OK", "CANCELLED", ...)
 //   vkrot_request_duration_seconds{stage}           histogram: stage="queue" | "compute"
 //   vkrot_queue_depth_requests, vkrot_queue_depth_bytes     gauges: queued or running now
 //   vkrot_batch_size                                histogram: requests run together
