@@ -10,3 +10,6 @@ target_compile_definitions(service_test PRIVATE
   VKROT_VK_FAULT_LAYER_DIR="${PROJECT_BINARY_DIR}/tests/fault/vk_layer")
 add_dependencies(service_test vkrot_cli vkrot_vk_fault_layer)
 gtest_discover_tests(service_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
+
+# The transport tests (helper "transport": listen addresses, Unix listener, regions, metrics).
+include("${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake")
