@@ -470,11 +470,21 @@ TEST_F(ClientTest, CliSlerpRemoteIsByteIdenticalToLocal) {
 TEST_F(ClientTest, LoadgenChecksEveryResponse) {
   TempDir dir("vkrot-client-loadgen");
   const Outcome r = runCli({"loadgen", "--remote", server_->unixAddress(), "--clients", "3",
-                            "--calls", "150", "--sizes", "1,64,3000", "--quiet", "--shared",
+                            "--calls", "150", "--sizes", "1,64,3000", "--quiet",
                             "--ops", "rotate,axis-angle,euler,slerp,slerp-arc,compose,transform,deskew,per-point"},
                            dir.dir());
   EXPECT_TRUE(r.exited && r.code == 0) << r.describe() << r.out << r.err;
   EXPECT_NE(r.out.find("150 calls"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 errors, 0 mismatches"), std::string::npos) << r.out;
+}
+
+TEST_F(ClientTest, LoadgenSharedMemoryChecksEveryResponse) {
+  TempDir dir("vkrot-client-loadgen");
+  const Outcome r = runCli({"loadgen", "--remote", server_->unixAddress(), "--clients", "2",
+                            "--calls", "60", "--sizes", "1,64,3000", "--quiet", "--ops", "shared"},
+                           dir.dir());
+  EXPECT_TRUE(r.exited && r.code == 0) << r.describe() << r.out << r.err;
+  EXPECT_NE(r.out.find("60 calls"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("0 errors, 0 mismatches"), std::string::npos) << r.out;
 }
 
