@@ -77,7 +77,7 @@ class Worker {
       const std::string& op = ops_[pick(ops_.size())];
       const std::size_t n = sizes_[pick(sizes_.size())];
       const bool stream = std::uniform_real_distribution<double>(0, 1)(rng_) < o_.streamFraction;
-      const auto start = Clock::now();
+      rpcSeconds_ = 0;
       try {
         const std::string bad = call(op, n, stream ? stream_ : unary_);
         if (!bad.empty()) {
@@ -88,7 +88,7 @@ class Worker {
         ++result_.errors;
         note(op + " (" + std::to_string(n) + " points): " + e.what());
       }
-      result_.latency[op].push_back(std::chrono::duration<double>(Clock::now() - start).count());
+      result_.latency[op].push_back(rpcSeconds_);
       result_.points += n;
       if (stream) ++result_.streamed;
     }
@@ -162,19 +162,19 @@ class Worker {
       if (op == "rotate") {
         const glm::quat f = quat();
         q = ref::normalize(wide(f));
-        c.rotate(f, in, out);
+        timed([&] { c.rotate(f, in, out); });
       } else if (op == "axis-angle") {
         const glm::dvec3 axis(uniform(-1, 1), uniform(-1, 1), uniform(0.1, 1));
         const double angle = uniform(-3, 3);
         q = ref::fromAxisAngle(axis, angle);
-        c.rotateAxisAngle(axis, angle, in, out);
+        timed([&] { c.rotateAxisAngle(axis, angle, in, out); });
       } else {
         static const char* kSeq[] = {"xyz", "zyx", "zxz", "yzy"};
         Client::Euler e{kSeq[pick(4)], pick(2) == 0, glm::dvec3(uniform(-3, 3), uniform(-1.5, 1.5), uniform(-3, 3))};
         ref::EulerSequence seq;
         ref::parseEulerSequence(e.sequence, e.intrinsic, seq);
         q = Pose::fromEuler(seq, e.angles).rotation;
-        c.rotate(Client::Rotation(e), in, out);
+        timed([&] { c.rotate(Client::Rotation(e), in, out); });
       }
       return checkPoints(out, [&](std::size_t i) { return ref::rotate(q, wide(in[i])); },
                          [&](std::size_t i) { return rotBound(in[i]); });
@@ -183,7 +183,7 @@ class Worker {
       const auto in = points(n);
       const auto q = quats(n);
       std::vector<glm::vec3> out(n);
-      c.rotate(std::span<const glm::quat>(q), in, out);
+      timed([&] { c.rotate(std::span<const glm::quat>(q), in, out); });
       return checkPoints(out, [&](std::size_t i) { return ref::rotate(wide(q[i]), wide(in[i])); },
                          [&](std::size_t i) { return rotBound(in[i]); });
     }
@@ -193,7 +193,7 @@ class Worker {
       const auto in = points(n);
       std::copy(in.begin(), in.end(), p.begin());
       const glm::quat f = quat();
-      c.rotate(Client::Rotation(wide(f)), region_->points(PointLayout::XyzF32, n));
+      timed([&] { c.rotate(Client::Rotation(wide(f)), region_->points(PointLayout::XyzF32, n)); });
       const glm::dquat q = ref::normalize(wide(f));
       return checkPoints(p, [&](std::size_t i) { return ref::rotate(q, wide(in[i])); },
                          [&](std::size_t i) { return rotBound(in[i]); });
@@ -207,13 +207,13 @@ class Worker {
       constexpr double kBound = 2 * (4e-7 + 4 * kEps);
       if (op == "slerp") {
         const auto q0 = quats(n), q1 = quats(n);
-        c.slerp(q0, q1, t, out, path);
+        timed([&] { c.slerp(q0, q1, t, out, path); });
         return checkQuats(out, [&](std::size_t i) {
           return ref::slerp(ref::normalize(wide(q0[i])), ref::normalize(wide(q1[i])), double(t[i]), path);
         }, kBound, false);
       }
       const glm::quat q0 = quat(), q1 = quat();
-      c.slerp(q0, q1, t, out, path);
+      timed([&] { c.slerp(q0, q1, t, out, path); });
       return checkQuats(out, [&](std::size_t i) {
         return ref::slerp(ref::normalize(wide(q0)), ref::normalize(wide(q1)), double(t[i]), path);
       }, kBound, false);
@@ -221,7 +221,7 @@ class Worker {
     if (op == "compose") {
       const auto a = quats(n), b = quats(n);
       std::vector<glm::quat> out(n);
-      c.compose(a, b, out);
+      timed([&] { c.compose(a, b, out); });
       for (std::size_t i = 0; i < n; ++i) {
         const glm::dquat e = ref::multiply(wide(a[i]), wide(b[i]));
         const double bound = 8 * kEps * ref::norm(wide(a[i])) * ref::norm(wide(b[i]));
@@ -235,7 +235,7 @@ class Worker {
       const Pose pose = Pose::fromRotation(wide(quat()), glm::dvec3(uniform(-10, 10), uniform(-10, 10), uniform(-10, 10)));
       std::optional<glm::dvec3> center;
       if (pick(2) == 0) center = glm::dvec3(uniform(-5, 5), uniform(-5, 5), uniform(-5, 5));
-      c.transform(pose, in, out, center);
+      timed([&] { c.transform(pose, in, out, center); });
       const Pose full = center ? Pose{pose.rotation, pose.translation + *center - pose.rotate(*center)} : pose;
       // Around a centre the server shifts by c first: |p - c| and |t'| bound the error.
       return checkPoints(out, [&](std::size_t i) { return full.apply(wide(in[i])); },
@@ -256,7 +256,7 @@ class Worker {
       spec.startTime = 0;
       spec.endTime = 0.1;
       spec.times.values = std::span<const float>(times);
-      c.deskew(spec, in, out);
+      timed([&] { c.deskew(spec, in, out); });
       const glm::dvec3 dt = spec.end.translation - spec.start.translation;
       return checkPoints(out,
                          [&](std::size_t i) {
@@ -272,6 +272,15 @@ class Worker {
     throw UsageError("--ops: unknown operation '" + op + "'");
   }
 
+  // Runs one RPC, adding its time (only the call's: not making the inputs or checking the
+  // results) to the current call's latency.
+  template <class F>
+  void timed(const F& f) {
+    const auto t0 = Clock::now();
+    f();
+    rpcSeconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+
   std::size_t maxSize() const { return *std::max_element(sizes_.begin(), sizes_.end()); }
 
   const LoadgenOptions& o_;
@@ -281,6 +290,7 @@ class Worker {
   Client unary_, stream_;
   std::optional<Client::SharedRegion> region_;
   Result result_;
+  double rpcSeconds_ = 0;
 };
 
 double percentile(std::vector<double>& v, double p) {
