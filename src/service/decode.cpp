@@ -68,19 +68,38 @@ ConstPointSpan PointBuffer::span() const {
   return ConstPointSpan(std::span<const glm::vec3>(reinterpret_cast<const glm::vec3*>(input), count));
 }
 
+void checkLayout(v1::PointLayout layout, const std::string& field) {
+  if (layoutBytes(layout) != 0) return;
+  invalid(field, layout == v1::POINT_LAYOUT_UNSPECIFIED
+                     ? "unset (POINT_LAYOUT_UNSPECIFIED): name XYZ_F32, XYZW_F32 or XYZ_F64"
+                     : "unknown value " + std::to_string(static_cast<int>(layout)));
+}
+
+void fillPoints(PointBuffer& out, std::string_view bytes);
+
+PointBuffer decodeSharedPoints(std::byte* data, std::uint64_t count, v1::PointLayout layout,
+                               std::shared_ptr<void> keepAlive) {
+  PointBuffer out;
+  out.layout = layout;
+  out.count = count;
+  out.shared = data;
+  out.keepAlive = std::move(keepAlive);
+  fillPoints(out, std::string_view(reinterpret_cast<const char*>(data), count * layoutBytes(layout)));
+  return out;
+}
+
 PointBuffer decodePoints(const v1::Points& points, std::string_view field) {
   PointBuffer out;
   out.layout = points.layout();
-  const std::size_t elementBytes = layoutBytes(out.layout);
-  if (elementBytes == 0) {
-    invalid(std::string(field) + ".layout",
-            out.layout == v1::POINT_LAYOUT_UNSPECIFIED
-                ? "unset (POINT_LAYOUT_UNSPECIFIED): name XYZ_F32, XYZW_F32 or XYZ_F64"
-                : "unknown value " + std::to_string(static_cast<int>(out.layout)));
-  }
+  checkLayout(out.layout, std::string(field) + ".layout");
   const std::string& bytes = points.data();
-  out.count = elementCount(bytes.size(), elementBytes, std::string(field) + ".data",
+  out.count = elementCount(bytes.size(), layoutBytes(out.layout), std::string(field) + ".data",
                            v1::PointLayout_Name(out.layout));
+  fillPoints(out, bytes);
+  return out;
+}
+
+void fillPoints(PointBuffer& out, std::string_view bytes) {
   out.stride = out.layout == v1::POINT_LAYOUT_XYZW_F32 ? 4 : 3;
   if (out.isDouble()) {
     std::vector<double> p(out.count * 3);
@@ -102,7 +121,6 @@ PointBuffer decodePoints(const v1::Points& points, std::string_view field) {
   } else {
     out.input = reinterpret_cast<const float*>(bytes.data());
   }
-  return out;
 }
 
 PointOutput::PointOutput(const PointBuffer& in, v1::PointsResponse* response)
@@ -110,8 +128,10 @@ PointOutput::PointOutput(const PointBuffer& in, v1::PointsResponse* response)
   v1::Points* points = response->mutable_points();
   points->set_layout(in.layout);
   response->set_count(in.count);
-  if (in.isDouble()) {
-    scratch_.resize(in.count * 3);
+  if (in.shared && !in.isDouble() && in.owned.empty()) {
+    target_ = reinterpret_cast<float*>(in.shared);  // in place
+  } else if (in.isDouble() || in.shared) {
+    scratch_.resize(in.count * in.stride);
     target_ = scratch_.data();
   } else {
     std::string* data = points->mutable_data();
@@ -133,17 +153,22 @@ PointSpan PointOutput::span() {
 void PointOutput::finish(
     const std::function<glm::dvec3(std::size_t, const glm::dvec3&)>& correction) {
   std::string* data = response_->mutable_points()->mutable_data();
+  char* target = data->data();
+  if (in_.shared) target = reinterpret_cast<char*>(in_.shared);
   if (!in_.isDouble()) {
-    if (!scratch_.empty()) std::memcpy(data->data(), scratch_.data(), scratch_.size() * sizeof(float));
+    if (!scratch_.empty()) std::memcpy(target, scratch_.data(), scratch_.size() * sizeof(float));
     return;
   }
-  data->resize(in_.count * 24);
+  if (!in_.shared) {
+    data->resize(in_.count * 24);
+    target = data->data();
+  }
   std::vector<double> out(in_.count * 3);
   for (std::size_t i = 0; i < in_.count; ++i) {
     const glm::dvec3 c = correction(i, in_.offsetOf(i));
     for (int k = 0; k < 3; ++k) out[3 * i + k] = double(scratch_[3 * i + k]) + c[k];
   }
-  if (!out.empty()) std::memcpy(data->data(), out.data(), out.size() * sizeof(double));
+  if (!out.empty()) std::memcpy(target, out.data(), out.size() * sizeof(double));
 }
 
 void checkOrder(v1::QuatOrder order, std::string_view field) {

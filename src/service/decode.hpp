@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -42,6 +43,10 @@ struct PointBuffer {
   const float* input = nullptr;     // count * stride floats
   std::vector<float> owned;         // float64 data as r = p - o, or a copy of misaligned bytes
   std::vector<glm::dvec3> offsets;  // float64 data: one offset per run of kOffsetRun points
+  // Shared-memory input: the region's bytes (results are written back there) and what keeps
+  // them mapped.
+  std::byte* shared = nullptr;
+  std::shared_ptr<void> keepAlive;
 
   bool isDouble() const { return layout == v1::POINT_LAYOUT_XYZ_F64; }
   ConstPointSpan span() const;
@@ -50,6 +55,10 @@ struct PointBuffer {
 
 // Checks the layout and byte length of `points` (`field` names it in messages, e.g. "points").
 PointBuffer decodePoints(const v1::Points& points, std::string_view field);
+
+// `count` points of `layout` at `data` (a shared-memory view, count * layoutBytes bytes).
+PointBuffer decodeSharedPoints(std::byte* data, std::uint64_t count, v1::PointLayout layout,
+                               std::shared_ptr<void> keepAlive);
 
 // Where the engine writes its float results, and how they become the response's bytes.
 class PointOutput {

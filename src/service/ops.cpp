@@ -14,12 +14,29 @@ namespace {
 }
 
 template <class Request>
-PointBuffer inputOf(const Request& request) {
+PointBuffer inputOf(const Request& request, const SharedAccess& access) {
   switch (request.input_case()) {
     case Request::kPoints: return decodePoints(request.points(), "points");
-    case Request::kShared:
-      throw StatusError{grpc::StatusCode::FAILED_PRECONDITION,
-                        "shared: shared-memory input is not available on this connection"};
+    case Request::kShared: {
+      const v1::SharedPoints& s = request.shared();
+      if (!access.regions || !access.peer) {
+        throw StatusError{grpc::StatusCode::PERMISSION_DENIED,
+                          "shared: shared memory is only for clients on the server's Unix socket"};
+      }
+      const std::size_t element = layoutBytes(s.layout());
+      if (element == 0) {
+        invalid(s.layout() == v1::POINT_LAYOUT_UNSPECIFIED
+                    ? "shared.layout: unset (POINT_LAYOUT_UNSPECIFIED): name XYZ_F32, XYZW_F32 or XYZ_F64"
+                    : "shared.layout: unknown value " + std::to_string(static_cast<int>(s.layout())));
+      }
+      if (s.count() > (std::uint64_t(1) << 40) / element) invalid("shared.count: too large");
+      try {
+        RegionRegistry::View view = access.regions->view(s.region_id(), s.offset(), s.count() * element, *access.peer);
+        return decodeSharedPoints(view.data, s.count(), s.layout(), view.keepAlive);
+      } catch (const RegionError& e) {
+        throw StatusError{regionStatusCode(e), std::string("shared: ") + e.what()};
+      }
+    }
     default: invalid("input: none set (points or shared)");
   }
 }
@@ -28,8 +45,20 @@ glm::quat toFloat(const glm::dquat& q) { return glm::quat(q); }
 
 }  // namespace
 
-void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response) {
-  const PointBuffer in = inputOf(request);
+int regionStatusCode(const RegionError& e) {
+  switch (e.reason()) {
+    case RegionError::Reason::Invalid: return grpc::StatusCode::INVALID_ARGUMENT;
+    case RegionError::Reason::NotFound: return grpc::StatusCode::NOT_FOUND;
+    case RegionError::Reason::PermissionDenied: return grpc::StatusCode::PERMISSION_DENIED;
+    case RegionError::Reason::OutOfRange: return grpc::StatusCode::OUT_OF_RANGE;
+    case RegionError::Reason::Exhausted: return grpc::StatusCode::RESOURCE_EXHAUSTED;
+  }
+  return grpc::StatusCode::INVALID_ARGUMENT;
+}
+
+void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response,
+               const SharedAccess& shared) {
+  const PointBuffer in = inputOf(request, shared);
   const RotateSpec spec = decodeRotation(request, in.count);
   PointOutput out(in, response);
   if (const auto* u = std::get_if<UniformQuat>(&spec)) {
@@ -51,8 +80,9 @@ void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsRespo
   }
 }
 
-void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response) {
-  const PointBuffer in = inputOf(request);
+void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response,
+               const SharedAccess& shared) {
+  const PointBuffer in = inputOf(request, shared);
   if (!request.has_pose()) invalid("pose: not set");
   Pose pose = decodePose(request.pose(), "pose");
   const glm::dvec3 centre = decodeVector3(request.center(), "center");
@@ -68,8 +98,9 @@ void runTransform(Engine& engine, const v1::TransformRequest& request, v1::Point
   }
 }
 
-void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response) {
-  const PointBuffer in = inputOf(request);
+void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response,
+               const SharedAccess& shared) {
+  const PointBuffer in = inputOf(request, shared);
   if (!request.has_start()) invalid("start: not set");
   if (!request.has_end()) invalid("end: not set");
   const Pose start = decodePose(request.start(), "start");

@@ -3,7 +3,11 @@
 // failure) or StatusError.
 #pragma once
 
+#include <optional>
 #include <string>
+
+#include "service/regions.hpp"
+#include "service/unix_listener.hpp"
 
 #include "vkrot/engine.hpp"
 #include "vkrot/v1/rotation.pb.h"
@@ -16,9 +20,21 @@ struct StatusError {
   std::string message;
 };
 
-void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response);
-void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response);
-void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response);
+// What a call may reach of shared memory: the registry and its peer's credentials (a Unix-socket
+// peer of the server's listener; nullopt for TCP).
+struct SharedAccess {
+  const RegionRegistry* regions = nullptr;
+  std::optional<PeerIdentity> peer;
+};
+
+void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response,
+               const SharedAccess& shared = {});
+void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response,
+                  const SharedAccess& shared = {});
+void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response,
+               const SharedAccess& shared = {});
+// The gRPC status code of a RegionError.
+int regionStatusCode(const RegionError& e);
 void runSlerp(Engine& engine, const v1::SlerpRequest& request, v1::QuaternionsResponse* response);
 void runCompose(Engine& engine, const v1::ComposeRequest& request, v1::QuaternionsResponse* response);
 

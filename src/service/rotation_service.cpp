@@ -1,5 +1,7 @@
 #include "rotation_service.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 
 #include "ops.hpp"
@@ -18,7 +20,9 @@ constexpr std::int32_t kDeviceLost = -4;  // VK_ERROR_DEVICE_LOST
 // finished, and its place in the admission budget.
 class CallControl {
  public:
-  CallControl(ServiceCore& core, grpc::ServerUnaryReactor* reactor) : core_(core), reactor_(reactor) {}
+  using Clock = std::chrono::steady_clock;
+  CallControl(ServiceCore& core, grpc::ServerUnaryReactor* reactor, const char* method)
+      : core_(core), reactor_(reactor), method_(method), arrived_(Clock::now()) {}
 
   void setTicket(Admission::Ticket ticket) {
     std::lock_guard lock(mutex_);
@@ -31,6 +35,7 @@ class CallControl {
     std::lock_guard lock(mutex_);
     if (phase_ != Phase::Queued) return false;
     phase_ = Phase::Running;
+    started_ = Clock::now();
     return true;
   }
   // The client cancelled (or the deadline passed): a queued call gives its place back now.
@@ -46,10 +51,18 @@ class CallControl {
   void finish(const grpc::Status& status) {
     grpc::ServerUnaryReactor* reactor = nullptr;
     bool accepted = false;
+    double queueSeconds = -1, computeSeconds = -1;
     {
       std::lock_guard lock(mutex_);
       if (finished_) return;
       finished_ = true;
+      const auto now = Clock::now();
+      if (phase_ == Phase::Running) {
+        queueSeconds = std::chrono::duration<double>(started_ - arrived_).count();
+        computeSeconds = std::chrono::duration<double>(now - started_).count();
+      } else {
+        queueSeconds = std::chrono::duration<double>(now - arrived_).count();
+      }
       if (phase_ == Phase::Queued) phase_ = Phase::Cancelled;
       reactor = reactor_;
       accepted = accepted_;
@@ -58,7 +71,10 @@ class CallControl {
     if (accepted) {
       core_.completed++;
       core_.inFlight--;
+    } else {
+      queueSeconds = -1;
     }
+    core_.finished(method_, status.error_code(), queueSeconds, computeSeconds);
     reactor->Finish(status);
   }
 
@@ -67,6 +83,8 @@ class CallControl {
   ServiceCore& core_;
   grpc::ServerUnaryReactor* reactor_;
   std::mutex mutex_;
+  const char* method_;
+  Clock::time_point arrived_, started_;
   Phase phase_ = Phase::Queued;
   bool finished_ = false;
   bool accepted_ = false;
@@ -75,7 +93,8 @@ class CallControl {
 
 class UnaryCall final : public grpc::ServerUnaryReactor {
  public:
-  explicit UnaryCall(ServiceCore& core) : control(std::make_shared<CallControl>(core, this)) {}
+  UnaryCall(ServiceCore& core, const char* method)
+      : control(std::make_shared<CallControl>(core, this, method)) {}
   void OnCancel() override { control->cancelled(); }
   void OnDone() override { delete this; }
   std::shared_ptr<CallControl> control;
@@ -85,7 +104,22 @@ class UnaryCall final : public grpc::ServerUnaryReactor {
 }  // namespace
 
 ServiceCore::ServiceCore(const ServeOptions& options, Logger& log)
-    : options_(options), log_(log), admission_(options.maxQueueBytes), pool_(options.workers) {}
+    : options_(options),
+      log_(log),
+      admission_(options.maxQueueBytes),
+      regions_(options.maxRegions, std::uint64_t(1) << 40),
+      metrics_(std::make_unique<Metrics>(options.metricsListen)),
+      pool_(options.workers) {
+  metrics_->setEngineStats([this] {
+    const std::shared_ptr<Engine> e = engine();
+    return e ? e->stats() : EngineStats{};
+  });
+}
+
+void ServiceCore::finished(std::string_view method, int code, double queueSeconds, double computeSeconds) {
+  metrics_->requestFinished(method, code, queueSeconds, computeSeconds);
+  metrics_->queueDepth(admission_.requests(), static_cast<std::int64_t>(admission_.bytesInUse()));
+}
 
 ServiceCore::~ServiceCore() {
   pool_.stop();
@@ -175,9 +209,9 @@ grpc::Status statusOfCurrentException(ServiceCore& core, const std::shared_ptr<E
 
 template <class Request, class Response, class Work>
 grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext* ctx,
-                                                     const Request* request, Response* response,
-                                                     Work work) {
-  auto* call = new UnaryCall(core_);
+                                                     const char* method, const Request* request,
+                                                     Response* response, Work work) {
+  auto* call = new UnaryCall(core_, method);
   std::shared_ptr<CallControl> control = call->control;
   if (core_.refuseForDrain(ctx)) {
     core_.refusedDraining++;
@@ -209,9 +243,11 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
     return call;
   }
   control->setTicket(std::move(*ticket));
+  core_.metrics().queueDepth(core_.admission().requests(), static_cast<std::int64_t>(core_.admission().bytesInUse()));
   ServiceCore& core = core_;
+  const SharedAccess access = core_.accessOf(ctx->peer());
   core_.pool().submit(Task{
-      [control, ctx, request, response, work, &core] {
+      [control, ctx, request, response, work, access, &core] {
         if (!control->start()) return;
         if (ctx->IsCancelled()) {
           core.cancelledInQueue++;
@@ -228,7 +264,8 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
         std::shared_ptr<Engine> engine = core.engine();
         grpc::Status status;
         try {
-          work(*engine, *request, response);
+          work(*engine, *request, response, access);
+          core.metrics().pointsProcessed(response->count());
         } catch (...) {
           status = statusOfCurrentException(core, engine);
         }
@@ -245,31 +282,31 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
 grpc::ServerUnaryReactor* RotationServiceImpl::Rotate(grpc::CallbackServerContext* ctx,
                                                       const v1::RotateRequest* request,
                                                       v1::PointsResponse* response) {
-  return unary(ctx, request, response, runRotate);
+  return unary(ctx, "Rotate", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runRotate(e, r, out, a); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Slerp(grpc::CallbackServerContext* ctx,
                                                      const v1::SlerpRequest* request,
                                                      v1::QuaternionsResponse* response) {
-  return unary(ctx, request, response, runSlerp);
+  return unary(ctx, "Slerp", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runSlerp(e, r, out); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Compose(grpc::CallbackServerContext* ctx,
                                                        const v1::ComposeRequest* request,
                                                        v1::QuaternionsResponse* response) {
-  return unary(ctx, request, response, runCompose);
+  return unary(ctx, "Compose", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runCompose(e, r, out); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Transform(grpc::CallbackServerContext* ctx,
                                                          const v1::TransformRequest* request,
                                                          v1::PointsResponse* response) {
-  return unary(ctx, request, response, runTransform);
+  return unary(ctx, "Transform", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runTransform(e, r, out, a); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Deskew(grpc::CallbackServerContext* ctx,
                                                       const v1::DeskewRequest* request,
                                                       v1::PointsResponse* response) {
-  return unary(ctx, request, response, runDeskew);
+  return unary(ctx, "Deskew", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runDeskew(e, r, out, a); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Info(grpc::CallbackServerContext* ctx,
@@ -297,9 +334,63 @@ grpc::ServerUnaryReactor* RotationServiceImpl::Info(grpc::CallbackServerContext*
   limits->set_max_queue_bytes(o.maxQueueBytes);
   limits->set_max_batch_delay_us(o.maxBatchDelayUs);
   limits->set_max_regions(o.maxRegions);
-  response->set_shared_memory(false);
+  const SharedAccess access = core_.accessOf(ctx->peer());
+  response->set_shared_memory(access.peer.has_value() && access.peer->uid == ::getuid());
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
   reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::RegisterRegion(grpc::CallbackServerContext* ctx,
+                                                              const v1::RegisterRegionRequest* request,
+                                                              v1::RegisterRegionResponse* response) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  const SharedAccess access = core_.accessOf(ctx->peer());
+  grpc::Status status;
+  if (!access.peer) {
+    status = grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                          "shared memory is only for clients on the server's Unix socket");
+  } else {
+    try {
+      switch (request->source_case()) {
+        case v1::RegisterRegionRequest::kShmPath:
+          response->set_region_id(core_.regions().registerShmPath(request->shm_path(), request->size(), *access.peer));
+          break;
+        case v1::RegisterRegionRequest::kMemfd:
+          response->set_region_id(core_.regions().registerMemfd(request->memfd(), request->size(), *access.peer));
+          break;
+        default:
+          status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "source: none set (shm_path or memfd)");
+      }
+    } catch (const RegionError& e) {
+      status = grpc::Status(static_cast<grpc::StatusCode>(regionStatusCode(e)), e.what());
+    } catch (const Error& e) {
+      status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, e.what());
+    }
+  }
+  core_.finished("RegisterRegion", status.error_code(), -1, -1);
+  reactor->Finish(status);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* RotationServiceImpl::UnregisterRegion(grpc::CallbackServerContext* ctx,
+                                                                const v1::UnregisterRegionRequest* request,
+                                                                v1::UnregisterRegionResponse*) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  const SharedAccess access = core_.accessOf(ctx->peer());
+  grpc::Status status;
+  if (!access.peer) {
+    status = grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                          "shared memory is only for clients on the server's Unix socket");
+  } else {
+    try {
+      core_.regions().unregister(request->region_id(), *access.peer);
+    } catch (const RegionError& e) {
+      status = grpc::Status(static_cast<grpc::StatusCode>(regionStatusCode(e)), e.what());
+    }
+  }
+  core_.finished("UnregisterRegion", status.error_code(), -1, -1);
+  reactor->Finish(status);
   return reactor;
 }
 

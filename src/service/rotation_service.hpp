@@ -16,6 +16,9 @@
 #include "admission.hpp"
 #include "call_tracker.hpp"
 #include "log.hpp"
+#include "ops.hpp"
+#include "service/metrics.hpp"
+#include "service/regions.hpp"
 #include "serve_options.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/v1/rotation.grpc.pb.h"
@@ -31,6 +34,16 @@ class ServiceCore {
   const ServeOptions& options() const { return options_; }
   Logger& log() { return log_; }
   Admission& admission() { return admission_; }
+  RegionRegistry& regions() { return regions_; }
+  Metrics& metrics() { return *metrics_; }
+  // The shared-memory access of a call from `peer` (grpc::ServerContextBase::peer()).
+  SharedAccess accessOf(const std::string& peer) const {
+    return SharedAccess{&regions_, peerOf ? peerOf(peer) : std::nullopt};
+  }
+  // Peer credentials of Unix-socket connections (set by the server from its listeners).
+  std::function<std::optional<PeerIdentity>(std::string_view)> peerOf;
+  // One finished call, for the metrics.
+  void finished(std::string_view method, int code, double queueSeconds, double computeSeconds);
   WorkPool& pool() { return pool_; }
 
   // The Engine calls run on now (the same one until a device loss replaces it).
@@ -70,6 +83,8 @@ class ServiceCore {
   ServeOptions options_;
   Logger& log_;
   Admission admission_;
+  RegionRegistry regions_;
+  std::unique_ptr<Metrics> metrics_;
   WorkPool pool_;
   mutable std::mutex engineMutex_;
   std::shared_ptr<Engine> engine_;
@@ -104,13 +119,19 @@ class RotationServiceImpl final : public v1::RotationService::CallbackService {
       grpc::CallbackServerContext* ctx) override;
   grpc::ServerBidiReactor<v1::DeskewRequest, v1::PointsResponse>* DeskewStream(
       grpc::CallbackServerContext* ctx) override;
+  grpc::ServerUnaryReactor* RegisterRegion(grpc::CallbackServerContext* ctx,
+                                           const v1::RegisterRegionRequest* request,
+                                           v1::RegisterRegionResponse* response) override;
+  grpc::ServerUnaryReactor* UnregisterRegion(grpc::CallbackServerContext* ctx,
+                                             const v1::UnregisterRegionRequest* request,
+                                             v1::UnregisterRegionResponse* response) override;
   grpc::ServerUnaryReactor* Empty(grpc::CallbackServerContext* ctx, const v1::EmptyRequest* request,
                                   v1::EmptyResponse* response) override;
 
  private:
   template <class Request, class Response, class Work>
-  grpc::ServerUnaryReactor* unary(grpc::CallbackServerContext* ctx, const Request* request,
-                                  Response* response, Work work);
+  grpc::ServerUnaryReactor* unary(grpc::CallbackServerContext* ctx, const char* method,
+                                  const Request* request, Response* response, Work work);
   ServiceCore& core_;
 };
 

@@ -25,6 +25,8 @@
 
 #include "log.hpp"
 #include "rotation_service.hpp"
+#include "service/listen_address.hpp"
+#include "service/unix_listener.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::service {
@@ -34,64 +36,12 @@ namespace {
   throw Error(Error::Kind::InvalidArgument, message);
 }
 
-struct Address {
-  bool unix = false;
-  std::string path;  // Unix
-  std::string host;  // TCP
-  int port = 0;
-  std::string text;
-};
-
-Address parseAddress(const std::string& text) {
-  Address a;
-  a.text = text;
-  if (text.starts_with("unix:")) {
-    a.unix = true;
-    a.path = text.substr(5);
-    if (a.path.empty()) badOption("--listen " + text + ": the Unix socket path is empty");
-    return a;
-  }
-  const std::size_t colon = text.rfind(':');
-  if (colon == std::string::npos || colon + 1 == text.size()) {
-    badOption("--listen " + text + ": expected unix:PATH or host:port");
-  }
-  a.host = text.substr(0, colon);
-  const std::string port = text.substr(colon + 1);
-  char* end = nullptr;
-  const long value = std::strtol(port.c_str(), &end, 10);
-  if (*end != '\0' || value < 0 || value > 65535 || a.host.empty()) {
-    badOption("--listen " + text + ": expected host:port with a port in 0..65535");
-  }
-  a.port = static_cast<int>(value);
-  return a;
-}
-
-bool loopbackHost(std::string host) {
-  if (host.starts_with("[") && host.ends_with("]")) host = host.substr(1, host.size() - 2);
-  return host == "localhost" || host == "::1" || host.starts_with("127.");
-}
-
 std::string readPem(const std::string& path, const char* flag) {
   std::ifstream in(path, std::ios::binary);
   if (!in) badOption(std::string(flag) + " " + path + ": cannot be read");
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// A socket file at `path` that no server answers on is removed; a live one is an error.
-void prepareSocketPath(const std::string& path) {
-  struct stat st {};
-  if (::lstat(path.c_str(), &st) != 0) return;
-  if (!S_ISSOCK(st.st_mode)) badOption("--listen unix:" + path + ": exists and is not a socket");
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  std::strncpy(addr.sun_path, path.c_str(), sizeof addr.sun_path - 1);
-  const bool live = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
-  ::close(fd);
-  if (live) badOption("--listen unix:" + path + ": another server answers on this socket");
-  ::unlink(path.c_str());
 }
 
 std::string jsonList(const std::vector<std::string>& items) {
@@ -109,17 +59,7 @@ int grpcLimit(std::uint64_t bytes) {
 
 }  // namespace
 
-std::string defaultListenAddress() {
-  if (const char* dir = std::getenv("XDG_RUNTIME_DIR"); dir && *dir) {
-    return "unix:" + std::string(dir) + "/vkrot.sock";
-  }
-  const std::string dir = "/tmp/vkrot-" + std::to_string(::getuid());
-  if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
-    throw Error(Error::Kind::Io, "cannot make " + dir + ": " + std::strerror(errno));
-  }
-  ::chmod(dir.c_str(), 0700);
-  return "unix:" + dir + "/vkrot.sock";
-}
+std::string defaultListenAddress() { return "unix:" + defaultSocketPath(); }
 
 int runServer(const ServeOptions& options) {
   // Signals: blocked in every thread (all start after this), read from a signalfd here.
@@ -144,11 +84,11 @@ int runServer(const ServeOptions& options) {
   }
   const bool tls = !options.tlsCert.empty();
 
-  std::vector<Address> addresses;
-  for (const std::string& text : options.listen) addresses.push_back(parseAddress(text));
-  if (addresses.empty()) addresses.push_back(parseAddress(defaultListenAddress()));
-  for (const Address& a : addresses) {
-    if (a.unix || loopbackHost(a.host)) continue;
+  std::vector<ListenAddress> addresses;
+  for (const std::string& text : options.listen) addresses.push_back(parseListenAddress(text));
+  if (addresses.empty()) addresses.push_back(parseListenAddress(defaultListenAddress()));
+  for (const ListenAddress& a : addresses) {
+    if (a.loopback()) continue;
     if (!tls && !options.insecure) {
       badOption("--listen " + a.text + ": not a loopback address; give --tls-cert and --tls-key "
                 "(or --insecure to serve it in plain text)");
@@ -181,25 +121,31 @@ int runServer(const ServeOptions& options) {
     interceptors.push_back(core.tracker().factory());
     builder.experimental().SetInterceptorCreators(std::move(interceptors));
   }
+  // Unix sockets: our own accept loop (UnixListener), so each connection's peer credentials
+  // are known for the shared-memory path; TCP: gRPC's own ports.
   std::vector<int> ports(addresses.size(), 0);
-  const mode_t oldMask = ::umask(0077);  // sockets made 0600
+  std::vector<std::unique_ptr<UnixListener>> listeners;
   for (std::size_t i = 0; i < addresses.size(); ++i) {
-    const Address& a = addresses[i];
-    if (a.unix) {
-      prepareSocketPath(a.path);
-      builder.AddListeningPort("unix:" + a.path, grpc::InsecureServerCredentials(), &ports[i]);
+    const ListenAddress& a = addresses[i];
+    if (a.kind == ListenAddress::Kind::Unix) {
+      listeners.push_back(std::make_unique<UnixListener>(a.path));
     } else {
-      builder.AddListeningPort(a.host + ":" + std::to_string(a.port), tcpCredentials, &ports[i]);
+      builder.AddListeningPort(a.grpcTarget(), tcpCredentials, &ports[i]);
     }
   }
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  ::umask(oldMask);
   if (!server) throw Error(Error::Kind::Io, "the gRPC server could not be started (an address in use?)");
+  for (auto& l : listeners) l->start(*server);
+  core.peerOf = [&listeners](std::string_view peer) -> std::optional<PeerIdentity> {
+    for (const auto& l : listeners) {
+      if (auto id = l->peerOf(peer)) return id;
+    }
+    return std::nullopt;
+  };
   std::vector<std::string> bound;
   for (std::size_t i = 0; i < addresses.size(); ++i) {
-    const Address& a = addresses[i];
-    if (a.unix) {
-      ::chmod(a.path.c_str(), 0600);
+    const ListenAddress& a = addresses[i];
+    if (a.kind == ListenAddress::Kind::Unix) {
       bound.push_back("unix:" + a.path);
     } else {
       if (ports[i] == 0) {
@@ -234,7 +180,7 @@ int runServer(const ServeOptions& options) {
                 .add("description", engine->describe())
                 .add("tls", RawJson{tls ? "true" : "false"})
                 .add("limits", RawJson{limits})
-                .add("metrics", options.metricsListen)
+                .add("metrics", core.metrics().boundAddress())
                 .add("pid", static_cast<long long>(::getpid())));
 
   // Wait for a signal or a fatal error.
@@ -286,12 +232,12 @@ int runServer(const ServeOptions& options) {
   }
   const long long callsAtShutdown = core.tracker().active();
   if (health) health->SetServingStatus(false);
+  for (auto& l : listeners) l->stop();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(1000));
   server->Wait();
   core.pool().stop();
-  for (const Address& a : addresses) {
-    if (a.unix) ::unlink(a.path.c_str());
-  }
+  core.peerOf = nullptr;
+  listeners.clear();  // unlinks the socket files
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - drainStart).count();
   log.write(LogLine("stop")

@@ -13,13 +13,13 @@ namespace vkrot::service {
 namespace {
 
 template <class Request>
-using RunFn = void (*)(Engine&, const Request&, v1::PointsResponse*);
+using RunFn = void (*)(Engine&, const Request&, v1::PointsResponse*, const SharedAccess&);
 
 template <class Request>
 class StreamCall final : public grpc::ServerBidiReactor<Request, v1::PointsResponse> {
  public:
   StreamCall(ServiceCore& core, grpc::CallbackServerContext* ctx, RunFn<Request> run)
-      : core_(core), ctx_(ctx), run_(run) {
+      : core_(core), ctx_(ctx), run_(run), access_(core.accessOf(ctx->peer())) {
     if (core_.refuseForDrain(ctx)) {
       core_.refusedDraining++;
       this->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
@@ -91,7 +91,8 @@ class StreamCall final : public grpc::ServerBidiReactor<Request, v1::PointsRespo
     if (core_.options().testCallDelay.count() > 0) std::this_thread::sleep_for(core_.options().testCallDelay);
     std::shared_ptr<Engine> engine = core_.engine();
     try {
-      run_(*engine, request_, &response_);
+      run_(*engine, request_, &response_, access_);
+      core_.metrics().pointsProcessed(response_.count());
     } catch (...) {
       const grpc::Status s = statusOfCurrentException(core_, engine);
       done(grpc::Status(s.error_code(), where + s.error_message()));
@@ -113,6 +114,7 @@ class StreamCall final : public grpc::ServerBidiReactor<Request, v1::PointsRespo
   ServiceCore& core_;
   grpc::CallbackServerContext* ctx_;
   RunFn<Request> run_;
+  SharedAccess access_;
   Request request_;
   v1::PointsResponse response_;
   Admission::Ticket ticket_;
