@@ -1,0 +1,262 @@
+#include "server.hpp"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/eventfd.h>
+#include <sys/signalfd.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <climits>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include "log.hpp"
+#include "rotation_service.hpp"
+#include "service/listen_address.hpp"
+#include "service/unix_listener.hpp"
+#include "vkrot/error.hpp"
+
+namespace vkrot::service {
+namespace {
+
+[[noreturn]] void badOption(const std::string& message) {
+  throw Error(Error::Kind::InvalidArgument, message);
+}
+
+std::string readPem(const std::string& path, const char* flag) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) badOption(std::string(flag) + " " + path + ": cannot be read");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string jsonList(const std::vector<std::string>& items) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) out += (i ? "," : "") + jsonQuote(items[i]);
+  return out + "]";
+}
+
+int grpcLimit(std::uint64_t bytes) {
+  // gRPC's own limit sits above --max-message-bytes, so that the service's check (whose message
+  // names the flag) sees every request up to four times the limit.
+  const std::uint64_t limit = bytes * 4 + (1u << 20);
+  return limit > std::uint64_t(INT_MAX) ? INT_MAX : static_cast<int>(limit);
+}
+
+}  // namespace
+
+std::string defaultListenAddress() { return "unix:" + defaultSocketPath(); }
+
+int runServer(const ServeOptions& options) {
+  // Signals: blocked in every thread (all start after this), read from a signalfd here.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const int signalFd = ::signalfd(-1, &signals, SFD_CLOEXEC);
+  const int fatalFd = ::eventfd(0, EFD_CLOEXEC);
+  if (signalFd < 0 || fatalFd < 0) throw Error(Error::Kind::Io, "signalfd/eventfd failed");
+
+  if (options.logFormat != "text" && options.logFormat != "json") {
+    badOption("--log-format " + options.logFormat + ": expected text or json");
+  }
+  Logger log(options.logFormat == "json");
+  if (options.tlsCert.empty() != options.tlsKey.empty()) {
+    badOption("--tls-cert and --tls-key go together");
+  }
+  if (!options.tlsClientCa.empty() && options.tlsCert.empty()) {
+    badOption("--tls-client-ca needs --tls-cert and --tls-key");
+  }
+  const bool tls = !options.tlsCert.empty();
+
+  std::vector<ListenAddress> addresses;
+  for (const std::string& text : options.listen) addresses.push_back(parseListenAddress(text));
+  if (addresses.empty()) addresses.push_back(parseListenAddress(defaultListenAddress()));
+  for (const ListenAddress& a : addresses) {
+    if (a.loopback()) continue;
+    if (!tls && !options.insecure) {
+      badOption("--listen " + a.text + ": not a loopback address; give --tls-cert and --tls-key "
+                "(or --insecure to serve it in plain text)");
+    }
+    if (!tls) log.warn("--insecure: serving " + a.text + " without TLS");
+  }
+
+  std::shared_ptr<grpc::ServerCredentials> tcpCredentials = grpc::InsecureServerCredentials();
+  if (tls) {
+    grpc::SslServerCredentialsOptions ssl(
+        options.tlsClientCa.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
+                                    : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
+    ssl.pem_key_cert_pairs.push_back({readPem(options.tlsKey, "--tls-key"), readPem(options.tlsCert, "--tls-cert")});
+    if (!options.tlsClientCa.empty()) ssl.pem_root_certs = readPem(options.tlsClientCa, "--tls-client-ca");
+    tcpCredentials = grpc::SslServerCredentials(ssl);
+  }
+
+  ServiceCore core(options, log);
+  core.start();
+  RotationServiceImpl service(core);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  builder.SetMaxReceiveMessageSize(grpcLimit(options.maxMessageBytes));
+  builder.SetMaxSendMessageSize(grpcLimit(options.maxMessageBytes));
+  builder.RegisterService(&service);
+  {
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+    interceptors.push_back(core.tracker().factory());
+    builder.experimental().SetInterceptorCreators(std::move(interceptors));
+  }
+  // Unix sockets: our own accept loop (UnixListener), so each connection's peer credentials
+  // are known for the shared-memory path; TCP: gRPC's own ports.
+  std::vector<int> ports(addresses.size(), 0);
+  std::vector<std::unique_ptr<UnixListener>> listeners;
+  for (std::size_t i = 0; i < addresses.size(); ++i) {
+    const ListenAddress& a = addresses[i];
+    if (a.kind == ListenAddress::Kind::Unix) {
+      listeners.push_back(std::make_unique<UnixListener>(a.path));
+    } else {
+      builder.AddListeningPort(a.grpcTarget(), tcpCredentials, &ports[i]);
+    }
+  }
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server) throw Error(Error::Kind::Io, "the gRPC server could not be started (an address in use?)");
+  for (auto& l : listeners) l->start(*server);
+  core.peerOf = [&listeners](std::string_view peer) -> std::optional<PeerIdentity> {
+    for (const auto& l : listeners) {
+      if (auto id = l->peerOf(peer)) return id;
+    }
+    return std::nullopt;
+  };
+  std::vector<std::string> bound;
+  for (std::size_t i = 0; i < addresses.size(); ++i) {
+    const ListenAddress& a = addresses[i];
+    if (a.kind == ListenAddress::Kind::Unix) {
+      bound.push_back("unix:" + a.path);
+    } else {
+      if (ports[i] == 0) {
+        throw Error(Error::Kind::Io, "--listen " + a.text + ": cannot bind (address in use or unknown host)");
+      }
+      bound.push_back(a.host + ":" + std::to_string(ports[i]));
+    }
+  }
+
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  core.setServing = [health](bool serving) {
+    if (health) health->SetServingStatus(serving);
+  };
+  core.setServing(true);
+  core.onFatal = [fatalFd](int code) {
+    const std::uint64_t value = static_cast<std::uint64_t>(code);
+    [[maybe_unused]] const ssize_t n = ::write(fatalFd, &value, sizeof value);
+  };
+
+  const std::shared_ptr<Engine> engine = core.engine();
+  const DeviceInfo* device = engine->device();
+  const std::string limits =
+      "{\"max_message_bytes\":" + std::to_string(options.maxMessageBytes) +
+      ",\"max_queue_bytes\":" + std::to_string(options.maxQueueBytes) +
+      ",\"max_batch_delay_us\":" + std::to_string(options.maxBatchDelayUs) +
+      ",\"drain_timeout_ms\":" + std::to_string(options.drainTimeout.count()) +
+      ",\"max_regions\":" + std::to_string(options.maxRegions) + "}";
+  log.write(LogLine("start")
+                .add("listen", RawJson{jsonList(bound)})
+                .add("backend", toString(engine->backend()))
+                .add("device", device ? device->name : std::string("none"))
+                .add("description", engine->describe())
+                .add("tls", RawJson{tls ? "true" : "false"})
+                .add("limits", RawJson{limits})
+                .add("metrics", core.metrics().boundAddress())
+                .add("pid", static_cast<long long>(::getpid())));
+
+  // Wait for a signal or a fatal error.
+  int exitCode = 0;
+  std::string reason;
+  for (;;) {
+    pollfd fds[2] = {{signalFd, POLLIN, 0}, {fatalFd, POLLIN, 0}};
+    if (::poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    if (fds[0].revents & POLLIN) {
+      signalfd_siginfo info{};
+      [[maybe_unused]] const ssize_t n = ::read(signalFd, &info, sizeof info);
+      reason = info.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM";
+      break;
+    }
+    if (fds[1].revents & POLLIN) {
+      std::uint64_t value = 0;
+      [[maybe_unused]] const ssize_t n = ::read(fatalFd, &value, sizeof value);
+      exitCode = static_cast<int>(value);
+      reason = "device lost and not recreated";
+      break;
+    }
+  }
+
+  // Drain: NOT_SERVING, new calls refused, accepted ones finished within --drain-timeout.
+  const auto drainStart = std::chrono::steady_clock::now();
+  core.beginDrain();
+  const long long callsAtSignal = core.tracker().beforeDrainActive();
+  const long long queuedAtSignal = core.inFlight.load();
+  const auto deadline = drainStart + options.drainTimeout;
+  while ((core.inFlight.load() > 0 || core.tracker().beforeDrainActive() > 0) &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const std::size_t refusedQueued = core.pool().refuseQueued();
+  // Calls already running on the engine cannot be interrupted: they finish.
+  while (core.inFlight.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  // Calls begun during the drain are being refused (UNAVAILABLE): let those in progress get
+  // their answer rather than be cancelled by the shutdown.
+  const auto grace = std::max(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
+  // ... and wait for a quiet moment (no call begun for 50 ms), so that clients told UNAVAILABLE
+  // are not sent CANCELLED by the shutdown for a call they had just started.
+  const auto quiet = std::chrono::milliseconds(50);
+  while ((core.tracker().active() > 0 || std::chrono::steady_clock::now() - core.tracker().lastBegan() < quiet) &&
+         std::chrono::steady_clock::now() < grace) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const long long callsAtShutdown = core.tracker().active();
+  if (health) health->SetServingStatus(false);
+  for (auto& l : listeners) l->stop();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(1000));
+  server->Wait();
+  core.pool().stop();
+  core.peerOf = nullptr;
+  listeners.clear();  // unlinks the socket files
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - drainStart).count();
+  log.write(LogLine("stop")
+                .add("reason", reason)
+                .add("calls_at_signal", callsAtSignal)
+                .add("accepted_at_signal", queuedAtSignal)
+                .add("calls_at_shutdown", callsAtShutdown)
+                .add("completed", static_cast<long long>(core.completed.load()))
+                .add("refused_draining", static_cast<long long>(core.refusedDraining.load()))
+                .add("refused_at_drain_timeout", static_cast<long long>(refusedQueued))
+                .add("refused_queue_full", static_cast<long long>(core.refusedFull.load()))
+                .add("expired_in_queue", static_cast<long long>(core.expiredInQueue.load()))
+                .add("cancelled_in_queue", static_cast<long long>(core.cancelledInQueue.load()))
+                .add("device_losses", static_cast<long long>(core.deviceLosses.load()))
+                .add("drain_seconds", RawJson{std::to_string(seconds)})
+                .add("exit_code", static_cast<long long>(exitCode)));
+  ::close(signalFd);
+  ::close(fatalFd);
+  return exitCode;
+}
+
+}  // namespace vkrot::service
