@@ -67,6 +67,11 @@ if(VKROT_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The Python client package in the build tree and its tests (after the tests: registered with ctest).
+if(VKROT_SERVICE)
+  add_subdirectory(python)
+endif()
+
 # After the tests, so that the examples are registered with ctest.
 if(VKROT_BUILD_EXAMPLES)
   add_subdirectory(examples)
