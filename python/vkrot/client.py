@@ -39,6 +39,9 @@ class ServiceError(Exception):
         self.message = message
         self.method = method
 
+    def __reduce__(self):
+        return type(self), (self.code, self.message, self.method)
+
 
 class Pose:
     """A rigid transform p' = R p + t for Client.transform and Client.deskew.
