@@ -333,8 +333,9 @@ class Client:
             return out
         requests = (make(inp(lo, hi), lo, hi) for lo, hi in ranges)
         answered = 0
+        call = getattr(self._stub, stream_method)(requests, timeout=self.timeout)
         try:
-            for response in getattr(self._stub, stream_method)(requests, timeout=self.timeout):
+            for response in call:
                 if answered == len(ranges):
                     raise ServiceError(grpc.StatusCode.INTERNAL,
                                        f"the server answered more than {len(ranges)} chunks", stream_method)
@@ -342,6 +343,9 @@ class Client:
                 answered += 1
         except grpc.RpcError as e:
             raise ServiceError(e.code(), e.details(), stream_method) from None
+        except BaseException:
+            call.cancel()  # a bad response or an interrupt: the server stops too
+            raise
         if answered != len(ranges):
             raise ServiceError(grpc.StatusCode.INTERNAL, f"the server answered {answered} of "
                                f"{len(ranges)} chunks", stream_method)
