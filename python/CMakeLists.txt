@@ -1,7 +1,7 @@
 # The Python package `vkrot` in the build tree: python/vkrot/*.py copied into
 # ${PROJECT_BINARY_DIR}/python/vkrot, beside the stubs that proto/ generates there (vkrot/v1/), so
-# that PYTHONPATH=<build>/python makes `import vkrot` work. The client tests
-# (tests/python, pytest against a real `vkrot serve` child) are one ctest test.
+# that PYTHONPATH=<build>/python makes `import vkrot` work. The client tests (tests/python, pytest
+# against a real `vkrot serve` child) are two ctest tests: python.client, python.client.vulkan.
 
 # A python3 that has the packages the client and its tests need (python3-grpcio,
 # python3-protobuf, python3-numpy, python3-pytest): the first one on PATH that imports them all,
@@ -37,11 +37,18 @@ add_custom_target(vkrot_python ALL DEPENDS ${vkrot_py_copies})
 add_dependencies(vkrot_python vkrot_proto_python)
 
 if(VKROT_BUILD_TESTS)
-  # No cache or bytecode written into the source tree; the binary under test in VKROT_CLI.
-  add_test(NAME python.client
-    COMMAND "${VKROT_PYTHON}" -B -m pytest -q -p no:cacheprovider
-            "${PROJECT_SOURCE_DIR}/tests/python"
-    WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
-  set_tests_properties(python.client PROPERTIES TIMEOUT 300
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VKROT_CLI=$<TARGET_FILE:vkrot_cli>")
+  # Twice: the server's default backend (auto), and the Vulkan device (lavapipe on CI). No cache
+  # or bytecode written into the source tree; the binary under test in VKROT_CLI.
+  foreach(backend IN ITEMS auto vulkan)
+    set(name python.client)
+    set(env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "VKROT_CLI=$<TARGET_FILE:vkrot_cli>")
+    if(NOT backend STREQUAL "auto")
+      set(name python.client.${backend})
+      list(APPEND env "VKROT_TEST_BACKEND=${backend}")
+    endif()
+    add_test(NAME ${name}
+      COMMAND "${VKROT_PYTHON}" -B -m pytest -q -p no:cacheprovider "${PROJECT_SOURCE_DIR}/tests/python"
+      WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${env}")
+  endforeach()
 endif()

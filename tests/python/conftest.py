@@ -1,6 +1,7 @@
-"""Fixtures: a real `vkrot serve` child (the binary in $VKROT_CLI) on a temporary Unix socket
-and 127.0.0.1:0, found through its JSON start line, stopped with SIGTERM at the end, which must
-exit 0 after logging its stop line; clients on either address."""
+"""Fixtures: a real `vkrot serve` child (the binary in $VKROT_CLI, with --backend
+$VKROT_TEST_BACKEND when that is set) on a temporary Unix socket and 127.0.0.1:0, found through
+its JSON start line, stopped with SIGTERM at the end, which must exit 0 after logging its stop
+line; clients on either address."""
 
 import json
 import os
@@ -34,8 +35,9 @@ class ServerProcess:
             shutil.rmtree(self.dir)
             self.dir = tempfile.mkdtemp(prefix="vkrot-py-", dir="/tmp")
         self.socket = os.path.join(self.dir, "vkrot.sock")
+        backend = os.environ.get("VKROT_TEST_BACKEND")  # --backend for every server; default auto
         self.args = [binary, "serve", "--listen", "unix:" + self.socket, "--listen", "127.0.0.1:0",
-                     "--log-format", "json", *flags]
+                     "--log-format", "json", *(["--backend", backend] if backend else []), *flags]
         self.log = []
         self._lines = queue.Queue()
         self.proc = subprocess.Popen(self.args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,

@@ -7,6 +7,8 @@ magnitudes involved; slerp 1.5e-6 per component (angle error 4e-7 rad plus | |q|
 compose 8 eps |a| |b|.
 """
 
+import os
+
 import grpc
 import numpy as np
 import pytest
@@ -57,6 +59,7 @@ def spy(client):
 def test_info(unix_client, tcp_client):
     info = unix_client.info()
     assert info["version"] and info["backend"] in ("vulkan", "cpu-fast", "cpu")
+    assert info["backend"] == os.environ.get("VKROT_TEST_BACKEND", info["backend"])
     assert info["limits"]["max_message_bytes"] >= 4_194_304 + 4096  # an OS1-128 frame and more
     assert info["limits"]["max_queue_bytes"] > 0
     assert info["shared_memory"] is True
