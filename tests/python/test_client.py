@@ -15,7 +15,6 @@ import pytest
 
 import quat_reference as ref
 import vkrot
-from vkrot.v1 import rotation_pb2 as pb
 
 EPS = ref.EPS32
 ORDERS = ["xyzw", "wxyz"]
