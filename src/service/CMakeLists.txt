@@ -6,6 +6,7 @@ include("${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake")
 add_library(vkrot_service STATIC
   admission.cpp
   call_tracker.cpp
+  cloud_call.cpp
   decode.cpp
   log.cpp
   ops.cpp
@@ -14,5 +15,5 @@ add_library(vkrot_service STATIC
   stream_calls.cpp)
 target_include_directories(vkrot_service PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(vkrot_service PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(vkrot_service PUBLIC vkrot vkrot_proto vkrot_service_transport gRPC::grpc++ gRPC::grpc++_reflection
+target_link_libraries(vkrot_service PUBLIC vkrot vkrot_proto vkrot_service_transport vkrot_pointcloud gRPC::grpc++ gRPC::grpc++_reflection
   PRIVATE vkrot_warnings)

@@ -119,6 +119,8 @@ class RotationServiceImpl final : public v1::RotationService::CallbackService {
       grpc::CallbackServerContext* ctx) override;
   grpc::ServerBidiReactor<v1::DeskewRequest, v1::PointsResponse>* DeskewStream(
       grpc::CallbackServerContext* ctx) override;
+  grpc::ServerBidiReactor<v1::CloudChunk, v1::CloudOutput>* TransformCloud(
+      grpc::CallbackServerContext* ctx) override;
   grpc::ServerUnaryReactor* RegisterRegion(grpc::CallbackServerContext* ctx,
                                            const v1::RegisterRegionRequest* request,
                                            v1::RegisterRegionResponse* response) override;

@@ -68,6 +68,7 @@ int runServer(const ServeOptions& options) {
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);  // a client gone mid-stream is an error return, not the end
   const int signalFd = ::signalfd(-1, &signals, SFD_CLOEXEC);
   const int fatalFd = ::eventfd(0, EFD_CLOEXEC);
   if (signalFd < 0 || fatalFd < 0) throw Error(Error::Kind::Io, "signalfd/eventfd failed");

@@ -1,0 +1,145 @@
+// TransformCloud through vkrot serve (lavapipe): an XYZ file and a binary PLY streamed in small
+// chunks, the output the same file `vkrot rotate` writes for the same pose (the CLI run as a
+// child on the same input), a summary at the end; bad input is INVALID_ARGUMENT naming the line.
+#include <cmath>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "service/server_process.hpp"
+#include "service/service_client.hpp"
+
+namespace vkrot::test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace v1 = vkrot::v1;
+
+struct CloudResult {
+  grpc::Status status;
+  std::string data;
+  v1::CloudSummary summary;
+  bool hasSummary = false;
+};
+
+CloudResult transformCloud(v1::RotationService::Stub& stub, const std::string& file, std::size_t chunk,
+                           const std::string& outputFormat = "") {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(in(30s));
+  auto stream = stub.TransformCloud(&ctx);
+  v1::CloudChunk first;
+  auto* q = first.mutable_options()->mutable_pose()->mutable_quaternion();
+  q->set_order(v1::QUAT_ORDER_WXYZ);
+  for (double c : {std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}) q->add_components(c);
+  for (double t : {1.0, 2.0, 3.0}) first.mutable_options()->mutable_pose()->add_translation(t);
+  first.mutable_options()->set_output_format(outputFormat);
+  CloudResult r;
+  std::thread writer([&] {
+    bool ok = stream->Write(first);
+    for (std::size_t at = 0; ok && at < file.size(); at += chunk) {
+      v1::CloudChunk c;
+      c.set_data(file.substr(at, chunk));
+      ok = stream->Write(c);
+    }
+    stream->WritesDone();
+  });
+  v1::CloudOutput out;
+  while (stream->Read(&out)) {
+    r.data += out.data();
+    if (out.has_summary()) {
+      r.summary = out.summary();
+      r.hasSummary = true;
+    }
+  }
+  writer.join();
+  r.status = stream->Finish();
+  return r;
+}
+
+std::string xyzFile(int n) {
+  std::ostringstream s;
+  s << "# a comment\n";
+  for (int i = 0; i < n; ++i) s << i * 0.5 << " " << -i * 0.25 << " " << (i % 7) << " extra" << i << "\n";
+  return s.str();
+}
+
+// `vkrot rotate` on the same input and pose: the reference output.
+std::string cliOutput(const std::string& file, const std::string& format) {
+  TempDir dir("vkrot-cloud");
+  writeWholeFile(dir.dir() / "in", file);
+  ChildOptions o;
+  o.argv = {VKROT_CLI_PATH, "rotate", "--backend", "vulkan", "--quat-wxyz", "0.7071067811865476,0,0,0.7071067811865476",
+            "--translate", "1,2,3", (dir.dir() / "in").string(), "-o", (dir.dir() / "out").string()};
+  if (!format.empty()) o.argv.insert(o.argv.end(), {"--format", format});
+  o.captureDir = dir.dir();
+  const Outcome r = runChild(o);
+  EXPECT_TRUE(r.exited && r.code == 0) << r.describe() << r.err;
+  return readWholeFile(dir.dir() / "out");
+}
+
+// The file without its PLY header's comment lines.
+std::string withoutComments(const std::string& ply) {
+  std::string out;
+  std::size_t at = 0;
+  const std::size_t end = ply.find("end_header\n");
+  while (at < end) {
+    const std::size_t nl = ply.find('\n', at);
+    if (ply.compare(at, 8, "comment ") != 0) out += ply.substr(at, nl + 1 - at);
+    at = nl + 1;
+  }
+  return out + ply.substr(at);
+}
+
+class CloudTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ServerOptions o;
+    o.flags = {"--backend", "vulkan"};
+    o.tcp = false;
+    server_ = new ServerProcess(o);
+    ASSERT_TRUE(server_->started()) << server_->outcome().err;
+  }
+  static void TearDownTestSuite() {
+    const Outcome& o = server_->stop();
+    EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
+    delete server_;
+  }
+  void SetUp() override { stub_ = v1::RotationService::NewStub(channelTo(server_->unixAddress())); }
+  static ServerProcess* server_;
+  std::unique_ptr<v1::RotationService::Stub> stub_;
+};
+ServerProcess* CloudTest::server_ = nullptr;
+
+TEST_F(CloudTest, XyzMatchesTheCli) {
+  const std::string file = xyzFile(3000);
+  const CloudResult r = transformCloud(*stub_, file, 777);
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  ASSERT_TRUE(r.hasSummary);
+  EXPECT_EQ(r.summary.points(), 3000u);
+  EXPECT_EQ(r.summary.bytes_in(), file.size());
+  EXPECT_EQ(r.summary.bytes_out(), r.data.size());
+  EXPECT_EQ(r.data, cliOutput(file, ""));
+}
+
+TEST_F(CloudTest, XyzToBinaryPlyMatchesTheCli) {
+  const std::string file = xyzFile(500);
+  const CloudResult r = transformCloud(*stub_, file, 4096, "ply-binary");
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  EXPECT_EQ(r.data.rfind("ply\n", 0), 0u);
+  // The header's provenance comment names the input file (the CLI's path, the stream's pipe
+  // here); everything else is the same bytes.
+  const std::string cli = cliOutput(file, "binary");
+  EXPECT_TRUE(withoutComments(r.data) == withoutComments(cli)) << r.data.size() << " vs " << cli.size() << " bytes";
+  EXPECT_GT(r.data.size(), 500u * 12);
+}
+
+TEST_F(CloudTest, BadInputNamesTheLine) {
+  const std::string file = "1 2 3\n4 5 6\n7 x 9\n";
+  const CloudResult r = transformCloud(*stub_, file, 5);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(r.status.error_message().find("line 3"), std::string::npos) << r.status.error_message();
+  EXPECT_EQ(r.status.error_message().find("/proc/self/fd"), std::string::npos) << r.status.error_message();
+}
+
+}  // namespace
+}  // namespace vkrot::test
