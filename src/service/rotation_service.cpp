@@ -213,7 +213,7 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
                                                      Response* response, Work work) {
   auto* call = new UnaryCall(core_, method);
   std::shared_ptr<CallControl> control = call->control;
-  if (core_.refuseForDrain(ctx)) {
+  if (core_.refuseForDrain(ctx, true)) {
     core_.refusedDraining++;
     control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
     return call;

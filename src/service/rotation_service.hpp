@@ -68,6 +68,11 @@ class ServiceCore {
     return draining_.load() && !tracker_.beganBeforeDrain(context);
   }
   CallTracker& tracker() { return tracker_; }
+  // --drain-timeout has passed: even calls begun before the drain are refused from now on.
+  std::atomic<bool> drainExpired{false};
+  bool refuseForDrain(const void* context, bool /*admitting*/) const {
+    return drainExpired.load() || refuseForDrain(context);
+  }
 
   // Accepted calls not yet finished, and the totals of finished and refused ones.
   std::atomic<std::int64_t> inFlight{0};

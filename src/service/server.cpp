@@ -218,6 +218,7 @@ int runServer(const ServeOptions& options) {
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  core.drainExpired = true;
   const std::size_t refusedQueued = core.pool().refuseQueued();
   // Calls already running on the engine cannot be interrupted: they finish.
   while (core.inFlight.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));

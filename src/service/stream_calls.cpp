@@ -34,6 +34,10 @@ class StreamCall final : public grpc::ServerBidiReactor<Request, v1::PointsRespo
       return;
     }
     const std::string where = "request " + std::to_string(index_) + ": ";
+    if (core_.drainExpired) {
+      this->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, where + "the server is shutting down (--drain-timeout passed)"));
+      return;
+    }
     if (core_.recovering()) {
       this->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                 where + "the device was lost and the engine is being recreated; retry"));
