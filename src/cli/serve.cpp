@@ -93,6 +93,7 @@ void addServe(CLI::App& app, ServeCommand& c) {
   cmd.add_option("--workers", o.workers, "threads running engine calls")->type_name("N")->capture_default_str();
   cmd.add_option("--test-call-delay-ms", c.testDelayMs, "testing: each call waits this long first")
       ->group("");  // hidden
+  cmd.add_flag("--test-fail-recreate", o.testFailRecreate, "testing: recreating the engine fails")->group("");
   cmd.footer(kServeFooter);
 }
 

@@ -164,6 +164,7 @@ void ServiceCore::deviceLost(const std::shared_ptr<Engine>& failed) {
   if (recovery_.joinable()) recovery_.join();
   recovery_ = std::thread([this] {
     try {
+      if (options_.testFailRecreate) throw Error(Error::Kind::NoDevice, "--test-fail-recreate: no device");
       auto fresh = std::make_shared<Engine>(engineOptions());
       const std::string description = fresh->describe();
       {

@@ -33,6 +33,9 @@ struct ServeOptions {
   // Testing knob (--test-call-delay-ms, hidden): each admitted call waits this long on its
   // worker before its engine work, so that tests can fill the queue deterministically.
   std::chrono::milliseconds testCallDelay{0};
+  // Testing knob (--test-fail-recreate, hidden): recreating the engine after a device loss
+  // fails, as when the device is gone for good.
+  bool testFailRecreate = false;
 };
 
 }  // namespace vkrot::service

@@ -95,5 +95,30 @@ TEST(ServiceDeviceLost, CallUnavailableThenEngineRecreated) {
   EXPECT_NE(out.err.find("\"device_losses\":1"), std::string::npos) << out.err;
 }
 
+TEST(ServiceDeviceLost, ExitsNonZeroWhenTheEngineCannotBeRecreated) {
+  ServerOptions o;
+  o.tcp = false;
+  o.flags = {"--backend", "vulkan", "--test-fail-recreate"};
+  o.env = {{"VK_ADD_LAYER_PATH", VKROT_VK_FAULT_LAYER_DIR},
+           {"VK_INSTANCE_LAYERS", "VK_LAYER_VKROT_fault"},
+           {"VKROT_VK_FAULT_CALL", "vkQueueSubmit"},
+           {"VKROT_VK_FAULT_NTH", "3"},
+           {"VKROT_VK_FAULT_RESULT", "VK_ERROR_DEVICE_LOST"}};
+  ServerProcess server(o);
+  ASSERT_TRUE(server.started()) << server.outcome().err;
+  auto stub = v1::RotationService::NewStub(channelTo(server.unixAddress()));
+  const auto p = randomPoints(5000, 4);
+  grpc::Status lost;
+  for (int i = 0; i < 40 && lost.ok(); ++i) {
+    bool correct = false;
+    lost = rotateOnce(*stub, p, &correct);
+  }
+  EXPECT_EQ(lost.error_code(), grpc::StatusCode::UNAVAILABLE) << lost.error_message();
+  const Outcome& out = server.waitExit(20s);
+  EXPECT_TRUE(out.exited) << out.describe();
+  EXPECT_EQ(out.code, 4) << out.err;
+  EXPECT_NE(out.err.find("\"event\":\"fatal\""), std::string::npos) << out.err;
+}
+
 }  // namespace
 }  // namespace vkrot::test
