@@ -127,6 +127,11 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
     const Pose pose = decodePose(options.pose(), "options.pose");
     pointcloud::RigidSpec rigid;
     rigid.rotation = pose.rotation;
+    if (options.pose().has_axis_angle()) {
+      // The Rodrigues kernel, as `vkrot rotate --axis-angle-*` runs locally (checked by decodePose).
+      const v1::AxisAngle& aa = options.pose().axis_angle();
+      rigid.rotation = pointcloud::AxisAngle{glm::dvec3(aa.axis(0), aa.axis(1), aa.axis(2)), aa.angle()};
+    }
     rigid.translation = pose.translation;
     if (options.center_size() != 0) rigid.center = decodeVector3(options.center(), "options.center");
     job.transform = rigid;

@@ -380,6 +380,17 @@ std::string fileText(const std::filesystem::path& p) {
   return s.str();
 }
 
+// XYZ text written as PLY gets the comment "written by vkrot from the XYZ file NAME": NAME is
+// the input's path locally, but the server reads the stream from a pipe of its own and names
+// that. Known difference (the protocol has no field for the client's file name): that one line
+// is compared only for its presence.
+std::string withoutXyzSourceComment(std::string text) {
+  const std::string key = "comment written by vkrot from the XYZ file ";
+  const std::size_t at = text.find(key);
+  if (at != std::string::npos) text.erase(at, text.find('\n', at) - at);
+  return text;
+}
+
 TEST_F(ClientTest, CliRotateRemoteIsByteIdenticalToLocal) {
   TempDir dir("vkrot-client-cli");
   const auto xyz = dir.dir() / "in.xyz";
@@ -388,38 +399,53 @@ TEST_F(ClientTest, CliRotateRemoteIsByteIdenticalToLocal) {
     f << "# a comment\nx y z intensity\n";
     for (const auto& v : randomPoints(5000, 15, 100.0f)) f << v.x << ' ' << v.y << ' ' << v.z << " 7\n";
   }
+  // The same points as a binary PLY (with normals-free vertices and the header comment).
+  const auto ply = dir.dir() / "in.ply";
+  {
+    const Outcome o = runCli({"rotate", "--backend", "cpu", "--quat-wxyz", "1,0,0,0", "--format", "binary",
+                              xyz.string(), "-o", ply.string()}, dir.dir());
+    ASSERT_TRUE(o.exited && o.code == 0) << o.describe() << o.err;
+  }
   const std::vector<std::vector<std::string>> transforms = {
       {"--quat-wxyz", "0.7071068,0,0,0.7071068"},
       {"--axis-angle-deg", "1,2,3,40", "--translate", "1,2,3"},
       {"--euler-deg", "zyx:30,10,-5", "--center", "1,1,1"},
       {"--matrix", "0,-1,0,10,1,0,0,20,0,0,1,0,0,0,0,1"},
   };
-  for (const auto& t : transforms) {
-    for (const std::string format : {"", "ascii", "binary", "xyz"}) {
-      SCOPED_TRACE(t[0] + " " + format);
-      std::vector<std::string> args = {"rotate", "--backend", "vulkan"};
-      args.insert(args.end(), t.begin(), t.end());
-      if (!format.empty()) args.insert(args.end(), {"--format", format});
-      args.push_back(xyz.string());
-      std::vector<std::string> local = args, remote = args;
-      local.insert(local.end(), {"-o", (dir.dir() / "local.out").string()});
-      remote.insert(remote.end(), {"-o", (dir.dir() / "remote.out").string(), "--remote", server_->unixAddress()});
-      const Outcome l = runCli(local, dir.dir());
-      ASSERT_TRUE(l.exited && l.code == 0) << l.describe() << l.err;
-      const Outcome r = runCli(remote, dir.dir());
-      ASSERT_TRUE(r.exited && r.code == 0) << r.describe() << r.err;
-      const std::string a = fileText(dir.dir() / "local.out"), b = fileText(dir.dir() / "remote.out");
-      ASSERT_FALSE(a.empty());
-      EXPECT_TRUE(a == b) << "remote output differs (" << a.size() << " vs " << b.size() << " bytes)";
+  for (const auto& input : {xyz, ply}) {
+    for (const auto& t : transforms) {
+      for (const std::string format : {"", "ascii", "binary", "xyz"}) {
+        SCOPED_TRACE(input.filename().string() + " " + t[0] + " " + format);
+        std::vector<std::string> args = {"rotate", "--backend", "vulkan"};
+        args.insert(args.end(), t.begin(), t.end());
+        if (!format.empty()) args.insert(args.end(), {"--format", format});
+        args.push_back(input.string());
+        std::vector<std::string> local = args, remote = args;
+        local.insert(local.end(), {"-o", (dir.dir() / "local.out").string()});
+        remote.insert(remote.end(), {"-o", (dir.dir() / "remote.out").string(), "--remote", server_->unixAddress()});
+        const Outcome l = runCli(local, dir.dir());
+        ASSERT_TRUE(l.exited && l.code == 0) << l.describe() << l.err;
+        const Outcome r = runCli(remote, dir.dir());
+        ASSERT_TRUE(r.exited && r.code == 0) << r.describe() << r.err;
+        std::string a = fileText(dir.dir() / "local.out"), b = fileText(dir.dir() / "remote.out");
+        ASSERT_FALSE(a.empty());
+        const bool xyzToPly = input == xyz && (format == "ascii" || format == "binary");
+        if (xyzToPly) {
+          EXPECT_NE(b.find("comment written by vkrot from the XYZ file "), std::string::npos);
+          a = withoutXyzSourceComment(a);
+          b = withoutXyzSourceComment(b);
+        }
+        EXPECT_TRUE(a == b) << "remote output differs (" << a.size() << " vs " << b.size() << " bytes)";
+      }
     }
   }
   // Standard input to standard output, over TCP.
   const Outcome l = runCli({"rotate", "--backend", "vulkan", "--quat-wxyz", "0.5,0.5,0.5,0.5"}, dir.dir(), xyz);
-  const std::string localOut = l.out;
   const Outcome r = runCli({"rotate", "--quat-wxyz", "0.5,0.5,0.5,0.5", "--remote", server_->tcpAddress()},
                            dir.dir(), xyz);
   ASSERT_TRUE(r.exited && r.code == 0) << r.describe() << r.err;
-  EXPECT_TRUE(localOut == r.out);
+  ASSERT_FALSE(l.out.empty());
+  EXPECT_TRUE(l.out == r.out);
 }
 
 TEST_F(ClientTest, CliRotateRemoteRejectsBadInputAndUnsupportedFlags) {
