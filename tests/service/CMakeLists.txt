@@ -11,8 +11,8 @@ target_compile_definitions(service_test PRIVATE
 add_dependencies(service_test vkrot_cli vkrot_vk_fault_layer)
 gtest_discover_tests(service_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
 
-# The transport tests (helper "transport": listen addresses, Unix listener, regions, metrics).
+# The transport tests: listen addresses, the Unix listener, shared-memory regions, metrics.
 include("${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake")
 
-# The C++ client, --remote and loadgen (helper "client").
+# The C++ client, the CLI's --remote and loadgen against a real server.
 include("${CMAKE_CURRENT_SOURCE_DIR}/client.cmake")
