@@ -3,6 +3,8 @@
 // factor 2 of margin, DESIGN.md), so a wrong result is a mismatch and exit 1.
 #include "loadgen.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cfloat>
@@ -303,6 +305,10 @@ double percentile(std::vector<double>& v, double p) {
 }  // namespace
 
 int runLoadgen(const LoadgenOptions& o) {
+  // As the server does (src/service/server.cpp): freed frame-sized buffers stay in the process
+  // for the next call rather than go back to the kernel and be page-faulted in again.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   if (o.bench) return runServiceBench(o);
   if (o.remote.empty()) throw UsageError("loadgen: --remote ADDR is required");
   if (o.clients == 0) throw UsageError("--clients: at least 1");

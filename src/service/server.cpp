@@ -1,5 +1,6 @@
 #include "server.hpp"
 
+#include <malloc.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/eventfd.h>
@@ -57,6 +58,16 @@ int grpcLimit(std::uint64_t bytes) {
   return limit > std::uint64_t(INT_MAX) ? INT_MAX : static_cast<int>(limit);
 }
 
+// A frame's buffers (4 MiB requests, 3 MiB responses, gRPC's read slices) are allocated and
+// freed on every call. glibc gives such blocks back to the kernel (mmap/munmap above its mmap
+// threshold, MADV_DONTNEED when trimming a thread's arena), so each call page-faults its buffers
+// in afresh, which on this machine cost more than the call's compute. Keeping freed memory in
+// the process makes the next call reuse it: RSS stays at the working set.
+void keepFreedMemory() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);   // glibc's maximum: blocks up to 32 MiB from the arenas
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);  // trim only beyond 256 MiB free at an arena's top
+}
+
 }  // namespace
 
 std::string defaultListenAddress() { return "unix:" + defaultSocketPath(); }
@@ -106,6 +117,7 @@ int runServer(const ServeOptions& options) {
     tcpCredentials = grpc::SslServerCredentials(ssl);
   }
 
+  keepFreedMemory();
   ServiceCore core(options, log);
   core.start();
   RotationServiceImpl service(core);
