@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/memory_check.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
 #include "support/double_reference.hpp"
@@ -90,6 +91,8 @@ TEST(ServiceDeviceLost, CallUnavailableThenEngineRecreated) {
   }
   EXPECT_NE(server.stderrText().find("\"event\":\"device-lost\""), std::string::npos);
   EXPECT_NE(server.stderrText().find("\"event\":\"device-recovered\""), std::string::npos);
+  // The lost engine's memory is given back: one engine's staging in the bound.
+  expectServingWithinBound(server, server.unixAddress(), MemoryBound::forFlags(o.flags, 1, 128 << 10));
   const Outcome& out = server.stop();
   EXPECT_TRUE(out.exited && out.code == 0) << out.describe() << "\n" << out.err;
   EXPECT_NE(out.err.find("\"device_losses\":1"), std::string::npos) << out.err;

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/memory_check.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
 #include "support/double_reference.hpp"
@@ -123,10 +124,17 @@ TEST(ServiceLifecycle, SigtermUnderLoadAccountsForEveryCall) {
       }
     });
   }
+  MemoryWatch watch(server.pid());
   std::this_thread::sleep_for(400ms);
   signalled = true;
   const Outcome& o = server.stop(15s);
   for (auto& t : threads) t.join();
+  // Its peak RSS, under load and through the drain, within the bound for 16 callers of up to
+  // 16,384 points (196,608 B).
+  const MemoryBound bound = MemoryBound::forFlags({"--backend", "vulkan"}, kThreads, 200000);
+  const std::uint64_t peak = watch.finish();
+  EXPECT_GT(peak, 0u);
+  EXPECT_LE(peak, bound.bytes()) << "peak RSS " << (peak >> 20) << " MiB over the bound " << bound.describe();
   EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
   EXPECT_GT(ok.load(), 0);
   EXPECT_EQ(wrong.load(), 0);
@@ -231,6 +239,8 @@ TEST(ServiceAdmission, FullQueueIsResourceExhaustedAtOnce) {
   grpc::ClientContext ctx2;
   ctx2.set_deadline(in(10s));
   EXPECT_TRUE(stub->Deskew(&ctx2, slow, &resp).ok());
+  expectServingWithinBound(server, server.unixAddress(),
+                           MemoryBound::forFlags({"--backend", "cpu", "--workers", "1", "--max-queue-bytes", "40000"}, 2, 20000));
 }
 
 TEST(ServiceAdmission, DeadlineInQueueIsNotRunAndCancelFreesThePlace) {
@@ -285,6 +295,7 @@ TEST(ServiceAdmission, SixtyFourConcurrentSmallCallersAllCorrect) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(bad.load(), 0);
   EXPECT_EQ(good.load(), 64 * 20);
+  expectServingWithinBound(server, server.unixAddress(), MemoryBound::forFlags({"--backend", "vulkan"}, 64, 4096));
 }
 
 }  // namespace

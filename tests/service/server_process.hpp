@@ -7,7 +7,9 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -31,6 +33,86 @@ struct ServerOptions {
   bool json = true;                // --log-format json (the start line is parsed only then)
   std::map<std::string, std::string> env;
   std::chrono::milliseconds startLimit{30000};
+};
+
+// A process's resident memory from /proc/<pid>/status: VmRSS now and VmHWM, its peak.
+struct MemoryStatus {
+  std::uint64_t rssBytes = 0;  // VmRSS
+  std::uint64_t hwmBytes = 0;  // VmHWM: the most resident at once since the process began
+  bool valid = false;          // false when the process is gone
+};
+inline MemoryStatus readMemoryStatus(pid_t pid) {
+  MemoryStatus m;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto field = [&](const char* key, std::uint64_t& out) {
+      if (line.rfind(key, 0) != 0) return;
+      out = std::strtoull(line.c_str() + std::string(key).size(), nullptr, 10) * 1024;  // kB
+      m.valid = true;
+    };
+    field("VmRSS:", m.rssBytes);
+    field("VmHWM:", m.hwmBytes);
+  }
+  return m;
+}
+
+// The documented bound on vkrot serve's resident memory (README, "Memory"), for its flags:
+//   base + 1.5 Q + S + W * T + M * 2 * min(4 F + 1 MiB, largest message)
+// Q = --max-queue-bytes: admitted requests each hold their request and response (the ticket of
+//     2 x request size), plus the serialized response in gRPC's send buffer (up to half again);
+// S = the engine's staging (EngineOptions::maxStagingBytes, 256 MiB; 0 for the CPU backends);
+// W = --workers threads, T = 256 KiB each of touched stack and per-thread malloc state;
+// M = messages received but not yet admitted at once, each held raw and parsed, each up to
+//     gRPC's limit of 4 F + 1 MiB (F = --max-message-bytes), or the callers' largest message
+//     when that is smaller: in a test, the concurrent callers;
+// base = the idle server: code, gRPC, the device and its pipelines (lavapipe: ~kBase).
+// Shared-memory regions are the client's memory, mapped and counted only where touched; a
+// region-heavy test adds its regions' bytes.
+struct MemoryBound {
+  static constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
+  static constexpr std::uint64_t kBase = 160 * kMiB;
+  std::uint64_t maxQueueBytes = 256 * kMiB;
+  std::uint64_t maxMessageBytes = 16 * kMiB;
+  std::uint64_t stagingBytes = 256 * kMiB;
+  unsigned workers = 64;
+  unsigned messagesInFlight = 1;
+  std::uint64_t largestMessage = 0;  // what the callers send at most (0: gRPC's limit)
+  std::uint64_t regionBytes = 0;
+
+  // The bound for the flags of `serve` in `flags` (those not given keep their defaults).
+  // `messagesInFlight` callers sending messages of at most `largestMessage` bytes (0: any size).
+  static MemoryBound forFlags(const std::vector<std::string>& flags, unsigned messagesInFlight = 1,
+                              std::uint64_t largestMessage = 0) {
+    MemoryBound b;
+    b.messagesInFlight = messagesInFlight;
+    b.largestMessage = largestMessage;
+    for (std::size_t i = 0; i + 1 < flags.size(); ++i) {
+      const std::string& f = flags[i];
+      const std::string& v = flags[i + 1];
+      if (f == "--max-queue-bytes") b.maxQueueBytes = std::stoull(v);
+      if (f == "--max-message-bytes") b.maxMessageBytes = std::stoull(v);
+      if (f == "--workers") b.workers = unsigned(std::stoul(v));
+      if (f == "--backend" && (v == "cpu" || v == "cpu-fast")) b.stagingBytes = 0;
+    }
+    return b;
+  }
+  // One message as received: gRPC's limit, or less when the callers' largest is known.
+  std::uint64_t messageBytes() const {
+    const std::uint64_t limit = 4 * maxMessageBytes + kMiB;
+    return largestMessage != 0 && largestMessage < limit ? largestMessage : limit;
+  }
+  std::uint64_t bytes() const {
+    return kBase + maxQueueBytes + maxQueueBytes / 2 + stagingBytes + workers * (256 * 1024) +
+           messagesInFlight * 2 * messageBytes() + regionBytes;
+  }
+  std::string describe() const {
+    return std::to_string(bytes() / kMiB) + " MiB (base " + std::to_string(kBase / kMiB) +
+           " MiB, queue " + std::to_string(maxQueueBytes / kMiB) + " MiB x 1.5, staging " +
+           std::to_string(stagingBytes / kMiB) + " MiB, " + std::to_string(workers) + " workers, " +
+           std::to_string(messagesInFlight) + " message(s) of up to " +
+           std::to_string((messageBytes() + kMiB - 1) / kMiB) + " MiB in flight)";
+  }
 };
 
 // The start line's "listen" array.
@@ -110,6 +192,8 @@ class ServerProcess {
   const std::filesystem::path& dir() const { return dir_.dir(); }
   std::string stderrText() const { return readWholeFile(dir_.dir() / "stderr"); }
   bool running() { return child_->running(); }
+  // The child's VmRSS and VmHWM now (valid false once it has ended).
+  MemoryStatus memory() const { return readMemoryStatus(child_->pid()); }
 
   // Sends `sig` and waits up to `limit` for the end (killed after it: outcome().timedOut).
   const Outcome& stop(std::chrono::milliseconds limit = std::chrono::seconds(20), int sig = SIGTERM) {

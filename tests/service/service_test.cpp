@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/memory_check.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
 #include "support/double_reference.hpp"
@@ -475,6 +476,7 @@ TEST_F(ServiceTest, MalformedRequestsNameTheField) {
   s = stub_->Deskew(&c2, deskew, &pr);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("end_time: must differ from start_time"), std::string::npos) << s.error_message();
+  expectServingWithinBound(*server_, server_->unixAddress(), MemoryBound::forFlags({"--backend", "vulkan"}));
 }
 
 // The CPU fast path serves the same results.
@@ -519,6 +521,8 @@ TEST(ServiceLimits, OversizedUnaryNamesTheFlag) {
   *req.mutable_points() = pointsF32(randomPoints(100, 12));
   grpc::ClientContext ctx2;
   EXPECT_TRUE(stub->Rotate(&ctx2, req, &resp).ok());
+  expectServingWithinBound(server, server.unixAddress(),
+                           MemoryBound::forFlags({"--backend", "cpu", "--max-message-bytes", "4096"}));
 }
 
 TEST(ServiceLimits, NonLoopbackNeedsTlsOrInsecure) {

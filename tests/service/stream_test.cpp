@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/memory_check.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
 #include "support/double_reference.hpp"
@@ -175,6 +176,7 @@ TEST_F(StreamTest, ClientsThatCancelOrVanishLeaveTheServerServing) {
   EXPECT_TRUE(stub_->Info(&ctx, v1::InfoRequest(), &info).ok());
   EXPECT_EQ(healthStatus(*channelTo(server_->unixAddress())), 1);
   EXPECT_TRUE(server_->running());
+  expectServingWithinBound(*server_, server_->unixAddress(), MemoryBound::forFlags({"--backend", "vulkan"}, 1, 128 << 10));
 }
 
 }  // namespace

@@ -1,0 +1,61 @@
+// After a fault or load test: the server is still up (an Info call succeeds and health is
+// SERVING) and its peak resident memory (VmHWM) is within MemoryBound for its flags.
+#pragma once
+
+#include <atomic>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "service/server_process.hpp"
+#include "service/service_client.hpp"
+
+namespace vkrot::test {
+
+// Expects `server` to answer Info on `address` and health SERVING, and its VmHWM <= `bound`.
+inline void expectServingWithinBound(ServerProcess& server, const std::string& address, const MemoryBound& bound) {
+  EXPECT_TRUE(server.running());
+  auto channel = channelTo(address);
+  auto stub = vkrot::v1::RotationService::NewStub(channel);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(in(std::chrono::milliseconds(10000)));
+  vkrot::v1::InfoResponse info;
+  const grpc::Status s = stub->Info(&ctx, vkrot::v1::InfoRequest(), &info);
+  EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
+  EXPECT_EQ(healthStatus(*channel), 1);
+  const MemoryStatus m = server.memory();
+  ASSERT_TRUE(m.valid);
+  EXPECT_LE(m.hwmBytes, bound.bytes()) << "peak RSS " << (m.hwmBytes >> 20) << " MiB over the bound " << bound.describe();
+  std::printf("[ memory ] VmRSS %llu MiB, VmHWM %llu MiB, bound %s\n",
+              static_cast<unsigned long long>(m.rssBytes >> 20),
+              static_cast<unsigned long long>(m.hwmBytes >> 20), bound.describe().c_str());
+}
+
+// Polls a process's VmHWM every 10 ms until stopped or the process ends: its peak seen
+// includes a drain that ends in exit, when /proc can no longer be read afterwards.
+class MemoryWatch {
+ public:
+  explicit MemoryWatch(pid_t pid)
+      : thread_([this, pid] {
+          while (!stop_) {
+            const MemoryStatus m = readMemoryStatus(pid);
+            if (!m.valid) return;
+            if (m.hwmBytes > peak_) peak_ = m.hwmBytes;
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          }
+        }) {}
+  ~MemoryWatch() { finish(); }
+  // Stops polling; returns the largest VmHWM seen.
+  std::uint64_t finish() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    return peak_;
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> peak_{0};
+  std::thread thread_;
+};
+
+}  // namespace vkrot::test
