@@ -31,6 +31,6 @@ endif()
 target_sources(vkrot_cli PRIVATE remote.cpp)
 if(VKROT_SERVICE)
   # --remote on rotate and slerp, and the loadgen command, through vkrot::Client.
-  target_sources(vkrot_cli PRIVATE loadgen.cpp loadgen_bench.cpp)
+  target_sources(vkrot_cli PRIVATE loadgen.cpp loadgen_bench.cpp loadgen_rss.cpp)
   target_link_libraries(vkrot_cli PRIVATE vkrot_client)
 endif()

@@ -3,6 +3,8 @@
 // factor 2 of margin, DESIGN.md), so a wrong result is a mismatch and exit 1.
 #include "loadgen.hpp"
 
+#include <optional>
+
 #include <algorithm>
 #include <atomic>
 #include <cfloat>
@@ -16,6 +18,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "loadgen_rss.hpp"
 #include "flags.hpp"
 #include "report.hpp"
 #include "vkrot/client.hpp"
@@ -304,6 +307,7 @@ double percentile(std::vector<double>& v, double p) {
 
 int runLoadgen(const LoadgenOptions& o) {
   if (o.bench) return runServiceBench(o);
+  if (o.frameStreams > 0) return runFrameStreams(o);
   if (o.remote.empty()) throw UsageError("loadgen: --remote ADDR is required");
   if (o.clients == 0) throw UsageError("--clients: at least 1");
   std::vector<std::string> ops = splitList(o.ops);
@@ -328,6 +332,11 @@ int runLoadgen(const LoadgenOptions& o) {
   if (sizes.empty()) throw UsageError("--sizes: no size given");
   const std::uint64_t calls = o.calls == 0 && o.duration <= 0 ? 1000 : o.calls;
 
+  std::optional<RssSampler> rss;
+  if (o.serverPid > 0) {
+    const double warmup = o.rssWarmup >= 0 ? o.rssWarmup : (o.duration > 0 ? std::min(60.0, o.duration / 5) : 10.0);
+    rss.emplace(static_cast<pid_t>(o.serverPid), warmup);
+  }
   std::atomic<std::uint64_t> granted{0};
   const auto start = Clock::now();
   const auto deadline = o.duration > 0 ? start + std::chrono::duration_cast<Clock::duration>(
@@ -382,7 +391,8 @@ int runLoadgen(const LoadgenOptions& o) {
       count(static_cast<std::uint64_t>(static_cast<double>(all.points) / seconds)).c_str(),
       duration(percentile(every, 0.5)).c_str(), duration(percentile(every, 0.99)).c_str(),
       static_cast<unsigned long long>(all.errors), static_cast<unsigned long long>(all.mismatches));
-  return all.errors == 0 && all.mismatches == 0 ? kExitOk : kExitFailure;
+  const bool rssOk = !rss || rss->finish(o.maxRssGrowth);
+  return all.errors == 0 && all.mismatches == 0 && rssOk ? kExitOk : kExitFailure;
 }
 
 }  // namespace vkrot::cli

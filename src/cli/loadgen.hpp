@@ -26,6 +26,13 @@ struct LoadgenOptions {
   double benchSeconds = 2;        // --bench-seconds: per measurement
   std::string backend = "auto";   // --backend: the in-process Engine the shared-memory part
                                   // is compared with (the server's own backend, for a fair ratio)
+  // --server-pid PID: sample the server's VmRSS every second; report it after the warm-up.
+  long serverPid = 0;
+  double rssWarmup = -1;          // --rss-warmup SECONDS (default: a fifth of --duration, <= 60 s)
+  double maxRssGrowth = 0;        // --max-rss-growth FRACTION: exit 1 past it (0: not checked)
+  // --frame-streams N: sustained OS1-128 frame streams, 1..N of them (loadgen_rss.hpp).
+  unsigned frameStreams = 0;
+  bool frameShared = false;       // --frame-shared: the frames in shared-memory regions
 };
 
 // Runs the load; returns the exit code: 0, or 1 on any error or mismatch.

@@ -491,6 +491,20 @@ CLI::App* addLoadgen(CLI::App& app, LoadgenOptions& o) {
       ->capture_default_str();
   c->add_option("--backend", o.backend, "--bench: the in-process Engine's backend")
       ->capture_default_str();
+  c->add_option("--server-pid", o.serverPid, "sample this server process's VmRSS every second")
+      ->type_name("PID");
+  c->add_option("--rss-warmup", o.rssWarmup,
+                "--server-pid: seconds before the RSS samples count (default: a fifth of "
+                "--duration, at most 60)")
+      ->type_name("SECONDS");
+  c->add_option("--max-rss-growth", o.maxRssGrowth,
+                "--server-pid: exit 1 when (max - min) / min of the RSS after the warm-up exceeds this")
+      ->type_name("FRACTION");
+  c->add_option("--frame-streams", o.frameStreams,
+                "sustained OS1-128 streams (a 262,144-point Deskew every 100 ms each) for 1..N "
+                "streams, --duration seconds each (default 5): the largest count with p99 <= 100 ms")
+      ->type_name("N");
+  c->add_flag("--frame-shared", o.frameShared, "--frame-streams: frames in shared-memory regions (unix: only)");
   c->footer(
       "Exit code 0 when every call succeeded and every result was within its bound of the CPU "
       "reference; 1 on any error or mismatch (the first ones are printed to stderr).\n\n"
