@@ -134,7 +134,9 @@ TEST(ServiceFaultMemory, StreamsAbandonedAfterAFewChunks) {
     v1::PointsResponse resp;
     for (int i = 0; i < 3; ++i) {
       ASSERT_TRUE(stream->Write(rotateOf(p))) << round << " " << i;
-      if (i < 2) ASSERT_TRUE(stream->Read(&resp)) << round << " " << i;
+      if (i < 2) {
+        ASSERT_TRUE(stream->Read(&resp)) << round << " " << i;
+      }
     }
     // Abandoned: one answer unread, no WritesDone, no Finish; the call is dropped with its
     // context (round % 3 == 0), cancelled first, or its channel goes too.
