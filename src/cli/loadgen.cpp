@@ -5,8 +5,6 @@
 
 #include <malloc.h>
 
-#include <optional>
-
 #include <algorithm>
 #include <atomic>
 #include <cfloat>
@@ -15,6 +13,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
