@@ -229,6 +229,18 @@ std::vector<std::string> arguments(int argc, char** argv) {
   return out;
 }
 
+// "devices, rotate, slerp, serve and loadgen" (with `last` = "and"): the commands this build
+// has, in --help's order.
+std::string commandList(CLI::App& app, const std::string& last) {
+  const std::vector<CLI::App*> commands = app.get_subcommands([](CLI::App*) { return true; });
+  std::string text;
+  for (std::size_t i = 0; i < commands.size(); ++i) {
+    if (i > 0) text += i + 1 == commands.size() ? " " + last + " " : ", ";
+    text += commands[i]->get_name();
+  }
+  return text;
+}
+
 // Two mistakes CLI11 2.1 reports confusingly, caught first: a value-taking flag followed by
 // another flag (CLI11 would take "-o" as the value of "--quat-wxyz -o out.xyz"), and an unknown
 // command (reported as a missing one).
@@ -238,8 +250,8 @@ void precheck(CLI::App& app, const std::vector<std::string>& args) {
   if (first == args.end()) return;
   const auto commands = app.get_subcommands([&](CLI::App* c) { return c->get_name() == *first; });
   if (commands.empty()) {
-    throw UsageError("unknown command '" + *first +
-                     "'; the commands are devices, rotate and slerp (see 'vkrot --help')");
+    throw UsageError("unknown command '" + *first + "'; the commands are " + commandList(app, "and") +
+                     " (see 'vkrot --help')");
   }
   std::map<std::string, const CLI::Option*> names;
   for (const CLI::Option* option : commands.front()->get_options()) {
@@ -562,7 +574,7 @@ int run(int argc, char** argv) {
     const auto parsed = app.get_subcommands();
     const std::string command = parsed.empty() ? "" : " " + parsed.front()->get_name();
     if (parsed.empty() && dynamic_cast<const CLI::RequiredError*>(&e)) {
-      return error("a command is required: devices, rotate or slerp (see 'vkrot --help')",
+      return error("a command is required: " + commandList(app, "or") + " (see 'vkrot --help')",
                    kExitUsage);
     }
     return error(std::string(e.what()) + " (see 'vkrot" + command + " --help')", kExitUsage);
