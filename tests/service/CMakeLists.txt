@@ -10,7 +10,8 @@ target_compile_definitions(service_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vk
 target_compile_definitions(service_test PRIVATE
   VKROT_VK_FAULT_LAYER_DIR="${PROJECT_BINARY_DIR}/tests/fault/vk_layer")
 add_dependencies(service_test vkrot_cli vkrot_vk_fault_layer)
-gtest_discover_tests(service_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(service_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 120
+  PROPERTIES TIMEOUT 120 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # The transport tests: listen addresses, the Unix listener, shared-memory regions, metrics.
 include("${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake")

@@ -5,11 +5,13 @@
 #include <netinet/in.h>
 #include <sys/mman.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
@@ -126,6 +128,49 @@ TEST(ServiceSharedMemory, RotateInPlaceOnARegisteredMemfd) {
   EXPECT_NE(body.find("vkrot_requests_total{"), std::string::npos) << body.substr(0, 2000);
   EXPECT_NE(body.find("method=\"Rotate\""), std::string::npos);
   EXPECT_NE(body.find("vkrot_points_processed_total"), std::string::npos);
+}
+
+// A real peer of another uid on the Unix socket. The socket is 0600 in a 0700 directory, so
+// the test (root) first opens both up, then runs `vkrot loadgen --ops shared` as uid/gid 65534
+// (setpriv): its Info works, its RegisterRegion must be refused with PERMISSION_DENIED naming
+// both uids (SO_PEERCRED), and the server keeps serving its own uid. Needs root to change uid:
+// skipped elsewhere, reported by ctest as skipped (SKIP_REGULAR_EXPRESSION), never as passed.
+TEST(ServiceSharedMemory, APeerOfAnotherUidIsRefused) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to run a client as another uid (CI runs as root)";
+  ASSERT_EQ(::access("/usr/bin/setpriv", X_OK), 0) << "setpriv (util-linux) is needed";
+  ServerOptions o;
+  o.flags = {"--backend", "cpu-fast"};
+  o.tcp = false;
+  ServerProcess server(o);
+  ASSERT_TRUE(server.started()) << server.outcome().err;
+  const std::filesystem::path socket = server.unixAddress().substr(5);
+  // The tool, copied where uid 65534 can run it (the build tree may not be reachable for it).
+  const std::filesystem::path tool = server.dir() / "vkrot-copy";
+  std::filesystem::copy_file(VKROT_CLI_PATH, tool);
+  ASSERT_EQ(::chmod(tool.c_str(), 0755), 0);
+  ASSERT_EQ(::chmod(server.dir().c_str(), 0711), 0);
+  ASSERT_EQ(::chmod(socket.c_str(), 0666), 0);
+
+  ChildOptions c;
+  c.argv = {"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", tool.string(),
+            "loadgen", "--remote", server.unixAddress(), "--ops", "shared", "--calls", "2",
+            "--clients", "1", "--sizes", "64"};
+  c.setEnv["HOME"] = "/nonexistent";
+  c.captureDir = server.dir() / "nobody";
+  std::filesystem::create_directories(c.captureDir);
+  Child child(c);
+  const Outcome out = child.wait(std::chrono::seconds(60));
+  EXPECT_TRUE(out.exited && out.code != 0) << out.describe() << "\n" << out.err;
+  EXPECT_NE(out.err.find("PERMISSION_DENIED"), std::string::npos) << out.err;
+  EXPECT_NE(out.err.find("this peer is uid 65534"), std::string::npos) << out.err;
+
+  // The server is unharmed and its own uid still gets shared memory.
+  auto stub = v1::RotationService::NewStub(channelTo(server.unixAddress()));
+  grpc::ClientContext ctx;
+  v1::InfoResponse info;
+  ASSERT_TRUE(stub->Info(&ctx, v1::InfoRequest(), &info).ok());
+  EXPECT_TRUE(info.shared_memory());
+  EXPECT_EQ(server.stop().code, 0) << server.stderrText();
 }
 
 }  // namespace
