@@ -134,7 +134,7 @@ TEST(ServiceLifecycle, SigtermUnderLoadAccountsForEveryCall) {
   const MemoryBound bound = MemoryBound::forFlags({"--backend", "vulkan"}, kThreads, 200000);
   const std::uint64_t peak = watch.finish();
   EXPECT_GT(peak, 0u);
-  EXPECT_LE(peak, bound.bytes()) << "peak RSS " << (peak >> 20) << " MiB over the bound " << bound.describe();
+  expectPeakWithinBound(peak, bound);
   EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
   EXPECT_GT(ok.load(), 0);
   EXPECT_EQ(wrong.load(), 0);

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
+#include <cstdio>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -11,6 +13,27 @@
 #include "service/service_client.hpp"
 
 namespace vkrot::test {
+
+// Whether the bound is checked in this build. Under AddressSanitizer (scripts/test.sh's last
+// stage) the server's RSS also holds ASan's shadow memory, redzones and its quarantine of freed
+// blocks (256 MiB by default), several times the real figure (831 MiB against 164 MiB for the
+// 10 000-connection test), so there only "still up" is checked; the first suite, built without
+// it, checks the bound.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kMemoryBoundChecked = false;
+#else
+inline constexpr bool kMemoryBoundChecked = true;
+#endif
+
+// Expects `peakBytes` (a VmHWM) within `bound`, where this build checks it (kMemoryBoundChecked).
+inline void expectPeakWithinBound(std::uint64_t peakBytes, const MemoryBound& bound) {
+  if (kMemoryBoundChecked) {
+    EXPECT_LE(peakBytes, bound.bytes())
+        << "peak RSS " << (peakBytes >> 20) << " MiB over the bound " << bound.describe();
+  } else {
+    std::printf("[ memory ] the bound is not compared under AddressSanitizer (shadow memory, quarantine)\n");
+  }
+}
 
 // Expects `server` to answer Info on `address` and health SERVING, and its VmHWM <= `bound`.
 inline void expectServingWithinBound(ServerProcess& server, const std::string& address, const MemoryBound& bound) {
@@ -25,7 +48,7 @@ inline void expectServingWithinBound(ServerProcess& server, const std::string& a
   EXPECT_EQ(healthStatus(*channel), 1);
   const MemoryStatus m = server.memory();
   ASSERT_TRUE(m.valid);
-  EXPECT_LE(m.hwmBytes, bound.bytes()) << "peak RSS " << (m.hwmBytes >> 20) << " MiB over the bound " << bound.describe();
+  expectPeakWithinBound(m.hwmBytes, bound);
   std::printf("[ memory ] VmRSS %llu MiB, VmHWM %llu MiB, bound %s\n",
               static_cast<unsigned long long>(m.rssBytes >> 20),
               static_cast<unsigned long long>(m.hwmBytes >> 20), bound.describe().c_str());
