@@ -47,14 +47,7 @@ const std::vector<std::string> kOps = {"rotate",    "axis-angle", "euler",   "pe
                                        "deskew",    "shared"};
 
 glm::dvec3 wide(const glm::vec3& v) { return glm::dvec3(v); }
-glm::dquat wide(const glm::quat& q) {
-  glm::dquat d;
-  d.x = q.x;
-  d.y = q.y;
-  d.z = q.z;
-  d.w = q.w;
-  return d;
-}
+glm::dquat wide(const glm::quat& q) { return glm::dquat(q); }  // glm's component-wise conversion
 double dist(const glm::dquat& a, const glm::dquat& b) {
   return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
                    (a.z - b.z) * (a.z - b.z) + (a.w - b.w) * (a.w - b.w));

@@ -202,14 +202,7 @@ v1::RotateRequest rotateRequest(const Client::Rotation& r) {
   return req;
 }
 
-glm::dquat widen(const glm::quat& q) {
-  glm::dquat d;
-  d.x = q.x;
-  d.y = q.y;
-  d.z = q.z;
-  d.w = q.w;
-  return d;
-}
+glm::dquat widen(const glm::quat& q) { return glm::dquat(q); }  // glm's component-wise conversion
 
 void transformCall(Client::Impl& impl, const Pose& pose, const PointIo& io,
                    const std::optional<glm::dvec3>& center) {

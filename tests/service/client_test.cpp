@@ -45,14 +45,7 @@ std::vector<glm::quat> randomQuats(std::size_t n, unsigned seed) {
   return q;
 }
 
-glm::dquat wide(const glm::quat& q) {
-  glm::dquat d;
-  d.x = q.x;
-  d.y = q.y;
-  d.z = q.z;
-  d.w = q.w;
-  return d;
-}
+glm::dquat wide(const glm::quat& q) { return glm::dquat(q); }  // glm's component-wise conversion
 
 // One server for the suite: the Vulkan backend (lavapipe in CI).
 class ClientTest : public ::testing::Test {
