@@ -5,6 +5,8 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also go into the Python extension (python/), a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
@@ -70,9 +72,7 @@ if(VKROT_BUILD_TESTS)
 endif()
 
 # The Python client package in the build tree and its tests (after the tests: registered with ctest).
-if(VKROT_SERVICE)
-  add_subdirectory(python)
-endif()
+add_subdirectory(python)
 
 # After the tests, so that the examples are registered with ctest.
 if(VKROT_BUILD_EXAMPLES)

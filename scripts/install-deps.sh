@@ -21,6 +21,8 @@ packages=(
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc prometheus-cpp-dev
   python3-grpcio python3-protobuf python3-numpy python3-pytest
   openssl                # the TLS test's certificates are made with it
+  # the Python package: the pybind11 extension, vkrot.Rotation's SciPy comparison, vkrot.dask
+  python3-dev pybind11-dev python3-scipy python3-dask python3-distributed python3-tqdm
 )
 
 missing=()
