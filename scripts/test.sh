@@ -65,6 +65,9 @@ if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   # benchmark and the probes are left out here (their smoke test ran in the first suite), and
   # the stress test makes 500 calls per thread instead of 2000 (the first suite ran them all;
   # under ASan they cost about 2 minutes of the run's 45).
+  # -O1 -g1 (line tables only), as the sanitizers' own docs suggest: it compiles in about half
+  # the time of -O2 -g with ASan, and reports keep function names and lines.
   ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
-    suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF
+    suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 fi
