@@ -82,6 +82,7 @@ if(VKROT_PYTHON)
     src/module.cpp
     src/errors.cpp
     src/engine_bindings.cpp
+    src/points_file_bindings.cpp
     src/file_bindings.cpp)
   set_target_properties(vkrot_core PROPERTIES OUTPUT_NAME _core
     LIBRARY_OUTPUT_DIRECTORY "${vkrot_py_out}")

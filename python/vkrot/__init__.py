@@ -24,6 +24,10 @@ __all__ = ["Engine", "devices", "Error", "InvalidArgumentError", "InputError", "
 
 _CORE_NAMES = ("Engine", "devices")
 
+# Files (vkrot/files.py; vkrot.dask for many files on a cluster).
+_FILE_NAMES = ("transform_file", "read_points", "write_points")
+__all__ += list(_FILE_NAMES)
+
 
 def __getattr__(name):
     if name in _CORE_NAMES:
@@ -33,6 +37,9 @@ def __getattr__(name):
             raise ImportError(f"vkrot.{name} needs the extension vkrot._core, which this build "
                               f"does not have (configure with -DVKROT_PYTHON=ON): {e}") from e
         return getattr(_core, name)
+    if name in _FILE_NAMES:
+        from . import files
+        return getattr(files, name)
     if name in ("Client", "Pose", "ServiceError"):
         from . import client
         return getattr(client, name)

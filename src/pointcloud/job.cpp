@@ -368,14 +368,15 @@ JobStats run(Engine& engine, const JobOptions& options) {
     }
   }
   if (!written) throw Error(Error::Kind::Io, "the output was not finished");
-  out.commit();
   stats.bytesRead = source.bytesRead();
-  stats.bytesWritten = out.bytesWritten();
-  stats.totalSeconds = secondsSince(started);
+  // The last report comes before the commit, so that a callback that throws leaves no output.
   if (options.progress) {
     options.progress(Progress{stats.points, layout.count, stats.bytesRead, source.size(),
-                              stats.totalSeconds, true});
+                              secondsSince(started), true});
   }
+  out.commit();
+  stats.bytesWritten = out.bytesWritten();
+  stats.totalSeconds = secondsSince(started);
   return stats;
 }
 

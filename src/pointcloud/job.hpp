@@ -92,7 +92,8 @@ struct DeskewSpec {
   std::optional<std::array<double, 2>> timeRange;
 };
 
-// What a progress callback sees, about five times a second and once at the end.
+// What a progress callback sees, about five times a second and once at the end (done, before
+// the output is committed: a callback that throws stops the job and leaves no output).
 struct Progress {
   std::uint64_t points = 0;
   std::optional<std::uint64_t> totalPoints;  // PLY: the vertex count
