@@ -3,6 +3,7 @@
 // user-facing vkrot.transform_file (python/vkrot/files.py) turns rotations, poses and progress
 // objects into the plain values taken here. read_points / write_points: points_file_bindings.cpp.
 #include <array>
+#include <cmath>
 #include <exception>
 #include <optional>
 #include <string>
@@ -52,8 +53,12 @@ Pose toPose(const py::tuple& tuple, const std::string& what) {
   if (arg.kind == "quat") {
     if (arg.values.size() != 4) badArgument(what + ": a quaternion has 4 components (x, y, z, w)");
     const auto& v = arg.values;
-    // As the CLI's --quat-xyzw: normalised in double first.
-    pose = Pose::fromRotation(ref::normalize(ref::quatFromXyzw(v[0], v[1], v[2], v[3])));
+    const double norm2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+    if (!std::isfinite(norm2) || norm2 == 0) {
+      badArgument(what + ": the quaternion is zero or not finite");
+    }
+    // As the CLI's --quat-xyzw: normalised in double (the same operations, so the same bits).
+    pose.rotation = ref::normalize(ref::quatFromXyzw(v[0], v[1], v[2], v[3]));
   } else if (arg.kind == "matrix") {
     if (arg.values.size() != 9 && arg.values.size() != 16) {
       badArgument(what + ": a matrix is 3x3 or 4x4");
@@ -68,6 +73,12 @@ Pose toPose(const py::tuple& tuple, const std::string& what) {
   }
   pose.translation += glm::dvec3(arg.translation[0], arg.translation[1], arg.translation[2]);
   return pose;
+}
+
+// A de-skew pose, as the CLI's --start-* / --end-* flags make it.
+Pose toDeskewPose(const py::tuple& tuple, const std::string& what) {
+  const Pose pose = toPose(tuple, what);
+  return Pose::fromRotation(pose.rotation, pose.translation);
 }
 
 pointcloud::OutputFormat parseFormat(const std::string& name) {
@@ -135,8 +146,8 @@ py::dict transformFile(Engine& engine, const std::string& src, const std::string
     }
     const auto& [start, end, property, range] = *deskew;
     pointcloud::DeskewSpec spec;
-    spec.start = toPose(start, "deskew start_pose");
-    spec.end = toPose(end, "deskew end_pose");
+    spec.start = toDeskewPose(start, "deskew start_pose");
+    spec.end = toDeskewPose(end, "deskew end_pose");
     if (property.empty()) badArgument("deskew needs the name of the per-point time property");
     spec.timeProperty = property;
     if (range) {

@@ -70,7 +70,7 @@ py::array asDtype(std::vector<double>& values, std::vector<py::ssize_t> shape, S
   py::array_t<double> a(shape);
   if (!values.empty()) std::memcpy(a.mutable_data(), values.data(), values.size() * sizeof(double));
   std::vector<double>().swap(values);
-  if (type == ScalarType::Float64) return std::move(a);
+  if (type == ScalarType::Float64) return a;
   return a.attr("astype")(dtypeName(type));
 }
 
@@ -226,6 +226,11 @@ void writeFile(const std::string& path, const std::vector<ColumnData>& cols, std
 
 void writePoints(const std::string& path, const py::array& points, const py::list& properties,
                  const std::string& format) {
+  if (format != "binary" && format != "binary_little_endian" && format != "binary_big_endian" &&
+      format != "ascii" && format != "xyz") {
+    badArgument("format '" + format + "' is not one of: binary (= binary_little_endian), "
+                "binary_big_endian, ascii, xyz");
+  }
   if (points.ndim() != 2 || points.shape(1) != 3) {
     badArgument("points must be an (N, 3) array");
   }

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "files"))
-from conftest import make_ply  # noqa: E402  (the file tests' PLY writer)
+from plyfiles import make_ply  # noqa: E402  (the file tests' PLY writer)
 
 N_FILES = 20
 

@@ -12,7 +12,7 @@ import pytest
 import tqdm
 
 import vkrot
-from conftest import csv, make_ply, make_xyz
+from plyfiles import csv, make_ply, make_xyz
 
 Q = np.array([0.1, -0.4, 0.3, 0.85])
 Q = Q / np.linalg.norm(Q)          # x, y, z, w

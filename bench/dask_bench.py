@@ -1,0 +1,121 @@
+#!/usr/bin/python3
+"""vkrot.dask.transform_files on a local two-process Dask cluster against a serial loop of
+vkrot.transform_file, on the same files (issue 10 §6, the Dask row).
+
+    PYTHONPATH=build/python /usr/bin/python3 bench/dask_bench.py [--files 20] [--points 200000]
+
+Writes N binary PLY files (float x, y, z, nx, ny, nz, uchar red, double time) into a temporary
+directory, then times: (1) a serial loop in this process with one Engine, (2) the same jobs as
+one Dask task per file on LocalCluster(n_workers=2, processes=True, threads_per_worker=1), each
+worker with its own Engine (created by a warm-up task, not timed: a device is created once per
+worker). The outputs of both are compared byte for byte. Reports seconds, points/s and the
+ratio serial / dask (> 1: Dask is faster). Cluster start-up is not timed.
+"""
+
+import argparse
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python", "files"))
+from plyfiles import make_ply  # noqa: E402
+
+import vkrot  # noqa: E402
+import vkrot.dask  # noqa: E402
+
+
+def pose(i):
+    a = 0.1 + 0.05 * i
+    m = np.eye(4)
+    m[:3, :3] = [[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]
+    m[:3, 3] = [i, -2.0 * i, 0.5]
+    return m
+
+
+def cpu_name():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--files", type=int, default=20)
+    ap.add_argument("--points", type=int, default=200_000)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--backend", default="auto")
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs each")
+    args = ap.parse_args()
+
+    root = tempfile.mkdtemp(prefix="vkrot-dask-bench-")
+    try:
+        inputs = []
+        for i in range(args.files):
+            p = os.path.join(root, f"in{i:02d}.ply")
+            make_ply(p, n=args.points, seed=i)
+            inputs.append(p)
+        total_points = args.files * args.points
+        mb = sum(os.path.getsize(p) for p in inputs) / 1e6
+
+        def jobs(out):
+            os.makedirs(out, exist_ok=True)
+            return [(s, os.path.join(out, os.path.basename(s)), pose(i))
+                    for i, s in enumerate(inputs)]
+
+        engine = vkrot.Engine(backend=args.backend)
+        serial = []
+        for r in range(args.repeat):
+            out = os.path.join(root, "serial")
+            t = time.perf_counter()
+            for src, dst, m in jobs(out):
+                vkrot.transform_file(src, dst, rotation=m, engine=engine)
+            serial.append(time.perf_counter() - t)
+
+        from distributed import Client, LocalCluster
+        with LocalCluster(n_workers=args.workers, processes=True, threads_per_worker=1,
+                          dashboard_address=None, host="127.0.0.1") as cluster, \
+                Client(cluster) as client:
+            client.wait_for_workers(args.workers, timeout=60)
+            # Warm-up: each worker imports vkrot and creates its Engine.
+            vkrot.dask.transform_files(jobs(os.path.join(root, "warm"))[:2 * args.workers],
+                                       client, backend=args.backend, timeout=300)
+            dasked = []
+            for r in range(args.repeat):
+                out = os.path.join(root, "dask")
+                t = time.perf_counter()
+                vkrot.dask.transform_files(jobs(out), client, backend=args.backend, timeout=600)
+                dasked.append(time.perf_counter() - t)
+            engines = vkrot.dask.worker_engines(client)
+
+        for src in inputs:
+            n = os.path.basename(src)
+            with open(os.path.join(root, "serial", n), "rb") as a, \
+                    open(os.path.join(root, "dask", n), "rb") as b:
+                assert a.read() == b.read(), f"{n}: the Dask output differs from the serial one"
+
+        s, d = min(serial), min(dasked)
+        print(f"cpu: {cpu_name()}, {os.cpu_count()} logical cpus; engine: {engine.describe()}")
+        print(f"{args.files} files x {args.points} points ({mb:.1f} MB binary PLY), best of "
+              f"{args.repeat}")
+        print(f"serial loop (1 process):          {s:7.3f} s  {total_points / s / 1e6:6.2f} M points/s")
+        print(f"vkrot.dask ({args.workers} worker processes): {d:7.3f} s  "
+              f"{total_points / d / 1e6:6.2f} M points/s")
+        print(f"ratio serial / dask: {s / d:.2f}x   (outputs identical byte for byte)")
+        print("engines created per worker:",
+              sorted(v["engines_created"] for v in engines.values()))
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
