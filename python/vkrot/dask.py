@@ -179,7 +179,12 @@ def transform_files(jobs, client=None, *, output=None, pose=None, errors="raise"
             client.cancel(futures)
             raise
         for f in futures:
-            outcomes.append(f.result() if f.status == "finished" else f.exception())
+            if f.status == "finished":
+                outcomes.append(f.result())
+            elif f.status == "error":
+                outcomes.append(f.exception())  # the task's own exception (vkrot's message)
+            else:
+                outcomes.append(RuntimeError(f"the task of {f.key} was {f.status}"))
 
     rows = []
     first_error = None

@@ -1,8 +1,11 @@
 """vkrot.dask.transform_files on a two-process LocalCluster: outputs equal a serial run byte for
 byte, one Engine per worker process, a worker killed mid-run, a corrupt input."""
 
+import fcntl
 import os
 import signal
+import struct
+import termios
 import threading
 import time
 
@@ -97,6 +100,20 @@ def readers_of(path, pids):
     return found
 
 
+def unread(fd):
+    """Bytes waiting in the pipe `fd`."""
+    return struct.unpack("i", fcntl.ioctl(fd, termios.FIONREAD, b"\0\0\0\0"))[0]
+
+
+def has_open_under(pid, directory):
+    """Whether process `pid` has a file open in `directory` (its temporary output)."""
+    try:
+        return any(os.readlink(f"/proc/{pid}/fd/{fd}").startswith(str(directory) + os.sep)
+                   for fd in os.listdir(f"/proc/{pid}/fd"))
+    except OSError:
+        return False
+
+
 def wait_for_reader(client, path, exclude=(), timeout=45):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -112,9 +129,9 @@ def wait_for_reader(client, path, exclude=(), timeout=45):
 
 
 def test_a_worker_killed_mid_run(client, inputs, serial, tmp_path):
-    """File 7 is read from a FIFO that gets no data until its worker was SIGKILLed: the task is
-    then mid-run (its output open), Dask reruns it on another worker, and every output is right
-    with no partial or temporary file left."""
+    """File 7 is read from a FIFO that gets half its bytes, then its worker is SIGKILLed while
+    the task is mid-run (its temporary output open); Dask reruns it on another worker, which
+    gets the whole file, and every output is right with no partial or temporary file left."""
     out = tmp_path / "out"
     out.mkdir()
     fifo = tmp_path / "scan07.ply"
@@ -131,14 +148,21 @@ def test_a_worker_killed_mid_run(client, inputs, serial, tmp_path):
             result["error"] = e
     th = threading.Thread(target=run, daemon=True)
     th.start()
+    with open(inputs[7], "rb") as f:
+        data = f.read()
+    assert len(data) < 65536  # fits the pipe's buffer: no write blocks
     try:
         victim = wait_for_reader(client, fifo)
+        # Half the file: the victim parses the header, opens its (temporary) output and waits
+        # for the rest of its first chunk. Kill it once it has read every byte given.
+        os.write(writer, data[:len(data) // 2])
+        deadline = time.monotonic() + 30
+        while not (unread(writer) == 0 and has_open_under(victim, out)):
+            assert time.monotonic() < deadline, "the first worker did not start writing"
+            time.sleep(0.02)
         os.kill(victim, signal.SIGKILL)
         wait_for_reader(client, fifo, exclude=(victim,))
-        with open(inputs[7], "rb") as f:
-            data = f.read()
-        assert len(data) < 65536  # fits the pipe's buffer: the write does not block
-        os.write(writer, data)
+        os.write(writer, data)  # the rerun reads the whole file from the start
     finally:
         os.close(writer)
     th.join(120)

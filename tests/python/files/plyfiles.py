@@ -43,10 +43,11 @@ def make_ply(path, n=1000, seed=0, fmt="binary_little_endian", faces=0):
             for i in range(faces):
                 f.write(f"3 {i % n} {(i + 1) % n} {(i + 2) % n}\n".encode())
         else:
-            f.write(v.tobytes())
+            big = fmt == "binary_big_endian"
+            f.write((v.astype(VERTEX.newbyteorder(">")) if big else v).tobytes())
             for i in range(faces):
                 f.write(np.uint8(3).tobytes() + np.array([i % n, (i + 1) % n, (i + 2) % n],
-                                                         "<i4").tobytes())
+                                                         ">i4" if big else "<i4").tobytes())
     return v
 
 
