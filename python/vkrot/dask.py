@@ -20,6 +20,7 @@ placement, retries and recovery.
 
 import os
 import uuid
+import warnings
 
 import numpy as np
 
@@ -166,7 +167,9 @@ def transform_files(jobs, client=None, *, output=None, pose=None, errors="raise"
         import dask
         tasks = [dask.delayed(_captured, pure=False)(src, dst, rot, options, backend)
                  for src, dst, rot in work]
-        outcomes = list(dask.compute(*tasks, scheduler="threads")) if tasks else []
+        with warnings.catch_warnings():  # "threads" asked for while a client exists
+            warnings.filterwarnings("ignore", "Running on a single-machine scheduler")
+            outcomes = list(dask.compute(*tasks, scheduler="threads")) if tasks else []
     else:
         from distributed import wait
         token = uuid.uuid4().hex

@@ -129,7 +129,7 @@ def wait_for_reader(client, path, exclude=(), timeout=45):
 
 
 def test_a_worker_killed_mid_run(client, inputs, serial, tmp_path):
-    """File 7 is read from a FIFO that gets half its bytes, then its worker is SIGKILLed while
+    """File 7 is read from a FIFO that gets part of its bytes, then its worker is SIGKILLed while
     the task is mid-run (its temporary output open); Dask reruns it on another worker, which
     gets the whole file, and every output is right with no partial or temporary file left."""
     out = tmp_path / "out"
@@ -150,19 +150,25 @@ def test_a_worker_killed_mid_run(client, inputs, serial, tmp_path):
     th.start()
     with open(inputs[7], "rb") as f:
         data = f.read()
-    assert len(data) < 65536  # fits the pipe's buffer: no write blocks
+    # The job reads the first 64 KiB before it parses the header and opens its output.
+    first = 65536 + 4096
+    assert len(data) > first + 4096
     try:
         victim = wait_for_reader(client, fifo)
-        # Half the file: the victim parses the header, opens its (temporary) output and waits
-        # for the rest of its first chunk. Kill it once it has read every byte given.
-        os.write(writer, data[:len(data) // 2])
+        # Part of the file: the victim parses the header, opens its (temporary) output and
+        # waits for the rest of its first chunk. Kill it once it has read every byte given.
+        view = memoryview(data)[:first]
+        while view:
+            view = view[os.write(writer, view):]
         deadline = time.monotonic() + 30
         while not (unread(writer) == 0 and has_open_under(victim, out)):
             assert time.monotonic() < deadline, "the first worker did not start writing"
             time.sleep(0.02)
         os.kill(victim, signal.SIGKILL)
         wait_for_reader(client, fifo, exclude=(victim,))
-        os.write(writer, data)  # the rerun reads the whole file from the start
+        view = memoryview(data)  # the rerun reads the whole file from the start
+        while view:
+            view = view[os.write(writer, view):]
     finally:
         os.close(writer)
     th.join(120)
