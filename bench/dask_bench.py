@@ -8,8 +8,9 @@ Writes N binary PLY files (float x, y, z, nx, ny, nz, uchar red, double time) in
 directory, then times: (1) a serial loop in this process with one Engine, (2) the same jobs as
 one Dask task per file on LocalCluster(n_workers=2, processes=True, threads_per_worker=1), each
 worker with its own Engine (created by a warm-up task, not timed: a device is created once per
-worker). The outputs of both are compared byte for byte. Reports seconds, points/s and the
-ratio serial / dask (> 1: Dask is faster). Cluster start-up is not timed.
+worker). Serial and Dask runs alternate (best of --repeat each), the outputs of both are
+compared byte for byte. Reports seconds, points/s and the ratio serial / dask (> 1: Dask is
+faster). Cluster start-up is not timed.
 """
 
 import argparse
@@ -55,6 +56,8 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--backend", default="auto")
     ap.add_argument("--repeat", type=int, default=3, help="best of this many runs each")
+    ap.add_argument("--no-tune-malloc", action="store_true",
+                    help="keep Dask's MALLOC_TRIM_THRESHOLD_ effect (transform_files(tune_malloc=False))")
     args = ap.parse_args()
 
     root = tempfile.mkdtemp(prefix="vkrot-dask-bench-")
@@ -73,27 +76,28 @@ def main():
                     for i, s in enumerate(inputs)]
 
         engine = vkrot.Engine(backend=args.backend)
-        serial = []
-        for r in range(args.repeat):
-            out = os.path.join(root, "serial")
-            t = time.perf_counter()
-            for src, dst, m in jobs(out):
-                vkrot.transform_file(src, dst, rotation=m, engine=engine)
-            serial.append(time.perf_counter() - t)
-
         from distributed import Client, LocalCluster
+        serial, dasked = [], []
         with LocalCluster(n_workers=args.workers, processes=True, threads_per_worker=1,
                           dashboard_address=None, host="127.0.0.1") as cluster, \
                 Client(cluster) as client:
             client.wait_for_workers(args.workers, timeout=60)
-            # Warm-up: each worker imports vkrot and creates its Engine.
-            vkrot.dask.transform_files(jobs(os.path.join(root, "warm"))[:2 * args.workers],
-                                       client, backend=args.backend, timeout=300)
-            dasked = []
+            # Warm-up: each worker imports vkrot and creates its Engine; the page cache holds
+            # the inputs.
+            vkrot.dask.transform_files(jobs(os.path.join(root, "warm")), client,
+                                       backend=args.backend, timeout=300,
+                                       tune_malloc=not args.no_tune_malloc)
+            # Serial and Dask runs alternate, so that both see the same machine load.
             for r in range(args.repeat):
+                out = os.path.join(root, "serial")
+                t = time.perf_counter()
+                for src, dst, m in jobs(out):
+                    vkrot.transform_file(src, dst, rotation=m, engine=engine)
+                serial.append(time.perf_counter() - t)
                 out = os.path.join(root, "dask")
                 t = time.perf_counter()
-                vkrot.dask.transform_files(jobs(out), client, backend=args.backend, timeout=600)
+                vkrot.dask.transform_files(jobs(out), client, backend=args.backend, timeout=600,
+                                           tune_malloc=not args.no_tune_malloc)
                 dasked.append(time.perf_counter() - t)
             engines = vkrot.dask.worker_engines(client)
 
@@ -108,7 +112,7 @@ def main():
         print(f"{args.files} files x {args.points} points ({mb:.1f} MB binary PLY), best of "
               f"{args.repeat}")
         print(f"serial loop (1 process):          {s:7.3f} s  {total_points / s / 1e6:6.2f} M points/s")
-        print(f"vkrot.dask ({args.workers} worker processes): {d:7.3f} s  "
+        print(f"vkrot.dask ({args.workers} worker processes{', malloc untuned' if args.no_tune_malloc else ''}): {d:7.3f} s  "
               f"{total_points / d / 1e6:6.2f} M points/s")
         print(f"ratio serial / dask: {s / d:.2f}x   (outputs identical byte for byte)")
         print("engines created per worker:",

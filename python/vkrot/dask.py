@@ -80,19 +80,50 @@ def _jobs(jobs, output, pose):
     return out
 
 
-def _transform_one(src, dst, rotation, options, backend):
+_malloc_tuned = False
+
+
+def _tune_malloc():
+    """Undoes, in this worker process, what Dask's nanny's MALLOC_TRIM_THRESHOLD_=65536 does to
+    the file job: an explicit trim threshold turns off glibc's dynamic mmap threshold, so every
+    chunk buffer of the job (megabytes) is mmapped and page-faulted anew — jobs measured 5-10x
+    slower. mallopt raises the mmap threshold to 64 MiB and the trim threshold to 256 MiB (what
+    the job frees is reused by its next chunk). glibc only; once per process."""
+    global _malloc_tuned
+    if _malloc_tuned:
+        return
+    _malloc_tuned = True
+    try:
+        trim = int(os.environ.get("MALLOC_TRIM_THRESHOLD_", ""))
+    except ValueError:
+        return
+    if trim >= 64 << 20:
+        return
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None)
+        m_trim_threshold, m_mmap_threshold = -1, -3  # glibc's malloc.h
+        libc.mallopt(m_mmap_threshold, 64 << 20)
+        libc.mallopt(m_trim_threshold, 256 << 20)
+    except (OSError, AttributeError):
+        pass
+
+
+def _transform_one(src, dst, rotation, options, backend, tune_malloc=True):
     """One task: runs on a worker, with the worker process's Engine."""
+    if tune_malloc:
+        _tune_malloc()
     stats = files.transform_file(src, dst, rotation=rotation,
                                  engine=files.default_engine(backend), **options)
     return {"src": src, "dst": dst, "points": stats["points"], "seconds": stats["seconds"],
             "bytes": stats["bytes_written"], "worker_pid": os.getpid(), "error": None}
 
 
-def _captured(src, dst, rotation, options, backend):
+def _captured(src, dst, rotation, options, backend, tune_malloc):
     # The local threaded path: an exception becomes a value, so one file's failure does not
     # cancel the others.
     try:
-        return _transform_one(src, dst, rotation, options, backend)
+        return _transform_one(src, dst, rotation, options, backend, tune_malloc)
     except Exception as e:  # noqa: BLE001 - reported per file
         return e
 
@@ -119,7 +150,7 @@ def _default_client():
 
 
 def transform_files(jobs, client=None, *, output=None, pose=None, errors="raise", retries=0,
-                    timeout=None, backend="auto", as_frame=False, **options):
+                    timeout=None, backend="auto", as_frame=False, tune_malloc=True, **options):
     """Transforms many point-cloud files, one Dask task per file; returns one row per file.
 
     jobs:    (src, dst, pose) tuples; or paths (str / os.PathLike) with output= (a directory:
@@ -143,6 +174,10 @@ def transform_files(jobs, client=None, *, output=None, pose=None, errors="raise"
              cancelled and distributed's TimeoutError is raised.
     backend: the Engine each worker process creates ("auto": a GPU when the worker has one).
     as_frame: return a pandas.DataFrame (pandas must be installed) instead of a list of dicts.
+    tune_malloc: on a worker started with a MALLOC_TRIM_THRESHOLD_ below 64 MiB (Dask's nanny
+             sets 65536), raise glibc's mmap and trim thresholds in that process (mallopt: 64 and
+             256 MiB) before its first file: with Dask's setting every chunk buffer is mmapped
+             and page-faulted anew and the jobs run 5-10x slower. False leaves malloc alone.
 
     Returns, in job order, dicts with src, dst, points, seconds (the job's own time on its
     worker), bytes (the output's size), worker_pid and error.
@@ -165,7 +200,7 @@ def transform_files(jobs, client=None, *, output=None, pose=None, errors="raise"
     outcomes = []
     if client is None or isinstance(client, str):
         import dask
-        tasks = [dask.delayed(_captured, pure=False)(src, dst, rot, options, backend)
+        tasks = [dask.delayed(_captured, pure=False)(src, dst, rot, options, backend, False)
                  for src, dst, rot in work]
         with warnings.catch_warnings():  # "threads" asked for while a client exists
             warnings.filterwarnings("ignore", "Running on a single-machine scheduler")
@@ -173,8 +208,8 @@ def transform_files(jobs, client=None, *, output=None, pose=None, errors="raise"
     else:
         from distributed import wait
         token = uuid.uuid4().hex
-        futures = [client.submit(_transform_one, src, dst, rot, options, backend, pure=False,
-                                 retries=retries, key=f"vkrot-transform-{i}-{token}")
+        futures = [client.submit(_transform_one, src, dst, rot, options, backend, tune_malloc,
+                                 pure=False, retries=retries, key=f"vkrot-transform-{i}-{token}")
                    for i, (src, dst, rot) in enumerate(work)]
         try:
             wait(futures, timeout=timeout)
