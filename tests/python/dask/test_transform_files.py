@@ -44,7 +44,7 @@ def test_outputs_equal_a_serial_run_one_engine_per_worker(client, inputs, serial
         assert info["engines_created"] == (1 if info["pid"] in used else 0), info
 
 
-def test_paths_with_one_pose_and_the_threaded_scheduler(inputs, serial, tmp_path):
+def test_paths_with_one_pose_and_the_threaded_scheduler(client, inputs, tmp_path):
     class Rot:  # duck-typed like vkrot.Rotation
         def __init__(self, q):
             self.q = q
@@ -67,8 +67,9 @@ def test_paths_with_one_pose_and_the_threaded_scheduler(inputs, serial, tmp_path
         for src in inputs[:5]:
             n = os.path.basename(src)
             assert (d / n).read_bytes() == (expected / n).read_bytes()
-    # client=None found the session's client (the cluster's workers ran it)? Only when one
-    # exists: this test may run before the client fixture, so that part is not asserted here.
+        # client=None: the default client (the cluster's workers); "threads": this process.
+        pids = {r["worker_pid"] for r in rows}
+        assert (os.getpid() not in pids) if k == 0 else (pids == {os.getpid()})
 
 
 def test_bad_jobs_are_rejected_before_any_task(tmp_path, inputs):

@@ -2,7 +2,6 @@
 progress reports; all-or-nothing output on every failure."""
 
 import io
-import math
 import os
 import threading
 import time
@@ -264,10 +263,16 @@ def test_the_gil_is_released_while_the_job_runs(tmp_path, engine):
     assert len(gaps) > 10
 
 
-def test_fifo_input_and_pipeline_filter(tmp_path, cli):
-    """`vkrot rotate` as a stdin/stdout filter on XYZ text (as Spark's RDD.pipe runs it)."""
-    text = b"1 0 0\n0 2 0\n0 0 3.5\n"
-    half = math.sqrt(0.5)
-    out = cli("rotate", f"--quat-xyzw=0,0,{half!r},{half!r}", stdin=text)
-    rows = np.array([[float(v) for v in line.split()] for line in out.decode().splitlines()])
-    assert np.allclose(rows, [[0, 1, 0], [-2, 0, 0], [0, 0, 3.5]], atol=1e-6)
+def test_the_cli_is_a_stdin_stdout_filter_for_rdd_pipe(cli):
+    """`vkrot rotate` on XYZ text from standard input to standard output, as Spark's RDD.pipe
+    runs it (the README's command): other columns and comment lines kept, an empty partition
+    gives empty output."""
+    flags = ["rotate", "--quat-wxyz=0.7071068,0,0,0.7071068", "--translate=10,0,0"]
+    out = cli(*flags, stdin=b"1 0 0\n0 2 0 7 label\n# a comment\n0,0,3.5\n").decode()
+    lines = out.splitlines()
+    assert len(lines) == 4 and lines[2] == "# a comment"
+    assert lines[1].endswith(" 7 label")
+    rows = np.array([[float(v) for v in line.replace(",", " ").split()[:3]]
+                     for line in (lines[0], lines[1], lines[3])])
+    assert np.allclose(rows, [[10, 1, 0], [8, 0, 0], [10, 0, 3.5]], atol=1e-6)
+    assert cli(*flags, stdin=b"") == b""
