@@ -127,6 +127,11 @@ vkrot_add_test(io_hardening_test PREFIX io. LIBS vkrot_io GTest::gtest_main
 vkrot_add_test(pointcloud_hardening_test LIBS vkrot_pointcloud GTest::gtest_main
   SOURCES pointcloud_hardening_test.cpp)
 
+# The job's progress callback: the last report before the commit, so a throwing callback leaves
+# no output (vkrot.transform_file's Python callbacks).
+vkrot_add_test(pointcloud_progress_test LIBS vkrot_pointcloud GTest::gtest_main
+  SOURCES pointcloud_progress_test.cpp)
+
 # The vkrot tool against inputs and environments that once gave a wrong exit code or a silent
 # wrong result (issue 7), on the CPU backend.
 vkrot_add_test(cli_hardening_test LIBS GTest::gtest_main SOURCES cli_hardening_test.cpp)
