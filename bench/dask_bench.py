@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python", "files"))
 from plyfiles import make_ply  # noqa: E402
 
