@@ -12,6 +12,9 @@ The service client (vkrot/client.py) talks to `vkrot serve` over gRPC:
     with vkrot.Client("unix:/run/user/1000/vkrot.sock") as c:
         out = c.rotate(np.zeros((10, 3), np.float32), quaternion=[1, 0, 0, 0], order="wxyz")
 
+SciPy's rotations (vkrot/rotation.py, python/ROTATION.md): vkrot.Rotation and vkrot.Slerp take
+the place of scipy.spatial.transform's, with apply, * and Slerp on vkrot's kernels.
+
 Errors are vkrot.Error subclasses (vkrot/errors.py). Client, Pose, ServiceError and SharedRegion
 are imported on first use, so that `import vkrot` works without grpc, and the array API is
 imported on first use too, so that the client works where the extension was not built.
@@ -20,7 +23,8 @@ imported on first use too, so that the client works where the extension was not 
 from .errors import Error, InvalidArgumentError, InputError, IoError, NoDeviceError, VulkanError
 
 __all__ = ["Engine", "devices", "Error", "InvalidArgumentError", "InputError", "IoError",
-           "NoDeviceError", "VulkanError", "Client", "Pose", "ServiceError", "SharedRegion"]
+           "NoDeviceError", "VulkanError", "Client", "Pose", "ServiceError", "SharedRegion",
+           "Rotation", "Slerp"]
 
 _CORE_NAMES = ("Engine", "devices")
 
@@ -36,6 +40,9 @@ def __getattr__(name):
     if name in ("Client", "Pose", "ServiceError"):
         from . import client
         return getattr(client, name)
+    if name in ("Rotation", "Slerp"):   # SciPy's Rotation API (vkrot/rotation.py)
+        from . import rotation
+        return getattr(rotation, name)
     if name == "SharedRegion":
         from ._shared import SharedRegion
         return SharedRegion

@@ -1,0 +1,109 @@
+"""The only place where vkrot.Rotation and vkrot.Slerp call the engine (vkrot._core.Engine):
+apply (Engine.rotate), composition (Engine.compose) and slerp (Engine.slerp).
+
+Engine selection (vkrot.rotation.set_engine / get_engine):
+  * by default one module-level Engine(backend="auto") is created on first use (a hardware GPU
+    if there is one, else the CPU fast path);
+  * set_engine(engine) makes every later call use that Engine;
+  * set_engine("numpy") runs everything in numpy float64 instead (SciPy's precision, no
+    extension needed); set_engine(None) goes back to the default.
+When the extension vkrot._core is missing the default falls back to numpy.
+"""
+
+import threading
+
+import numpy as np
+
+from . import _rotation_math as rm
+
+_lock = threading.Lock()
+_engine = None          # an Engine, "numpy", or None (not created yet)
+_chosen = None          # what set_engine was given (None: the default)
+
+
+def set_engine(engine):
+    """Use `engine` (a vkrot.Engine) for every kernel-backed Rotation/Slerp call; "numpy" for
+    float64 numpy everywhere; None for the default (a lazily created Engine("auto"))."""
+    global _engine, _chosen
+    if engine is not None and not (isinstance(engine, str) and engine == "numpy"):
+        for method in ("rotate", "compose", "slerp"):
+            if not callable(getattr(engine, method, None)):
+                raise TypeError(f"set_engine expects a vkrot.Engine, \"numpy\" or None, got "
+                                f"{type(engine).__name__} (no {method}())")
+    with _lock:
+        _chosen = engine
+        _engine = engine
+
+
+def get_engine():
+    """The Engine in use ("numpy" when the calls run in numpy)."""
+    global _engine
+    with _lock:
+        if _engine is None:
+            try:
+                from ._core import Engine
+            except ImportError:
+                _engine = "numpy"
+            else:
+                _engine = Engine(backend="auto")
+        return _engine
+
+
+def _kernel_engine():
+    engine = get_engine()
+    return None if isinstance(engine, str) else engine
+
+
+def apply(quat, vectors, inverse):
+    """R(quat[i]) vectors[i] (R^T with `inverse`), broadcast one-to-many either way.
+
+    quat: (M, 4) float64 unit quaternions; vectors: (N, 3) array, M == N or M == 1 or N == 1.
+    float32 vectors give float32 (rotated on a copy, in place, by the float32 kernel); float64
+    vectors give float64 through the engine's double path (float32 rotation, points kept in
+    double); other dtypes are converted to float64 first."""
+    engine = _kernel_engine()
+    vectors = np.asarray(vectors)
+    if vectors.dtype != np.float32:
+        vectors = vectors.astype(np.float64, copy=False)
+    if engine is None:
+        return rm.apply(quat, vectors, inverse).astype(vectors.dtype, copy=False)
+    q = quat * np.array([-1.0, -1.0, -1.0, 1.0]) if inverse else quat
+    n = max(len(q), len(vectors))
+    if len(vectors) == n:
+        out = np.array(vectors, dtype=vectors.dtype, order="C", copy=True)
+    else:   # one vector, many rotations
+        out = np.repeat(np.ascontiguousarray(vectors), n, axis=0)
+    if n == 0:
+        return out
+    engine.rotate(out, q[0] if len(q) == 1 else np.ascontiguousarray(q), order="xyzw")
+    return out
+
+
+def compose(p, q):
+    """p[i] * q[i] (q applied first), float64 (M, 4) inputs, one side may have one row; the
+    result is not renormalised."""
+    engine = _kernel_engine()
+    if engine is None or len(p) == 0 or len(q) == 0:
+        return rm.multiply(p, q)
+    if len(p) == 1 and len(q) > 1:
+        # compose(a, b) takes a single quaternion only on the right: p q = conj(conj(q) conj(p))
+        conj = np.array([-1.0, -1.0, -1.0, 1.0], dtype=np.float32)
+        out = engine.compose(np.ascontiguousarray(q * conj, dtype=np.float32),
+                             (p[0] * conj).astype(np.float32), order="xyzw")
+        return np.asarray(out, dtype=np.float64) * conj
+    b = q[0] if len(q) == 1 else q
+    out = engine.compose(np.ascontiguousarray(p, dtype=np.float32),
+                         np.ascontiguousarray(b, dtype=np.float32), order="xyzw")
+    return np.asarray(out, dtype=np.float64)
+
+
+def slerp(q0, q1, t):
+    """Shortest-arc slerp row by row: (N, 4) float64 unit quaternions, (N,) float64 t."""
+    engine = _kernel_engine()
+    if engine is None or len(q0) == 0:
+        return rm.slerp(q0, q1, t)
+    out = engine.slerp(np.ascontiguousarray(q0, dtype=np.float32),
+                       np.ascontiguousarray(q1, dtype=np.float32),
+                       np.ascontiguousarray(t, dtype=np.float32), order="xyzw",
+                       path="shortest")
+    return np.asarray(out, dtype=np.float64)
