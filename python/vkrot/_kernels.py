@@ -102,8 +102,9 @@ def slerp(q0, q1, t):
     engine = _kernel_engine()
     if engine is None or len(q0) == 0:
         return rm.slerp(q0, q1, t)
+    # The end of each arc is chosen here, in double (SciPy's rule, ties included), and the
+    # kernel goes there directly: its own shortest-path test would see the float32 roundings.
     out = engine.slerp(np.ascontiguousarray(q0, dtype=np.float32),
-                       np.ascontiguousarray(q1, dtype=np.float32),
-                       np.ascontiguousarray(t, dtype=np.float32), order="xyzw",
-                       path="shortest")
+                       np.ascontiguousarray(rm.slerp_target(q0, q1), dtype=np.float32),
+                       np.ascontiguousarray(t, dtype=np.float32), order="xyzw", path="direct")
     return np.asarray(out, dtype=np.float64)

@@ -144,9 +144,16 @@ def apply(quat, vectors, inverse):
     return np.einsum("ijk,ik->ij", m, v)
 
 
+def slerp_target(q0, q1):
+    """q1 or -q1, whichever the arc from q0 ends at: q1 when dot(q0, q1) > 0, else -q1 (SciPy's
+    choice, which also settles the tie of two rotations exactly 180 degrees apart)."""
+    dot = np.einsum("ij,ij->i", q0, q1)
+    return np.where((dot > 0)[:, None], q1, -q1)
+
+
 def slerp(q0, q1, t):
     """Shortest-arc slerp of unit quaternions, row by row, q0 at t = 0 and +-q1 at t = 1."""
-    rel = multiply(q0 * np.array([-1, -1, -1, 1]), q1)
+    rel = multiply(q0 * np.array([-1, -1, -1, 1]), slerp_target(q0, q1))
     return multiply(q0, from_rotvec(to_rotvec(rel) * t[:, None]))
 
 

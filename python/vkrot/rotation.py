@@ -238,8 +238,8 @@ class Rotation:
         return self._of(quat, single)
 
     def inv(self):
-        """The inverse rotation(s)."""
-        return self._of(self._quat * np.array([-1.0, -1.0, -1.0, 1.0]), self._single)
+        """The inverse rotation(s): w negated (as SciPy; the same rotation as x, y, z negated)."""
+        return self._of(self._quat * np.array([1.0, 1.0, 1.0, -1.0]), self._single)
 
     def mean(self, weights=None):
         """The (weighted) chordal L2 mean: a single rotation."""
