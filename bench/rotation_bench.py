@@ -53,6 +53,53 @@ def cpu_name():
     return platform.processor() or "unknown CPU"
 
 
+def accuracy():
+    """Largest differences from SciPy per method on seeded batches (kernels: the engine set)."""
+    from scipy.spatial.transform import Slerp as ScipySlerp
+    eps = float(np.finfo(np.float32).eps)
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(100_000, 4))
+    q2 = rng.normal(size=(100_000, 4))
+    v = (rng.normal(size=(100_000, 3)) * 100).astype(np.float32)
+    vk, sp = vkrot.Rotation.from_quat(q), ScipyRotation.from_quat(q)
+    vk2, sp2 = vkrot.Rotation.from_quat(q2), ScipyRotation.from_quat(q2)
+    norms = np.linalg.norm(v.astype(np.float64), axis=1)
+
+    def up_to_sign(a, b):
+        return float(np.minimum(np.abs(a - b).max(axis=1), np.abs(a + b).max(axis=1)).max())
+
+    rows = []
+    for name, got, exp in (("apply f32 (per-point)", vk.apply(v), sp.apply(v)),
+                           ("apply f32 (one rotation)", vk[0].apply(v), sp[0].apply(v)),
+                           ("apply f64 (per-point)", vk.apply(v.astype(np.float64)),
+                            sp.apply(v.astype(np.float64)))):
+        err = np.linalg.norm(got.astype(np.float64) - exp, axis=1) / norms
+        rows.append((name, f"{err.max() / eps:.2f} eps |v|"))
+    comp = np.abs((vk * vk2).as_quat() - (sp * sp2).as_quat()).max()
+    rows.append(("* (compose)", f"{comp / eps:.2f} eps per component"))
+    times = np.arange(1000.0)
+    t = rng.uniform(0, 999, size=100_000)
+    sl = up_to_sign(vkrot.Slerp(times, vk[:1000])(t).as_quat(),
+                    ScipySlerp(times, sp[:1000])(t).as_quat())
+    rows.append(("Slerp", f"{sl:.2e} per component"))
+    for name, f in (("as_matrix", lambda r: r.as_matrix()), ("as_rotvec", lambda r: r.as_rotvec()),
+                    ("as_mrp", lambda r: r.as_mrp()), ("magnitude", lambda r: r.magnitude()),
+                    ("as_euler zyx", lambda r: r.as_euler("zyx")),
+                    ("as_euler ZXZ", lambda r: r.as_euler("ZXZ"))):
+        rows.append((name, f"{np.abs(f(vk) - f(sp)).max():.2e}"))
+    m = sp.as_matrix()
+    rows.append(("from_matrix", f"{up_to_sign(vkrot.Rotation.from_matrix(m).as_quat(), ScipyRotation.from_matrix(m).as_quat()):.2e}"))
+    rows.append(("mean", f"{up_to_sign(vk.mean().as_quat()[None], sp.mean().as_quat()[None]):.2e}"))
+    a = sp[0].apply(v[:1000].astype(np.float64))
+    ra, da = vkrot.Rotation.align_vectors(a, v[:1000])
+    rs, ds = ScipyRotation.align_vectors(a, v[:1000])
+    rows.append(("align_vectors", f"{up_to_sign(ra.as_quat()[None], rs.as_quat()[None]):.2e} "
+                 f"(rssd {abs(da - ds):.1e})"))
+    print("# max |vkrot - scipy| per method, 100k seeded rotations (eps = FLT_EPSILON):")
+    for name, text in rows:
+        print(f"#   {name:<26} {text}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1M,32M", help="vector counts, e.g. 1M,32M")
@@ -98,6 +145,7 @@ def main():
               f"vkrot/numpy-f32 {r_np:5.2f}x (target {TARGET_NUMPY:g}x: "
               f"{'met' if hit_np else 'NOT met'}); max |vkrot - scipy| {err:.2e}")
     print(f"# targets {'all met' if ok else 'NOT all met'}")
+    accuracy()
     return 0
 
 

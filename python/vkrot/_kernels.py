@@ -58,9 +58,9 @@ def apply(quat, vectors, inverse):
     """R(quat[i]) vectors[i] (R^T with `inverse`), broadcast one-to-many either way.
 
     quat: (M, 4) float64 unit quaternions; vectors: (N, 3) array, M == N or M == 1 or N == 1.
-    float32 vectors give float32 (rotated on a copy, in place, by the float32 kernel); float64
+    float32 vectors give float32 (the float32 kernel reads them and writes a new array); float64
     vectors give float64 through the engine's double path (float32 rotation, points kept in
-    double); other dtypes are converted to float64 first."""
+    double); other dtypes are converted to float64 first. The input is never written."""
     engine = _kernel_engine()
     vectors = np.asarray(vectors)
     if vectors.dtype != np.float32:
@@ -70,12 +70,16 @@ def apply(quat, vectors, inverse):
     q = quat * np.array([-1.0, -1.0, -1.0, 1.0]) if inverse else quat
     n = max(len(q), len(vectors))
     if len(vectors) == n:
-        out = np.array(vectors, dtype=vectors.dtype, order="C", copy=True)
-    else:   # one vector, many rotations
-        out = np.repeat(np.ascontiguousarray(vectors), n, axis=0)
+        # The kernel reads the caller's array and writes a new one: no copy of the input (a
+        # strided or non-native array is made contiguous first).
+        source = np.ascontiguousarray(vectors)
+        out = np.empty(source.shape, dtype=source.dtype)
+    else:   # one vector, many rotations: rotated in place in a buffer of our own
+        source = out = np.repeat(np.ascontiguousarray(vectors), n, axis=0)
     if n == 0:
         return out
-    engine.rotate(out, q[0] if len(q) == 1 else np.ascontiguousarray(q), order="xyzw")
+    quats = q[0] if len(q) == 1 else np.ascontiguousarray(q)
+    engine.rotate(source, quats, order="xyzw", out=out)
     return out
 
 
