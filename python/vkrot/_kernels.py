@@ -68,7 +68,7 @@ def apply(quat, vectors, inverse):
     if engine is None:
         return rm.apply(quat, vectors, inverse).astype(vectors.dtype, copy=False)
     q = quat * np.array([-1.0, -1.0, -1.0, 1.0]) if inverse else quat
-    n = max(len(q), len(vectors))
+    n = rm.broadcast_length(len(q), len(vectors))
     if len(vectors) == n:
         # The kernel reads the caller's array and writes a new one: no copy of the input (a
         # strided or non-native array is made contiguous first).
@@ -87,7 +87,7 @@ def compose(p, q):
     """p[i] * q[i] (q applied first), float64 (M, 4) inputs, one side may have one row; the
     result is not renormalised."""
     engine = _kernel_engine()
-    if engine is None or len(p) == 0 or len(q) == 0:
+    if engine is None or rm.broadcast_length(len(p), len(q)) == 0:
         return rm.multiply(p, q)
     if len(p) == 1 and len(q) > 1:
         # compose(a, b) takes a single quaternion only on the right: p q = conj(conj(q) conj(p))

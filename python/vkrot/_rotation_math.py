@@ -20,11 +20,16 @@ def normalize_rows(quat):
     return quat / norms[:, None]
 
 
+def broadcast_length(n, m):
+    """The length of a one-to-many or N-to-N pairing of n and m rows (1 pairs with anything)."""
+    return m if n == 1 else n
+
+
 def multiply(p, q):
     """Hamilton products p[i] * q[i] (q applied first); p or q may have one row."""
     px, py, pz, pw = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
     qx, qy, qz, qw = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    out = np.empty((max(len(p), len(q)), 4))
+    out = np.empty((broadcast_length(len(p), len(q)), 4))
     out[:, 0] = pw * qx + px * qw + py * qz - pz * qy
     out[:, 1] = pw * qy + py * qw + pz * qx - px * qz
     out[:, 2] = pw * qz + pz * qw + px * qy - py * qx

@@ -73,8 +73,9 @@ def test_other_inputs_are_float64(engine_mode):
     assert out.dtype == np.float64 and out.shape == (3,)
     np.testing.assert_allclose(out, [0, 1, 0], atol=1e-6)
     strided = np.arange(30, dtype=np.float32).reshape(5, 6)[:, ::2]
-    np.testing.assert_allclose(r.apply(strided), SR.from_euler("z", 90, degrees=True).apply(
-        strided), rtol=1e-6, atol=1e-5)
+    got = r.apply(strided)
+    assert got.dtype == np.float32 and got.shape == (5, 3)
+    check(engine_mode, got, SR.from_euler("z", 90, degrees=True).apply(strided), strided)
     assert r.apply(np.zeros((0, 3), np.float32)).shape == (0, 3)
 
 

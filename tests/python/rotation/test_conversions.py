@@ -140,3 +140,17 @@ def test_concatenate_and_pickle():
 def test_repr_names_the_quaternions():
     assert repr(VR.identity()) == "Rotation.from_quat([0., 0., 0., 1.])"
     assert repr(VR.identity(2)).startswith("Rotation.from_quat([[0., 0., 0., 1.],")
+
+
+def test_empty_stacks_give_empty_results(engine_mode):
+    # SciPy 1.10 raises "Invalid shape in axis 0: 0." on most of these (ROTATION.md).
+    empty = VR.from_quat(np.zeros((0, 4)))
+    assert len(empty) == 0
+    assert empty.as_matrix().shape == (0, 3, 3)
+    assert empty.as_rotvec().shape == (0, 3) and empty.as_mrp().shape == (0, 3)
+    assert empty.as_euler("xyz").shape == (0, 3) and empty.magnitude().shape == (0,)
+    assert (empty * VR.identity()).as_quat().shape == (0, 4)
+    assert (VR.identity() * empty).as_quat().shape == (0, 4)
+    assert empty.apply([1.0, 2.0, 3.0]).shape == (0, 3)
+    assert VR.identity().apply(np.zeros((0, 3), np.float32)).shape == (0, 3)
+    assert VR.from_euler("x", np.zeros(0)).as_quat().shape == (0, 4)
