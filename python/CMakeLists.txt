@@ -81,7 +81,7 @@ if(VKROT_PYTHON)
   pybind11_add_module(vkrot_core MODULE
     src/module.cpp
     src/errors.cpp
-    src/engine_bindings.cpp
+    src/engine_bindings.cpp src/arrays.cpp src/point_ops.cpp src/quat_ops.cpp src/future_bindings.cpp
     src/file_bindings.cpp)
   set_target_properties(vkrot_core PROPERTIES OUTPUT_NAME _core
     LIBRARY_OUTPUT_DIRECTORY "${vkrot_py_out}")

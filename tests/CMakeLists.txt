@@ -62,6 +62,10 @@ vkrot_add_test(transforms_test LIBS vkrot_gpu_test_support SOURCES transforms_te
 # The engine and Vulkan layer: device, validation, chunking, arguments, failure injection.
 vkrot_add_test(engine_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES engine_test.cpp)
 
+# Double points far from the origin through the float kernels (vkrot/double_points.hpp),
+# against the long-double oracle, on the CPU backends.
+vkrot_add_test(double_points_test LIBS vkrot GTest::gtest_main SOURCES double_points_test.cpp)
+
 # The CPU fast path (no Vulkan device needed): the same bits for every thread count, element
 # position and forced SIMD target, and how Backend::Auto chooses (its accuracy: kernels_test).
 vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_test.cpp)

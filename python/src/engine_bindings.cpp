@@ -1,13 +1,19 @@
 // vkrot.Engine and vkrot.devices(): the engine's public API (vkrot/engine.hpp) for numpy arrays.
 // Every call that may take time releases the GIL.
+#include <chrono>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "call.hpp"
+#include "docs.hpp"
+#include "ops.hpp"
 #include "vkrot/engine.hpp"
+#include "vkrot/reference.hpp"
 
 namespace py = pybind11;
 
@@ -40,9 +46,51 @@ py::dict deviceDict(const DeviceInfo& d) {
   return out;
 }
 
+py::dict statsDict(const EngineStats& s) {
+  py::dict out;
+  out["calls"] = s.calls;
+  out["submits"] = s.submits;
+  out["calls_per_submit"] = s.callsPerSubmit;
+  out["bytes_in"] = s.bytesIn;
+  out["bytes_out"] = s.bytesOut;
+  out["queue_waits"] = s.queueWaits;
+  out["staging_bytes"] = s.stagingBytes;
+  out["peak_staging_bytes"] = s.peakStagingBytes;
+  return out;
+}
+
+std::string withAsync(const char* doc) { return std::string(doc) + docs::kConventions + docs::kAsync; }
+
+// Seconds per call of engine.rotate(q, points) on n packed xyz points, looped `reps` times in
+// C++ with nothing in between (the benchmark's baseline for the Python call's overhead).
+double timeRotateCpp(Engine& e, std::size_t n, std::size_t reps) {
+  std::vector<glm::vec3> points(n);
+  for (std::size_t i = 0; i < n; ++i) points[i] = glm::vec3(float(i % 97), float(i % 89), 1.0f);
+  const glm::quat q = ref::quatFromXyzw(0.0f, 0.0f, 0.38268343f, 0.92387953f);
+  e.rotate(q, points);  // warm-up
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t r = 0; r < reps; ++r) e.rotate(q, points);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+         static_cast<double>(std::max<std::size_t>(reps, 1));
+}
+
+void bindOperations(py::class_<Engine>& cls);
+
 }  // namespace
 
 void bindEngine(py::module_& m) {
+  using namespace pybind11::literals;
+  bindFuture(m);
+  m.def(
+      "_time_rotate_cpp",
+      [](Engine& e, std::size_t n, std::size_t reps) {
+        py::gil_scoped_release release;
+        return timeRotateCpp(e, n, reps);
+      },
+      "engine"_a, "n"_a, "reps"_a,
+      "Private (bench/python_bench.py): seconds per Engine::rotate(q, points) call on n float32\n"
+      "xyz points, looped reps times in C++.");
+
   m.def(
       "devices",
       [](const std::optional<std::string>& selector) {
@@ -60,7 +108,7 @@ void bindEngine(py::module_& m) {
       "rejected, chosen); `chosen` marks the one Engine(device=selector) would use. Raises\n"
       "vkrot.NoDeviceError when there is no Vulkan driver at all.");
 
-  py::class_<Engine>(m, "Engine", R"(A compute device (or the CPU fast path, or the scalar reference) running vkrot's kernels.
+  py::class_<Engine> engine(m, "Engine", R"(A compute device (or the CPU fast path, or the scalar reference) running vkrot's kernels.
 
 Engine(backend="auto", device=None, threads=0)
   backend: "auto" (a hardware GPU when there is one, else the CPU fast path), "vulkan",
@@ -69,7 +117,12 @@ Engine(backend="auto", device=None, threads=0)
            substring of its name ("llvmpipe"); None: $VKROT_DEVICE, else automatic.
   threads: CPU fast path threads for large calls (0: one per core).
 
-An Engine is thread-safe: threads may share one, and every call releases the GIL.)")
+An Engine is thread-safe: threads may share one, and every call releases the GIL.
+
+Array operations: rotate, rotate_axis_angle, rotate_rotvec, slerp, compose, transform, deskew
+(each with an *_async twin returning a vkrot.Future); see help(vkrot.Engine.rotate) for the
+conventions (xyzw storage, order, in place, p' = q p q^-1) and error bounds.)");
+  engine
       .def(py::init([](const std::string& backend, const std::optional<std::string>& device,
                        unsigned threads) {
              EngineOptions options;
@@ -85,7 +138,178 @@ An Engine is thread-safe: threads may share one, and every call releases the GIL
           "The backend in use: \"vulkan\", \"cpu-fast\" or \"cpu\" (\"auto\" is resolved).")
       .def("describe", &Engine::describe,
            "One line for humans: the device or CPU path in use and, for backend=\"auto\", why.")
+      .def("stats", [](const Engine& e) { return statsDict(e.stats()); },
+           "Counters since the Engine was made, as a dict: calls, submits, calls_per_submit,\n"
+           "bytes_in, bytes_out, queue_waits, staging_bytes, peak_staging_bytes.")
       .def("__repr__", [](const Engine& e) { return "<vkrot.Engine " + e.describe() + ">"; });
+  bindOperations(engine);
 }
 
+}  // namespace vkrot::python
+
+namespace vkrot::python {
+namespace {
+
+Engine& engineOf(py::handle self) { return self.cast<Engine&>(); }
+
+void bindOperations(py::class_<Engine>& cls) {
+  using namespace pybind11::literals;
+  const auto none = py::none();
+  // --- rotate
+  auto rotate = [](py::handle self, py::handle points, py::handle quat, const std::string& order,
+                   py::handle out, bool copy) {
+    return prepareRotate(engineOf(self), points, quat, order, out, copy);
+  };
+  cls.def(
+      "rotate",
+      [rotate](py::object self, py::handle points, py::handle quat, const std::string& order,
+               py::handle out, bool copy) {
+        Call c = rotate(self, points, quat, order, out, copy);
+        return runSync(c);
+      },
+      "points"_a, "quat"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none, "copy"_a = false,
+      withAsync(docs::kRotate).c_str());
+  cls.def(
+      "rotate_async",
+      [rotate](py::object self, py::handle points, py::handle quat, const std::string& order,
+               py::handle out, bool copy) {
+        return runAsync(rotate(self, points, quat, order, out, copy), self);
+      },
+      "points"_a, "quat"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none, "copy"_a = false,
+      "rotate(...) returning a vkrot.Future (see help(Engine.rotate)).");
+  // --- rotate_axis_angle
+  auto axisAngle = [](py::handle self, py::handle points, py::handle axis, py::handle angle,
+                      py::handle out, bool copy) {
+    return prepareRotateAxisAngle(engineOf(self), points, axis, angle, out, copy);
+  };
+  cls.def(
+      "rotate_axis_angle",
+      [axisAngle](py::object self, py::handle points, py::handle axis, py::handle angle,
+                  py::handle out, bool copy) {
+        Call c = axisAngle(self, points, axis, angle, out, copy);
+        return runSync(c);
+      },
+      "points"_a, "axis"_a, "angle"_a = none, py::kw_only(), "out"_a = none, "copy"_a = false,
+      withAsync(docs::kRotateAxisAngle).c_str());
+  cls.def(
+      "rotate_axis_angle_async",
+      [axisAngle](py::object self, py::handle points, py::handle axis, py::handle angle,
+                  py::handle out, bool copy) {
+        return runAsync(axisAngle(self, points, axis, angle, out, copy), self);
+      },
+      "points"_a, "axis"_a, "angle"_a = none, py::kw_only(), "out"_a = none, "copy"_a = false,
+      "rotate_axis_angle(...) returning a vkrot.Future.");
+  // --- rotate_rotvec
+  auto rotvec = [](py::handle self, py::handle points, py::handle v, py::handle out, bool copy) {
+    return prepareRotateRotvec(engineOf(self), points, v, out, copy);
+  };
+  cls.def(
+      "rotate_rotvec",
+      [rotvec](py::object self, py::handle points, py::handle v, py::handle out, bool copy) {
+        Call c = rotvec(self, points, v, out, copy);
+        return runSync(c);
+      },
+      "points"_a, "rotvec"_a, py::kw_only(), "out"_a = none, "copy"_a = false,
+      withAsync(docs::kRotateRotvec).c_str());
+  cls.def(
+      "rotate_rotvec_async",
+      [rotvec](py::object self, py::handle points, py::handle v, py::handle out, bool copy) {
+        return runAsync(rotvec(self, points, v, out, copy), self);
+      },
+      "points"_a, "rotvec"_a, py::kw_only(), "out"_a = none, "copy"_a = false,
+      "rotate_rotvec(...) returning a vkrot.Future.");
+  // --- slerp
+  auto slerp = [](py::handle self, py::handle q0, py::handle q1, py::handle t,
+                  const std::string& order, py::handle out, const std::string& path) {
+    return prepareSlerp(engineOf(self), q0, q1, t, order, out, path);
+  };
+  cls.def(
+      "slerp",
+      [slerp](py::object self, py::handle q0, py::handle q1, py::handle t, const std::string& order,
+              py::handle out, const std::string& path) {
+        Call c = slerp(self, q0, q1, t, order, out, path);
+        return runSync(c);
+      },
+      "q0"_a, "q1"_a, "t"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none,
+      "path"_a = "shortest", withAsync(docs::kSlerp).c_str());
+  cls.def(
+      "slerp_async",
+      [slerp](py::object self, py::handle q0, py::handle q1, py::handle t, const std::string& order,
+              py::handle out, const std::string& path) {
+        return runAsync(slerp(self, q0, q1, t, order, out, path), self);
+      },
+      "q0"_a, "q1"_a, "t"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none,
+      "path"_a = "shortest", "slerp(...) returning a vkrot.Future.");
+  // --- compose
+  auto compose = [](py::handle self, py::handle a, py::handle b, const std::string& order,
+                    py::handle out) { return prepareCompose(engineOf(self), a, b, order, out); };
+  cls.def(
+      "compose",
+      [compose](py::object self, py::handle a, py::handle b, const std::string& order,
+                py::handle out) {
+        Call c = compose(self, a, b, order, out);
+        return runSync(c);
+      },
+      "a"_a, "b"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none,
+      withAsync(docs::kCompose).c_str());
+  cls.def(
+      "compose_async",
+      [compose](py::object self, py::handle a, py::handle b, const std::string& order,
+                py::handle out) { return runAsync(compose(self, a, b, order, out), self); },
+      "a"_a, "b"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none,
+      "compose(...) returning a vkrot.Future.");
+  // --- transform
+  auto transform = [](py::handle self, py::handle points, py::handle pose, py::handle center,
+                      const std::string& order, py::handle out, bool copy) {
+    return prepareTransform(engineOf(self), points, pose, center, order, out, copy);
+  };
+  cls.def(
+      "transform",
+      [transform](py::object self, py::handle points, py::handle pose, py::handle center,
+                  const std::string& order, py::handle out, bool copy) {
+        Call c = transform(self, points, pose, center, order, out, copy);
+        return runSync(c);
+      },
+      "points"_a, "pose"_a, py::kw_only(), "center"_a = none, "order"_a = "xyzw", "out"_a = none,
+      "copy"_a = false, withAsync(docs::kTransform).c_str());
+  cls.def(
+      "transform_async",
+      [transform](py::object self, py::handle points, py::handle pose, py::handle center,
+                  const std::string& order, py::handle out, bool copy) {
+        return runAsync(transform(self, points, pose, center, order, out, copy), self);
+      },
+      "points"_a, "pose"_a, py::kw_only(), "center"_a = none, "order"_a = "xyzw", "out"_a = none,
+      "copy"_a = false, "transform(...) returning a vkrot.Future.");
+  // --- deskew
+  auto deskew = [](py::handle self, py::handle points, py::handle times, py::handle start,
+                   py::handle end, py::handle range, bool rotateOnly, const std::string& order,
+                   py::handle out, bool copy) {
+    return prepareDeskew(engineOf(self), points, times, start, end, range, rotateOnly, order, out,
+                         copy);
+  };
+  cls.def(
+      "deskew",
+      [deskew](py::object self, py::handle points, py::handle times, py::handle start,
+               py::handle end, py::handle range, bool rotateOnly, const std::string& order,
+               py::handle out, bool copy) {
+        Call c = deskew(self, points, times, start, end, range, rotateOnly, order, out, copy);
+        return runSync(c);
+      },
+      "points"_a, "times"_a, "start_pose"_a, "end_pose"_a, py::kw_only(), "time_range"_a = none,
+      "rotate_only"_a = false, "order"_a = "xyzw", "out"_a = none, "copy"_a = false,
+      withAsync(docs::kDeskew).c_str());
+  cls.def(
+      "deskew_async",
+      [deskew](py::object self, py::handle points, py::handle times, py::handle start,
+               py::handle end, py::handle range, bool rotateOnly, const std::string& order,
+               py::handle out, bool copy) {
+        return runAsync(deskew(self, points, times, start, end, range, rotateOnly, order, out, copy),
+                        self);
+      },
+      "points"_a, "times"_a, "start_pose"_a, "end_pose"_a, py::kw_only(), "time_range"_a = none,
+      "rotate_only"_a = false, "order"_a = "xyzw", "out"_a = none, "copy"_a = false,
+      "deskew(...) returning a vkrot.Future.");
+}
+
+}  // namespace
 }  // namespace vkrot::python

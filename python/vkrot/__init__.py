@@ -19,10 +19,10 @@ imported on first use too, so that the client works where the extension was not 
 
 from .errors import Error, InvalidArgumentError, InputError, IoError, NoDeviceError, VulkanError
 
-__all__ = ["Engine", "devices", "Error", "InvalidArgumentError", "InputError", "IoError",
+__all__ = ["Engine", "Future", "devices", "Error", "InvalidArgumentError", "InputError", "IoError",
            "NoDeviceError", "VulkanError", "Client", "Pose", "ServiceError", "SharedRegion"]
 
-_CORE_NAMES = ("Engine", "devices")
+_CORE_NAMES = ("Engine", "Future", "devices")
 
 
 def __getattr__(name):

@@ -3,6 +3,7 @@
 add_library(vkrot STATIC
   backends.cpp
   cpu_backend.cpp
+  double_points.cpp
   device_buffer.cpp
   engine.cpp
   environment.cpp
