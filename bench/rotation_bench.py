@@ -6,9 +6,10 @@
         [--repeat 3] [--backend auto]
 
 Every figure is the best of --repeat calls (vectors per second); the ratios are taken within the
-run. Targets: vkrot >= 50x SciPy (float64 input) and >= 3x numpy float32. The vkrot figure
-includes what a SciPy user pays: the output array is allocated on each call (apply never
-writes its input).
+run. Targets: vkrot >= 50x SciPy (float64 input) and >= 3x numpy float32. "vkrot apply f32" is
+what a SciPy user's call costs: a new output array on each call (apply never writes its input;
+at 32 M vectors the fresh pages of that array cost about as much as the rotation). "out=v" is
+vkrot's in-place extension, apply(v, out=v), which allocates nothing.
 """
 
 import argparse
@@ -122,28 +123,35 @@ def main():
         v64 = v32.astype(np.float64)
         vk.apply(v32[:1000])    # warm the engine (device, threads) outside the timing
         figures = {}
-        repeat_scipy = max(1, min(args.repeat, 2 if n > 4_000_000 else args.repeat))
-        figures["vkrot apply f32"] = n / best_seconds(lambda: vk.apply(v32), args.repeat)
-        figures["scipy apply f64"] = n / best_seconds(lambda: sp.apply(v64), repeat_scipy)
-        figures["scipy apply f32"] = n / best_seconds(lambda: sp.apply(v32), repeat_scipy)
-        figures["numpy f32 v@R.T"] = n / best_seconds(lambda: v32 @ matrix32.T, args.repeat)
+        # Small sizes are over in a millisecond: more calls, so that the best of them is not a
+        # victim of the other processes on a shared machine.
+        reps = args.repeat if n > 4_000_000 else max(args.repeat, 15)
+        reps_scipy = min(reps, 2) if n > 4_000_000 else min(reps, 5)
+        figures["vkrot apply f32"] = n / best_seconds(lambda: vk.apply(v32), reps)
+        work = v32.copy()
+        figures["vkrot apply f32 out=v"] = n / best_seconds(lambda: vk.apply(work, out=work), reps)
+        del work
+        figures["scipy apply f64"] = n / best_seconds(lambda: sp.apply(v64), reps_scipy)
+        figures["scipy apply f32"] = n / best_seconds(lambda: sp.apply(v32), reps_scipy)
+        figures["numpy f32 v@R.T"] = n / best_seconds(lambda: v32 @ matrix32.T, reps)
         # The same values (a check, not a figure): within the documented apply bound.
         err = np.abs(vk.apply(v32[:100_000]) - sp.apply(v64[:100_000])).max()
         del v64
         label = f"{n / 1e6:g}M"
         for name, rate in figures.items():
-            print(f"{label:>5} {name:<17} {rate / 1e6:10.1f} M vectors/s")
-        mine = figures["vkrot apply f32"]
-        r_sp64 = mine / figures["scipy apply f64"]
-        r_sp32 = mine / figures["scipy apply f32"]
-        r_np = mine / figures["numpy f32 v@R.T"]
-        hit_sp = r_sp64 >= TARGET_SCIPY
-        hit_np = r_np >= TARGET_NUMPY
-        ok = ok and hit_sp and hit_np
-        print(f"{label:>5} ratios: vkrot/scipy-f64 {r_sp64:6.1f}x (target {TARGET_SCIPY:g}x: "
-              f"{'met' if hit_sp else 'NOT met'}), vkrot/scipy-f32 {r_sp32:6.1f}x, "
-              f"vkrot/numpy-f32 {r_np:5.2f}x (target {TARGET_NUMPY:g}x: "
-              f"{'met' if hit_np else 'NOT met'}); max |vkrot - scipy| {err:.2e}")
+            print(f"{label:>5} {name:<22} {rate / 1e6:10.1f} M vectors/s")
+        for name in ("vkrot apply f32", "vkrot apply f32 out=v"):
+            mine = figures[name]
+            r_sp64 = mine / figures["scipy apply f64"]
+            r_sp32 = mine / figures["scipy apply f32"]
+            r_np = mine / figures["numpy f32 v@R.T"]
+            hit_sp = r_sp64 >= TARGET_SCIPY
+            hit_np = r_np >= TARGET_NUMPY
+            ok = ok and hit_sp and hit_np
+            print(f"{label:>5} {name}: /scipy-f64 {r_sp64:6.1f}x (target {TARGET_SCIPY:g}x: "
+                  f"{'met' if hit_sp else 'NOT met'}), /scipy-f32 {r_sp32:6.1f}x, /numpy-f32 "
+                  f"{r_np:5.2f}x (target {TARGET_NUMPY:g}x: {'met' if hit_np else 'NOT met'})")
+        print(f"{label:>5} max |vkrot - scipy| {err:.2e} (|v| ~ 100 to 500)")
     print(f"# targets {'all met' if ok else 'NOT all met'}")
     accuracy()
     return 0

@@ -54,28 +54,50 @@ def _kernel_engine():
     return None if isinstance(engine, str) else engine
 
 
-def apply(quat, vectors, inverse):
+def _check_out(out, shape, dtype):
+    if not isinstance(out, np.ndarray):
+        raise TypeError(f"out must be a numpy array, got {type(out).__name__}")
+    if out.shape != shape or out.dtype != dtype:
+        raise ValueError(f"out must have shape {shape} and dtype {np.dtype(dtype).name} (the "
+                         f"result's), got {out.shape} {out.dtype.name}")
+    if not out.flags.c_contiguous or not out.flags.writeable:
+        raise ValueError("out must be C-contiguous and writeable")
+
+
+def apply(quat, vectors, inverse, out=None):
     """R(quat[i]) vectors[i] (R^T with `inverse`), broadcast one-to-many either way.
 
     quat: (M, 4) float64 unit quaternions; vectors: (N, 3) array, M == N or M == 1 or N == 1.
     float32 vectors give float32 (the float32 kernel reads them and writes a new array); float64
     vectors give float64 through the engine's double path (float32 rotation, points kept in
-    double); other dtypes are converted to float64 first. The input is never written."""
+    double); other dtypes are converted to float64 first. The input is never written, unless
+    `out` is the input itself (in place); `out` (the result's shape and dtype, C-contiguous)
+    receives the result instead of a new array."""
     engine = _kernel_engine()
     vectors = np.asarray(vectors)
     if vectors.dtype != np.float32:
         vectors = vectors.astype(np.float64, copy=False)
+    n = rm.broadcast_length(len(quat), len(vectors))
+    if out is not None:
+        _check_out(out, (n, 3), vectors.dtype)
     if engine is None:
-        return rm.apply(quat, vectors, inverse).astype(vectors.dtype, copy=False)
+        result = rm.apply(quat, vectors, inverse).astype(vectors.dtype, copy=False)
+        if out is None:
+            return result
+        out[...] = result
+        return out
     q = quat * np.array([-1.0, -1.0, -1.0, 1.0]) if inverse else quat
-    n = rm.broadcast_length(len(q), len(vectors))
     if len(vectors) == n:
-        # The kernel reads the caller's array and writes a new one: no copy of the input (a
-        # strided or non-native array is made contiguous first).
+        # The kernel reads the caller's array and writes a new one (or `out`): no copy of the
+        # input (a strided or non-native array is made contiguous first).
         source = np.ascontiguousarray(vectors)
-        out = np.empty(source.shape, dtype=source.dtype)
-    else:   # one vector, many rotations: rotated in place in a buffer of our own
-        source = out = np.repeat(np.ascontiguousarray(vectors), n, axis=0)
+        if out is None:
+            out = np.empty(source.shape, dtype=source.dtype)
+    else:   # one vector, many rotations: rotated in place in the output buffer
+        if out is None:
+            out = np.empty((n, 3), dtype=vectors.dtype)
+        out[...] = vectors
+        source = out
     if n == 0:
         return out
     quats = q[0] if len(q) == 1 else np.ascontiguousarray(q)

@@ -205,11 +205,16 @@ class Rotation:
         return float(m[0]) if self._single else m
 
     # --- operations
-    def apply(self, vectors, inverse=False):
+    def apply(self, vectors, inverse=False, *, out=None):
         """Rotate vectors (3,) or (N, 3): one rotation to N vectors, N rotations to one vector,
         or N to N. A single rotation and a (3,) vector give (3,); otherwise (N, 3). float32
         vectors are rotated by vkrot's float32 kernel and stay float32; float64 (and other)
-        vectors give float64 (vkrot's double path). The input is never modified."""
+        vectors give float64 (vkrot's double path). The input is never modified.
+
+        vkrot extension: `out`, an (N, 3) C-contiguous array of the result's dtype, receives the
+        result (and is returned) instead of a new array; out=vectors rotates them in place. For
+        large float32 arrays this saves the allocation (fresh pages cost as much as the
+        rotation)."""
         v = np.asarray(vectors)
         if v.ndim > 2 or v.shape[-1] != 3:
             raise ValueError(f"Expected input of shape (3,) or (P, 3), got {v.shape}.")
@@ -221,8 +226,16 @@ class Rotation:
             raise ValueError("Expected equal numbers of rotations and vectors , or a single "
                              f"rotation, or a single vector, got {n_rot} rotations and "
                              f"{n_vec} vectors.")
-        out = _kernels.apply(self._quat, v, inverse)
-        return out[0] if self._single and single_vector else out
+        one_out = self._single and single_vector
+        target = None
+        if out is not None:
+            if not isinstance(out, np.ndarray):
+                raise TypeError(f"out must be a numpy array, got {type(out).__name__}")
+            target = out[None, :] if one_out and out.ndim == 1 else out
+        result = _kernels.apply(self._quat, v, inverse, out=target)
+        if out is not None:
+            return out
+        return result[0] if one_out else result
 
     def __mul__(self, other):
         """The composition "other, then self" (self.as_matrix() @ other.as_matrix())."""

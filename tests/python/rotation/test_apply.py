@@ -86,3 +86,31 @@ def test_large_batch_per_point(kernels):
     check("kernels", VR.from_quat(q).apply(v), SR.from_quat(q).apply(v), v)
     check("kernels", VR.from_quat(q[0]).apply(v, inverse=True),
           SR.from_quat(q[0]).apply(v, inverse=True), v)
+
+
+def test_out_and_in_place(engine_mode):
+    # vkrot's extension: apply(..., out=) writes the result there; out=vectors is in place.
+    rng = np.random.default_rng(24)
+    q = random_quats(500, 25)
+    for dtype in (np.float32, np.float64):
+        v = (rng.normal(size=(500, 3)) * 10).astype(dtype)
+        expected = SR.from_quat(q).apply(v)
+        out = np.empty_like(v)
+        assert VR.from_quat(q).apply(v, out=out) is out
+        check(engine_mode, out, expected, v)
+        single = SR.from_quat(q[0]).apply(v, inverse=True)
+        work = v.copy()
+        assert VR.from_quat(q[0]).apply(work, inverse=True, out=work) is work
+        check(engine_mode, work, single, v)
+        one = np.empty(3, dtype)
+        assert VR.from_quat(q[0]).apply(v[0], out=one) is one
+        check(engine_mode, one, SR.from_quat(q[0]).apply(v[0]), v[0])
+        many = np.empty((500, 3), dtype)
+        VR.from_quat(q).apply(v[0], out=many)
+        check(engine_mode, many, SR.from_quat(q).apply(v[0]), np.broadcast_to(v[0], (500, 3)))
+    with pytest.raises(ValueError, match="out must have shape"):
+        VR.from_quat(q).apply(np.zeros((500, 3), np.float32), out=np.zeros((500, 3)))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        VR.from_quat(q[0]).apply(np.zeros((4, 3)), out=np.zeros((3, 4)).T)
+    with pytest.raises(TypeError, match="numpy array"):
+        VR.identity().apply([1.0, 2.0, 3.0], out=[0.0, 0.0, 0.0])
