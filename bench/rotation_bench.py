@@ -89,8 +89,11 @@ def accuracy():
                     ("as_euler ZXZ", lambda r: r.as_euler("ZXZ"))):
         rows.append((name, f"{np.abs(f(vk) - f(sp)).max():.2e}"))
     m = sp.as_matrix()
-    rows.append(("from_matrix", f"{up_to_sign(vkrot.Rotation.from_matrix(m).as_quat(), ScipyRotation.from_matrix(m).as_quat()):.2e}"))
-    rows.append(("mean", f"{up_to_sign(vk.mean().as_quat()[None], sp.mean().as_quat()[None]):.2e}"))
+    fm = up_to_sign(vkrot.Rotation.from_matrix(m).as_quat(),
+                    ScipyRotation.from_matrix(m).as_quat())
+    rows.append(("from_matrix", f"{fm:.2e}"))
+    mean = up_to_sign(vk.mean().as_quat()[None], sp.mean().as_quat()[None])
+    rows.append(("mean", f"{mean:.2e}"))
     a = sp[0].apply(v[:1000].astype(np.float64))
     ra, da = vkrot.Rotation.align_vectors(a, v[:1000])
     rs, ds = ScipyRotation.align_vectors(a, v[:1000])
@@ -130,13 +133,13 @@ def main():
         figures["vkrot apply f32"] = n / best_seconds(lambda: vk.apply(v32), reps)
         work = v32.copy()
         figures["vkrot apply f32 out=v"] = n / best_seconds(lambda: vk.apply(work, out=work), reps)
-        del work
+        work = None   # frees 384 MB at 32 M before the SciPy runs
         figures["scipy apply f64"] = n / best_seconds(lambda: sp.apply(v64), reps_scipy)
         figures["scipy apply f32"] = n / best_seconds(lambda: sp.apply(v32), reps_scipy)
         figures["numpy f32 v@R.T"] = n / best_seconds(lambda: v32 @ matrix32.T, reps)
         # The same values (a check, not a figure): within the documented apply bound.
         err = np.abs(vk.apply(v32[:100_000]) - sp.apply(v64[:100_000])).max()
-        del v64
+        v64 = None
         label = f"{n / 1e6:g}M"
         for name, rate in figures.items():
             print(f"{label:>5} {name:<22} {rate / 1e6:10.1f} M vectors/s")

@@ -1,7 +1,6 @@
 """Composition (vkrot's compose kernel) and Slerp (the slerp kernel) against SciPy."""
 
 import numpy as np
-import pytest
 from scipy.spatial.transform import Rotation as SR, Slerp as SS
 
 from vkrot import Rotation as VR, Slerp as VS
