@@ -2,9 +2,12 @@
 scipy.spatial.transform (the reference), once on vkrot's kernels (the default engine) and,
 where the method has a kernel, once with set_engine("numpy") (float64 throughout)."""
 
+import os
+
 import numpy as np
 import pytest
 
+import vkrot
 import vkrot.rotation as vr
 
 FLT_EPS = float(np.finfo(np.float32).eps)
@@ -23,6 +26,14 @@ SLERP_KERNEL = 4e-7 + 2 * FLT_EPS
 DOUBLE = 1e-12
 
 
+def _default_engine():
+    """The engine under test: the default (Engine("auto")), or Engine(backend=$VKROT_TEST_BACKEND)
+    when that is set (e.g. "vulkan": lavapipe on CI)."""
+    backend = os.environ.get("VKROT_TEST_BACKEND")
+    vr.set_engine(vkrot.Engine(backend=backend) if backend else None)
+    assert not isinstance(vr.get_engine(), str), "vkrot._core missing: no engine"
+
+
 @pytest.fixture(params=["kernels", "numpy"])
 def engine_mode(request):
     """Runs the test on the default Engine (which must exist: the extension is installed) and
@@ -30,17 +41,15 @@ def engine_mode(request):
     if request.param == "numpy":
         vr.set_engine("numpy")
     else:
-        vr.set_engine(None)
-        assert not isinstance(vr.get_engine(), str), "vkrot._core missing: no engine"
+        _default_engine()
     yield request.param
     vr.set_engine(None)
 
 
 @pytest.fixture
 def kernels():
-    """The default Engine, required."""
-    vr.set_engine(None)
-    assert not isinstance(vr.get_engine(), str), "vkrot._core missing: no engine"
+    """The Engine under test, required."""
+    _default_engine()
     yield vr.get_engine()
     vr.set_engine(None)
 
