@@ -72,7 +72,7 @@ def accuracy():
     rows = []
     for name, got, exp in (("apply f32 (per-point)", vk.apply(v), sp.apply(v)),
                            ("apply f32 (one rotation)", vk[0].apply(v), sp[0].apply(v)),
-                           ("apply f64 (per-point)", vk.apply(v.astype(np.float64)),
+                           ("apply f64 (per-point, numpy)", vk.apply(v.astype(np.float64)),
                             sp.apply(v.astype(np.float64)))):
         err = np.linalg.norm(got.astype(np.float64) - exp, axis=1) / norms
         rows.append((name, f"{err.max() / eps:.2f} eps |v|"))

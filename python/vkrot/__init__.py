@@ -13,7 +13,7 @@ The service client (vkrot/client.py) talks to `vkrot serve` over gRPC:
         out = c.rotate(np.zeros((10, 3), np.float32), quaternion=[1, 0, 0, 0], order="wxyz")
 
 SciPy's rotations (vkrot/rotation.py, python/ROTATION.md): vkrot.Rotation and vkrot.Slerp take
-the place of scipy.spatial.transform's, with apply, * and Slerp on vkrot's kernels.
+the place of scipy.spatial.transform's, with apply (float32), * and Slerp on vkrot's kernels.
 
 Errors are vkrot.Error subclasses (vkrot/errors.py). Client, Pose, ServiceError and SharedRegion
 are imported on first use, so that `import vkrot` works without grpc, and the array API is

@@ -1,5 +1,6 @@
 """The only place where vkrot.Rotation and vkrot.Slerp call the engine (vkrot._core.Engine):
-apply (Engine.rotate), composition (Engine.compose) and slerp (Engine.slerp).
+apply to float32 vectors (Engine.rotate), composition (Engine.compose) and slerp
+(Engine.slerp).
 
 Engine selection (vkrot.rotation.set_engine / get_engine):
   * by default one module-level Engine(backend="auto") is created on first use (a hardware GPU
@@ -68,15 +69,18 @@ def apply(quat, vectors, inverse, out=None):
     """R(quat[i]) vectors[i] (R^T with `inverse`), broadcast one-to-many either way.
 
     quat: (M, 4) float64 unit quaternions; vectors: (N, 3) array, M == N or M == 1 or N == 1.
-    float32 vectors give float32 (the float32 kernel reads them and writes a new array); float64
-    vectors give float64 through the engine's double path (float32 rotation, points kept in
-    double); other dtypes are converted to float64 first. The input is never written, unless
-    `out` is the input itself (in place); `out` (the result's shape and dtype, C-contiguous)
-    receives the result instead of a new array."""
-    engine = _kernel_engine()
+    float32 vectors give float32: the float32 kernel reads them and writes a new array. float64
+    (and other dtypes, converted to float64) give float64 computed in numpy float64, SciPy's
+    precision: the engine's float64 path measured 15x slower than SciPy here (it is built for
+    far-from-origin clouds, not speed), and the float32 kernel would round map coordinates
+    (|v| ~ 4e6 m: ~4 m). The input is never written, unless `out` is the input itself (in
+    place); `out` (the result's shape and dtype, C-contiguous) receives the result instead."""
     vectors = np.asarray(vectors)
+    engine = None
     if vectors.dtype != np.float32:
         vectors = vectors.astype(np.float64, copy=False)
+    else:
+        engine = _kernel_engine()
     n = rm.broadcast_length(len(quat), len(vectors))
     if out is not None:
         _check_out(out, (n, 3), vectors.dtype)

@@ -4,6 +4,7 @@
     from vkrot import Rotation, Slerp          # instead of scipy.spatial.transform
     r = Rotation.from_euler("zyx", [90, 45, 30], degrees=True)
     r.apply(points)                            # float32 points: the float32 kernel, float32 out
+                                               # (float64 points: numpy float64, as SciPy)
 
 Precision, per method, and every difference from SciPy: python/ROTATION.md. The engine in use:
 set_engine(engine) / get_engine() (default: one Engine(backend="auto") made on first use;
@@ -209,7 +210,8 @@ class Rotation:
         """Rotate vectors (3,) or (N, 3): one rotation to N vectors, N rotations to one vector,
         or N to N. A single rotation and a (3,) vector give (3,); otherwise (N, 3). float32
         vectors are rotated by vkrot's float32 kernel and stay float32; float64 (and other)
-        vectors give float64 (vkrot's double path). The input is never modified.
+        vectors give float64, computed in numpy float64 as SciPy does. The input is never
+        modified.
 
         vkrot extension: `out`, an (N, 3) C-contiguous array of the result's dtype, receives the
         result (and is returned) instead of a new array; out=vectors rotates them in place. For

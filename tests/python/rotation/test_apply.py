@@ -10,11 +10,12 @@ from conftest import APPLY_KERNEL, DOUBLE, FLT_EPS, edge_quats, random_quats
 
 
 def relative_bound(mode, dtype):
-    """Error bound per |v|: APPLY_KERNEL on the kernels; in numpy the float64 product, rounded
-    to float32 (eps/2 per component) when the vectors are float32."""
-    if mode == "kernels":
-        return APPLY_KERNEL
-    return FLT_EPS if dtype == np.float32 else DOUBLE
+    """Error bound per |v|: float32 vectors APPLY_KERNEL on the kernels, or the float64 product
+    rounded to float32 (eps/2 per component) in numpy; float64 vectors run in numpy float64
+    in both modes."""
+    if dtype != np.float32:
+        return DOUBLE
+    return APPLY_KERNEL if mode == "kernels" else FLT_EPS
 
 
 def check(mode, got, expected, vectors):
