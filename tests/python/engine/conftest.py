@@ -101,8 +101,11 @@ def slerp_ref(q0, q1, t, shortest=True):
     q1 = np.asarray(q1, dtype=np.float64)
     q0 = q0 / np.linalg.norm(q0, axis=-1, keepdims=True)
     q1 = q1 / np.linalg.norm(q1, axis=-1, keepdims=True)
-    q0, q1 = np.broadcast_arrays(q0, q1)
-    t = np.broadcast_to(np.asarray(t, dtype=np.float64), q0.shape[:-1])
+    t = np.asarray(t, dtype=np.float64)
+    shape = np.broadcast_shapes(q0.shape[:-1], q1.shape[:-1], t.shape)
+    q0 = np.broadcast_to(q0, shape + (4,))
+    q1 = np.broadcast_to(q1, shape + (4,))
+    t = np.broadcast_to(t, shape)
     if shortest:
         q1 = np.where((np.sum(q0 * q1, axis=-1) < 0)[..., None], -q1, q1)
     conj = q0 * np.array([-1, -1, -1, 1.0])

@@ -32,7 +32,8 @@ def test_rotate_async_matches_sync(engine):
 def test_future_keeps_arrays_alive(engine):
     def start():
         p, q = data(1)
-        return engine.rotate_async(p, q), engine.rotate(p.copy(), q)  # p, q dropped here
+        expected = engine.rotate(p.copy(), q)
+        return engine.rotate_async(p, q), expected  # p, q dropped here
 
     f, expected = start()
     gc.collect()
@@ -104,10 +105,14 @@ def test_threads_share_one_engine(engine):
         np.testing.assert_array_equal(r, e)
 
 
-def test_gil_is_released_during_a_call(fast_engine):
+def test_gil_is_released_during_a_call():
     # Another Python thread runs while the engine call is under way: its timestamps fall inside
     # the call's interval (with the GIL held, no bytecode of another thread could run there).
-    p = np.ones((8_000_000, 3), np.float32)
+    # On the scalar reference: one thread, so a core is left for the counting thread, and a
+    # call long enough (tens of ms) for it to be scheduled on a loaded machine.
+    from conftest import engine_for
+    engine = engine_for("cpu")
+    p = np.ones((4_000_000, 3), np.float32)
     stamps = []
     stop = threading.Event()
 
@@ -119,7 +124,7 @@ def test_gil_is_released_during_a_call(fast_engine):
     counter.start()
     time.sleep(0.01)
     start = time.perf_counter()
-    fast_engine.rotate(p, [0, 0, 0.6, 0.8])
+    engine.rotate(p, [0, 0, 0.6, 0.8])
     end = time.perf_counter()
     stop.set()
     counter.join()
