@@ -14,10 +14,10 @@ _SMALL_ANGLE = 1e-3
 
 def normalize_rows(quat):
     """Each row divided by its Euclidean norm; raises ValueError on a zero row."""
-    norms = np.sqrt(np.einsum("ij,ij->i", quat, quat))
-    if np.any(norms == 0):
+    norms = np.sqrt((quat * quat).sum(axis=1, keepdims=True))
+    if not norms.all():   # (a NaN norm passes, as in SciPy)
         raise ValueError("Found zero norm quaternions in `quat`.")
-    return quat / norms[:, None]
+    return quat / norms
 
 
 def broadcast_length(n, m):
