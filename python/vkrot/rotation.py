@@ -172,9 +172,11 @@ class Rotation:
 
     @classmethod
     def create_group(cls, group, axis="Z"):
-        """Not provided by vkrot (SciPy's point groups): raises NotImplementedError."""
-        raise NotImplementedError("vkrot.Rotation.create_group is not implemented: use "
-                                  "scipy.spatial.transform.Rotation.create_group")
+        """The rotations of a 3-D point group: "I" (60), "O" (24), "T" (12), "Dn" (2n) or "Cn"
+        (n), n a positive integer; `axis` ("x", "y", "z", either case) is the principal axis
+        of Cn and Dn."""
+        from ._rotation_groups import create_group
+        return cls._of(create_group(group, axis), False)
 
     # --- conversions
     def as_quat(self):

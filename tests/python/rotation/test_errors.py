@@ -57,6 +57,15 @@ CASES = [
     lambda R, S: S([0, 1], R.identity(2))(2),
     lambda R, S: S([0, 1], R.identity(2))(-0.5),
     lambda R, S: S([0, 1], R.identity(2))([[0.5]]),
+    lambda R, S: R.create_group("C0"),
+    lambda R, S: R.create_group("D0"),
+    lambda R, S: R.create_group("c3"),
+    lambda R, S: R.create_group("C-1"),
+    lambda R, S: R.create_group("C3.5"),
+    lambda R, S: R.create_group("II"),
+    lambda R, S: R.create_group(3),
+    lambda R, S: R.create_group("C3", axis=2),
+    lambda R, S: R.create_group("C3", axis="xy"),
 ]
 
 
@@ -85,7 +94,5 @@ def test_mul_with_a_non_rotation_is_a_type_error():
 
 
 def test_not_implemented_parts_say_so():
-    with pytest.raises(NotImplementedError, match="create_group"):
-        VR.create_group("O")
     with pytest.raises(NotImplementedError, match="reduce"):
         VR.identity(2).reduce(VR.identity(2))
