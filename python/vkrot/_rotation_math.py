@@ -37,6 +37,16 @@ def multiply(p, q):
     return out
 
 
+def multiply_broadcast(p, q):
+    """Hamilton products p * q of (..., 4) arrays, numpy-broadcast against each other."""
+    px, py, pz, pw = (p[..., k] for k in range(4))
+    qx, qy, qz, qw = (q[..., k] for k in range(4))
+    return np.stack([pw * qx + px * qw + py * qz - pz * qy,
+                     pw * qy + py * qw + pz * qx - px * qz,
+                     pw * qz + pz * qw + px * qy - py * qx,
+                     pw * qw - px * qx - py * qy - pz * qz], axis=-1)
+
+
 def to_matrix(quat):
     """(N, 3, 3) rotation matrices of unit quaternions."""
     x, y, z, w = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]

@@ -277,9 +277,26 @@ class Rotation:
         return self.__class__(rm.chordal_mean(self._quat, weights), normalize=False)
 
     def reduce(self, left=None, right=None, return_indices=False):
-        """Not provided by vkrot (SciPy's group reduction): raises NotImplementedError."""
-        raise NotImplementedError("vkrot.Rotation.reduce is not implemented: use "
-                                  "scipy.spatial.transform.Rotation for group reductions")
+        """q = l * self * r with l from `left` and r from `right` (each default: the identity)
+        chosen for the smallest magnitude of q (largest |w|; the first such pair, left-major).
+        Returns q, and with return_indices also the indices of l and r (None when both groups
+        are omitted). In numpy float64."""
+        if left is None and right is None:
+            reduced = self._of(self._quat.copy(), False)
+            return (reduced, None, None) if return_indices else reduced
+        lq = np.array([[0.0, 0, 0, 1]]) if left is None else left._quat
+        rq = np.array([[0.0, 0, 0, 1]]) if right is None else right._quat
+        p = self._quat
+        pr = rm.multiply_broadcast(p[:, None, :], rq[None, :, :])           # (N, R, 4)
+        # |w| of l * (p r) for every pair: l_w x_w - l_v . x_v.
+        w = np.abs(np.einsum("l,nr->nlr", lq[:, 3], pr[..., 3])
+                   - np.einsum("lk,nrk->nlr", lq[:, :3], pr[..., :3]))
+        li, ri = np.divmod(w.reshape(len(p), -1).argmax(axis=1), len(rq))
+        quat = rm.normalize_rows(rm.multiply(lq[li], pr[np.arange(len(p)), ri]))
+        reduced = self._of(quat, False)
+        if self._single:
+            reduced, li, ri = reduced[0], li[0], ri[0]
+        return (reduced, li, ri) if return_indices else reduced
 
     @classmethod
     def align_vectors(cls, a, b, weights=None, return_sensitivity=False):

@@ -91,8 +91,3 @@ def test_mul_with_a_non_rotation_is_a_type_error():
         VR.identity() * 3
     with pytest.raises(TypeError):
         VR.identity() * np.eye(3)
-
-
-def test_not_implemented_parts_say_so():
-    with pytest.raises(NotImplementedError, match="reduce"):
-        VR.identity(2).reduce(VR.identity(2))
