@@ -82,6 +82,10 @@ if(VKROT_PYTHON)
     src/module.cpp
     src/errors.cpp
     src/engine_bindings.cpp
+    src/arrays.cpp
+    src/point_ops.cpp
+    src/quat_ops.cpp
+    src/future_bindings.cpp
     src/points_file_bindings.cpp
     src/file_bindings.cpp)
   set_target_properties(vkrot_core PROPERTIES OUTPUT_NAME _core
@@ -143,5 +147,7 @@ if(VKROT_BUILD_TESTS)
         vkrot_python_test(python.${group} ${group})
       endif()
     endforeach()
+    # vkrot.Rotation's kernels on the Vulkan device too (lavapipe on CI), as the client's.
+    vkrot_python_test(python.rotation.vulkan rotation VKROT_TEST_BACKEND=vulkan)
   endif()
 endif()
