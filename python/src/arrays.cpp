@@ -1,6 +1,7 @@
 #include "arrays.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 
 #include <pybind11/stl.h>
@@ -64,12 +65,70 @@ py::array_t<double, py::array::c_style> realArray(py::handle obj, const std::str
   return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
 }
 
-glm::dquat oneQuat(py::handle obj, const std::string& name, Order order) {
-  auto a = realArray(obj, name);
-  if (a.ndim() != 1 || a.shape(0) != 4) {
-    invalidArgument(name, "a quaternion has shape (4,), got " + shapeText(a));
+namespace {
+
+// Four values of a 1-D float32/float64 array (any strides) or a list/tuple of Python floats and
+// ints, without numpy conversions; false for anything else (then realArray decides).
+bool readFour(py::handle obj, double out[4]) {
+  if (py::isinstance<py::array>(obj)) {
+    py::array a = py::reinterpret_borrow<py::array>(obj);
+    if (a.ndim() != 1 || a.shape(0) != 4) return false;
+    const char* base = static_cast<const char*>(a.data());
+    const py::ssize_t stride = a.strides(0);
+    if (py::array_t<float>::check_(a)) {
+      for (int i = 0; i < 4; ++i) out[i] = *reinterpret_cast<const float*>(base + i * stride);
+      return true;
+    }
+    if (py::array_t<double>::check_(a)) {
+      for (int i = 0; i < 4; ++i) out[i] = *reinterpret_cast<const double*>(base + i * stride);
+      return true;
+    }
+    return false;
   }
-  const glm::dquat q = fromOrder(a.data(), order);
+  if ((!PyList_Check(obj.ptr()) && !PyTuple_Check(obj.ptr())) || PySequence_Fast_GET_SIZE(obj.ptr()) != 4) {
+    return false;
+  }
+  for (int i = 0; i < 4; ++i) {
+    PyObject* v = PySequence_Fast_GET_ITEM(obj.ptr(), i);
+    if (PyFloat_CheckExact(v)) {
+      out[i] = PyFloat_AS_DOUBLE(v);
+    } else if (PyLong_CheckExact(v)) {
+      out[i] = PyLong_AsDouble(v);
+      if (out[i] == -1.0 && PyErr_Occurred()) {
+        PyErr_Clear();
+        return false;
+      }
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool isOneQuat(py::handle obj) {
+  double c[4];
+  return readFour(obj, c);
+}
+
+bool isInPlacePoints(py::handle obj) {
+  if (!py::array_t<float>::check_(obj)) return false;
+  py::array a = py::reinterpret_borrow<py::array>(obj);
+  return a.ndim() == 2 && (a.shape(1) == 3 || a.shape(1) == 4) && cContiguousAligned(a) &&
+         a.writeable();
+}
+
+glm::dquat oneQuat(py::handle obj, const std::string& name, Order order) {
+  double c[4];
+  if (!readFour(obj, c)) {
+    auto a = realArray(obj, name);
+    if (a.ndim() != 1 || a.shape(0) != 4) {
+      invalidArgument(name, "a quaternion has shape (4,), got " + shapeText(a));
+    }
+    std::copy(a.data(), a.data() + 4, c);
+  }
+  const glm::dquat q = fromOrder(c, order);
   if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) {
     invalidArgument(name, "the quaternion is not finite (NaN or Inf)");
   }
@@ -82,6 +141,10 @@ glm::dquat oneQuat(py::handle obj, const std::string& name, Order order) {
 QuatArg quatArg(py::handle obj, const std::string& name, Order order,
                 std::optional<std::size_t> expected, bool allowUniform, bool allowMany) {
   QuatArg out;
+  if (allowUniform && isOneQuat(obj)) {  // the common case, without numpy conversions
+    out.one = oneQuat(obj, name, order);
+    return out;
+  }
   const std::string shapes = allowUniform && allowMany ? "(4,) or (N, 4)"
                              : allowUniform            ? "(4,)"
                                                        : "(N, 4)";

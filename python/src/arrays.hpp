@@ -58,6 +58,12 @@ struct QuatArg {
 QuatArg quatArg(py::handle obj, const std::string& name, Order order,
                 std::optional<std::size_t> expected, bool allowUniform = true,
                 bool allowMany = true);
+// Whether obj is one quaternion that oneQuat reads without numpy conversions: a 1-D float32 or
+// float64 array of 4, or a list/tuple of 4 Python floats or ints.
+bool isOneQuat(py::handle obj);
+// Whether obj is float32 (N, 3) | (N, 4) points, C-contiguous, aligned and writeable.
+bool isInPlacePoints(py::handle obj);
+
 // A (4,) quaternion in double (no normalisation), in `order`.
 glm::dquat oneQuat(py::handle obj, const std::string& name, Order order);
 

@@ -163,7 +163,10 @@ void bindOperations(py::class_<Engine>& cls) {
   cls.def(
       "rotate",
       [rotate](py::object self, py::handle points, py::handle quat, const std::string& order,
-               py::handle out, bool copy) {
+               py::handle out, bool copy) -> py::object {
+        if (rotateInPlaceFast(engineOf(self), points, quat, order, out, copy)) {
+          return py::reinterpret_borrow<py::object>(points);
+        }
         Call c = rotate(self, points, quat, order, out, copy);
         return runSync(c);
       },
