@@ -29,7 +29,8 @@ struct Call {
 
 // Runs call.run with the GIL released; returns call.result.
 py::object runSync(Call& call);
-// Starts the call and returns a vkrot.Future holding `engine` and call.keep.
+// Starts the call and returns a vkrot.Future holding `engine`, call.keep and the call's
+// functions (with the converted copies they own) until the call has finished.
 py::object runAsync(Call&& call, py::object engine);
 
 // Registers the class vkrot.Future.

@@ -17,6 +17,10 @@ struct PyFuture {
   py::object result;
   py::object engine;
   std::vector<py::object> keep;
+  // The call's functions own its converted copies (shared_ptrs the engine reads or writes):
+  // they too must outlive the call.
+  std::function<void()> run;
+  std::function<Future()> launch;
 
   bool ready() const {
     if (engineFuture.valid()) return engineFuture.ready();
@@ -71,10 +75,12 @@ py::object runAsync(Call&& call, py::object engine) {
   f->keep = std::move(call.keep);
   {
     py::gil_scoped_release release;
-    if (call.launch) {
-      f->engineFuture = call.launch();
+    f->run = std::move(call.run);
+    f->launch = std::move(call.launch);
+    if (f->launch) {
+      f->engineFuture = f->launch();
     } else {
-      f->threadFuture = std::async(std::launch::async, std::move(call.run)).share();
+      f->threadFuture = std::async(std::launch::async, f->run).share();
     }
   }
   return py::cast(std::move(f));

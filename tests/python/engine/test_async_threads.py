@@ -130,3 +130,21 @@ def test_gil_is_released_during_a_call():
     counter.join()
     inner = [s for s in stamps if start + 0.2 * (end - start) < s < end - 0.2 * (end - start)]
     assert inner, f"no Python progress during a {1e3 * (end - start):.1f} ms engine call"
+
+
+def test_future_keeps_converted_copies_alive(engine):
+    # Per-point quaternions in float64 wxyz are converted into a copy the call owns; times become
+    # a float32 tau the call owns. Both must live until the call is done, not until it returns.
+    n = 200_000
+    p, q = data(20, n)
+    q64 = q.astype(np.float64)[:, [3, 0, 1, 2]]
+    expected_r = engine.rotate(p.copy(), q64, order="wxyz")
+    times = np.linspace(0, 1, n)
+    pose = (q[0], [1.0, 0, 0])
+    expected_d = engine.deskew(p.copy(), times, pose, np.eye(4))
+    fr = engine.rotate_async(p.copy(), q64, order="wxyz")
+    fd = engine.deskew_async(p.copy(), times, pose, np.eye(4))
+    junk = [bytearray(b"\xff" * 4096) for _ in range(2000)]  # reuse of freed memory shows
+    np.testing.assert_array_equal(fr.result(timeout=60), expected_r)
+    np.testing.assert_array_equal(fd.result(timeout=60), expected_d)
+    del junk
