@@ -13,8 +13,8 @@ Conventions (shared by every operation):
   * Points are float32 (N, 3) or (N, 4) (w copied through unchanged), C-contiguous: they are
     worked on IN PLACE, with no copy, when out is None or out is points, and the same array is
     returned. (N, 3) float64 points take the far-from-origin double path (runs of points share
-    an offset in double; the device sees float residuals), result float64. Any other dtype,
-    shape or strides raises TypeError unless copy=True, which converts into a new array
+    an offset in double; the device sees float residuals), result float64. Any other dtype
+    or strides raise TypeError unless copy=True, which converts into a new array
     (float64 (N, 3) stays float64, the rest becomes float32), works on it and returns it; the
     input is then never modified. out= may be a separate array of the points' shape and dtype
     (a partial overlap with points is rejected).

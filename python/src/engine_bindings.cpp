@@ -80,6 +80,9 @@ void bindOperations(py::class_<Engine>& cls);
 
 void bindEngine(py::module_& m) {
   using namespace pybind11::literals;
+  // Every docstring starts with its Python signature (pybind11's would name C++ types).
+  py::options options;
+  options.disable_function_signatures();
   bindFuture(m);
   m.def(
       "_time_rotate_cpp",
@@ -88,7 +91,7 @@ void bindEngine(py::module_& m) {
         return timeRotateCpp(e, n, reps);
       },
       "engine"_a, "n"_a, "reps"_a,
-      "Private (bench/python_bench.py): seconds per Engine::rotate(q, points) call on n float32\n"
+      "_time_rotate_cpp(engine, n, reps) -> float\n\nPrivate (bench/python_bench.py): seconds per Engine::rotate(q, points) call on n float32\n"
       "xyz points, looped reps times in C++.");
 
   m.def(
@@ -104,7 +107,7 @@ void bindEngine(py::module_& m) {
         return out;
       },
       py::arg("selector") = py::none(),
-      "Every Vulkan device as a dict (index, name, type, driver, api_version, limits, usable,\n"
+      "devices(selector=None) -> list of dict\n\nEvery Vulkan device as a dict (index, name, type, driver, api_version, limits, usable,\n"
       "rejected, chosen); `chosen` marks the one Engine(device=selector) would use. Raises\n"
       "vkrot.NoDeviceError when there is no Vulkan driver at all.");
 
@@ -125,21 +128,22 @@ conventions (xyzw storage, order, in place, p' = q p q^-1) and error bounds.)");
   engine
       .def(py::init([](const std::string& backend, const std::optional<std::string>& device,
                        unsigned threads) {
-             EngineOptions options;
-             options.backend = parseBackend(backend);
-             options.device = device.value_or("");
-             options.threads = threads;
+             EngineOptions eo;
+             eo.backend = parseBackend(backend);
+             eo.device = device.value_or("");
+             eo.threads = threads;
              py::gil_scoped_release release;
-             return new Engine(options);
+             return new Engine(eo);
            }),
-           py::arg("backend") = "auto", py::arg("device") = py::none(), py::arg("threads") = 0)
+           py::arg("backend") = "auto", py::arg("device") = py::none(), py::arg("threads") = 0,
+           "__init__(backend=\"auto\", device=None, threads=0)\n\nSee help(vkrot.Engine).")
       .def_property_readonly(
           "backend", [](const Engine& e) { return std::string(toString(e.backend())); },
-          "The backend in use: \"vulkan\", \"cpu-fast\" or \"cpu\" (\"auto\" is resolved).")
+          "The backend in use (str): \"vulkan\", \"cpu-fast\" or \"cpu\" (\"auto\" is resolved).")
       .def("describe", &Engine::describe,
-           "One line for humans: the device or CPU path in use and, for backend=\"auto\", why.")
+           "describe() -> str\n\nOne line for humans: the device or CPU path in use and, for backend=\"auto\", why.")
       .def("stats", [](const Engine& e) { return statsDict(e.stats()); },
-           "Counters since the Engine was made, as a dict: calls, submits, calls_per_submit,\n"
+           "stats() -> dict\n\nCounters since the Engine was made, as a dict: calls, submits, calls_per_submit,\n"
            "bytes_in, bytes_out, queue_waits, staging_bytes, peak_staging_bytes.")
       .def("__repr__", [](const Engine& e) { return "<vkrot.Engine " + e.describe() + ">"; });
   bindOperations(engine);
@@ -179,7 +183,7 @@ void bindOperations(py::class_<Engine>& cls) {
         return runAsync(rotate(self, points, quat, order, out, copy), self);
       },
       "points"_a, "quat"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none, "copy"_a = false,
-      "rotate(...) returning a vkrot.Future (see help(Engine.rotate)).");
+      "rotate_async(points, quat, *, order=\"xyzw\", out=None, copy=False) -> vkrot.Future\n\nrotate() as a vkrot.Future (see help(vkrot.Engine.rotate)).");
   // --- rotate_axis_angle
   auto axisAngle = [](py::handle self, py::handle points, py::handle axis, py::handle angle,
                       py::handle out, bool copy) {
@@ -201,7 +205,7 @@ void bindOperations(py::class_<Engine>& cls) {
         return runAsync(axisAngle(self, points, axis, angle, out, copy), self);
       },
       "points"_a, "axis"_a, "angle"_a = none, py::kw_only(), "out"_a = none, "copy"_a = false,
-      "rotate_axis_angle(...) returning a vkrot.Future.");
+      "rotate_axis_angle_async(points, axis, angle=None, *, out=None, copy=False) -> vkrot.Future\n\nrotate_axis_angle() as a vkrot.Future.");
   // --- rotate_rotvec
   auto rotvec = [](py::handle self, py::handle points, py::handle v, py::handle out, bool copy) {
     return prepareRotateRotvec(engineOf(self), points, v, out, copy);
@@ -220,7 +224,7 @@ void bindOperations(py::class_<Engine>& cls) {
         return runAsync(rotvec(self, points, v, out, copy), self);
       },
       "points"_a, "rotvec"_a, py::kw_only(), "out"_a = none, "copy"_a = false,
-      "rotate_rotvec(...) returning a vkrot.Future.");
+      "rotate_rotvec_async(points, rotvec, *, out=None, copy=False) -> vkrot.Future\n\nrotate_rotvec() as a vkrot.Future.");
   // --- slerp
   auto slerp = [](py::handle self, py::handle q0, py::handle q1, py::handle t,
                   const std::string& order, py::handle out, const std::string& path) {
@@ -242,7 +246,7 @@ void bindOperations(py::class_<Engine>& cls) {
         return runAsync(slerp(self, q0, q1, t, order, out, path), self);
       },
       "q0"_a, "q1"_a, "t"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none,
-      "path"_a = "shortest", "slerp(...) returning a vkrot.Future.");
+      "path"_a = "shortest", "slerp_async(q0, q1, t, *, order=\"xyzw\", out=None, path=\"shortest\") -> vkrot.Future\n\nslerp() as a vkrot.Future.");
   // --- compose
   auto compose = [](py::handle self, py::handle a, py::handle b, const std::string& order,
                     py::handle out) { return prepareCompose(engineOf(self), a, b, order, out); };
@@ -260,7 +264,7 @@ void bindOperations(py::class_<Engine>& cls) {
       [compose](py::object self, py::handle a, py::handle b, const std::string& order,
                 py::handle out) { return runAsync(compose(self, a, b, order, out), self); },
       "a"_a, "b"_a, py::kw_only(), "order"_a = "xyzw", "out"_a = none,
-      "compose(...) returning a vkrot.Future.");
+      "compose_async(a, b, *, order=\"xyzw\", out=None) -> vkrot.Future\n\ncompose() as a vkrot.Future.");
   // --- transform
   auto transform = [](py::handle self, py::handle points, py::handle pose, py::handle center,
                       const std::string& order, py::handle out, bool copy) {
@@ -282,7 +286,7 @@ void bindOperations(py::class_<Engine>& cls) {
         return runAsync(transform(self, points, pose, center, order, out, copy), self);
       },
       "points"_a, "pose"_a, py::kw_only(), "center"_a = none, "order"_a = "xyzw", "out"_a = none,
-      "copy"_a = false, "transform(...) returning a vkrot.Future.");
+      "copy"_a = false, "transform_async(points, pose, *, center=None, order=\"xyzw\", out=None, copy=False) -> vkrot.Future\n\ntransform() as a vkrot.Future.");
   // --- deskew
   auto deskew = [](py::handle self, py::handle points, py::handle times, py::handle start,
                    py::handle end, py::handle range, bool rotateOnly, const std::string& order,
@@ -311,7 +315,7 @@ void bindOperations(py::class_<Engine>& cls) {
       },
       "points"_a, "times"_a, "start_pose"_a, "end_pose"_a, py::kw_only(), "time_range"_a = none,
       "rotate_only"_a = false, "order"_a = "xyzw", "out"_a = none, "copy"_a = false,
-      "deskew(...) returning a vkrot.Future.");
+      "deskew_async(points, times, start_pose, end_pose, *, time_range=None, rotate_only=False, order=\"xyzw\", out=None, copy=False)\n  -> vkrot.Future\n\ndeskew() as a vkrot.Future.");
 }
 
 }  // namespace

@@ -92,7 +92,7 @@ void bindFuture(py::module_& m) {
 It holds the engine and every array the call reads or writes until the call has finished, so
 the arrays may be dropped by the caller; do not change the inputs, nor read the output, before
 done() is True. Waiting releases the GIL. Dropping an unfinished Future waits for the call.)")
-      .def("done", &PyFuture::ready, "Whether the call has finished (successfully or not).")
+      .def("done", &PyFuture::ready, "done() -> bool\n\nWhether the call has finished (successfully or not).")
       .def(
           "wait",
           [](const PyFuture& f, std::optional<double> timeout) {
@@ -100,7 +100,7 @@ done() is True. Waiting releases the GIL. Dropping an unfinished Future waits fo
             return f.waitFor(timeout);
           },
           py::arg("timeout") = py::none(),
-          "Waits until the call has finished, at most `timeout` seconds (None: no limit). Returns\n"
+          "wait(timeout=None) -> bool\n\nWaits until the call has finished, at most `timeout` seconds (None: no limit). Returns\n"
           "whether it has finished. Never raises the call's error (result() does).")
       .def(
           "result",
@@ -121,7 +121,7 @@ done() is True. Waiting releases the GIL. Dropping an unfinished Future waits fo
             return f.result;
           },
           py::arg("timeout") = py::none(),
-          "Waits (at most `timeout` seconds; None: no limit) and returns the output array, or\n"
+          "result(timeout=None) -> numpy.ndarray\n\nWaits (at most `timeout` seconds; None: no limit) and returns the output array, or\n"
           "raises the call's error (a vkrot.Error subclass). TimeoutError when the call has not\n"
           "finished in time.")
       .def("__repr__", [](const PyFuture& f) {
