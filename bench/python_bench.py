@@ -2,7 +2,8 @@
 """Issue 10 §6 rows 1-2: the cost of calling vkrot from Python, in one run.
 
   1. a 64-point rotate called from Python vs the same Engine::rotate call looped in C++
-     (vkrot._core._time_rotate_cpp: no Python between calls): target <= 1.5x the C++ time;
+     (vkrot._core._time_rotate_cpp: no Python between calls, on the same numpy buffer, so that
+     only the call path differs): target <= 1.5x the C++ time;
   2. an in-place rotate of 32 M float32 points from Python vs the C++ loop's throughput:
      target >= 95% of it.
 
@@ -52,7 +53,7 @@ def main():
     ap.add_argument("--small-reps", type=int, default=20000)
     ap.add_argument("--large-points", type=int, default=32 * 1024 * 1024)
     ap.add_argument("--large-reps", type=int, default=5)
-    ap.add_argument("--rounds", type=int, default=5, help="best of this many rounds per figure")
+    ap.add_argument("--rounds", type=int, default=7, help="best of this many rounds per figure")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
@@ -66,7 +67,7 @@ def main():
     py_small, cpp_small = [], []
     for _ in range(rounds):  # interleaved, so that load changes hit both alike
         py_small.append(python_seconds_per_call(engine, small, quat, args.small_reps))
-        cpp_small.append(_core._time_rotate_cpp(engine, 64, args.small_reps))
+        cpp_small.append(_core._time_rotate_cpp(engine, 64, args.small_reps, small))
     py_s, cpp_s = min(py_small), min(cpp_small)
 
     # Row 2: 32 M points in place.
@@ -76,7 +77,7 @@ def main():
     py_large, cpp_large = [], []
     for _ in range(rounds):
         py_large.append(python_seconds_per_call(engine, large, quat, args.large_reps))
-        cpp_large.append(_core._time_rotate_cpp(engine, n, args.large_reps))
+        cpp_large.append(_core._time_rotate_cpp(engine, n, args.large_reps, large))
     py_l, cpp_l = min(py_large), min(cpp_large)
     del large
 

@@ -2,12 +2,14 @@
 // Every call that may take time releases the GIL.
 #include <chrono>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "call.hpp"
 #include "docs.hpp"
@@ -61,11 +63,17 @@ py::dict statsDict(const EngineStats& s) {
 
 std::string withAsync(const char* doc) { return std::string(doc) + docs::kConventions + docs::kAsync; }
 
-// Seconds per call of engine.rotate(q, points) on n packed xyz points, looped `reps` times in
-// C++ with nothing in between (the benchmark's baseline for the Python call's overhead).
-double timeRotateCpp(Engine& e, std::size_t n, std::size_t reps) {
-  std::vector<glm::vec3> points(n);
-  for (std::size_t i = 0; i < n; ++i) points[i] = glm::vec3(float(i % 97), float(i % 89), 1.0f);
+// Seconds per call of engine.rotate(q, points) on n packed xyz points (`data`, or a vector of
+// its own when null), looped `reps` times in C++ with nothing in between (the benchmark's
+// baseline for the Python call's overhead).
+double timeRotateCpp(Engine& e, glm::vec3* data, std::size_t n, std::size_t reps) {
+  std::vector<glm::vec3> own;
+  if (!data) {
+    own.resize(n);
+    for (std::size_t i = 0; i < n; ++i) own[i] = glm::vec3(float(i % 97), float(i % 89), 1.0f);
+    data = own.data();
+  }
+  const std::span<glm::vec3> points(data, n);
   const glm::quat q = ref::quatFromXyzw(0.0f, 0.0f, 0.38268343f, 0.92387953f);
   e.rotate(q, points);  // warm-up
   const auto start = std::chrono::steady_clock::now();
@@ -86,13 +94,23 @@ void bindEngine(py::module_& m) {
   bindFuture(m);
   m.def(
       "_time_rotate_cpp",
-      [](Engine& e, std::size_t n, std::size_t reps) {
+      [](Engine& e, std::size_t n, std::size_t reps, py::handle points) {
+        glm::vec3* data = nullptr;
+        if (!points.is_none()) {
+          if (!isInPlacePoints(points) || py::reinterpret_borrow<py::array>(points).shape(1) != 3) {
+            typeError("points", "expected float32 (N, 3) C-contiguous writeable points");
+          }
+          py::array a = py::reinterpret_borrow<py::array>(points);
+          data = static_cast<glm::vec3*>(a.mutable_data());
+          n = static_cast<std::size_t>(a.shape(0));
+        }
         py::gil_scoped_release release;
-        return timeRotateCpp(e, n, reps);
+        return timeRotateCpp(e, data, n, reps);
       },
-      "engine"_a, "n"_a, "reps"_a,
-      "_time_rotate_cpp(engine, n, reps) -> float\n\nPrivate (bench/python_bench.py): seconds per Engine::rotate(q, points) call on n float32\n"
-      "xyz points, looped reps times in C++.");
+      "engine"_a, "n"_a, "reps"_a, "points"_a = py::none(),
+      "_time_rotate_cpp(engine, n, reps, points=None) -> float\n\nPrivate (bench/python_bench.py): "
+      "seconds per Engine::rotate(q, points) call on n float32\nxyz points (the buffer of "
+      "`points` when given: n is then its length), looped reps times in C++.");
 
   m.def(
       "devices",
