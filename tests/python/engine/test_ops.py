@@ -286,3 +286,14 @@ def test_stats_and_describe(engine):
                        "queue_waits", "staging_bytes", "peak_staging_bytes"}
     words = {"vulkan": "Vulkan", "cpu-fast": "CPU fast path", "cpu": "CPU reference"}
     assert engine.describe().startswith(words[engine.backend])
+
+
+def test_help_explains_conventions_and_bounds():
+    import vkrot
+    doc = vkrot.Engine.rotate.__doc__
+    for words in ["xyzw", "wxyz", "IN PLACE", "q p q^-1", "normalised", "8 FLT_EPSILON |p|",
+                  "copy=True", "float64"]:
+        assert words in doc, words
+    assert "4e-7 rad" in vkrot.Engine.slerp.__doc__
+    assert "8 FLT_EPSILON |p| + FLT_EPSILON |t|" in vkrot.Engine.transform.__doc__
+    assert vkrot.Future.result.__doc__.startswith("result(timeout=None)")
