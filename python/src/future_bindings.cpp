@@ -17,6 +17,10 @@ struct PyFuture {
   py::object result;
   py::object engine;
   std::vector<py::object> keep;
+  // The call's functions own its converted copies (shared_ptrs the engine reads or writes):
+  // they too must outlive the call.
+  std::function<void()> run;
+  std::function<Future()> launch;
 
   bool ready() const {
     if (engineFuture.valid()) return engineFuture.ready();
@@ -71,10 +75,12 @@ py::object runAsync(Call&& call, py::object engine) {
   f->keep = std::move(call.keep);
   {
     py::gil_scoped_release release;
-    if (call.launch) {
-      f->engineFuture = call.launch();
+    f->run = std::move(call.run);
+    f->launch = std::move(call.launch);
+    if (f->launch) {
+      f->engineFuture = f->launch();
     } else {
-      f->threadFuture = std::async(std::launch::async, std::move(call.run)).share();
+      f->threadFuture = std::async(std::launch::async, f->run).share();
     }
   }
   return py::cast(std::move(f));
@@ -86,7 +92,7 @@ void bindFuture(py::module_& m) {
 It holds the engine and every array the call reads or writes until the call has finished, so
 the arrays may be dropped by the caller; do not change the inputs, nor read the output, before
 done() is True. Waiting releases the GIL. Dropping an unfinished Future waits for the call.)")
-      .def("done", &PyFuture::ready, "Whether the call has finished (successfully or not).")
+      .def("done", &PyFuture::ready, "done() -> bool\n\nWhether the call has finished (successfully or not).")
       .def(
           "wait",
           [](const PyFuture& f, std::optional<double> timeout) {
@@ -94,7 +100,7 @@ done() is True. Waiting releases the GIL. Dropping an unfinished Future waits fo
             return f.waitFor(timeout);
           },
           py::arg("timeout") = py::none(),
-          "Waits until the call has finished, at most `timeout` seconds (None: no limit). Returns\n"
+          "wait(timeout=None) -> bool\n\nWaits until the call has finished, at most `timeout` seconds (None: no limit). Returns\n"
           "whether it has finished. Never raises the call's error (result() does).")
       .def(
           "result",
@@ -115,7 +121,7 @@ done() is True. Waiting releases the GIL. Dropping an unfinished Future waits fo
             return f.result;
           },
           py::arg("timeout") = py::none(),
-          "Waits (at most `timeout` seconds; None: no limit) and returns the output array, or\n"
+          "result(timeout=None) -> numpy.ndarray\n\nWaits (at most `timeout` seconds; None: no limit) and returns the output array, or\n"
           "raises the call's error (a vkrot.Error subclass). TimeoutError when the call has not\n"
           "finished in time.")
       .def("__repr__", [](const PyFuture& f) {
