@@ -257,6 +257,27 @@ class Client:
                                                 b=wb[lo:hi].tobytes())
         return self._quaternions("Compose", len(wa), 32, order, make)
 
+    # -- files ------------------------------------------------------------------------------
+
+    def transform_cloud(self, path, pose, *, center=None, output_format="", input_format=""):
+        """The PLY or XYZ file at `path` transformed by `pose` (a vkrot.Pose) on the server, as
+        `vkrot rotate` would: returns the output file's bytes. Sent in chunks of chunk_bytes;
+        bad input is ServiceError INVALID_ARGUMENT naming `path` and the line or byte offset."""
+        options = pb.CloudOptions(input_format=input_format, output_format=output_format,
+                                  pose=self._pose(pose, "pose"), input_name=os.fspath(path),
+                                  center=[] if center is None else enc.vector(center, 3, "center"))
+
+        def chunks():
+            yield pb.CloudChunk(options=options)
+            with open(path, "rb") as f:
+                while data := f.read(self.chunk_bytes):
+                    yield pb.CloudChunk(data=data)
+
+        try:
+            return b"".join(out.data for out in self._stub.TransformCloud(chunks(), timeout=self.timeout))
+        except grpc.RpcError as e:
+            raise ServiceError(e.code(), e.details(), "TransformCloud") from None
+
     # -- shared memory ----------------------------------------------------------------------
 
     def shared_region(self, size, kind="memfd"):

@@ -64,6 +64,7 @@ class InputStream {
     }
     return n;
   }
+  const std::string& name() const { return name_; }  // the path, or "<stdin>"
 
  private:
   std::string name_;
@@ -94,6 +95,7 @@ int runRotateRemote(const RotateOptions& o, const pointcloud::JobOptions& job) {
   Stopwatch clock;
   Client client(*o.remote);
   InputStream input(o.input);
+  request.inputName = input.name();  // the server's messages name it ("<stdin>" for -)
   io::OutputFile output(o.output);
   Client::CloudSummary summary;
   try {

@@ -68,6 +68,11 @@ void addServe(CLI::App& app, ServeCommand& c) {
   cmd.add_option("--max-queue-bytes", o.maxQueueBytes,
                  "bytes of requests queued or running at once; beyond: RESOURCE_EXHAUSTED at once")
       ->type_name("BYTES")->capture_default_str();
+  cmd.add_option("--max-pending-bytes", o.maxPendingBytes,
+                 "memory gRPC may hold for messages not yet admitted (being received); beyond, "
+                 "senders are slowed, then refused with RESOURCE_EXHAUSTED (0: twice gRPC's "
+                 "message limit, 2 x (4 x --max-message-bytes + 1 MiB))")
+      ->type_name("BYTES")->capture_default_str();
   cmd.add_option("--max-batch-delay-us", o.maxBatchDelayUs,
                  "how long a call waits for others to batch with it (microseconds)")
       ->type_name("US")->capture_default_str();

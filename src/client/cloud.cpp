@@ -15,6 +15,7 @@ Client::CloudSummary Client::transformCloud(
   v1::CloudOptions* options = first.mutable_options();
   options->set_input_format(request.inputFormat);
   options->set_output_format(request.outputFormat);
+  options->set_input_name(request.inputName);
   client::toProto(request.pose, options->mutable_pose());
   if (request.center) {
     for (double c : {request.center->x, request.center->y, request.center->z}) {

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -126,6 +127,12 @@ class Runtime {
   // What the calling thread's last run() on this runtime did.
   const CallInfo& lastCall() const;
   RuntimeStats stats() const;
+  // Called after each batch of small calls ran, with its number of calls, on the thread that
+  // ran it, before its callers return (quick; it must not call this runtime). Every small call
+  // runs in exactly one batch. Set before the first call (not synchronised with calls).
+  void setSmallBatchObserver(std::function<void(std::size_t calls)> observer) {
+    onSmallBatch_ = std::move(observer);
+  }
 
   // Calls with fewer elements than this are batched as small calls (kSmallCall*).
   std::size_t smallCallElements() const { return smallCall_; }
@@ -184,6 +191,7 @@ class Runtime {
   std::uint64_t maxStaging_;
   std::chrono::milliseconds stagingIdle_;
   std::chrono::microseconds batchDelay_;
+  std::function<void(std::size_t)> onSmallBatch_;
 
   std::mutex lanesMutex_;
   std::condition_variable laneFreed_;

@@ -123,6 +123,7 @@ void Runtime::runSmall(const Dispatch& d) {
     try {
       LaneLease lease(*this);
       runBatch(batch, *lease);
+      if (onSmallBatch_) onSmallBatch_(batch.size());
     } catch (const Error& e) {
       if (e.vkResult() == static_cast<std::int32_t>(vk::Result::eErrorDeviceLost)) device_->markLost();
       for (SmallCall* c : batch) c->error = std::current_exception();

@@ -3,8 +3,9 @@
 // another. A feeder thread writes each request's bytes into the input pipe before the next
 // request is read, and a pump thread sends the output pipe's bytes in messages of at most
 // 64 KiB, one write in flight: memory stays at the pipes' buffers and the job's few chunks
-// whatever the file's size. Bad input ends the call with INVALID_ARGUMENT naming the line or
-// byte offset (the output already sent is to be discarded).
+// whatever the file's size. Bad input ends the call with INVALID_ARGUMENT naming the client's
+// file (CloudOptions.input_name) and the line or byte offset (the output already sent is to be
+// discarded).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -26,6 +27,27 @@ std::string replaceAll(std::string text, const std::string& from, const std::str
     text.replace(at, from.size(), to);
   }
   return text;
+}
+
+// The client's name for its input (CloudOptions.input_name) as it may appear in a message:
+// control characters (newlines included) and DEL become '?', and past kMaxInputName bytes it
+// is cut (at a UTF-8 character boundary) and ends in "...". Empty: "<input stream>".
+constexpr std::size_t kMaxInputName = 256;
+std::string sanitisedInputName(const std::string& name) {
+  if (name.empty()) return "<input stream>";
+  std::string out;
+  std::size_t end = name.size();
+  if (end > kMaxInputName) {
+    end = kMaxInputName;
+    while (end > 0 && (static_cast<unsigned char>(name[end]) & 0xC0) == 0x80) --end;
+  }
+  out.reserve(end + 3);
+  for (std::size_t i = 0; i < end; ++i) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    out += c < 0x20 || c == 0x7F ? '?' : name[i];
+  }
+  if (end < name.size()) out += "...";
+  return out;
 }
 
 bool writeAll(int fd, const char* data, std::size_t n) {
@@ -153,7 +175,8 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
     ServiceCore* core = &core_;
     core_.inFlight++;
     // The job and the output pump.
-    std::thread([s, job, engine, core, inName, outName] {
+    const std::string clientName = sanitisedInputName(options.input_name());
+    std::thread([s, job, engine, core, inName, outName, clientName] {
       grpc::Status status;
       pointcloud::JobStats stats;
       std::thread pump([s] {
@@ -175,7 +198,7 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
       try {
         stats = pointcloud::run(*engine, job);
       } catch (const Error& e) {
-        const std::string message = replaceAll(replaceAll(e.what(), inName, "<input stream>"), outName, "<output stream>");
+        const std::string message = replaceAll(replaceAll(e.what(), inName, clientName), outName, "<output stream>");
         status = grpc::Status(e.kind() == Error::Kind::Input || e.kind() == Error::Kind::InvalidArgument
                                   ? grpc::StatusCode::INVALID_ARGUMENT
                                   : grpc::StatusCode::INTERNAL,

@@ -148,7 +148,7 @@ struct Metrics::State {
                                       .Add({});
   prometheus::Histogram& batch = prometheus::BuildHistogram()
                                      .Name("vkrot_batch_size")
-                                     .Help("Requests that ran together in one batch")
+                                     .Help("Small calls the engine ran together in one batch (one submit; Vulkan backend)")
                                      .Register(*registry)
                                      .Add({}, batchBuckets());
   prometheus::Counter& points = prometheus::BuildCounter()

@@ -5,7 +5,8 @@
 //                                                   (code: the status's name, "OK", "CANCELLED", ...)
 //   vkrot_request_duration_seconds{stage}           histogram: stage="queue" | "compute"
 //   vkrot_queue_depth_requests, vkrot_queue_depth_bytes     gauges: queued or running now
-//   vkrot_batch_size                                histogram: requests run together
+//   vkrot_batch_size                                histogram: small calls the engine ran together
+//                                                   (one batch, one submit; Vulkan backend only)
 //   vkrot_points_processed_total                    counter
 //   vkrot_device_submits_total, vkrot_engine_calls_total, vkrot_engine_queue_waits_total,
 //   vkrot_engine_bytes_in_total, vkrot_engine_bytes_out_total   counters (EngineStats)

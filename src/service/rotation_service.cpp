@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "engine/engine_access.hpp"
 #include "ops.hpp"
 #include "vkrot/error.hpp"
 
@@ -131,8 +132,19 @@ EngineOptions ServiceCore::engineOptions() const {
   return o;
 }
 
-void ServiceCore::start() {
+std::shared_ptr<Engine> ServiceCore::makeEngine() const {
   auto engine = std::make_shared<Engine>(engineOptions());
+  // vkrot_batch_size: the batches of small calls the Vulkan runtime forms (concurrent small
+  // calls from any clients packed into one submit). The CPU backends run each call alone.
+  if (gpu::Runtime* runtime = EngineAccess::runtime(*engine)) {
+    Metrics* metrics = metrics_.get();
+    runtime->setSmallBatchObserver([metrics](std::size_t calls) { metrics->batchSize(calls); });
+  }
+  return engine;
+}
+
+void ServiceCore::start() {
+  auto engine = makeEngine();
   std::lock_guard lock(engineMutex_);
   engine_ = std::move(engine);
 }
@@ -159,7 +171,7 @@ void ServiceCore::deviceLost(const std::shared_ptr<Engine>& failed) {
   recovery_ = std::thread([this] {
     try {
       if (options_.testFailRecreate) throw Error(Error::Kind::NoDevice, "--test-fail-recreate: no device");
-      auto fresh = std::make_shared<Engine>(engineOptions());
+      auto fresh = makeEngine();
       const std::string description = fresh->describe();
       {
         std::lock_guard inner(engineMutex_);

@@ -85,6 +85,8 @@ class ServiceCore {
 
  private:
   EngineOptions engineOptions() const;
+  // A new Engine for engineOptions(), its small-call batches observed in the metrics.
+  std::shared_ptr<Engine> makeEngine() const;
   ServeOptions options_;
   Logger& log_;
   Admission admission_;

@@ -18,6 +18,11 @@ struct ServeOptions {
   // its times and overhead). Larger unary requests get RESOURCE_EXHAUSTED naming the flag.
   std::uint64_t maxMessageBytes = std::uint64_t(16) << 20;
   std::uint64_t maxQueueBytes = std::uint64_t(256) << 20;  // bytes queued or running at once
+  // gRPC's memory quota (grpc::ResourceQuota) for what it holds before the service sees a
+  // message: read buffers, messages being received, call arenas. 0: the default,
+  // pendingBytesFor(maxMessageBytes) = 2 x gRPC's per-message limit (two of the largest
+  // messages received at once). See server.cpp for what gRPC does at the quota.
+  std::uint64_t maxPendingBytes = 0;
   std::uint64_t maxBatchDelayUs = 0;                       // EngineOptions::maxBatchDelay
   std::chrono::milliseconds drainTimeout{10000};
   std::string tlsCert, tlsKey, tlsClientCa;  // PEM files
@@ -37,5 +42,13 @@ struct ServeOptions {
   // fails, as when the device is gone for good.
   bool testFailRecreate = false;
 };
+
+// gRPC's receive limit for --max-message-bytes `bytes`: four times it plus 1 MiB, so that the
+// service's own check (whose message names the flag) sees every request up to four times the
+// limit. Capped at INT_MAX.
+std::uint64_t grpcMessageLimit(std::uint64_t maxMessageBytes);
+
+// The memory quota in force: options.maxPendingBytes, or (0) 2 x grpcMessageLimit().
+std::uint64_t pendingBytesFor(const ServeOptions& options);
 
 }  // namespace vkrot::service

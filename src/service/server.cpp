@@ -51,12 +51,7 @@ std::string jsonList(const std::vector<std::string>& items) {
   return out + "]";
 }
 
-int grpcLimit(std::uint64_t bytes) {
-  // gRPC's own limit sits above --max-message-bytes, so that the service's check (whose message
-  // names the flag) sees every request up to four times the limit.
-  const std::uint64_t limit = bytes * 4 + (1u << 20);
-  return limit > std::uint64_t(INT_MAX) ? INT_MAX : static_cast<int>(limit);
-}
+int grpcLimit(std::uint64_t bytes) { return static_cast<int>(grpcMessageLimit(bytes)); }
 
 // A frame's buffers (4 MiB requests, 3 MiB responses, gRPC's read slices) are allocated and
 // freed on every call. glibc gives such blocks back to the kernel (mmap/munmap above its mmap
@@ -69,6 +64,16 @@ void keepFreedMemory() {
 }
 
 }  // namespace
+
+std::uint64_t grpcMessageLimit(std::uint64_t maxMessageBytes) {
+  const std::uint64_t limit = maxMessageBytes * 4 + (1u << 20);
+  return std::min<std::uint64_t>(limit, INT_MAX);
+}
+
+std::uint64_t pendingBytesFor(const ServeOptions& options) {
+  return options.maxPendingBytes != 0 ? options.maxPendingBytes
+                                      : 2 * grpcMessageLimit(options.maxMessageBytes);
+}
 
 std::string defaultListenAddress() { return "unix:" + defaultSocketPath(); }
 
@@ -126,6 +131,18 @@ int runServer(const ServeOptions& options) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  // Memory held by gRPC before a message reaches the service (it reads and assembles each
+  // message whole before the admission budget sees it): a memory quota, --max-pending-bytes.
+  // gRPC 1.51 charges to it the sockets' read buffers, the slices of messages being received
+  // and each call's arena. As the quota fills, each connection's HTTP/2 flow-control window
+  // shrinks (senders wait instead of the server buffering), idle connections are closed, and
+  // at the limit gRPC cancels a receiving stream, which the client sees as RESOURCE_EXHAUSTED.
+  // Allocation itself never fails, so the quota is a soft bound: what gRPC holds stays within
+  // about the quota plus one message being read per connection's window.
+  // (ResourceQuota::SetMaxThreads bounds only the synchronous API's threads: not used here.)
+  grpc::ResourceQuota quota("vkrot-serve");
+  quota.Resize(static_cast<std::size_t>(pendingBytesFor(options)));
+  builder.SetResourceQuota(quota);
   builder.SetMaxReceiveMessageSize(grpcLimit(options.maxMessageBytes));
   builder.SetMaxSendMessageSize(grpcLimit(options.maxMessageBytes));
   builder.RegisterService(&service);
@@ -183,6 +200,7 @@ int runServer(const ServeOptions& options) {
   const std::string limits =
       "{\"max_message_bytes\":" + std::to_string(options.maxMessageBytes) +
       ",\"max_queue_bytes\":" + std::to_string(options.maxQueueBytes) +
+      ",\"max_pending_bytes\":" + std::to_string(pendingBytesFor(options)) +
       ",\"max_batch_delay_us\":" + std::to_string(options.maxBatchDelayUs) +
       ",\"drain_timeout_ms\":" + std::to_string(options.drainTimeout.count()) +
       ",\"max_regions\":" + std::to_string(options.maxRegions) + "}";

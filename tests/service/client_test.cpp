@@ -450,6 +450,9 @@ TEST_F(ClientTest, CliRotateRemoteRejectsBadInputAndUnsupportedFlags) {
                             "--remote", server_->unixAddress()}, dir.dir());
   EXPECT_TRUE(r.exited && r.code == 3) << r.describe() << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
+  // The server's message names this file (sent as CloudOptions.input_name), not its own pipe.
+  EXPECT_NE(r.err.find(bad.string() + ": line 2"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("<input stream>"), std::string::npos) << r.err;
   const Outcome inv = runCli({"rotate", "--quat-wxyz", "1,0,0,0", "--inverse", bad.string(),
                               "--remote", server_->unixAddress()}, dir.dir());
   EXPECT_TRUE(inv.exited && inv.code == 2) << inv.describe() << inv.err;

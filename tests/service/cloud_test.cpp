@@ -1,6 +1,7 @@
 // TransformCloud through vkrot serve (lavapipe): an XYZ file and a binary PLY streamed in small
 // chunks, the output the same file `vkrot rotate` writes for the same pose (the CLI run as a
-// child on the same input), a summary at the end; bad input is INVALID_ARGUMENT naming the line.
+// child on the same input), a summary at the end; bad input is INVALID_ARGUMENT naming the
+// client's file (CloudOptions.input_name, sanitised) and the line or byte offset.
 #include <cmath>
 #include <sstream>
 
@@ -23,7 +24,7 @@ struct CloudResult {
 };
 
 CloudResult transformCloud(v1::RotationService::Stub& stub, const std::string& file, std::size_t chunk,
-                           const std::string& outputFormat = "") {
+                           const std::string& outputFormat = "", const std::string& inputName = "") {
   grpc::ClientContext ctx;
   ctx.set_deadline(in(30s));
   auto stream = stub.TransformCloud(&ctx);
@@ -33,6 +34,7 @@ CloudResult transformCloud(v1::RotationService::Stub& stub, const std::string& f
   for (double c : {std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}) q->add_components(c);
   for (double t : {1.0, 2.0, 3.0}) first.mutable_options()->mutable_pose()->add_translation(t);
   first.mutable_options()->set_output_format(outputFormat);
+  first.mutable_options()->set_input_name(inputName);
   CloudResult r;
   std::thread writer([&] {
     bool ok = stream->Write(first);
@@ -139,6 +141,53 @@ TEST_F(CloudTest, BadInputNamesTheLine) {
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(r.status.error_message().find("line 3"), std::string::npos) << r.status.error_message();
   EXPECT_EQ(r.status.error_message().find("/proc/self/fd"), std::string::npos) << r.status.error_message();
+}
+
+// A binary little-endian PLY of `declared` xyz float32 vertices holding only `bytes` bytes of data.
+std::string truncatedBinaryPly(int declared, std::size_t bytes) {
+  std::string file = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(declared) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  for (std::size_t i = 0; i < bytes; ++i) file += static_cast<char>(i % 7);
+  return file;
+}
+
+TEST_F(CloudTest, CorruptPlyNamesTheClientsFileAndByteOffset) {
+  // 10 vertices declared, 5.5 records' worth of bytes: the input ends inside record 5, at the
+  // file's last byte offset.
+  const std::string file = truncatedBinaryPly(10, 66);
+  const CloudResult r = transformCloud(*stub_, file, 40, "", "scans/frame 0001.ply");
+  ASSERT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << r.status.error_message();
+  const std::string& m = r.status.error_message();
+  EXPECT_EQ(m.rfind("scans/frame 0001.ply: byte offset " + std::to_string(file.size()) + ": ", 0), 0u) << m;
+  EXPECT_NE(m.find("record 5 of 10"), std::string::npos) << m;
+  EXPECT_EQ(m.find("/proc/self/fd"), std::string::npos) << m;
+  EXPECT_EQ(m.find("<input stream>"), std::string::npos) << m;
+}
+
+TEST_F(CloudTest, CorruptAsciiPlyNamesTheClientsFileAndLine) {
+  const std::string file =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n1 2 3\n4 5 6\n7 eight 9\n";
+  const CloudResult r = transformCloud(*stub_, file, 16, "", "cloud.ply");
+  ASSERT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << r.status.error_message();
+  EXPECT_EQ(r.status.error_message().rfind("cloud.ply: line 10: ", 0), 0u) << r.status.error_message();
+}
+
+TEST_F(CloudTest, TheInputNameIsSanitisedAndBounded) {
+  const std::string file = truncatedBinaryPly(4, 13);
+  // Control characters (a forged second line) become '?'; a 1000-byte name is cut to 256
+  // bytes and "...". No name: "<input stream>", as older clients get.
+  CloudResult r = transformCloud(*stub_, file, 64, "", "a\nfake: line 1\r\tb.ply");
+  ASSERT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(r.status.error_message().rfind("a?fake: line 1??b.ply: byte offset ", 0), 0u) << r.status.error_message();
+  EXPECT_EQ(r.status.error_message().find('\n'), std::string::npos);
+  r = transformCloud(*stub_, file, 64, "", std::string(1000, 'n'));
+  ASSERT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(r.status.error_message().rfind(std::string(256, 'n') + "...: byte offset ", 0), 0u)
+      << r.status.error_message();
+  r = transformCloud(*stub_, file, 64);
+  ASSERT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(r.status.error_message().rfind("<input stream>: byte offset ", 0), 0u) << r.status.error_message();
 }
 
 }  // namespace

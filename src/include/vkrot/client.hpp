@@ -244,6 +244,7 @@ class Client {
     std::string outputFormat;  // "ply-binary", "ply-ascii", "xyz"; empty: as the input
     RigidPose pose;
     std::optional<glm::dvec3> center;
+    std::string inputName;  // named in the server's error messages (e.g. the file's name)
   };
   struct CloudSummary {
     std::uint64_t points = 0, bytesIn = 0, bytesOut = 0;
