@@ -1,5 +1,6 @@
 // vkrot loadgen --bench: the service benchmark of BENCHMARKS.md, every ratio from one run:
-//   1. 64-point Rotate from 64 concurrent clients vs the Empty RPC on the same server;
+//   1. 64-point Rotate from 64 concurrent clients vs the Empty RPC on the same server (the
+//      median ratio of 7 interleaved pairs of measurements of --bench-seconds / 2 each);
 //   2. one OS1-128 frame (262,144 points xyz + float32 time = 4,194,304 B) Deskew round trip
 //      over TCP vs a raw TCP echo of the same bytes (an echo server in this process);
 //   3. the same frame Deskew in a shared-memory region vs the in-process Engine call.
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <utility>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -213,18 +215,45 @@ int runServiceBench(const LoadgenOptions& o) {
   const unsigned clients = o.clients == 4 ? 64 : o.clients;  // --clients other than the default
   std::vector<glm::vec3> in(64, glm::vec3(1, 2, 3));
   const glm::quat q = ref::quatFromWxyz(0.9f, 0.1f, 0.2f, 0.3f);
-  const Rate empty = manyClients(o.remote, clients, d, [](Client& c) { c.ping(); });
-  const Rate rotate = manyClients(o.remote, clients, d, [&](Client& c) {
-    std::vector<glm::vec3> out(64);
-    c.rotate(q, in, out);
-  });
-  errors += empty.errors + rotate.errors;
-  const double r1 = rotate.callsPerSecond / empty.callsPerSecond;
+  // Interleaved pairs: one Empty and one Rotate measurement per round (their order alternating),
+  // so that a slow stretch of a shared machine hits both sides of a pair; the figure is the
+  // median of the rounds' ratios (each side's figures: the median round's).
+  constexpr int kRounds = 7;
+  const double slice = std::max(0.25, d / 2);
+  std::vector<double> ratios;
+  std::vector<std::pair<Rate, Rate>> pairs;
+  for (int round = 0; round < kRounds; ++round) {
+    const auto measureEmpty = [&] { return manyClients(o.remote, clients, slice, [](Client& c) { c.ping(); }); };
+    const auto measureRotate = [&] {
+      return manyClients(o.remote, clients, slice, [&](Client& c) {
+        std::vector<glm::vec3> out(64);
+        c.rotate(q, in, out);
+      });
+    };
+    Rate empty, rotate;
+    if (round % 2 == 0) {
+      empty = measureEmpty();
+      rotate = measureRotate();
+    } else {
+      rotate = measureRotate();
+      empty = measureEmpty();
+    }
+    errors += empty.errors + rotate.errors;
+    ratios.push_back(rotate.callsPerSecond / empty.callsPerSecond);
+    pairs.emplace_back(empty, rotate);
+  }
+  std::vector<std::size_t> order(kRounds);
+  for (int i = 0; i < kRounds; ++i) order[std::size_t(i)] = std::size_t(i);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ratios[a] < ratios[b]; });
+  const auto& [empty, rotate] = pairs[order[kRounds / 2]];
+  const double r1 = ratios[order[kRounds / 2]];
   std::printf("1. %u clients: Empty %.0f calls/s (p50 %s, p99 %s); 64-point Rotate %.0f calls/s "
-              "(p50 %s, p99 %s): %.0f%% of Empty (target >= 70%%: %s)\n",
+              "(p50 %s, p99 %s): %.0f%% of Empty, median of %d interleaved pairs of %.2f s "
+              "(range %.0f%%-%.0f%%) (target >= 70%%: %s)\n",
               clients, empty.callsPerSecond, duration(empty.p50).c_str(), duration(empty.p99).c_str(),
               rotate.callsPerSecond, duration(rotate.p50).c_str(), duration(rotate.p99).c_str(),
-              100 * r1, verdict(r1, 0.7));
+              100 * r1, kRounds, slice, 100 * ratios[order.front()], 100 * ratios[order.back()],
+              verdict(r1, 0.7));
 
   Frame frame = makeFrame();
   std::vector<glm::vec3> out(kFramePoints);

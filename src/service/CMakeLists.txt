@@ -17,4 +17,5 @@ add_library(vkrot_service STATIC
 target_include_directories(vkrot_service PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(vkrot_service PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vkrot_service PUBLIC vkrot vkrot_proto vkrot_service_transport vkrot_pointcloud gRPC::grpc++ gRPC::grpc++_reflection
-  PRIVATE vkrot_warnings)
+  PRIVATE vkrot_warnings
+  vkrot_gpu)  # gpu::Runtime (EngineAccess): the small-call batches observed for vkrot_batch_size

@@ -19,9 +19,8 @@ struct ServeOptions {
   std::uint64_t maxMessageBytes = std::uint64_t(16) << 20;
   std::uint64_t maxQueueBytes = std::uint64_t(256) << 20;  // bytes queued or running at once
   // gRPC's memory quota (grpc::ResourceQuota) for what it holds before the service sees a
-  // message: read buffers, messages being received, call arenas. 0: the default,
-  // pendingBytesFor(maxMessageBytes) = 2 x gRPC's per-message limit (two of the largest
-  // messages received at once). See server.cpp for what gRPC does at the quota.
+  // message: read buffers, messages being received, call arenas. 0 (the default): none, as
+  // gRPC's own default. Soft in gRPC 1.51, with side effects: see server.cpp.
   std::uint64_t maxPendingBytes = 0;
   std::uint64_t maxBatchDelayUs = 0;                       // EngineOptions::maxBatchDelay
   std::chrono::milliseconds drainTimeout{10000};
@@ -47,8 +46,5 @@ struct ServeOptions {
 // service's own check (whose message names the flag) sees every request up to four times the
 // limit. Capped at INT_MAX.
 std::uint64_t grpcMessageLimit(std::uint64_t maxMessageBytes);
-
-// The memory quota in force: options.maxPendingBytes, or (0) 2 x grpcMessageLimit().
-std::uint64_t pendingBytesFor(const ServeOptions& options);
 
 }  // namespace vkrot::service

@@ -70,11 +70,6 @@ std::uint64_t grpcMessageLimit(std::uint64_t maxMessageBytes) {
   return std::min<std::uint64_t>(limit, INT_MAX);
 }
 
-std::uint64_t pendingBytesFor(const ServeOptions& options) {
-  return options.maxPendingBytes != 0 ? options.maxPendingBytes
-                                      : 2 * grpcMessageLimit(options.maxMessageBytes);
-}
-
 std::string defaultListenAddress() { return "unix:" + defaultSocketPath(); }
 
 int runServer(const ServeOptions& options) {
@@ -132,17 +127,22 @@ int runServer(const ServeOptions& options) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   // Memory held by gRPC before a message reaches the service (it reads and assembles each
-  // message whole before the admission budget sees it): a memory quota, --max-pending-bytes.
-  // gRPC 1.51 charges to it the sockets' read buffers, the slices of messages being received
-  // and each call's arena. As the quota fills, each connection's HTTP/2 flow-control window
-  // shrinks (senders wait instead of the server buffering), idle connections are closed, and
-  // at the limit gRPC cancels a receiving stream, which the client sees as RESOURCE_EXHAUSTED.
-  // Allocation itself never fails, so the quota is a soft bound: what gRPC holds stays within
-  // about the quota plus one message being read per connection's window.
+  // message whole before the admission budget sees it): --max-pending-bytes sets a memory
+  // quota (opt-in; none by default, as in gRPC). gRPC 1.51 charges to it the sockets' read
+  // buffers, the slices of messages being received and each call's arena, and as it fills:
+  // shrinks the HTTP/2 flow-control windows it announces, closes idle connections (GOAWAY: a
+  // call that races it gets UNAVAILABLE "GOAWAY received"), and at the limit cancels a stream
+  // being received ("Buffers full": RESOURCE_EXHAUSTED, without naming a flag); gRPC's own TCP
+  // listener also drops new connections. Allocation itself never fails, so the quota is soft:
+  // measured with 32 callers of 4 MB messages and a 16 MiB quota, the peak RSS (VmHWM) was
+  // 147-207 MiB in 4 runs of 5 against 288 MiB without a quota, but once 335 MiB, when many
+  // connections were closed and made again; the worst case stays the per-message bound (README).
   // (ResourceQuota::SetMaxThreads bounds only the synchronous API's threads: not used here.)
   grpc::ResourceQuota quota("vkrot-serve");
-  quota.Resize(static_cast<std::size_t>(pendingBytesFor(options)));
-  builder.SetResourceQuota(quota);
+  if (options.maxPendingBytes != 0) {
+    quota.Resize(static_cast<std::size_t>(options.maxPendingBytes));
+    builder.SetResourceQuota(quota);
+  }
   builder.SetMaxReceiveMessageSize(grpcLimit(options.maxMessageBytes));
   builder.SetMaxSendMessageSize(grpcLimit(options.maxMessageBytes));
   builder.RegisterService(&service);
@@ -200,7 +200,7 @@ int runServer(const ServeOptions& options) {
   const std::string limits =
       "{\"max_message_bytes\":" + std::to_string(options.maxMessageBytes) +
       ",\"max_queue_bytes\":" + std::to_string(options.maxQueueBytes) +
-      ",\"max_pending_bytes\":" + std::to_string(pendingBytesFor(options)) +
+      ",\"max_pending_bytes\":" + std::to_string(options.maxPendingBytes) +
       ",\"max_batch_delay_us\":" + std::to_string(options.maxBatchDelayUs) +
       ",\"drain_timeout_ms\":" + std::to_string(options.drainTimeout.count()) +
       ",\"max_regions\":" + std::to_string(options.maxRegions) + "}";

@@ -1,10 +1,12 @@
-// Messages not yet admitted (--max-pending-bytes, gRPC's memory quota): many concurrent callers,
-// each on its own connection, sending unary messages just under --max-message-bytes at once.
-// gRPC reads and assembles every message before the service's admission budget sees it, so
-// without a quota the server would hold (raw and parsed) every caller's message at once. Each
-// call must end OK (checked against the expected point count) or RESOURCE_EXHAUSTED (the
-// queue full, or gRPC's quota), never anything else; the server stays up and its peak RSS
-// stays within MemoryBound for its flags whatever the number of callers.
+// Messages not yet admitted under --max-pending-bytes (gRPC's memory quota): many concurrent
+// callers, each on its own connection, sending unary messages just under --max-message-bytes
+// at once. gRPC reads and assembles every message before the service's admission budget sees
+// it. Each call must end OK (checked against the expected point count), RESOURCE_EXHAUSTED (the
+// queue full, or gRPC's quota cancelling a stream: "Buffers full"), or UNAVAILABLE "GOAWAY
+// received" (gRPC 1.51 closes idle connections under quota pressure; a call racing that gets
+// it, and may be retried): never anything else. The server stays up and its peak RSS within
+// MemoryBound for its flags and callers (the quota is soft in gRPC 1.51: it lowers the usual
+// peak, not the bound; see server.cpp).
 #include <atomic>
 #include <mutex>
 #include <string>
@@ -42,7 +44,7 @@ TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
   for (double a : {0.0, 1.0, 0.0}) req.mutable_axis_angle()->add_axis(a);
   req.mutable_axis_angle()->set_angle(0.25);
   ASSERT_LT(req.ByteSizeLong(), 4194304u);
-  std::atomic<int> ok{0}, exhausted{0}, other{0};
+  std::atomic<int> ok{0}, exhausted{0}, goaway{0}, other{0};
   std::mutex otherMutex;
   std::string otherExample;
   std::vector<std::thread> threads;
@@ -58,6 +60,9 @@ TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
           ok++;
         } else if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
           exhausted++;
+        } else if (s.error_code() == grpc::StatusCode::UNAVAILABLE &&
+                   s.error_message().find("GOAWAY") != std::string::npos) {
+          goaway++;
         } else {
           other++;
           std::lock_guard lock(otherMutex);
@@ -68,11 +73,13 @@ TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
   }
   for (auto& t : threads) t.join();
   const std::uint64_t peak = watch.finish();
-  std::printf("[ pending ] %d OK, %d RESOURCE_EXHAUSTED, %d other; peak RSS %llu MiB\n", ok.load(),
-              exhausted.load(), other.load(), static_cast<unsigned long long>(peak >> 20));
+  std::printf("[ pending ] %d OK, %d RESOURCE_EXHAUSTED, %d UNAVAILABLE (GOAWAY), %d other; peak RSS %llu MiB\n",
+              ok.load(), exhausted.load(), goaway.load(), other.load(),
+              static_cast<unsigned long long>(peak >> 20));
   EXPECT_EQ(other.load(), 0) << otherExample;
-  EXPECT_EQ(ok + exhausted + other, kCallers * kCalls);
+  EXPECT_EQ(ok + exhausted + goaway + other, kCallers * kCalls);
   EXPECT_GT(ok.load(), 0);
+  EXPECT_GT(ok + exhausted, goaway);
   const MemoryBound bound = MemoryBound::forFlags(flags, kCallers, req.ByteSizeLong() + 64);
   expectPeakWithinBound(peak, bound);
   expectServingWithinBound(server, server.unixAddress(), bound);

@@ -6,7 +6,6 @@
 
 #include <signal.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -59,7 +58,7 @@ inline MemoryStatus readMemoryStatus(pid_t pid) {
 }
 
 // The documented bound on vkrot serve's resident memory (README, "Memory"), for its flags:
-//   base + 1.5 Q + S + W * T + 2 * min(M * m, P + m),   m = min(4 F + 1 MiB, largest message)
+//   base + 1.5 Q + S + W * T + M * 2 * min(4 F + 1 MiB, largest message)
 // Q = --max-queue-bytes: admitted requests each hold their request and response (the ticket of
 //     2 x request size), plus the serialized response in gRPC's send buffer (up to half again);
 // S = the engine's staging (EngineOptions::maxStagingBytes, 256 MiB; 0 for the CPU backends);
@@ -67,9 +66,6 @@ inline MemoryStatus readMemoryStatus(pid_t pid) {
 // M = messages received but not yet admitted at once, each held raw and parsed, each up to
 //     gRPC's limit of 4 F + 1 MiB (F = --max-message-bytes), or the callers' largest message
 //     when that is smaller: in a test, the concurrent callers;
-// P = --max-pending-bytes (default 2 (4 F + 1 MiB)), gRPC's memory quota: whatever the number
-//     of callers, gRPC holds at most about P of messages being received (raw), plus the one
-//     message that crossed the quota, each of them parsed at most once more;
 // base = the idle server: code, gRPC, the device and its pipelines (lavapipe: ~kBase).
 // Shared-memory regions are the client's memory, mapped and counted only where touched; a
 // region-heavy test adds its regions' bytes.
@@ -78,7 +74,6 @@ struct MemoryBound {
   static constexpr std::uint64_t kBase = 160 * kMiB;
   std::uint64_t maxQueueBytes = 256 * kMiB;
   std::uint64_t maxMessageBytes = 16 * kMiB;
-  std::uint64_t maxPendingBytes = 0;  // --max-pending-bytes (0: its default)
   std::uint64_t stagingBytes = 256 * kMiB;
   unsigned workers = 64;
   unsigned messagesInFlight = 1;
@@ -97,7 +92,6 @@ struct MemoryBound {
       const std::string& v = flags[i + 1];
       if (f == "--max-queue-bytes") b.maxQueueBytes = std::stoull(v);
       if (f == "--max-message-bytes") b.maxMessageBytes = std::stoull(v);
-      if (f == "--max-pending-bytes") b.maxPendingBytes = std::stoull(v);
       if (f == "--workers") b.workers = unsigned(std::stoul(v));
       if (f == "--backend" && (v == "cpu" || v == "cpu-fast")) b.stagingBytes = 0;
     }
@@ -108,25 +102,16 @@ struct MemoryBound {
     const std::uint64_t limit = 4 * maxMessageBytes + kMiB;
     return largestMessage != 0 && largestMessage < limit ? largestMessage : limit;
   }
-  // gRPC's memory quota for messages being received (P).
-  std::uint64_t pendingBytes() const {
-    return maxPendingBytes != 0 ? maxPendingBytes : 2 * (4 * maxMessageBytes + kMiB);
-  }
-  // Messages received and not yet admitted, raw and parsed: 2 min(M m, P + m).
-  std::uint64_t receivedBytes() const {
-    return 2 * std::min<std::uint64_t>(messagesInFlight * messageBytes(), pendingBytes() + messageBytes());
-  }
   std::uint64_t bytes() const {
     return kBase + maxQueueBytes + maxQueueBytes / 2 + stagingBytes + workers * (256 * 1024) +
-           receivedBytes() + regionBytes;
+           messagesInFlight * 2 * messageBytes() + regionBytes;
   }
   std::string describe() const {
     return std::to_string(bytes() / kMiB) + " MiB (base " + std::to_string(kBase / kMiB) +
            " MiB, queue " + std::to_string(maxQueueBytes / kMiB) + " MiB x 1.5, staging " +
            std::to_string(stagingBytes / kMiB) + " MiB, " + std::to_string(workers) + " workers, " +
            std::to_string(messagesInFlight) + " message(s) of up to " +
-           std::to_string((messageBytes() + kMiB - 1) / kMiB) + " MiB in flight, pending quota " +
-           std::to_string(pendingBytes() / kMiB) + " MiB: " + std::to_string(receivedBytes() / kMiB) + " MiB)";
+           std::to_string((messageBytes() + kMiB - 1) / kMiB) + " MiB in flight)";
   }
 };
 
