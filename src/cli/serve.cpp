@@ -68,6 +68,11 @@ void addServe(CLI::App& app, ServeCommand& c) {
   cmd.add_option("--max-queue-bytes", o.maxQueueBytes,
                  "bytes of requests queued or running at once; beyond: RESOURCE_EXHAUSTED at once")
       ->type_name("BYTES")->capture_default_str();
+  cmd.add_option("--max-pending-bytes", o.maxPendingBytes,
+                 "gRPC memory quota for messages not yet admitted (being received): as it fills "
+                 "gRPC slows senders, closes idle connections and cancels receiving streams "
+                 "(RESOURCE_EXHAUSTED); soft (0: none)")
+      ->type_name("BYTES")->capture_default_str();
   cmd.add_option("--max-batch-delay-us", o.maxBatchDelayUs,
                  "how long a call waits for others to batch with it (microseconds)")
       ->type_name("US")->capture_default_str();
