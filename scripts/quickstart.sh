@@ -3,14 +3,15 @@
 # default backend and on the default Vulkan device, printing for each the device, the point
 # count, the times and the largest deviation from the CPU reference; then start the rotation
 # service (vkrot serve) on a Unix socket, rotate the same cloud through it (vkrot rotate
-# --remote), check that the result is the same bytes as the local run, and stop the service.
+# --remote), check that the result is the same bytes as the local run, and stop the service;
+# last, rotate it from Python (the package vkrot, from the build tree) and compare.
 #   scripts/quickstart.sh            (as root, or with sudo available, on Debian 12)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DVKROT_BUILD_TESTS=OFF >/dev/null
-cmake --build build --target vkrot_cli
+cmake --build build --target vkrot_cli vkrot_python
 ./build/vkrot devices
 # The default backend (auto: a hardware GPU if there is one, else the CPU fast path), then the
 # Vulkan device itself, each checked against the CPU reference.
@@ -43,3 +44,8 @@ trap - EXIT
 kill -TERM "$server"
 wait "$server"  # the drain: exits 0 once every call has finished
 rm -rf "$sockdir"
+
+# Python: the same rotation through vkrot.Engine on numpy arrays (read_points gives float64 for
+# text, so this takes the double path), compared with the CLI's output file.
+python=$(sed -n 's/^VKROT_PYTHON_EXECUTABLE:FILEPATH=//p' build/CMakeCache.txt)
+PYTHONPATH=build/python "${python:-python3}" -c "import vkrot, numpy as np; p, _ = vkrot.read_points('data/sample.xyz'); e = vkrot.Engine(); e.rotate(p, vkrot.Rotation.from_euler('z', 30, degrees=True).as_quat()); c, _ = vkrot.read_points('build/sample-rotated.xyz'); d = np.abs(p - c).max(); print(f'from Python on {e.describe()}: {len(p)} points, largest difference from the CLI output {d:.1e}'); assert d < 1e-5"
