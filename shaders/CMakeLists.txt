@@ -15,6 +15,17 @@ set(VKROT_KERNELS
   compose_right.comp
   transform_rigid.comp
   deskew.comp)
+# Rotation maths, one list per group (src/gpu/kernel.hpp has the matching VKROT_*_KERNELS).
+# Batched conversions and element-wise operations.
+set(VKROT_CONVERT_KERNELS)
+
+# Interpolation along a trajectory.
+set(VKROT_TRAJECTORY_KERNELS)
+
+# Reductions: mean rotation and alignment.
+set(VKROT_REDUCE_KERNELS)
+
+list(APPEND VKROT_KERNELS ${VKROT_CONVERT_KERNELS} ${VKROT_TRAJECTORY_KERNELS} ${VKROT_REDUCE_KERNELS})
 
 # Variants for devices of type CPU (lavapipe), chosen per kernel by src/gpu/kernel.cpp; they share
 # cpu_point_kernel.glsl. Kernels without one run their plain form everywhere.

@@ -1,10 +1,13 @@
 // The three ExecBackends: each reads a Dispatch's parameters through its kernel's parameter
 // struct (shaders/interface.h, filled in ops.cpp) and runs the kernel's counterpart.
 #include <span>
+#include <stdexcept>
+#include <string>
 
 #include "cpufast/cpufast.hpp"
 #include "engine/backend.hpp"
 #include "engine/cpu_backend.hpp"
+#include "engine/maths_exec.hpp"
 
 namespace vkrot::engine {
 namespace {
@@ -86,8 +89,10 @@ class CpuBackend final : public ExecBackend {
       case KernelId::ComposeRight:
         return cpuComposeRight(a.inSpan<glm::quat>(iface::kBindingIn0), quatOf(paramsOf<KernelId::ComposeRight>(d).b),
                                a.outQuatSpan());
-      case KernelId::kCount: break;
+      default: break;
     }
+    if (runMathsReference(d)) return;
+    throw std::logic_error(std::string("the CPU reference has no kernel ") + gpu::kernelSpec(d.kernel).name);
   }
   std::string describe() const override { return "CPU reference (scalar)"; }
 
@@ -136,8 +141,10 @@ class CpuFastBackend final : public ExecBackend {
       case KernelId::ComposeRight:
         return cpufast::composeRight(pool_, a.in<glm::quat>(iface::kBindingIn0),
                                      quatOf(paramsOf<KernelId::ComposeRight>(d).b), a.outQuats(), n);
-      case KernelId::kCount: break;
+      default: break;
     }
+    if (runMathsFast(pool_, d)) return;
+    throw std::logic_error(std::string("the CPU fast path has no kernel ") + gpu::kernelSpec(d.kernel).name);
   }
   std::string describe() const override {
     const unsigned n = pool_.size();

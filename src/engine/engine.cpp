@@ -11,7 +11,7 @@
 #include "engine/backend.hpp"
 #include "engine/engine_access.hpp"
 #include "engine/environment.hpp"
-#include "engine/future_state.hpp"
+#include "engine/engine_impl.hpp"
 #include "engine/ops.hpp"
 #include "engine/uniforms.hpp"
 #include "gpu/context.hpp"
@@ -120,84 +120,6 @@ std::vector<DeviceInfo> listDevices(const std::string& selector) {
 }
 
 bool validationLayerAvailable() { return gpu::validationLayerAvailable(); }
-
-struct Engine::Impl {
-  Backend backend;
-  std::string autoReason;  // why Backend::Auto chose `backend`; empty when it was requested
-  std::unique_ptr<engine::ExecBackend> exec;
-  std::atomic<std::uint64_t> calls{0}, bytesIn{0}, bytesOut{0};
-
-  // The async queue and its workers (started on the first async call).
-  struct Task {
-    Dispatch d;
-    std::shared_ptr<detail::FutureState> state;
-  };
-  std::mutex queueMutex;
-  std::condition_variable queueChanged;
-  std::deque<Task> queue;
-  std::vector<std::thread> workers;
-  bool stopping = false;
-
-  ~Impl() {
-    {
-      std::lock_guard lock(queueMutex);
-      stopping = true;
-    }
-    queueChanged.notify_all();
-    for (auto& w : workers) w.join();
-  }
-
-  void run(const Dispatch& d) {
-    ++calls;
-    const std::uint32_t bindings = gpu::kernelSpec(d.kernel).bindings;
-    for (std::uint32_t b = 0; b < bindings; ++b) {
-      (b == iface::kBindingOut ? bytesOut : bytesIn) += d.count * d.arrays[b].elementBytes;
-    }
-    exec->run(d);
-  }
-
-  template <class Make>
-  Future submit(Make&& make) {
-    auto state = std::make_shared<detail::FutureState>();
-    Dispatch d;
-    try {
-      d = make();
-    } catch (...) {
-      state->finish(std::current_exception());  // rejected before it joins any batch
-      return Future(state);
-    }
-    {
-      std::lock_guard lock(queueMutex);
-      queue.push_back({d, state});
-      if (workers.size() < exec->asyncWorkers() && workers.size() < queue.size()) {
-        workers.emplace_back([this] { work(); });
-      }
-    }
-    queueChanged.notify_one();
-    return Future(state);
-  }
-
-  void work() {
-    std::unique_lock lock(queueMutex);
-    for (;;) {
-      queueChanged.wait(lock, [&] { return stopping || !queue.empty(); });
-      if (queue.empty()) return;  // stopping, and every accepted call has run
-      Task task = std::move(queue.front());
-      queue.pop_front();
-      lock.unlock();
-      if (task.state->start()) {
-        std::exception_ptr error;
-        try {
-          run(task.d);
-        } catch (...) {
-          error = std::current_exception();
-        }
-        task.state->finish(error);
-      }
-      lock.lock();
-    }
-  }
-};
 
 Engine::Engine(const EngineOptions& options) : impl_(std::make_unique<Impl>()) {
   if (options.threads > kMaxThreads) {

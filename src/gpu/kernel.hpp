@@ -18,7 +18,14 @@ namespace vkrot::gpu {
 // Every kernel: its KernelId, its .comp file, its storage bindings (kBindingOut, then kBindingIn0,
 // ...) and its parameter struct from interface.h (NoParams: the header only). The KernelId enum,
 // the spec table, the SPIR-V table and ParamsOf<> below all follow from this one list.
-#define VKROT_FOR_EACH_KERNEL(X)                                           \
+#define VKROT_FOR_EACH_KERNEL(X) \
+  VKROT_POINT_KERNELS(X)         \
+  VKROT_CONVERT_KERNELS(X)       \
+  VKROT_TRAJECTORY_KERNELS(X)    \
+  VKROT_REDUCE_KERNELS(X)
+
+// The point and quaternion kernels of Engine's first operations.
+#define VKROT_POINT_KERNELS(X)                                             \
   X(RotateQuat, rotate_quat, 2, iface::RotateQuatParams)                   \
   X(RotateQuatEach, rotate_quat_each, 3, NoParams)               /* q */   \
   X(RotateAxisAngle, rotate_axis_angle, 2, iface::RotateAxisAngleParams)   \
@@ -29,6 +36,16 @@ namespace vkrot::gpu {
   X(ComposeRight, compose_right, 2, iface::ComposeRightParams)   /* a */   \
   X(TransformRigid, transform_rigid, 2, iface::TransformRigidParams)       \
   X(Deskew, deskew, 3, iface::DeskewParams)                      /* tau */
+
+// Rotation maths (Engine's conversion, trajectory and reduction operations), one list per group.
+// Batched conversions and element-wise operations (vkrot/convert.hpp).
+#define VKROT_CONVERT_KERNELS(X)
+
+// Interpolation along a trajectory (vkrot/trajectory.hpp).
+#define VKROT_TRAJECTORY_KERNELS(X)
+
+// Reductions: mean rotation and alignment (vkrot/alignment.hpp).
+#define VKROT_REDUCE_KERNELS(X)
 
 enum class KernelId : std::uint32_t {
 #define VKROT_KERNEL_ID(id, file, bindings, params) id,

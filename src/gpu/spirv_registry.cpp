@@ -30,6 +30,12 @@
 #include "slerp_each.spv.h"
 #include "transform_rigid.spv.h"
 
+// Rotation maths: conversions (<file>.spv.h and <file>_multi.spv.h of VKROT_CONVERT_KERNELS).
+
+// Rotation maths: trajectories (VKROT_TRAJECTORY_KERNELS).
+
+// Rotation maths: reductions (VKROT_REDUCE_KERNELS).
+
 namespace vkrot::gpu {
 
 std::span<const std::uint32_t> spirv(KernelId id) {

@@ -32,11 +32,14 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include "vkrot/alignment.hpp"
+#include "vkrot/convert.hpp"
 #include "vkrot/device.hpp"
 #include "vkrot/error.hpp"
 #include "vkrot/future.hpp"
 #include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
+#include "vkrot/trajectory.hpp"
 
 namespace vkrot {
 
@@ -346,6 +349,15 @@ class Engine {
                                     PointSpan points, bool rotateOnly = false);
   Future transformInterpolatedAsync(const Pose& start, const Pose& end, std::span<const float> tau,
                                     ConstPointSpan in, PointSpan out, bool rotateOnly = false);
+
+  // --- Rotation maths: batched conversions and element-wise operations (vkrot/convert.hpp
+  // states the layouts, conventions and bounds; implemented in src/engine/convert.cpp).
+
+  // --- Rotation maths: interpolation along a trajectory (vkrot/trajectory.hpp;
+  // src/engine/trajectory.cpp).
+
+  // --- Rotation maths: reductions, the mean rotation and alignment (vkrot/alignment.hpp;
+  // src/engine/reduce.cpp).
 
   struct Impl;
 
