@@ -11,8 +11,10 @@ add_library(vkrot_service STATIC
   inline_calls.cpp
   log.cpp
   ops.cpp
+  pending_gate.cpp
   rotation_service.cpp
   server.cpp
+  service_core.cpp
   stream_calls.cpp)
 target_include_directories(vkrot_service PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(vkrot_service PRIVATE VKROT_VERSION="${PROJECT_VERSION}")

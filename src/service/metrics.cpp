@@ -121,6 +121,13 @@ class EngineCollectable : public prometheus::Collectable {
 }  // namespace
 
 struct Metrics::State {
+  // vkrot_requests_total's counter of each (method, code), for the methods named here: found
+  // once, then read without building the label map and locking the family on every call.
+  static constexpr std::array<std::string_view, 12> kMethods = {
+      "Rotate", "Slerp", "Compose", "Transform", "Deskew", "RotateStream", "TransformStream",
+      "DeskewStream", "TransformCloud", "RegisterRegion", "UnregisterRegion", "Info"};
+  static constexpr int kCodes = 17;
+  std::array<std::array<std::atomic<prometheus::Counter*>, kCodes>, kMethods.size()> counters{};
   std::shared_ptr<prometheus::Registry> registry = std::make_shared<prometheus::Registry>();
   std::shared_ptr<EngineCollectable> engine = std::make_shared<EngineCollectable>();
   prometheus::Family<prometheus::Counter>& requests =
@@ -246,8 +253,21 @@ std::string Metrics::boundAddress() const {
 
 void Metrics::requestFinished(std::string_view method, int grpcCode, double queueSeconds,
                               double computeSeconds) {
-  state_->requests.Add({{"method", std::string(method)}, {"code", codeName(grpcCode)}})
-      .Increment();
+  std::atomic<prometheus::Counter*>* slot = nullptr;
+  if (grpcCode >= 0 && grpcCode < State::kCodes) {
+    for (std::size_t m = 0; m < State::kMethods.size(); ++m) {
+      if (State::kMethods[m] == method) {
+        slot = &state_->counters[m][static_cast<std::size_t>(grpcCode)];
+        break;
+      }
+    }
+  }
+  prometheus::Counter* counter = slot != nullptr ? slot->load(std::memory_order_acquire) : nullptr;
+  if (counter == nullptr) {
+    counter = &state_->requests.Add({{"method", std::string(method)}, {"code", codeName(grpcCode)}});
+    if (slot != nullptr) slot->store(counter, std::memory_order_release);
+  }
+  counter->Increment();
   if (queueSeconds >= 0) state_->queueSeconds.Observe(queueSeconds);
   if (computeSeconds >= 0) state_->computeSeconds.Observe(computeSeconds);
 }

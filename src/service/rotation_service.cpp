@@ -1,8 +1,10 @@
 #include "rotation_service.hpp"
 
 #include <chrono>
+#include <functional>
+#include <mutex>
+#include <string_view>
 
-#include "engine/engine_access.hpp"
 #include "ops.hpp"
 #include "vkrot/error.hpp"
 
@@ -16,8 +18,9 @@ constexpr std::int32_t kDeviceLost = -4;  // VK_ERROR_DEVICE_LOST
 class CallControl {
  public:
   using Clock = std::chrono::steady_clock;
-  CallControl(ServiceCore& core, grpc::ServerUnaryReactor* reactor, const char* method)
-      : core_(core), reactor_(reactor), method_(method), arrived_(Clock::now()) {}
+  // `end` ends the call with its status (a unary reactor's Finish, or a generic call's write).
+  CallControl(ServiceCore& core, std::function<void(const grpc::Status&)> end, const char* method)
+      : core_(core), end_(std::move(end)), method_(method), arrived_(Clock::now()) {}
 
   void setTicket(Admission::Ticket ticket) {
     std::lock_guard lock(mutex_);
@@ -43,8 +46,12 @@ class CallControl {
     core_.cancelledInQueue++;
     finish(grpc::Status::CANCELLED);
   }
+  // Whether the call has ended (finish ran).
+  bool ended() {
+    std::lock_guard lock(mutex_);
+    return finished_;
+  }
   void finish(const grpc::Status& status) {
-    grpc::ServerUnaryReactor* reactor = nullptr;
     bool accepted = false;
     double queueSeconds = -1, computeSeconds = -1;
     {
@@ -59,7 +66,6 @@ class CallControl {
         queueSeconds = std::chrono::duration<double>(now - arrived_).count();
       }
       if (phase_ == Phase::Queued) phase_ = Phase::Cancelled;
-      reactor = reactor_;
       accepted = accepted_;
       ticket_.release();
     }
@@ -70,13 +76,13 @@ class CallControl {
       queueSeconds = -1;
     }
     core_.finished(method_, status.error_code(), queueSeconds, computeSeconds);
-    reactor->Finish(status);
+    end_(status);
   }
 
  private:
   enum class Phase { Queued, Running, Cancelled };
   ServiceCore& core_;
-  grpc::ServerUnaryReactor* reactor_;
+  std::function<void(const grpc::Status&)> end_;
   std::mutex mutex_;
   const char* method_;
   Clock::time_point arrived_, started_;
@@ -89,7 +95,7 @@ class CallControl {
 class UnaryCall final : public grpc::ServerUnaryReactor {
  public:
   UnaryCall(ServiceCore& core, const char* method)
-      : control(std::make_shared<CallControl>(core, this, method)) {}
+      : control(std::make_shared<CallControl>(core, [this](const grpc::Status& s) { Finish(s); }, method)) {}
   void OnCancel() override { control->cancelled(); }
   void OnDone() override { delete this; }
   std::shared_ptr<CallControl> control;
@@ -97,95 +103,6 @@ class UnaryCall final : public grpc::ServerUnaryReactor {
 
 
 }  // namespace
-
-ServiceCore::ServiceCore(const ServeOptions& options, Logger& log)
-    : options_(options),
-      log_(log),
-      admission_(options.maxQueueBytes),
-      regions_(options.maxRegions, std::uint64_t(1) << 40),
-      metrics_(std::make_unique<Metrics>(options.metricsListen)),
-      pool_(options.workers) {
-  metrics_->setEngineStats([this] {
-    const std::shared_ptr<Engine> e = engine();
-    return e ? e->stats() : EngineStats{};
-  });
-}
-
-void ServiceCore::finished(std::string_view method, int code, double queueSeconds, double computeSeconds) {
-  metrics_->requestFinished(method, code, queueSeconds, computeSeconds);
-  metrics_->queueDepth(admission_.requests(), static_cast<std::int64_t>(admission_.bytesInUse()));
-}
-
-ServiceCore::~ServiceCore() {
-  pool_.stop();
-  if (recovery_.joinable()) recovery_.join();
-}
-
-EngineOptions ServiceCore::engineOptions() const {
-  EngineOptions o;
-  o.backend = options_.backend;
-  o.device = options_.device;
-  o.maxBatchDelay = std::chrono::microseconds(options_.maxBatchDelayUs);
-  // The server's one Engine owns its device: after a device loss the new Engine gets a fresh
-  // one rather than the process-wide shared device that was lost.
-  o.shareDevice = false;
-  return o;
-}
-
-std::shared_ptr<Engine> ServiceCore::makeEngine() const {
-  auto engine = std::make_shared<Engine>(engineOptions());
-  // vkrot_batch_size: the batches of small calls the Vulkan runtime forms (concurrent small
-  // calls from any clients packed into one submit). The CPU backends run each call alone.
-  if (gpu::Runtime* runtime = EngineAccess::runtime(*engine)) {
-    Metrics* metrics = metrics_.get();
-    runtime->setSmallBatchObserver([metrics](std::size_t calls) { metrics->batchSize(calls); });
-  }
-  return engine;
-}
-
-void ServiceCore::start() {
-  auto engine = makeEngine();
-  std::lock_guard lock(engineMutex_);
-  engine_ = std::move(engine);
-}
-
-std::shared_ptr<Engine> ServiceCore::engine() const {
-  std::lock_guard lock(engineMutex_);
-  return engine_;
-}
-
-void ServiceCore::beginDrain() {
-  tracker_.beginDrain();
-  draining_ = true;
-  if (setServing) setServing(false);
-}
-
-void ServiceCore::deviceLost(const std::shared_ptr<Engine>& failed) {
-  std::lock_guard lock(engineMutex_);
-  if (engine_ != failed || recovering_) return;
-  recovering_ = true;
-  deviceLosses++;
-  if (setServing) setServing(false);
-  log_.write(LogLine("device-lost").add("action", "recreating the engine"));
-  if (recovery_.joinable()) recovery_.join();
-  recovery_ = std::thread([this] {
-    try {
-      if (options_.testFailRecreate) throw Error(Error::Kind::NoDevice, "--test-fail-recreate: no device");
-      auto fresh = makeEngine();
-      const std::string description = fresh->describe();
-      {
-        std::lock_guard inner(engineMutex_);
-        engine_ = std::move(fresh);
-      }
-      recovering_ = false;
-      log_.write(LogLine("device-recovered").add("description", description));
-      if (setServing && !draining_) setServing(true);
-    } catch (const std::exception& e) {
-      log_.write(LogLine("fatal").add("message", std::string("the engine cannot be recreated: ") + e.what()));
-      if (onFatal) onFatal(4);
-    }
-  });
-}
 
 grpc::Status statusOfCurrentException(ServiceCore& core, const std::shared_ptr<Engine>& engine) {
   try {
@@ -214,47 +131,62 @@ grpc::Status statusOfCurrentException(ServiceCore& core, const std::shared_ptr<E
   }
 }
 
-template <class Request, class Response, class Work>
-grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext* ctx,
-                                                     const char* method, const Request* request,
-                                                     Response* response, Work work) {
-  auto* call = new UnaryCall(core_, method);
-  std::shared_ptr<CallControl> control = call->control;
-  if (core_.refuseForDrain(ctx, true)) {
-    core_.refusedDraining++;
-    control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
-    return call;
+namespace {
+
+// The largest request that may run on gRPC's thread (ServiceCore::runsSmallCallsInline).
+constexpr std::uint64_t kInlineRequestBytes = 64 * 1024;
+
+// Whether `request` names a shared-memory region (its peer's credentials are needed then).
+template <class Request>
+bool usesSharedMemory(const Request& request) {
+  if constexpr (requires { request.has_shared(); }) {
+    return request.has_shared();
+  } else {
+    return false;
   }
-  if (core_.recovering()) {
+}
+
+// A decoded unary request from its start: refused (drain, recovery, too large, queue full) or
+// admitted and queued on the pool; `control` ends the call. `request` and `response` live until
+// then.
+template <class Request, class Response, class Work>
+void admitAndQueue(ServiceCore& core, grpc::CallbackServerContext* ctx,
+                   const std::shared_ptr<CallControl>& control, const Request* request,
+                   Response* response, Work work) {
+  if (core.refuseForDrain(ctx, true)) {
+    core.refusedDraining++;
+    control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
+    return;
+  }
+  if (core.recovering()) {
     control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                  "the device was lost and the engine is being recreated; retry"));
-    return call;
+    return;
   }
   const std::uint64_t size = request->ByteSizeLong();
-  if (size > core_.options().maxMessageBytes) {
+  if (size > core.options().maxMessageBytes) {
     control->finish(grpc::Status(
         grpc::StatusCode::RESOURCE_EXHAUSTED,
         "request of " + std::to_string(size) + " bytes is larger than --max-message-bytes (" +
-            std::to_string(core_.options().maxMessageBytes) +
+            std::to_string(core.options().maxMessageBytes) +
             "): raise --max-message-bytes or use the streaming RPC"));
-    return call;
+    return;
   }
   // The request and the response it makes (about as large).
-  std::optional<Admission::Ticket> ticket = core_.admission().tryAdmit(2 * size + 256);
+  std::optional<Admission::Ticket> ticket = core.admission().tryAdmit(2 * size + 256);
   if (!ticket) {
-    core_.refusedFull++;
+    core.refusedFull++;
     control->finish(grpc::Status(
         grpc::StatusCode::RESOURCE_EXHAUSTED,
-        "the server's queue is full (--max-queue-bytes " + std::to_string(core_.admission().maxBytes()) +
+        "the server's queue is full (--max-queue-bytes " + std::to_string(core.admission().maxBytes()) +
             "): retry later"));
-    return call;
+    return;
   }
   control->setTicket(std::move(*ticket));
-  core_.metrics().queueDepth(core_.admission().requests(), static_cast<std::int64_t>(core_.admission().bytesInUse()));
-  ServiceCore& core = core_;
-  const SharedAccess access = core_.accessOf(ctx->peer());
-  core_.pool().submit(Task{
-      [control, ctx, request, response, work, access, &core] {
+  core.metrics().queueDepth(core.admission().requests(), static_cast<std::int64_t>(core.admission().bytesInUse()));
+  // The peer's credentials only for a request that names a shared-memory region.
+  const SharedAccess access = usesSharedMemory(*request) ? core.accessOf(ctx->peer()) : SharedAccess{&core.regions(), std::nullopt};
+  auto run = [control, ctx, request, response, work, access, &core] {
         if (!control->start()) return;
         if (ctx->IsCancelled()) {
           core.cancelledInQueue++;
@@ -277,12 +209,28 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
           status = statusOfCurrentException(core, engine);
         }
         control->finish(status);
-      },
-      [control] {
-        control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                                     "the server is shutting down (--drain-timeout passed before "
-                                     "the request ran)"));
-      }});
+      };
+  // On the CPU backends (which do not batch calls) a small request runs here on gRPC's thread:
+  // handing it to a worker and back costs two thread wake-ups, more than its compute.
+  if (size <= kInlineRequestBytes && core.runsSmallCallsInline()) {
+    run();
+    return;
+  }
+  core.pool().submit(Task{std::move(run), [control] {
+                            control->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                                         "the server is shutting down (--drain-timeout passed before "
+                                                         "the request ran)"));
+                          }});
+}
+
+}  // namespace
+
+template <class Request, class Response, class Work>
+grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext* ctx,
+                                                     const char* method, const Request* request,
+                                                     Response* response, Work work) {
+  auto* call = new UnaryCall(core_, method);
+  admitAndQueue(core_, ctx, call->control, request, response, std::move(work));
   return call;
 }
 
@@ -322,6 +270,155 @@ grpc::ServerUnaryReactor* RotationServiceImpl::Empty(grpc::CallbackServerContext
   reactor->Finish(core_.refuseForDrain(ctx) ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down")
                                    : grpc::Status::OK);
   return reactor;
+}
+
+}  // namespace vkrot::service
+
+namespace vkrot::service {
+namespace {
+
+// One call to a gated method (GatedUnaryService): it enters the PendingGate, reads its message
+// once the gate lets it, parses it (the raw bytes freed, the gate's charge given back), then
+// runs as a registered unary call does (admitAndQueue); the response is written with the status.
+template <class Request, class Response, class Work>
+class GatedCall final : public grpc::ServerGenericBidiReactor {
+ public:
+  GatedCall(ServiceCore& core, PendingGate& gate, grpc::CallbackServerContext* ctx, const char* method, Work work)
+      : core_(core),
+        gate_(gate),
+        ctx_(ctx),
+        work_(std::move(work)),
+        control_(std::make_shared<CallControl>(core, [this](const grpc::Status& s) { end(s); }, method)),
+        life_(std::make_shared<Life>()) {
+    life_->call = this;
+  }
+
+  void begin() {
+    std::shared_ptr<Life> life = life_;
+    const PendingGate::Entry entry = gate_.enter(this, [life] {
+      std::lock_guard lock(life->mutex);
+      if (life->call != nullptr) life->call->read();
+    });
+    switch (entry) {
+      case PendingGate::Entry::Refused:
+        core_.refusedPending++;
+        control_->finish(grpc::Status(
+            grpc::StatusCode::RESOURCE_EXHAUSTED,
+            "messages being received would pass --max-pending-bytes (" + std::to_string(gate_.capBytes()) +
+                "): retry later, or raise --max-pending-bytes"));
+        return;
+      case PendingGate::Entry::Read: read(); return;
+      case PendingGate::Entry::Queued: return;
+    }
+  }
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      gate_.leave(this);
+      control_->finish(grpc::Status(grpc::StatusCode::CANCELLED, "the request message was not received"));
+      return;
+    }
+    const grpc::Status parsed = grpc::SerializationTraits<Request>::Deserialize(&in_, &request_);
+    in_.Clear();
+    gate_.leave(this);
+    if (!parsed.ok()) {
+      control_->finish(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                    "the request message cannot be parsed: " + parsed.error_message()));
+      return;
+    }
+    if (control_->ended()) return;
+    admitAndQueue(core_, ctx_, control_, &request_, &response_, work_);
+  }
+  void OnCancel() override {
+    gate_.leave(this);
+    control_->cancelled();
+  }
+  void OnDone() override {
+    {
+      std::lock_guard lock(life_->mutex);
+      life_->call = nullptr;
+    }
+    gate_.leave(this);
+    delete this;
+  }
+
+ private:
+  // Whether the call still exists, for the gate's deferred read (recursive: gRPC may run the
+  // call's reactions, to OnDone, inline in StartRead).
+  struct Life {
+    std::recursive_mutex mutex;
+    GatedCall* call = nullptr;
+  };
+  void read() {
+    if (!control_->ended()) StartRead(&in_);
+  }
+  void end(const grpc::Status& status) {
+    if (!status.ok()) {
+      Finish(status);
+      return;
+    }
+    bool ownBuffer = false;
+    const grpc::Status serialized = grpc::SerializationTraits<Response>::Serialize(response_, &out_, &ownBuffer);
+    if (!serialized.ok()) {
+      Finish(serialized);
+      return;
+    }
+    StartWriteAndFinish(&out_, grpc::WriteOptions(), grpc::Status::OK);
+  }
+
+  ServiceCore& core_;
+  PendingGate& gate_;
+  grpc::CallbackServerContext* ctx_;
+  Work work_;
+  std::shared_ptr<CallControl> control_;
+  std::shared_ptr<Life> life_;
+  grpc::ByteBuffer in_, out_;
+  Request request_;
+  Response response_;
+};
+
+template <class Request, class Response, class Work>
+grpc::ServerGenericBidiReactor* startGated(ServiceCore& core, PendingGate& gate, grpc::CallbackServerContext* ctx,
+                                           const char* method, Work work) {
+  auto* call = new GatedCall<Request, Response, Work>(core, gate, ctx, method, std::move(work));
+  call->begin();
+  return call;
+}
+
+}  // namespace
+
+void RotationServiceImpl::markPointMethodsGeneric() {
+  // The generated service's methods in the proto's order: Rotate, Slerp, Compose, Transform,
+  // Deskew first.
+  for (int i = 0; i < 5; ++i) MarkMethodGeneric(i);
+}
+
+grpc::ServerGenericBidiReactor* GatedUnaryService::CreateReactor(grpc::GenericCallbackServerContext* ctx) {
+  constexpr std::string_view kPrefix = "/vkrot.v1.RotationService/";
+  std::string_view name = ctx->method();
+  if (name.starts_with(kPrefix)) {
+    name.remove_prefix(kPrefix.size());
+    if (name == "Rotate") {
+      return startGated<v1::RotateRequest, v1::PointsResponse>(
+          core_, gate_, ctx, "Rotate", [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runRotate(e, r, out, a); });
+    }
+    if (name == "Slerp") {
+      return startGated<v1::SlerpRequest, v1::QuaternionsResponse>(
+          core_, gate_, ctx, "Slerp", [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runSlerp(e, r, out); });
+    }
+    if (name == "Compose") {
+      return startGated<v1::ComposeRequest, v1::QuaternionsResponse>(
+          core_, gate_, ctx, "Compose", [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runCompose(e, r, out); });
+    }
+    if (name == "Transform") {
+      return startGated<v1::TransformRequest, v1::PointsResponse>(
+          core_, gate_, ctx, "Transform", [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runTransform(e, r, out, a); });
+    }
+    if (name == "Deskew") {
+      return startGated<v1::DeskewRequest, v1::PointsResponse>(
+          core_, gate_, ctx, "Deskew", [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runDeskew(e, r, out, a); });
+    }
+  }
+  return grpc::CallbackGenericService::CreateReactor(ctx);
 }
 
 }  // namespace vkrot::service

@@ -11,12 +11,14 @@
 #include <string>
 #include <thread>
 
+#include <grpcpp/generic/async_generic_service.h>
 #include <grpcpp/grpcpp.h>
 
 #include "admission.hpp"
 #include "call_tracker.hpp"
 #include "log.hpp"
 #include "ops.hpp"
+#include "pending_gate.hpp"
 #include "service/metrics.hpp"
 #include "service/regions.hpp"
 #include "serve_options.hpp"
@@ -54,6 +56,9 @@ class ServiceCore {
   // Engine is made on a recovery thread, then SERVING again; if that fails, onFatal(code).
   void deviceLost(const std::shared_ptr<Engine>& failed);
   bool recovering() const { return recovering_.load(); }
+  // Whether small unary calls run on gRPC's thread rather than a worker: on the CPU backends
+  // (no batching to wait for), unless --test-call-delay-ms holds calls on the workers.
+  bool runsSmallCallsInline() const { return inlineSmallCalls_.load(std::memory_order_relaxed); }
 
   // Health (set by the server once it is built): serving or not.
   std::function<void(bool)> setServing;
@@ -79,6 +84,7 @@ class ServiceCore {
   std::atomic<std::uint64_t> completed{0};
   std::atomic<std::uint64_t> refusedDraining{0};
   std::atomic<std::uint64_t> refusedFull{0};
+  std::atomic<std::uint64_t> refusedPending{0};  // --max-pending-bytes would have been passed
   std::atomic<std::uint64_t> deviceLosses{0};
   std::atomic<std::uint64_t> expiredInQueue{0};    // deadline passed before a worker took it
   std::atomic<std::uint64_t> cancelledInQueue{0};  // cancelled before a worker took it
@@ -96,6 +102,7 @@ class ServiceCore {
   mutable std::mutex engineMutex_;
   std::shared_ptr<Engine> engine_;
   std::atomic<bool> recovering_{false};
+  std::atomic<bool> inlineSmallCalls_{false};
   std::atomic<bool> draining_{false};
   CallTracker tracker_;
   std::thread recovery_;
@@ -136,12 +143,28 @@ class RotationServiceImpl final : public v1::RotationService::CallbackService {
                                              v1::UnregisterRegionResponse* response) override;
   grpc::ServerUnaryReactor* Empty(grpc::CallbackServerContext* ctx, const v1::EmptyRequest* request,
                                   v1::EmptyResponse* response) override;
+  // Under --max-pending-bytes: Rotate, Slerp, Compose, Transform and Deskew become generic
+  // methods, served by GatedUnaryService (call before the service is registered).
+  void markPointMethodsGeneric();
 
  private:
   template <class Request, class Response, class Work>
   grpc::ServerUnaryReactor* unary(grpc::CallbackServerContext* ctx, const char* method,
                                   const Request* request, Response* response, Work work);
   ServiceCore& core_;
+};
+
+// The unary methods that carry points, under --max-pending-bytes: served through gRPC's generic
+// API so that a call's message is only read once the PendingGate gives it room (pending_gate.hpp).
+// Other unknown methods get UNIMPLEMENTED, as without it.
+class GatedUnaryService final : public grpc::CallbackGenericService {
+ public:
+  GatedUnaryService(ServiceCore& core, PendingGate& gate) : core_(core), gate_(gate) {}
+  grpc::ServerGenericBidiReactor* CreateReactor(grpc::GenericCallbackServerContext* ctx) override;
+
+ private:
+  ServiceCore& core_;
+  PendingGate& gate_;
 };
 
 // The status for an exception thrown by an engine call (and, for a device loss, tells `core`).

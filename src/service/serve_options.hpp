@@ -18,9 +18,9 @@ struct ServeOptions {
   // its times and overhead). Larger unary requests get RESOURCE_EXHAUSTED naming the flag.
   std::uint64_t maxMessageBytes = std::uint64_t(16) << 20;
   std::uint64_t maxQueueBytes = std::uint64_t(256) << 20;  // bytes queued or running at once
-  // gRPC's memory quota (grpc::ResourceQuota) for what it holds before the service sees a
-  // message: read buffers, messages being received, call arenas. 0 (the default): none, as
-  // gRPC's own default. Soft in gRPC 1.51, with side effects: see server.cpp.
+  // A hard cap on the bytes held by unary messages not yet admitted (PendingGate; server.cpp):
+  // calls that would pass it get RESOURCE_EXHAUSTED naming the flag. At least twice gRPC's
+  // receive limit (grpcMessageLimit). 0 (the default): none.
   std::uint64_t maxPendingBytes = 0;
   std::uint64_t maxBatchDelayUs = 0;                       // EngineOptions::maxBatchDelay
   std::chrono::milliseconds drainTimeout{10000};

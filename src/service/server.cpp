@@ -51,6 +51,11 @@ std::string jsonList(const std::vector<std::string>& items) {
   return out + "]";
 }
 
+// The flow-control window a call waiting for the PendingGate may fill, and what it is charged
+// for it (with its metadata, arena and socket-read slack).
+constexpr int kGateWindowBytes = 64 * 1024;
+constexpr std::uint64_t kGateWaitBytes = 128 * 1024;
+
 int grpcLimit(std::uint64_t bytes) { return static_cast<int>(grpcMessageLimit(bytes)); }
 
 // A frame's buffers (4 MiB requests, 3 MiB responses, gRPC's read slices) are allocated and
@@ -126,22 +131,30 @@ int runServer(const ServeOptions& options) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  // Memory held by gRPC before a message reaches the service (it reads and assembles each
-  // message whole before the admission budget sees it): --max-pending-bytes sets a memory
-  // quota (opt-in; none by default, as in gRPC). gRPC 1.51 charges to it the sockets' read
-  // buffers, the slices of messages being received and each call's arena, and as it fills:
-  // shrinks the HTTP/2 flow-control windows it announces, closes idle connections (GOAWAY: a
-  // call that races it gets UNAVAILABLE "GOAWAY received"), and at the limit cancels a stream
-  // being received ("Buffers full": RESOURCE_EXHAUSTED, without naming a flag); gRPC's own TCP
-  // listener also drops new connections. Allocation itself never fails, so the quota is soft:
-  // measured with 32 callers of 4 MB messages and a 16 MiB quota, the peak RSS (VmHWM) was
-  // 147-207 MiB in 4 runs of 5 against 288 MiB without a quota, but once 335 MiB, when many
-  // connections were closed and made again; the worst case stays the per-message bound (README).
-  // (ResourceQuota::SetMaxThreads bounds only the synchronous API's threads: not used here.)
-  grpc::ResourceQuota quota("vkrot-serve");
+  // Memory held by messages not yet admitted (gRPC reads and assembles a unary message whole
+  // before a registered method sees it): under --max-pending-bytes the unary methods that carry
+  // points are generic methods read through the PendingGate, a hard cap. A call waiting for
+  // the gate holds at most its flow-control window: the server announces a fixed one
+  // (kGateWindowBytes; no BDP probing, which would raise it) and charges kGateWaitBytes for it
+  // with the call's metadata and arena. A call being read is charged the most a message takes,
+  // raw and parsed: twice gRPC's receive limit. (gRPC's own ResourceQuota is soft in 1.51:
+  // allocation never fails, and under pressure it closes connections.)
+  std::unique_ptr<PendingGate> gate;
+  std::unique_ptr<GatedUnaryService> gated;
   if (options.maxPendingBytes != 0) {
-    quota.Resize(static_cast<std::size_t>(options.maxPendingBytes));
-    builder.SetResourceQuota(quota);
+    const std::uint64_t readCharge = 2 * grpcMessageLimit(options.maxMessageBytes);
+    if (options.maxPendingBytes < readCharge) {
+      badOption("--max-pending-bytes " + std::to_string(options.maxPendingBytes) +
+                ": less than one message being received, raw and parsed, at gRPC's limit for "
+                "--max-message-bytes (2 x (4 x " + std::to_string(options.maxMessageBytes) +
+                " + 1 MiB) = " + std::to_string(readCharge) + "); raise it or lower --max-message-bytes");
+    }
+    gate = std::make_unique<PendingGate>(options.maxPendingBytes, kGateWaitBytes, readCharge);
+    service.markPointMethodsGeneric();
+    gated = std::make_unique<GatedUnaryService>(core, *gate);
+    builder.RegisterCallbackGenericService(gated.get());
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, kGateWindowBytes);
   }
   builder.SetMaxReceiveMessageSize(grpcLimit(options.maxMessageBytes));
   builder.SetMaxSendMessageSize(grpcLimit(options.maxMessageBytes));
@@ -281,6 +294,7 @@ int runServer(const ServeOptions& options) {
                 .add("refused_draining", static_cast<long long>(core.refusedDraining.load()))
                 .add("refused_at_drain_timeout", static_cast<long long>(refusedQueued))
                 .add("refused_queue_full", static_cast<long long>(core.refusedFull.load()))
+                .add("refused_pending_full", static_cast<long long>(core.refusedPending.load()))
                 .add("expired_in_queue", static_cast<long long>(core.expiredInQueue.load()))
                 .add("cancelled_in_queue", static_cast<long long>(core.cancelledInQueue.load()))
                 .add("device_losses", static_cast<long long>(core.deviceLosses.load()))

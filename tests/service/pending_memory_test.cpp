@@ -1,22 +1,29 @@
-// Messages not yet admitted under --max-pending-bytes (gRPC's memory quota): many concurrent
-// callers, each on its own connection, sending unary messages just under --max-message-bytes
-// at once. gRPC reads and assembles every message before the service's admission budget sees
-// it. Each call must end OK (checked against the expected point count), RESOURCE_EXHAUSTED (the
-// queue full, or gRPC's quota cancelling a stream: "Buffers full"), or UNAVAILABLE (gRPC 1.51
-// closes connections under quota pressure: a call racing that gets "GOAWAY received", or
-// "Broken pipe" when its connection closed mid-send; it may be retried): never anything else. The server stays up and its peak RSS within
-// MemoryBound for its flags and callers (the quota is soft in gRPC 1.51: it lowers the usual
-// peak, not the bound; see server.cpp).
+// Messages not yet admitted under --max-pending-bytes, a hard cap (PendingGate): gRPC reads a
+// unary message whole before a registered method sees it, so without the cap many concurrent
+// callers sending messages just under --max-message-bytes make the server hold all of them at
+// once. With it, the methods that carry points read a call's message only once the gate gives
+// it room (charged twice gRPC's receive limit while read), calls waiting hold at most their
+// flow-control window, and a call for which even that would pass the cap gets
+// RESOURCE_EXHAUSTED naming the flag at once.
+//  - Many concurrent large messages: every call ends OK (its points checked) or
+//    RESOURCE_EXHAUSTED naming --max-pending-bytes or --max-queue-bytes, never anything else;
+//    the peak RSS (VmHWM) is within the documented bound, whose pending term is the cap (and
+//    which, with 32 messages of 4 MB in flight, the server without the cap passes).
+//  - Refusal: a call that holds the only read slot (it never sends its message), two calls
+//    that queue behind it, and a fourth that the cap refuses with a status naming the flag; once
+//    the first is cancelled the queued ones run.
 #include <atomic>
 #include <mutex>
 #include <string>
 #include <thread>
 
+#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 
 #include "service/memory_check.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
+#include "vkrot/reference.hpp"
 
 namespace vkrot::test {
 namespace {
@@ -24,11 +31,41 @@ namespace {
 using namespace std::chrono_literals;
 namespace v1 = vkrot::v1;
 
-TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
-  // 4 MiB messages, room for two admitted calls (2 x 2 x 4 MB), a 16 MiB quota, 32 callers.
+constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
+// The gate's charges (server.cpp): twice gRPC's limit (4 F + 1 MiB) per message being read,
+// 128 KiB per call waiting.
+std::uint64_t readCharge(std::uint64_t maxMessageBytes) { return 2 * (4 * maxMessageBytes + kMiB); }
+constexpr std::uint64_t kWaitCharge = 128 * 1024;
+
+v1::RotateRequest rotateRequest(const std::vector<glm::vec3>& p) {
+  v1::RotateRequest req;
+  req.mutable_points()->set_layout(v1::POINT_LAYOUT_XYZ_F32);
+  req.mutable_points()->set_data(bytesOf(p));
+  for (double a : {0.0, 1.0, 0.0}) req.mutable_axis_angle()->add_axis(a);
+  req.mutable_axis_angle()->set_angle(0.25);
+  return req;
+}
+
+// Whether `resp` holds `p` rotated by rotateRequest's axis-angle (every 997th point checked
+// against the scalar reference, 1e-5 relative to the cloud's scale).
+bool rotatedCorrectly(const std::vector<glm::vec3>& p, const v1::PointsResponse& resp) {
+  if (resp.points().data().size() != p.size() * 12) return false;
+  const auto out = arrayOf<glm::vec3>(resp.points().data());
+  const glm::quat q = glm::angleAxis(0.25f, glm::vec3(0, 1, 0));
+  for (std::size_t i = 0; i < p.size(); i += 997) {
+    const glm::vec3 want = ref::rotate(q, p[i]);
+    if (glm::length(out[i] - want) > 1e-4f) return false;
+  }
+  return true;
+}
+
+TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheCap) {
+  // 4 MiB messages, room for two admitted calls (2 x 2 x 4 MB), a cap of two messages read at
+  // once (2 x 34 MiB), 32 callers.
+  const std::uint64_t cap = 2 * readCharge(4194304);
   const std::vector<std::string> flags = {"--backend", "cpu-fast", "--workers", "4",
                                           "--max-queue-bytes", "16777216", "--max-message-bytes",
-                                          "4194304", "--max-pending-bytes", "16777216"};
+                                          "4194304", "--max-pending-bytes", std::to_string(cap)};
   ServerOptions so;
   so.flags = flags;
   so.tcp = false;
@@ -38,13 +75,9 @@ TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
 
   constexpr int kCallers = 32, kCalls = 3;
   const auto p = randomPoints(349000, 11);  // 4,188,000 B of points, just under the limit
-  v1::RotateRequest req;
-  req.mutable_points()->set_layout(v1::POINT_LAYOUT_XYZ_F32);
-  req.mutable_points()->set_data(bytesOf(p));
-  for (double a : {0.0, 1.0, 0.0}) req.mutable_axis_angle()->add_axis(a);
-  req.mutable_axis_angle()->set_angle(0.25);
+  const v1::RotateRequest req = rotateRequest(p);
   ASSERT_LT(req.ByteSizeLong(), 4194304u);
-  std::atomic<int> ok{0}, exhausted{0}, closed{0}, other{0};
+  std::atomic<int> ok{0}, pendingFull{0}, queueFull{0}, other{0};
   std::mutex otherMutex;
   std::string otherExample;
   std::vector<std::thread> threads;
@@ -56,14 +89,13 @@ TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
         ctx.set_deadline(in(60s));
         v1::PointsResponse resp;
         const grpc::Status s = stub->Rotate(&ctx, req, &resp);
-        if (s.ok() && resp.points().data().size() == p.size() * 12) {
+        const bool exhausted = s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED;
+        if (s.ok() && rotatedCorrectly(p, resp)) {
           ok++;
-        } else if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
-          exhausted++;
-        } else if (s.error_code() == grpc::StatusCode::UNAVAILABLE) {
-          // The quota closed the connection: "GOAWAY received" on an idle one, or a write on
-          // one it closed mid-call ("Broken pipe", seen under ASan). Retryable, never lost.
-          closed++;
+        } else if (exhausted && s.error_message().find("--max-pending-bytes") != std::string::npos) {
+          pendingFull++;
+        } else if (exhausted && s.error_message().find("--max-queue-bytes") != std::string::npos) {
+          queueFull++;
         } else {
           other++;
           std::lock_guard lock(otherMutex);
@@ -74,18 +106,94 @@ TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheQuota) {
   }
   for (auto& t : threads) t.join();
   const std::uint64_t peak = watch.finish();
-  std::printf("[ pending ] %d OK, %d RESOURCE_EXHAUSTED, %d UNAVAILABLE (connection closed), %d other; peak RSS %llu MiB\n",
-              ok.load(), exhausted.load(), closed.load(), other.load(),
+  std::printf("[ pending ] %d OK, %d refused by --max-pending-bytes, %d by --max-queue-bytes, %d other; peak RSS %llu MiB\n",
+              ok.load(), pendingFull.load(), queueFull.load(), other.load(),
               static_cast<unsigned long long>(peak >> 20));
   EXPECT_EQ(other.load(), 0) << otherExample;
-  EXPECT_EQ(ok + exhausted + closed + other, kCallers * kCalls);
+  EXPECT_EQ(ok + pendingFull + queueFull + other, kCallers * kCalls);
   EXPECT_GT(ok.load(), 0);
-  EXPECT_GT(ok + exhausted, closed);
   const MemoryBound bound = MemoryBound::forFlags(flags, kCallers, req.ByteSizeLong() + 64);
   expectPeakWithinBound(peak, bound);
   expectServingWithinBound(server, server.unixAddress(), bound);
   const Outcome& o = server.stop();
   EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
+  EXPECT_NE(o.err.find("\"refused_pending_full\":" + std::to_string(pendingFull.load())), std::string::npos) << o.err;
+}
+
+TEST(ServicePendingMemory, ACallPastTheCapIsRefusedNamingTheFlag) {
+  // Room for one message being read and two calls waiting, not three.
+  const std::uint64_t cap = readCharge(1048576) + 2 * kWaitCharge + kWaitCharge / 2;
+  ServerOptions so;
+  so.flags = {"--backend", "cpu", "--workers", "2", "--max-message-bytes", "1048576",
+              "--max-pending-bytes", std::to_string(cap)};
+  so.tcp = false;
+  ServerProcess server(so);
+  ASSERT_TRUE(server.started()) << server.outcome().err;
+  auto channel = channelTo(server.unixAddress());
+
+  // The first call takes the read slot and never sends its message.
+  grpc::GenericStub generic(channel);
+  grpc::ClientContext holdCtx;
+  holdCtx.set_deadline(in(60s));
+  grpc::CompletionQueue cq;
+  auto hold = generic.PrepareCall(&holdCtx, "/vkrot.v1.RotationService/Rotate", &cq);
+  hold->StartCall(reinterpret_cast<void*>(1));
+  void* tag = nullptr;
+  bool tagOk = false;
+  ASSERT_TRUE(cq.Next(&tag, &tagOk));
+  ASSERT_TRUE(tagOk);
+  std::this_thread::sleep_for(300ms);
+
+  const auto p = randomPoints(64, 5);
+  const v1::RotateRequest req = rotateRequest(p);
+  std::atomic<int> queuedOk{0};
+  std::vector<std::thread> queued;
+  for (int i = 0; i < 2; ++i) {
+    queued.emplace_back([&] {
+      auto stub = v1::RotationService::NewStub(channel);
+      grpc::ClientContext ctx;
+      ctx.set_deadline(in(60s));
+      v1::PointsResponse resp;
+      const grpc::Status s = stub->Rotate(&ctx, req, &resp);
+      EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
+      if (s.ok() && rotatedCorrectly(p, resp)) queuedOk++;
+    });
+  }
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(queuedOk.load(), 0) << "the queued calls ran while the read slot was held";
+  {
+    auto stub = v1::RotationService::NewStub(channel);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(in(10s));
+    v1::PointsResponse resp;
+    const grpc::Status s = stub->Rotate(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    EXPECT_NE(s.error_message().find("--max-pending-bytes"), std::string::npos) << s.error_message();
+    // Calls that carry no points are not gated.
+    grpc::ClientContext infoCtx;
+    infoCtx.set_deadline(in(10s));
+    v1::InfoResponse info;
+    EXPECT_TRUE(stub->Info(&infoCtx, v1::InfoRequest(), &info).ok());
+  }
+  holdCtx.TryCancel();
+  for (auto& t : queued) t.join();
+  EXPECT_EQ(queuedOk.load(), 2);
+  grpc::Status holdStatus;
+  hold->Finish(&holdStatus, reinterpret_cast<void*>(2));
+  cq.Shutdown();
+  while (cq.Next(&tag, &tagOk)) {
+  }
+  const Outcome& o = server.stop();
+  EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
+}
+
+TEST(ServicePendingMemory, ACapBelowOneMessageIsRefusedAtStart) {
+  ServerOptions so;
+  so.flags = {"--backend", "cpu", "--max-message-bytes", "4194304", "--max-pending-bytes", "16777216"};
+  so.tcp = false;
+  ServerProcess server(so);
+  EXPECT_FALSE(server.started());
+  EXPECT_NE(server.outcome().err.find("--max-pending-bytes 16777216"), std::string::npos) << server.outcome().err;
 }
 
 }  // namespace

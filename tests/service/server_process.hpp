@@ -66,6 +66,7 @@ inline MemoryStatus readMemoryStatus(pid_t pid) {
 // M = messages received but not yet admitted at once, each held raw and parsed, each up to
 //     gRPC's limit of 4 F + 1 MiB (F = --max-message-bytes), or the callers' largest message
 //     when that is smaller: in a test, the concurrent callers;
+//     Under --max-pending-bytes P (a hard cap on them, PendingGate) the term is P instead;
 // base = the idle server: code, gRPC, the device and its pipelines (lavapipe: ~kBase).
 // Shared-memory regions are the client's memory, mapped and counted only where touched; a
 // region-heavy test adds its regions' bytes.
@@ -79,6 +80,7 @@ struct MemoryBound {
   unsigned messagesInFlight = 1;
   std::uint64_t largestMessage = 0;  // what the callers send at most (0: gRPC's limit)
   std::uint64_t regionBytes = 0;
+  std::uint64_t maxPendingBytes = 0;  // --max-pending-bytes (0: none, M messages counted)
 
   // The bound for the flags of `serve` in `flags` (those not given keep their defaults).
   // `messagesInFlight` callers sending messages of at most `largestMessage` bytes (0: any size).
@@ -93,6 +95,7 @@ struct MemoryBound {
       if (f == "--max-queue-bytes") b.maxQueueBytes = std::stoull(v);
       if (f == "--max-message-bytes") b.maxMessageBytes = std::stoull(v);
       if (f == "--workers") b.workers = unsigned(std::stoul(v));
+      if (f == "--max-pending-bytes") b.maxPendingBytes = std::stoull(v);
       if (f == "--backend" && (v == "cpu" || v == "cpu-fast")) b.stagingBytes = 0;
     }
     return b;
@@ -104,14 +107,20 @@ struct MemoryBound {
   }
   std::uint64_t bytes() const {
     return kBase + maxQueueBytes + maxQueueBytes / 2 + stagingBytes + workers * (256 * 1024) +
-           messagesInFlight * 2 * messageBytes() + regionBytes;
+           pendingTerm() + regionBytes;
+  }
+  // Messages not yet admitted: the cap, or M messages raw and parsed.
+  std::uint64_t pendingTerm() const {
+    return maxPendingBytes != 0 ? maxPendingBytes : messagesInFlight * 2 * messageBytes();
   }
   std::string describe() const {
     return std::to_string(bytes() / kMiB) + " MiB (base " + std::to_string(kBase / kMiB) +
            " MiB, queue " + std::to_string(maxQueueBytes / kMiB) + " MiB x 1.5, staging " +
            std::to_string(stagingBytes / kMiB) + " MiB, " + std::to_string(workers) + " workers, " +
-           std::to_string(messagesInFlight) + " message(s) of up to " +
-           std::to_string((messageBytes() + kMiB - 1) / kMiB) + " MiB in flight)";
+           (maxPendingBytes != 0
+                ? "--max-pending-bytes " + std::to_string(maxPendingBytes / kMiB) + " MiB)"
+                : std::to_string(messagesInFlight) + " message(s) of up to " +
+                      std::to_string((messageBytes() + kMiB - 1) / kMiB) + " MiB in flight)");
   }
 };
 
