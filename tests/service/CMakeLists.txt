@@ -18,3 +18,9 @@ include("${CMAKE_CURRENT_SOURCE_DIR}/transport.cmake")
 
 # The C++ client, the CLI's --remote and loadgen against a real server.
 include("${CMAKE_CURRENT_SOURCE_DIR}/client.cmake")
+
+# The --max-pending-bytes gate on its own (no server).
+add_executable(pending_gate_test pending_gate_test.cpp "${PROJECT_SOURCE_DIR}/src/service/pending_gate.cpp")
+target_include_directories(pending_gate_test PRIVATE "${PROJECT_SOURCE_DIR}/src/service")
+target_link_libraries(pending_gate_test PRIVATE vkrot_warnings GTest::gtest GTest::gtest_main)
+gtest_discover_tests(pending_gate_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
