@@ -61,8 +61,8 @@ bool rotatedCorrectly(const std::vector<glm::vec3>& p, const v1::PointsResponse&
 
 TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheCap) {
   // 4 MiB messages, room for two admitted calls (2 x 2 x 4 MB), a cap of two messages read at
-  // once (2 x 34 MiB), 32 callers.
-  const std::uint64_t cap = 2 * readCharge(4194304);
+  // once (2 x 34 MiB) and 32 calls waiting, 32 callers.
+  const std::uint64_t cap = 2 * readCharge(4194304) + 32 * kWaitCharge;
   const std::vector<std::string> flags = {"--backend", "cpu-fast", "--workers", "4",
                                           "--max-queue-bytes", "16777216", "--max-message-bytes",
                                           "4194304", "--max-pending-bytes", std::to_string(cap)};
