@@ -17,7 +17,7 @@ set(VKROT_KERNELS
   deskew.comp)
 # Rotation maths, one list per group (src/gpu/kernel.hpp has the matching VKROT_*_KERNELS).
 # Batched conversions and element-wise operations.
-set(VKROT_CONVERT_KERNELS)
+set(VKROT_CONVERT_KERNELS convert_rotation.comp quat_pair.comp)
 
 # Interpolation along a trajectory.
 set(VKROT_TRAJECTORY_KERNELS)

@@ -108,6 +108,40 @@ struct DeskewParams {
   float unused1;
 };
 
+// ---- Rotation maths: batched conversions and element-wise operations (convert_rotation,
+// quat_pair). Rotation formats, as floats per element in the buffers (float[] addressing):
+VKROT_CONST uint kRotQuatXyzw = 0u;   // 4: x, y, z, w
+VKROT_CONST uint kRotQuatWxyz = 1u;   // 4: w, x, y, z
+VKROT_CONST uint kRotMatrix = 2u;     // 9: row-major 3x3
+VKROT_CONST uint kRotRotVec = 3u;     // 3: axis * angle
+VKROT_CONST uint kRotAxisAngle = 4u;  // 4: unit axis xyz, angle
+VKROT_CONST uint kRotEuler = 5u;      // 3: angles in the sequence's order
+VKROT_CONST uint kRotGimbalFlag = 6u; // output only: one uint per element, 1 at gimbal lock
+// ConvertParams.options bits.
+VKROT_CONST uint kConvDegreesIn = 1u;   // input angles (axis-angle, Euler) in degrees
+VKROT_CONST uint kConvDegreesOut = 2u;  // output angles in degrees
+VKROT_CONST uint kConvConjugate = 4u;   // conjugate the rotation (quaternion out, norm kept)
+VKROT_CONST uint kConvInverse = 8u;     // q^-1 = conj(q) / |q|^2 (quaternion out, not normalised)
+// quat_pair operations (PairParams.op).
+VKROT_CONST uint kPairAngleBetween = 0u;     // in0, in1: quaternions xyzw; out: float radians
+VKROT_CONST uint kPairRotationBetween = 1u;  // in0, in1: vec3 (3 floats); out: quaternion xyzw
+
+// convert_rotation: out[i] = the rotation in0[i] (format `from`) written in format `to`.
+// axes: Euler axes a0 | a1 << 4 | a2 << 8 (0 = x, 1 = y, 2 = z), | 1 << 12 when intrinsic.
+struct ConvertParams {
+  uint from;
+  uint to;
+  uint axes;
+  uint options;
+};
+// quat_pair: out[i] = op(in0[i], in1[i]).
+struct PairParams {
+  uint op;
+  uint unused0;
+  uint unused1;
+  uint unused2;
+};
+
 #ifdef __cplusplus
 }  // namespace vkrot::iface
 #endif

@@ -151,3 +151,6 @@ add_dependencies(cli_hardening_test vkrot_cli)
 add_executable(embed_test embed_test.cpp)
 target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
 gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")
+# The batched conversions and element-wise operations (issue 11 §1) on every backend against the
+# long-double oracle.
+vkrot_add_test(convert_ops_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES convert_ops_test.cpp)

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "convert_command.hpp"
 #ifdef VKROT_HAVE_SERVICE
 #include "loadgen.hpp"
 #endif
@@ -546,6 +547,9 @@ int run(int argc, char** argv) {
   addRotate(app, rotate);
   SlerpCommand slerp;
   addSlerp(app, slerp);
+  ConvertCommand convert;
+  addConvert(app, convert);
+  addCommon(*convert.app, convert.common);
 #ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
@@ -585,6 +589,7 @@ int run(int argc, char** argv) {
   if (loadgenCmd->parsed()) return runLoadgen(loadgen);
 #endif
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
+  if (convert.app->parsed()) return runConvert(convert);
 #ifdef VKROT_HAVE_SERVICE
   if (serve.app->parsed()) return runServe(serve);
 #endif

@@ -39,7 +39,9 @@ namespace vkrot::gpu {
 
 // Rotation maths (Engine's conversion, trajectory and reduction operations), one list per group.
 // Batched conversions and element-wise operations (vkrot/convert.hpp).
-#define VKROT_CONVERT_KERNELS(X)
+#define VKROT_CONVERT_KERNELS(X)                                                      \
+  X(ConvertRotation, convert_rotation, 2, iface::ConvertParams) /* in0: rotations */ \
+  X(QuatPair, quat_pair, 3, iface::PairParams)                  /* in0, in1 */
 
 // Interpolation along a trajectory (vkrot/trajectory.hpp).
 #define VKROT_TRAJECTORY_KERNELS(X)
@@ -73,6 +75,9 @@ static_assert(sizeof(iface::ComposeRightParams) == 16);
 static_assert(sizeof(iface::TransformRigidParams) == 32 && offsetof(iface::TransformRigidParams, t) == 16);
 static_assert(sizeof(iface::DeskewParams) == 80 && offsetof(iface::DeskewParams, t0) == 48 &&
               offsetof(iface::DeskewParams, dt) == 64);
+// Conversions.
+static_assert(sizeof(iface::ConvertParams) == 16 && offsetof(iface::ConvertParams, options) == 12);
+static_assert(sizeof(iface::PairParams) == 16);
 
 // The parameter struct of kernel K.
 template <KernelId K>

@@ -31,6 +31,10 @@
 #include "transform_rigid.spv.h"
 
 // Rotation maths: conversions (<file>.spv.h and <file>_multi.spv.h of VKROT_CONVERT_KERNELS).
+#include "convert_rotation.spv.h"
+#include "convert_rotation_multi.spv.h"
+#include "quat_pair.spv.h"
+#include "quat_pair_multi.spv.h"
 
 // Rotation maths: trajectories (VKROT_TRAJECTORY_KERNELS).
 

@@ -353,6 +353,33 @@ class Engine {
   // --- Rotation maths: batched conversions and element-wise operations (vkrot/convert.hpp
   // states the layouts, conventions and bounds; implemented in src/engine/convert.cpp).
 
+  // out = the rotations of `in` (layout `from`, floatsPerRotation(from.format) floats each)
+  // written in layout `to`; out.size() must be N * floatsPerRotation(to.format). With `to` an
+  // Euler layout, `gimbalLock` (empty, or N flags) receives 1 for each element at gimbal lock
+  // (its third angle set to 0), else 0. in and out may be the same array when both formats have
+  // as many floats; otherwise disjoint.
+  void convert(const RotationLayout& from, std::span<const float> in, const RotationLayout& to,
+               std::span<float> out, std::span<std::uint32_t> gimbalLock = {});
+  Future convertAsync(const RotationLayout& from, std::span<const float> in, const RotationLayout& to,
+                      std::span<float> out, std::span<std::uint32_t> gimbalLock = {});
+  // out[i] = q[i] / |q[i]| (in place allowed).
+  void normalize(std::span<const glm::quat> q, std::span<glm::quat> out);
+  Future normalizeAsync(std::span<const glm::quat> q, std::span<glm::quat> out);
+  // out[i] = conj(q[i]) = (-x, -y, -z, w), |q| kept (in place allowed).
+  void conjugate(std::span<const glm::quat> q, std::span<glm::quat> out);
+  Future conjugateAsync(std::span<const glm::quat> q, std::span<glm::quat> out);
+  // out[i] = q[i]^-1 = conj(q[i]) / |q[i]|^2 (in place allowed).
+  void inverse(std::span<const glm::quat> q, std::span<glm::quat> out);
+  Future inverseAsync(std::span<const glm::quat> q, std::span<glm::quat> out);
+  // out[i] = the angle in [0, pi] (radians) of the rotation a[i]^-1 b[i].
+  void angleBetween(std::span<const glm::quat> a, std::span<const glm::quat> b, std::span<float> out);
+  Future angleBetweenAsync(std::span<const glm::quat> a, std::span<const glm::quat> b, std::span<float> out);
+  // out[i] = the shortest-arc unit quaternion turning direction u[i] onto v[i] (opposite
+  // vectors: 180 degrees about an axis perpendicular to u[i]; a zero vector: NaN).
+  void rotationBetween(std::span<const glm::vec3> u, std::span<const glm::vec3> v, std::span<glm::quat> out);
+  Future rotationBetweenAsync(std::span<const glm::vec3> u, std::span<const glm::vec3> v,
+                              std::span<glm::quat> out);
+
   // --- Rotation maths: interpolation along a trajectory (vkrot/trajectory.hpp;
   // src/engine/trajectory.cpp).
 
