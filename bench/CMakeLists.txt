@@ -11,6 +11,7 @@ find_package(Threads REQUIRED)
 
 add_executable(vkrot_bench
   concurrency.cpp
+  convert_rows.cpp
   harness.cpp
   peers.cpp
   report.cpp

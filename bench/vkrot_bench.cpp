@@ -31,6 +31,7 @@
 #include <CLI/CLI.hpp>
 
 #include "concurrency.hpp"
+#include "convert_rows.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
 #include "harness.hpp"
@@ -700,6 +701,8 @@ int main(int argc, char** argv) {
     if (std::find(args.begin(), args.end(), "--concurrency") != args.end()) {
       return bench::runConcurrency(std::find(args.begin(), args.end(), "--quick") != args.end());
     }
+    // The conversion rows (bench/convert_rows.cpp): `vkrot_bench --convert [--quick] [--sizes N]`.
+    if (std::find(args.begin(), args.end(), "--convert") != args.end()) return bench::runConvertRows(args);
     return run(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "vkrot_bench: " << e.what() << "\n";

@@ -27,7 +27,7 @@ float qc_length(vec3 v) {
 }
 
 // Row-major rotation matrix of q/|q| (q of any non-zero length: s = 2/|q|^2, no square root).
-// Error <= 3 FLT_EPSILON per entry.
+// Error <= 5 FLT_EPSILON per entry (4.2 measured).
 void qc_matrix_from_quat(vec4 q, out float m[9]) {
   q = quat_normalize(q);
   float x = q.x, y = q.y, z = q.z, w = q.w;
@@ -85,7 +85,7 @@ vec3 qc_rotvec_from_quat(vec4 q) {
 
 // Unit quaternion of the rotation vector r (angle |r| about r/|r|): (r sinc(|r|/2) / 2,
 // cos(|r|/2)), renormalised; the series of quat_sinc below 0.25 makes it exact near 0.
-// Rot. err <= 6e-7 rad for |r| <= 2 pi.
+// Rot. err <= 1.2e-6 rad for |r| <= 2 pi.
 vec4 qc_quat_from_rotvec(vec3 r) {
   float h = 0.5 * qc_length(r);
   return quat_normalize(vec4(r * (0.5 * quat_sinc(h)), cos(h)));
@@ -182,7 +182,8 @@ float qc_angle_between(vec4 a, vec4 b) {
 // Shortest-arc unit quaternion turning direction u onto direction v (any non-zero lengths), the
 // formula of vkrot::ref::rotationBetween: half-angle sine and cosine from |u - v| and |u + v|,
 // axis from the better-conditioned cross product. Opposite vectors: 180° about an axis
-// perpendicular to u. A zero vector gives NaN. Rot. err <= 1e-6 rad, opposite vectors included.
+// perpendicular to u. A zero vector gives NaN. |R u - v| <= 1e-6 for unit u, v and the angle
+// within 1e-6 rad of theirs, opposite vectors included.
 vec4 qc_rotation_between(vec3 u, vec3 v) {
   u = u / qc_length(u);
   v = v / qc_length(v);

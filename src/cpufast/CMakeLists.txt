@@ -12,7 +12,6 @@ add_library(vkrot_cpufast STATIC
   quat_kernels.cpp
   thread_pool.cpp)
 target_include_directories(vkrot_cpufast PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
-target_include_directories(vkrot_cpufast PRIVATE "${PROJECT_SOURCE_DIR}/shaders")  # interface.h
 target_link_libraries(vkrot_cpufast PUBLIC vkrot_reference glm::glm hwy::hwy Threads::Threads
   PRIVATE vkrot_warnings)
 # Same formulas, same bits on every target and as the scalar reference (built the same way): no

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "cpufast/thread_pool.hpp"
-#include "interface.h"
+#include "../../shaders/interface.h"  // vkrot_cpufast does not see the shaders directory
 #include "vkrot/reference_convert.hpp"
 
 namespace vkrot::cpufast {

@@ -3,6 +3,7 @@
 // iteration, Shepperd's reading, the libm's trigonometry).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -57,7 +58,13 @@ inline M polar(M x) {
     // X^-T = cofactor matrix / det
     const M cof = {e * i - f * h, -(d * i - f * g), d * h - e * g, -(b * i - c * h), a * i - c * g,
                    -(a * h - b * g), b * f - c * e, -(a * f - c * d), a * e - b * d};
-    for (int k = 0; k < 9; ++k) x[k] = (x[k] + cof[k] / det) / 2;
+    L change = 0;
+    for (int k = 0; k < 9; ++k) {
+      const L next = (x[k] + cof[k] / det) / 2;
+      change = std::max(change, std::abs(next - x[k]));
+      x[k] = next;
+    }
+    if (change < 1e-19L) break;
   }
   return x;
 }

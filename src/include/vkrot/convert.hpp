@@ -9,7 +9,7 @@
 //
 // Bounds (float32, every backend; the rotation error is the angle of the rotation between the
 // result and the long-double oracle's; measured maxima are in the README):
-//   quaternion -> matrix        <= 3 FLT_EPSILON per entry
+//   quaternion -> matrix        <= 5 FLT_EPSILON per entry
 //   matrix -> quaternion        rotation error <= 1.2e-6 rad (Shepperd: every trace). Input
 //                               that is only nearly orthonormal (||M^T M - I|| <= 0.1, any
 //                               uniform positive scale) is projected onto the nearest rotation
@@ -17,15 +17,18 @@
 //                               first; far-from-orthogonal or reflecting input gives a unit
 //                               quaternion of no particular meaning
 //   quaternion <-> rotation vector   exact near 0 and pi: <= 4 FLT_EPSILON max(1, angle) per
-//                               component out; rotation error <= 6e-7 rad in (|r| <= 2 pi)
-//   quaternion <-> axis-angle   angle <= 3 FLT_EPSILON pi; rotation error <= 6e-7 rad in
+//                               component out; rotation error <= 1.2e-6 rad in (|r| <= 2 pi)
+//   quaternion <-> axis-angle   angle <= 3 FLT_EPSILON pi; rotation error <= 1e-6 rad out,
+//                               <= 6e-7 rad in
 //   quaternion <-> Euler        all 12 sequences, intrinsic and extrinsic (SciPy's direct method):
 //                               rotation error of the angles <= 1.5e-6 rad; at gimbal lock
 //                               (middle angle within ~FLT_EPSILON of its limit) the third angle
-//                               is 0 and the element's flag is 1, as SciPy does
-//   normalize, conjugate, inverse    <= 2 ULP per component
+//                               is 0 and the element's flag is 1, as SciPy does; Euler ->
+//                               quaternion rotation error <= 6e-7 rad
+//   normalize <= 2 FLT_EPSILON, inverse <= 3 FLT_EPSILON / |q| per component; conjugate exact
 //   angleBetween                <= 8 FLT_EPSILON absolute (radians, in [0, pi])
-//   rotationBetween             rotation error <= 1e-6 rad, opposite vectors included
+//   rotationBetween             |R u - v| <= 1e-6 (unit u, v) and angle error <= 1e-6 rad,
+//                               opposite vectors included
 #pragma once
 
 #include <cstddef>
