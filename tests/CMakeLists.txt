@@ -154,3 +154,7 @@ gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENV
 # The batched conversions and element-wise operations (issue 11 §1) on every backend against the
 # long-double oracle.
 vkrot_add_test(convert_ops_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES convert_ops_test.cpp)
+# `vkrot convert` run as a program.
+vkrot_add_test(convert_cli_test LIBS GTest::gtest_main SOURCES convert_cli_test.cpp)
+target_compile_definitions(convert_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+add_dependencies(convert_cli_test vkrot_cli)
