@@ -118,7 +118,8 @@ int runConvertRows(const std::vector<std::string>& args) {
       eigenLoop = [&] {
         for (std::size_t i = 0; i < n; ++i) {
           const Eigen::Map<const Eigen::Quaternionf> q(&in[4 * i]);
-          Eigen::Map<Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(&out[9 * i]) = q.normalized().toRotationMatrix();
+          Eigen::Map<Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> dst(&out[9 * i]);
+          dst = q.normalized().toRotationMatrix();
         }
       };
     } else if (c.from.format == vkrot::RotationFormat::Matrix) {
@@ -134,7 +135,8 @@ int runConvertRows(const std::vector<std::string>& args) {
       eigenLoop = [&] {
         for (std::size_t i = 0; i < n; ++i) {
           const Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> m(&ms[9 * i]);
-          Eigen::Map<Eigen::Quaternionf>(&out[4 * i]) = Eigen::Quaternionf(Eigen::Matrix3f(m));
+          Eigen::Map<Eigen::Quaternionf> dst(&out[4 * i]);
+          dst = Eigen::Quaternionf(Eigen::Matrix3f(m));
         }
       };
     } else if (c.to.format == vkrot::RotationFormat::Euler) {
@@ -147,7 +149,8 @@ int runConvertRows(const std::vector<std::string>& args) {
       eigenLoop = [&] {
         for (std::size_t i = 0; i < n; ++i) {
           const Eigen::Map<const Eigen::Quaternionf> q(&in[4 * i]);
-          Eigen::Map<Eigen::Vector3f>(&out[3 * i]) = q.toRotationMatrix().eulerAngles(2, 1, 0);
+          Eigen::Map<Eigen::Vector3f> dst(&out[3 * i]);
+          dst = q.toRotationMatrix().eulerAngles(2, 1, 0);
         }
       };
     } else {
@@ -162,7 +165,8 @@ int runConvertRows(const std::vector<std::string>& args) {
           const Eigen::Quaternionf q = Eigen::AngleAxisf(in[3 * i], Eigen::Vector3f::UnitZ()) *
                                        Eigen::AngleAxisf(in[3 * i + 1], Eigen::Vector3f::UnitY()) *
                                        Eigen::AngleAxisf(in[3 * i + 2], Eigen::Vector3f::UnitX());
-          Eigen::Map<Eigen::Quaternionf>(&out[4 * i]) = q;
+          Eigen::Map<Eigen::Quaternionf> dst(&out[4 * i]);
+          dst = q;
         }
       };
     }
