@@ -47,7 +47,7 @@ int runConvertRows(const std::vector<std::string>& args) {
       n = std::stoull(s) * (unit == 'M' ? std::size_t(1) << 20 : unit == 'K' ? std::size_t(1) << 10 : 1);
     }
   }
-  const int reps = quick ? 1 : 5;
+  const int reps = quick ? 1 : 3;
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   vkrot::ref::EulerSequence zyx;  // intrinsic zyx (yaw, pitch, roll)
   const Case cases[] = {
