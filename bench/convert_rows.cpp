@@ -98,6 +98,7 @@ int runConvertRows(const std::vector<std::string>& args) {
     const auto print = [&](const std::string& path, double t) {
       std::printf("%-16s %-60.60s %9.2f %8.1f %8.2f %6.0f%%\n", c.name, path.c_str(), t * 1e3, double(n) / t / 1e6,
                   bytes / t / 1e9, 100.0 * bytes / t / 1e9 / streamGBs);
+      std::fflush(stdout);  // each row as it is measured
     };
     print("limit: in-place stream r+w (" + std::to_string(threads) + " threads)", ts);
     for (auto& [name, engine] : engines) {
