@@ -8,6 +8,7 @@ find_package(Threads REQUIRED)
 add_library(vkrot_cpufast STATIC
   bandwidth.cpp
   point_kernels.cpp
+  convert_kernels.cpp
   quat_kernels.cpp
   thread_pool.cpp)
 target_include_directories(vkrot_cpufast PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
