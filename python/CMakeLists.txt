@@ -84,6 +84,7 @@ if(VKROT_PYTHON)
     src/engine_bindings.cpp
     src/arrays.cpp
     src/point_ops.cpp
+    src/rotate_fast.cpp
     src/quat_ops.cpp
     src/future_bindings.cpp
     src/points_file_bindings.cpp

@@ -19,7 +19,9 @@ Conventions (shared by every operation):
     input is then never modified. out= may be a separate array of the points' shape and dtype
     (a partial overlap with points is rejected).
   * Quaternion and parameter inputs may be float32 or float64 (or lists); kernels run in float32.
-  * The GIL is released during the engine call; an Engine may be shared by threads.
+  * The GIL is released during the engine call (except for a rotate of at most 1024 points on
+    a CPU backend, about a microsecond: there releasing it would cost more than the call, as
+    numpy keeps it for small loops); an Engine may be shared by threads.
   * Errors: TypeError for a wrong dtype or layout, vkrot.InvalidArgumentError (a ValueError)
     for a wrong shape, order or value (zero or non-finite quaternion, non-rigid matrix, NaN
     pose), other vkrot.Error subclasses from the engine; messages name the argument.

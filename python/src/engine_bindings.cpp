@@ -1,5 +1,6 @@
 // vkrot.Engine and vkrot.devices(): the engine's public API (vkrot/engine.hpp) for numpy arrays.
-// Every call that may take time releases the GIL.
+// Every call that may take time releases the GIL. Engine.rotate's common call goes through
+// rotate_fast.cpp first.
 #include <chrono>
 #include <optional>
 #include <span>
@@ -138,7 +139,8 @@ Engine(backend="auto", device=None, threads=0)
            substring of its name ("llvmpipe"); None: $VKROT_DEVICE, else automatic.
   threads: CPU fast path threads for large calls (0: one per core).
 
-An Engine is thread-safe: threads may share one, and every call releases the GIL.
+An Engine is thread-safe: threads may share one, and every call releases the GIL (but a rotate
+of at most 1024 points on a CPU backend, which takes about a microsecond).
 
 Array operations: rotate, rotate_axis_angle, rotate_rotvec, slerp, compose, transform, deskew
 (each with an *_async twin returning a vkrot.Future); see help(vkrot.Engine.rotate) for the
@@ -165,6 +167,7 @@ conventions (xyzw storage, order, in place, p' = q p q^-1) and error bounds.)");
            "bytes_in, bytes_out, queue_waits, staging_bytes, peak_staging_bytes.")
       .def("__repr__", [](const Engine& e) { return "<vkrot.Engine " + e.describe() + ">"; });
   bindOperations(engine);
+  installFastRotate(engine);
 }
 
 }  // namespace vkrot::python
@@ -186,9 +189,7 @@ void bindOperations(py::class_<Engine>& cls) {
       "rotate",
       [rotate](py::object self, py::handle points, py::handle quat, const std::string& order,
                py::handle out, bool copy) -> py::object {
-        if (rotateInPlaceFast(engineOf(self), points, quat, order, out, copy)) {
-          return py::reinterpret_borrow<py::object>(points);
-        }
+        // The common in-place call does not come here: rotate_fast.cpp runs it.
         Call c = rotate(self, points, quat, order, out, copy);
         return runSync(c);
       },

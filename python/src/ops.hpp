@@ -12,11 +12,6 @@ namespace vkrot::python {
 // point_ops.cpp
 Call prepareRotate(Engine& e, py::handle points, py::handle quat, const std::string& order,
                    py::handle out, bool copy);
-// The common rotate, without the Call machinery: float32 points in place by one quaternion
-// (isInPlacePoints, isOneQuat, out None or points, copy false). Returns false, having done
-// nothing, for any other call.
-bool rotateInPlaceFast(Engine& e, py::handle points, py::handle quat, const std::string& order,
-                       py::handle out, bool copy);
 Call prepareRotateAxisAngle(Engine& e, py::handle points, py::handle axis, py::handle angle,
                             py::handle out, bool copy);
 Call prepareRotateRotvec(Engine& e, py::handle points, py::handle rotvec, py::handle out,

@@ -139,20 +139,6 @@ Call prepareRotate(Engine& e, py::handle points, py::handle quat, const std::str
   return pointsCall(in, std::move(o), std::move(f), std::move(d), std::move(keep));
 }
 
-bool rotateInPlaceFast(Engine& e, py::handle points, py::handle quat, const std::string& order,
-                       py::handle out, bool copy) {
-  if (copy || !(out.is_none() || out.is(points)) || !isInPlacePoints(points) || !isOneQuat(quat)) {
-    return false;
-  }
-  const glm::quat q(ref::normalize(oneQuat(quat, "quat", parseOrder(order))));
-  py::array a = py::reinterpret_borrow<py::array>(points);
-  const std::size_t n = static_cast<std::size_t>(a.shape(0)), stride = static_cast<std::size_t>(a.shape(1));
-  void* data = a.mutable_data();
-  py::gil_scoped_release release;
-  e.rotate(q, mutableSpan(data, n, stride));
-  return true;
-}
-
 Call prepareRotateAxisAngle(Engine& e, py::handle points, py::handle axis, py::handle angle,
                             py::handle out, bool copy) {
   const PointsArg in = pointsArg(points, copy);
