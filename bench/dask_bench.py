@@ -15,17 +15,16 @@ faster). Cluster start-up is not timed.
 
 import argparse
 import os
-import platform
 import shutil
 import sys
 import tempfile
-import time
 
 import numpy as np
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python", "files"))
 from plyfiles import make_ply  # noqa: E402
+from _timing import cpu_label, seconds  # noqa: E402
 
 import vkrot  # noqa: E402
 import vkrot.dask  # noqa: E402
@@ -37,17 +36,6 @@ def pose(i):
     m[:3, :3] = [[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]
     m[:3, 3] = [i, -2.0 * i, 0.5]
     return m
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def main():
@@ -89,17 +77,17 @@ def main():
                                        backend=args.backend, timeout=300,
                                        tune_malloc=not args.no_tune_malloc)
             # Serial and Dask runs alternate, so that both see the same machine load.
-            for r in range(args.repeat):
-                out = os.path.join(root, "serial")
-                t = time.perf_counter()
-                for src, dst, m in jobs(out):
-                    vkrot.transform_file(src, dst, rotation=m, engine=engine)
-                serial.append(time.perf_counter() - t)
-                out = os.path.join(root, "dask")
-                t = time.perf_counter()
-                vkrot.dask.transform_files(jobs(out), client, backend=args.backend, timeout=600,
-                                           tune_malloc=not args.no_tune_malloc)
-                dasked.append(time.perf_counter() - t)
+            for _ in range(args.repeat):
+                def serial_loop():
+                    for src, dst, m in jobs(os.path.join(root, "serial")):
+                        vkrot.transform_file(src, dst, rotation=m, engine=engine)
+
+                def dask_run():
+                    vkrot.dask.transform_files(jobs(os.path.join(root, "dask")), client,
+                                               backend=args.backend, timeout=600,
+                                               tune_malloc=not args.no_tune_malloc)
+                serial.append(seconds(serial_loop))
+                dasked.append(seconds(dask_run))
             engines = vkrot.dask.worker_engines(client)
 
         for src in inputs:
@@ -109,7 +97,7 @@ def main():
                 assert a.read() == b.read(), f"{n}: the Dask output differs from the serial one"
 
         s, d = min(serial), min(dasked)
-        print(f"cpu: {cpu_name()}, {os.cpu_count()} logical cpus; engine: {engine.describe()}")
+        print(f"cpu: {cpu_label()}; engine: {engine.describe()}")
         print(f"{args.files} files x {args.points} points ({mb:.1f} MB binary PLY), best of "
               f"{args.repeat}")
         print(f"serial loop (1 process):          {s:7.3f} s  {total_points / s / 1e6:6.2f} M points/s")

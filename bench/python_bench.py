@@ -13,38 +13,27 @@ Prints one line per row with the ratio and whether it meets the target; --json f
 
 import argparse
 import json
-import os
-import platform
 import statistics
+import sys
 import time
 
 import numpy as np
 
-import vkrot
-from vkrot import _core
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+from _timing import cpu_label, interleaved  # noqa: E402
 
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+import vkrot  # noqa: E402
+from vkrot import _core  # noqa: E402
 
 
 def python_seconds_per_call(engine, points, quat, reps):
+    # The loop is written out (not _timing.per_call): a lambda around the call would add its
+    # own call to what is measured.
     rotate = engine.rotate
     start = time.perf_counter()
     for _ in range(reps):
         rotate(points, quat)
     return (time.perf_counter() - start) / reps
-
-
-def best_of(fn, rounds):
-    return min(fn() for _ in range(rounds))
 
 
 def main():
@@ -64,25 +53,25 @@ def main():
     small = np.ones((64, 3), np.float32)
     python_seconds_per_call(engine, small, quat, 1000)  # warm-up
     rounds = args.rounds
-    py_small, cpp_small = [], []
-    for _ in range(rounds):  # interleaved, so that load changes hit both alike
-        py_small.append(python_seconds_per_call(engine, small, quat, args.small_reps))
-        cpp_small.append(_core._time_rotate_cpp(engine, 64, args.small_reps, small))
+    t = interleaved(rounds,  # so that load changes hit both alike
+                    python=lambda: python_seconds_per_call(engine, small, quat, args.small_reps),
+                    cpp=lambda: _core._time_rotate_cpp(engine, 64, args.small_reps, small))
+    py_small, cpp_small = t["python"], t["cpp"]
     py_s, cpp_s = min(py_small), min(cpp_small)
 
     # Row 2: 32 M points in place.
     n = args.large_points
     large = np.ones((n, 3), np.float32)
     engine.rotate(large, quat)  # warm-up (pages touched, pool started)
-    py_large, cpp_large = [], []
-    for _ in range(rounds):
-        py_large.append(python_seconds_per_call(engine, large, quat, args.large_reps))
-        cpp_large.append(_core._time_rotate_cpp(engine, n, args.large_reps, large))
+    t = interleaved(rounds,
+                    python=lambda: python_seconds_per_call(engine, large, quat, args.large_reps),
+                    cpp=lambda: _core._time_rotate_cpp(engine, n, args.large_reps, large))
+    py_large, cpp_large = t["python"], t["cpp"]
     py_l, cpp_l = min(py_large), min(cpp_large)
-    del large
+    large = t = None  # frees 384 MB
 
     rows = {
-        "cpu": f"{cpu_name()}, {os.cpu_count()} vCPUs",
+        "cpu": cpu_label(),
         "backend": engine.describe(),
         "small_python_us": py_s * 1e6,
         "small_cpp_us": cpp_s * 1e6,

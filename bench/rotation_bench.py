@@ -13,16 +13,16 @@ vkrot's in-place extension, apply(v, out=v), which allocates nothing.
 """
 
 import argparse
-import os
-import platform
 import sys
-import time
 
 import numpy as np
 from scipy.spatial.transform import Rotation as ScipyRotation
 
-import vkrot
-import vkrot.rotation as vkrot_rotation
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+from _timing import best_seconds, cpu_label  # noqa: E402
+
+import vkrot  # noqa: E402
+import vkrot.rotation as vkrot_rotation  # noqa: E402
 
 TARGET_SCIPY = 50.0
 TARGET_NUMPY = 3.0
@@ -32,26 +32,6 @@ def parse_size(text):
     text = text.strip().upper()
     scale = {"K": 1_000, "M": 1_000_000}.get(text[-1:], 1)
     return int(float(text.rstrip("KM")) * scale)
-
-
-def best_seconds(fn, repeat):
-    best = float("inf")
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def accuracy():
@@ -114,7 +94,7 @@ def main():
     engine = vkrot.Engine(backend=args.backend)
     vkrot_rotation.set_engine(engine)
     print(f"# vkrot.Rotation.apply vs SciPy {__import__('scipy').__version__} vs numpy "
-          f"{np.__version__}; {cpu_name()}, {os.cpu_count()} CPUs; engine: {engine.describe()}")
+          f"{np.__version__}; {cpu_label()}; engine: {engine.describe()}")
     angles = [30.0, -20.0, 75.0]
     vk = vkrot.Rotation.from_euler("zyx", angles, degrees=True)
     sp = ScipyRotation.from_euler("zyx", angles, degrees=True)

@@ -1,6 +1,7 @@
-# Type stubs of the extension vkrot._core (python/src/): the Engine's array API, Future and
-# devices(). Quaternions are x, y, z, w unless order="wxyz"; see help(vkrot.Engine.rotate).
-from typing import Any, Literal, Optional, Sequence, Tuple, Union
+# Type stubs of the extension vkrot._core (python/src/): the Engine's array API, Future,
+# devices() and the file jobs. Quaternions are x, y, z, w unless order="wxyz"; see
+# help(vkrot.Engine.rotate).
+from typing import Any, Callable, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -70,5 +71,33 @@ def devices(selector: Optional[str] = None) -> list[dict[str, Any]]: ...
 def _time_rotate_cpp(engine: Engine, n: int, reps: int,
                      points: Optional[np.ndarray] = None) -> float: ...
 
-# The file jobs (transform_file, read_points, write_points: python/src/file_bindings.cpp).
-def __getattr__(name: str) -> Any: ...
+# The file jobs (python/src/file_bindings.cpp, points_file_bindings.cpp). vkrot.transform_file
+# and vkrot.write_points (vkrot/files.py) convert their arguments into these plain forms.
+
+# A pose as files.py passes it: ("quat", [x, y, z, w], [tx, ty, tz]) or
+# ("matrix", 9 or 16 row-major values, [tx, ty, tz]) -- the translation added to the matrix's.
+FilePose = Tuple[Literal["quat", "matrix"], Sequence[float], Sequence[float]]
+# (start_pose, end_pose, time property name, (T0, T1) or None: the property's min and max).
+FileDeskew = Tuple[FilePose, FilePose, str, Optional[Tuple[float, float]]]
+FileFormat = Literal["same", "ascii", "binary", "binary_little_endian", "binary_big_endian", "xyz"]
+
+def _transform_file(engine: Engine, src: str, dst: str, rigid: Optional[FilePose],
+                    center: Optional[Sequence[float]], centroid: bool,
+                    deskew: Optional[FileDeskew], check: bool,
+                    progress: Optional[Callable[[int, Optional[int]], Any]],
+                    format: FileFormat) -> dict[str, Any]:
+    """The CLI's streaming job on src -> dst (all or nothing), the GIL released; the job's
+    statistics (points, bytes_read, bytes_written, seconds, ...). progress(points, total) is
+    called with the GIL about five times a second; its exception or Ctrl-C aborts the job."""
+    ...
+
+def read_points(path: str) -> Tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(points (N, 3) float32 or float64, {property name: (N,) array}) of a PLY / XYZ file."""
+    ...
+
+def _write_points(path: str, points: np.ndarray,
+                  properties: Sequence[Tuple[str, np.ndarray]],
+                  format: Literal["binary", "binary_little_endian", "binary_big_endian", "ascii",
+                                  "xyz"]) -> None:
+    """points: (N, 3) C-contiguous float32 | float64; properties: (name, (N,) array) pairs."""
+    ...
