@@ -9,7 +9,9 @@ Every figure is the best of --repeat calls (vectors per second); the ratios are 
 run. Targets: vkrot >= 50x SciPy (float64 input) and >= 3x numpy float32. "vkrot apply f32" is
 what a SciPy user's call costs: a new output array on each call (apply never writes its input;
 at 32 M vectors the fresh pages of that array cost about as much as the rotation). "out=v" is
-vkrot's in-place extension, apply(v, out=v), which allocates nothing.
+vkrot's in-place extension, apply(v, out=v), which allocates nothing. "cache" is the first with
+vkrot.rotation.set_output_cache(1 GiB) (opt-in): a result dropped before the next call leaves
+its touched buffer to it, as in a loop over many clouds.
 """
 
 import argparse
@@ -111,6 +113,11 @@ def main():
         reps = args.repeat if n > 4_000_000 else max(args.repeat, 15)
         reps_scipy = min(reps, 2) if n > 4_000_000 else min(reps, 5)
         figures["vkrot apply f32"] = n / best_seconds(lambda: vk.apply(v32), reps)
+        # The same calls with vkrot.rotation.set_output_cache on (opt-in): each result, dropped
+        # before the next call, leaves its buffer (already touched) to the next one.
+        vkrot_rotation.set_output_cache(1 << 30)
+        figures["vkrot apply f32 cache"] = n / best_seconds(lambda: vk.apply(v32), reps)
+        vkrot_rotation.set_output_cache(0)
         work = v32.copy()
         figures["vkrot apply f32 out=v"] = n / best_seconds(lambda: vk.apply(work, out=work), reps)
         work = None   # frees 384 MB at 32 M before the SciPy runs
@@ -123,7 +130,7 @@ def main():
         label = f"{n / 1e6:g}M"
         for name, rate in figures.items():
             print(f"{label:>5} {name:<22} {rate / 1e6:10.1f} M vectors/s")
-        for name in ("vkrot apply f32", "vkrot apply f32 out=v"):
+        for name in ("vkrot apply f32", "vkrot apply f32 cache", "vkrot apply f32 out=v"):
             mine = figures[name]
             r_sp64 = mine / figures["scipy apply f64"]
             r_sp32 = mine / figures["scipy apply f32"]

@@ -11,6 +11,7 @@ Engine selection (vkrot.rotation.set_engine / get_engine):
 When the extension vkrot._core is missing the default falls back to numpy.
 """
 
+import sys
 import threading
 
 import numpy as np
@@ -48,6 +49,69 @@ def get_engine():
             else:
                 _engine = Engine(backend="auto")
         return _engine
+
+
+# Output buffers kept for reuse (set_output_cache): large float32 results of apply are views of
+# a cached flat buffer; a buffer is free again once nothing but this list refers to it (every
+# view of a numpy array keeps its owner alive, so a result still in use, or anything made from
+# it, is never handed out twice). Off by default: a free buffer stays resident.
+_cache_lock = threading.Lock()
+_cache_max_bytes = 0
+_cache = []            # flat float32 arrays, most recently used last
+_CACHE_MIN_BYTES = 16 << 20   # smaller results come from malloc's heap, already touched
+
+
+def set_output_cache(max_bytes):
+    """Keep up to `max_bytes` (0: none, the default) of large float32 result buffers of
+    Rotation.apply for reuse. Fresh memory costs its page faults on first touch (at 32 M
+    vectors, more than the rotation: BENCHMARKS.md); a loop that applies rotations to many
+    large arrays and drops each result before the next call then reuses one buffer. A buffer is
+    reused only when no result (or view of one) refers to it any more; free buffers stay
+    resident until set_output_cache(0). Returns the previous setting."""
+    global _cache_max_bytes
+    max_bytes = int(max_bytes)
+    if max_bytes < 0:
+        raise ValueError(f"max_bytes must be >= 0, got {max_bytes}")
+    with _cache_lock:
+        previous, _cache_max_bytes = _cache_max_bytes, max_bytes
+        _trim(0)
+    return previous
+
+
+def _trim(extra):
+    """Drops free buffers, least recently used first, until the total plus `extra` fits."""
+    total = sum(b.nbytes for b in _cache)
+    i = 0
+    while i < len(_cache) and total + extra > _cache_max_bytes:
+        if _free(i):
+            total -= _cache.pop(i).nbytes
+        else:
+            i += 1
+    return total
+
+
+def _free(i):
+    """Whether nothing but _cache refers to _cache[i] (getrefcount counts its own argument)."""
+    return sys.getrefcount(_cache[i]) <= 2
+
+
+def _new_float32(shape):
+    """An uninitialised float32 array of `shape`: from the output cache when it is on and the
+    result is large, else np.empty."""
+    count = shape[0] * shape[1]
+    nbytes = 4 * count
+    if _cache_max_bytes == 0 or nbytes < _CACHE_MIN_BYTES:
+        return np.empty(shape, dtype=np.float32)
+    with _cache_lock:
+        for i in range(len(_cache)):
+            if count <= _cache[i].size <= 2 * count and _free(i):
+                _cache.append(_cache.pop(i))
+                return _cache[-1][:count].reshape(shape)
+        if _trim(nbytes) + nbytes > _cache_max_bytes:
+            return np.empty(shape, dtype=np.float32)
+        b = np.empty(count, dtype=np.float32)
+        _cache.append(b)
+        return b.reshape(shape)
 
 
 def _kernel_engine():
@@ -96,10 +160,10 @@ def apply(quat, vectors, inverse, out=None):
         # input (a strided or non-native array is made contiguous first).
         source = np.ascontiguousarray(vectors)
         if out is None:
-            out = np.empty(source.shape, dtype=source.dtype)
+            out = _new_float32(source.shape)
     else:   # one vector, many rotations: rotated in place in the output buffer
         if out is None:
-            out = np.empty((n, 3), dtype=vectors.dtype)
+            out = _new_float32((n, 3))
         out[...] = vectors
         source = out
     if n == 0:

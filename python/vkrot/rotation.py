@@ -16,9 +16,9 @@ import numpy as np
 from . import _euler
 from . import _kernels
 from . import _rotation_math as rm
-from ._kernels import get_engine, set_engine
+from ._kernels import get_engine, set_engine, set_output_cache
 
-__all__ = ["Rotation", "Slerp", "set_engine", "get_engine"]
+__all__ = ["Rotation", "Slerp", "set_engine", "get_engine", "set_output_cache"]
 
 
 def _rows(values, width, name):
