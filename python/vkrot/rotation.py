@@ -218,7 +218,7 @@ class Rotation:
         vkrot extension: `out`, an (N, 3) C-contiguous array of the result's dtype, receives the
         result (and is returned) instead of a new array; out=vectors rotates them in place. For
         large float32 arrays this saves the allocation (fresh pages cost as much as the
-        rotation)."""
+        rotation); vkrot.rotation.set_output_cache (opt-in) reuses dropped result buffers."""
         v = np.asarray(vectors)
         if v.ndim > 2 or v.shape[-1] != 3:
             raise ValueError(f"Expected input of shape (3,) or (P, 3), got {v.shape}.")
