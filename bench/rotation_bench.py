@@ -9,20 +9,22 @@ Every figure is the best of --repeat calls (vectors per second); the ratios are 
 run. Targets: vkrot >= 50x SciPy (float64 input) and >= 3x numpy float32. "vkrot apply f32" is
 what a SciPy user's call costs: a new output array on each call (apply never writes its input;
 at 32 M vectors the fresh pages of that array cost about as much as the rotation). "out=v" is
-vkrot's in-place extension, apply(v, out=v), which allocates nothing.
+vkrot's in-place extension, apply(v, out=v), which allocates nothing. "cache" is the first with
+vkrot.rotation.set_output_cache(1 GiB) (opt-in): a result dropped before the next call leaves
+its touched buffer to it, as in a loop over many clouds.
 """
 
 import argparse
-import os
-import platform
 import sys
-import time
 
 import numpy as np
 from scipy.spatial.transform import Rotation as ScipyRotation
 
-import vkrot
-import vkrot.rotation as vkrot_rotation
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+from _timing import best_seconds, cpu_label  # noqa: E402
+
+import vkrot  # noqa: E402
+import vkrot.rotation as vkrot_rotation  # noqa: E402
 
 TARGET_SCIPY = 50.0
 TARGET_NUMPY = 3.0
@@ -32,26 +34,6 @@ def parse_size(text):
     text = text.strip().upper()
     scale = {"K": 1_000, "M": 1_000_000}.get(text[-1:], 1)
     return int(float(text.rstrip("KM")) * scale)
-
-
-def best_seconds(fn, repeat):
-    best = float("inf")
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def accuracy():
@@ -114,7 +96,7 @@ def main():
     engine = vkrot.Engine(backend=args.backend)
     vkrot_rotation.set_engine(engine)
     print(f"# vkrot.Rotation.apply vs SciPy {__import__('scipy').__version__} vs numpy "
-          f"{np.__version__}; {cpu_name()}, {os.cpu_count()} CPUs; engine: {engine.describe()}")
+          f"{np.__version__}; {cpu_label()}; engine: {engine.describe()}")
     angles = [30.0, -20.0, 75.0]
     vk = vkrot.Rotation.from_euler("zyx", angles, degrees=True)
     sp = ScipyRotation.from_euler("zyx", angles, degrees=True)
@@ -131,6 +113,11 @@ def main():
         reps = args.repeat if n > 4_000_000 else max(args.repeat, 15)
         reps_scipy = min(reps, 2) if n > 4_000_000 else min(reps, 5)
         figures["vkrot apply f32"] = n / best_seconds(lambda: vk.apply(v32), reps)
+        # The same calls with vkrot.rotation.set_output_cache on (opt-in): each result, dropped
+        # before the next call, leaves its buffer (already touched) to the next one.
+        vkrot_rotation.set_output_cache(1 << 30)
+        figures["vkrot apply f32 cache"] = n / best_seconds(lambda: vk.apply(v32), reps)
+        vkrot_rotation.set_output_cache(0)
         work = v32.copy()
         figures["vkrot apply f32 out=v"] = n / best_seconds(lambda: vk.apply(work, out=work), reps)
         work = None   # frees 384 MB at 32 M before the SciPy runs
@@ -143,7 +130,7 @@ def main():
         label = f"{n / 1e6:g}M"
         for name, rate in figures.items():
             print(f"{label:>5} {name:<22} {rate / 1e6:10.1f} M vectors/s")
-        for name in ("vkrot apply f32", "vkrot apply f32 out=v"):
+        for name in ("vkrot apply f32", "vkrot apply f32 cache", "vkrot apply f32 out=v"):
             mine = figures[name]
             r_sp64 = mine / figures["scipy apply f64"]
             r_sp32 = mine / figures["scipy apply f32"]
