@@ -108,6 +108,36 @@ struct DeskewParams {
   float unused1;
 };
 
+// Reductions (mean rotation, alignment). A reduction's "element" is a block of blockSize
+// records; each invocation sums its block's terms in float with Kahan compensation (precise)
+// and writes one partial record; the host adds the partials and the tail (count mod blockSize)
+// in double. Records whose terms are not finite, or whose quaternion is zero, or whose weight
+// is negative are left out of the sums and counted (the host then names the first one).
+VKROT_CONST uint kFlagReduceWeighted = 256u;  // reduce_*: weights in the last input binding
+// reduce_mean partial (floats): the 10 entries of sum w q q^T / |q|^2 in the order xx, xy, xz,
+// xw, yy, yz, yw, zz, zw, ww; then sum w; then the count of records left out.
+VKROT_CONST uint kReduceMeanPartialFloats = 12;
+// reduce_pairs partial (floats), a' = a - offsetA and b' = b - offsetB: sum w; sum w a' (3);
+// sum w b' (3); sum w |a'|^2; sum w a'_r b'_c (9, row-major in r); sum w |b'|^2; records left
+// out; 0.
+VKROT_CONST uint kReducePairsPartialFloats = 20;
+// reduce_mean: in0 quaternions (xyzw), in1 weights (float; read when kFlagReduceWeighted).
+struct ReduceMeanParams {
+  uint blockSize;
+  uint unused0;
+  uint unused1;
+  uint unused2;
+};
+// reduce_pairs: in0 points a, in1 points b (POINT_STRIDE floats each), in2 weights (float; read
+// when kFlagReduceWeighted); a and b are shifted by the offsets (a point of each set, for
+// centred sums without cancellation far from the origin) before their terms are formed.
+struct ReducePairsParams {
+  vec3 offsetA;
+  uint blockSize;
+  vec3 offsetB;
+  float unused0;
+};
+
 #ifdef __cplusplus
 }  // namespace vkrot::iface
 #endif

@@ -151,3 +151,9 @@ add_dependencies(cli_hardening_test vkrot_cli)
 add_executable(embed_test embed_test.cpp)
 target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
 gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")
+
+# The reductions (mean rotation, align_vectors, Umeyama) on every backend against the long-double
+# oracle (tests/support/reduce_oracle.hpp, Eigen in long double) and known answers.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+vkrot_add_test(reduce_test LIBS vkrot_gpu_test_support Eigen3::Eigen
+  SOURCES reduce_mean_test.cpp reduce_align_test.cpp)

@@ -1,7 +1,9 @@
 # The scalar CPU reference (vkrot::ref): float and double, no Vulkan; and vkrot::Pose (double).
-add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp)
+# Eigen (header-only, Debian libeigen3-dev) solves the reductions' small eigenproblem and SVD.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp reduce.cpp)
 target_include_directories(vkrot_reference PUBLIC "${PROJECT_SOURCE_DIR}/src/include")
-target_link_libraries(vkrot_reference PUBLIC glm::glm PRIVATE vkrot_warnings)
+target_link_libraries(vkrot_reference PUBLIC glm::glm PRIVATE vkrot_warnings Eigen3::Eigen)
 # The reference defines the formulas; keep the compiler from contracting a*b+c into FMA so the
 # float results are the same on every build.
 target_compile_options(vkrot_reference PRIVATE -ffp-contract=off)

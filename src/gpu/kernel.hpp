@@ -45,7 +45,9 @@ namespace vkrot::gpu {
 #define VKROT_TRAJECTORY_KERNELS(X)
 
 // Reductions: mean rotation and alignment (vkrot/alignment.hpp).
-#define VKROT_REDUCE_KERNELS(X)
+#define VKROT_REDUCE_KERNELS(X)                                                      \
+  X(ReduceMean, reduce_mean, 3, iface::ReduceMeanParams)            /* q, w */       \
+  X(ReducePairs, reduce_pairs, 4, iface::ReducePairsParams)         /* a, b, w */
 
 enum class KernelId : std::uint32_t {
 #define VKROT_KERNEL_ID(id, file, bindings, params) id,
@@ -73,6 +75,10 @@ static_assert(sizeof(iface::ComposeRightParams) == 16);
 static_assert(sizeof(iface::TransformRigidParams) == 32 && offsetof(iface::TransformRigidParams, t) == 16);
 static_assert(sizeof(iface::DeskewParams) == 80 && offsetof(iface::DeskewParams, t0) == 48 &&
               offsetof(iface::DeskewParams, dt) == 64);
+// Reductions.
+static_assert(sizeof(iface::ReduceMeanParams) == 16);
+static_assert(sizeof(iface::ReducePairsParams) == 32 && offsetof(iface::ReducePairsParams, blockSize) == 12 &&
+              offsetof(iface::ReducePairsParams, offsetB) == 16);
 
 // The parameter struct of kernel K.
 template <KernelId K>

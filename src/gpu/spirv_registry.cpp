@@ -35,6 +35,10 @@
 // Rotation maths: trajectories (VKROT_TRAJECTORY_KERNELS).
 
 // Rotation maths: reductions (VKROT_REDUCE_KERNELS).
+#include "reduce_mean.spv.h"
+#include "reduce_mean_multi.spv.h"
+#include "reduce_pairs.spv.h"
+#include "reduce_pairs_multi.spv.h"
 
 namespace vkrot::gpu {
 

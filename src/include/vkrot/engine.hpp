@@ -358,6 +358,25 @@ class Engine {
 
   // --- Rotation maths: reductions, the mean rotation and alignment (vkrot/alignment.hpp;
   // src/engine/reduce.cpp).
+  // Each reads its arrays once (see alignment.hpp for the method and the error bounds); an
+  // empty input, mismatched sizes, a zero or non-finite quaternion, a non-finite point or a
+  // negative weight is Error(InvalidArgument) naming the element.
+
+  // SciPy's Rotation.mean: the weighted chordal L2 mean of q (each normalised); weights empty
+  // means all 1, else one non-negative weight per quaternion (not all 0).
+  MeanRotation meanRotation(std::span<const glm::quat> q, std::span<const float> weights = {});
+  // SciPy 1.10's Rotation.align_vectors(a, b, weights, return_sensitivity=True): the rotation
+  // that best maps b onto a (vectors, not centred), its rssd and sensitivity matrix.
+  VectorAlignment alignVectors(ConstPointSpan a, ConstPointSpan b, std::span<const float> weights = {});
+  // Eigen's umeyama(src, dst, withScaling): dst_i ~ scale R src_i + t, with the RMS residual;
+  // centroids in double (each set shifted by its first point before the float terms).
+  RigidAlignment umeyama(ConstPointSpan src, ConstPointSpan dst, bool withScaling = false);
+  // Asynchronous twins: `result` is written when the future finishes (it and the arrays must
+  // outlive the future).
+  Future meanRotationAsync(std::span<const glm::quat> q, std::span<const float> weights, MeanRotation& result);
+  Future alignVectorsAsync(ConstPointSpan a, ConstPointSpan b, std::span<const float> weights,
+                           VectorAlignment& result);
+  Future umeyamaAsync(ConstPointSpan src, ConstPointSpan dst, bool withScaling, RigidAlignment& result);
 
   struct Impl;
 
