@@ -117,7 +117,7 @@ TEST_P(AlignTest, DegenerateCasesAsSciPy) {
   EXPECT_TRUE(v.degenerate);
   LMat3 expect;
   expect << 0, 1, 0, -1, 0, 0, 0, 0, 1;
-  EXPECT_LE(matrixAngle(rowMajor(v.matrix), expect.transpose()), 1e-7L);
+  EXPECT_LE(matrixAngle(rowMajor(v.matrix), expect), 1e-7L);  // R (0,1,0) = (1,0,0)
   EXPECT_NEAR(v.rssd, std::sqrt(4.0 + 9.0 - 12.0), 1e-6);
   // Collinear sets: R d = the a direction, degenerate.
   std::mt19937 rng(23);
@@ -205,7 +205,9 @@ TEST_P(AlignTest, UmeyamaMatchesEigenFarFromTheOrigin) {
     EXPECT_LE(angle, 2e-6L);
     EXPECT_LE(terr, 5e-3L);  // the points' float rounding at 4000 is 2.4e-4
     EXPECT_LE(std::fabs(u.scale - c), 1e-6L);
-    EXPECT_NEAR(u.rms, static_cast<double>(rms), 2e-4);
+    // The residual comes from the sums: |rms^2 - exact| <= 6 eps 4 (varA + scale^2 varB) (alignment.hpp).
+    const long double var = 5 * 5 + 3 * 3 + 1;
+    EXPECT_LE(std::fabs(u.rms * u.rms - rms * rms), 6 * kEps * 4 * (1 + scale * scale) * var * 1.2L);
     EXPECT_FALSE(u.degenerate);
     const auto m4 = u.matrix4();
     EXPECT_NEAR(m4[3], u.translation.x, 0.0);

@@ -15,6 +15,7 @@ add_executable(vkrot_cli
   check.cpp
   report.cpp
   commands.cpp
+  mean_command.cpp align_command.cpp
   main.cpp)
 set_target_properties(vkrot_cli PROPERTIES
   OUTPUT_NAME vkrot

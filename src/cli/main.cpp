@@ -21,6 +21,8 @@
 #ifdef VKROT_HAVE_SERVICE
 #include "serve.hpp"
 #endif
+#include "align_command.hpp"
+#include "mean_command.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::cli {
@@ -546,6 +548,10 @@ int run(int argc, char** argv) {
   addRotate(app, rotate);
   SlerpCommand slerp;
   addSlerp(app, slerp);
+  MeanCommand mean;
+  addMean(app, mean);
+  AlignCommand align;
+  addAlign(app, align);
 #ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
@@ -585,6 +591,8 @@ int run(int argc, char** argv) {
   if (loadgenCmd->parsed()) return runLoadgen(loadgen);
 #endif
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
+  if (mean.app->parsed()) return runMean(mean);
+  if (align.app->parsed()) return runAlign(align);
 #ifdef VKROT_HAVE_SERVICE
   if (serve.app->parsed()) return runServe(serve);
 #endif

@@ -56,8 +56,9 @@ struct RigidAlignment {
   std::array<double, 9> matrix{1, 0, 0, 0, 1, 0, 0, 0, 1};  // R, row-major
   double scale = 1.0;
   glm::dvec3 translation{0.0};
-  // sqrt(sum |scale R src_i + t - dst_i|^2 / n), from the sums (absolute error ~ sqrt(eps) times
-  // the clouds' extent: for a residual near 0, recompute it from the points if it matters).
+  // sqrt(sum |scale R src_i + t - dst_i|^2 / n), from the sums: |rms^2 - exact| <= 24 eps
+  // (var dst + scale^2 var src), i.e. ~ sqrt(eps) times the clouds' extent for a residual near 0
+  // (recompute it from the points where that matters, as `vkrot align` does).
   double rms = 0.0;
   bool degenerate = false;  // the points are collinear or coincide: the rotation is not unique
   // The 4x4 row-major matrix [scale R | t; 0 0 0 1].
