@@ -13,7 +13,7 @@ packages=(
   libglm-dev libcli11-dev
   googletest libgtest-dev libgmock-dev
   libhwy-dev  # the SIMD CPU fast path (its thread pool is its own: no TBB)
-  libeigen3-dev libbenchmark-dev nlohmann-json3-dev  # benchmarks: Eigen is a peer, JSON output
+  libeigen3-dev libbenchmark-dev nlohmann-json3-dev  # Eigen: the reductions' host solves (header-only) and a bench peer; bench JSON output
   clang libclang-rt-14-dev  # libFuzzer targets for the file readers
   python3-matplotlib     # the benchmark plot
   time                   # /usr/bin/time for peak-memory measurements
