@@ -23,7 +23,7 @@ set(VKROT_CONVERT_KERNELS convert_rotation.comp quat_pair.comp)
 set(VKROT_TRAJECTORY_KERNELS)
 
 # Reductions: mean rotation and alignment.
-set(VKROT_REDUCE_KERNELS)
+set(VKROT_REDUCE_KERNELS reduce_mean.comp reduce_pairs.comp)
 
 list(APPEND VKROT_KERNELS ${VKROT_CONVERT_KERNELS} ${VKROT_TRAJECTORY_KERNELS} ${VKROT_REDUCE_KERNELS})
 

@@ -158,3 +158,9 @@ vkrot_add_test(convert_ops_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES co
 vkrot_add_test(convert_cli_test LIBS GTest::gtest_main SOURCES convert_cli_test.cpp)
 target_compile_definitions(convert_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(convert_cli_test vkrot_cli)
+
+# The reductions (mean rotation, align_vectors, Umeyama) on every backend against the long-double
+# oracle (tests/support/reduce_oracle.hpp, Eigen in long double) and known answers.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+vkrot_add_test(reduce_test LIBS vkrot_gpu_test_support Eigen3::Eigen
+  SOURCES reduce_mean_test.cpp reduce_align_test.cpp)

@@ -16,6 +16,7 @@ add_executable(vkrot_cli
   report.cpp
   commands.cpp
   convert_command.cpp
+  mean_command.cpp align_command.cpp
   main.cpp)
 set_target_properties(vkrot_cli PROPERTIES
   OUTPUT_NAME vkrot

@@ -22,6 +22,8 @@
 #ifdef VKROT_HAVE_SERVICE
 #include "serve.hpp"
 #endif
+#include "align_command.hpp"
+#include "mean_command.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::cli {
@@ -550,6 +552,10 @@ int run(int argc, char** argv) {
   ConvertCommand convert;
   addConvert(app, convert);
   addCommon(*convert.app, convert.common);
+  MeanCommand mean;
+  addMean(app, mean);
+  AlignCommand align;
+  addAlign(app, align);
 #ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
@@ -590,6 +596,8 @@ int run(int argc, char** argv) {
 #endif
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
   if (convert.app->parsed()) return runConvert(convert);
+  if (mean.app->parsed()) return runMean(mean);
+  if (align.app->parsed()) return runAlign(align);
 #ifdef VKROT_HAVE_SERVICE
   if (serve.app->parsed()) return runServe(serve);
 #endif
