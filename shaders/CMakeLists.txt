@@ -20,7 +20,8 @@ set(VKROT_KERNELS
 set(VKROT_CONVERT_KERNELS)
 
 # Interpolation along a trajectory.
-set(VKROT_TRAJECTORY_KERNELS)
+set(VKROT_TRAJECTORY_KERNELS
+  keyframe_slerp.comp)
 
 # Reductions: mean rotation and alignment.
 set(VKROT_REDUCE_KERNELS)

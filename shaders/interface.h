@@ -108,6 +108,18 @@ struct DeskewParams {
   float unused1;
 };
 
+// --- Interpolation along a trajectory (shaders/quat_trajectory.glsl).
+// keyframe_slerp: the keyframe table (ref::KeyframeTable's layout, reference_trajectory.hpp) is
+// bound as in1; it starts at float index head.base * tableStride of that binding (the engine
+// binds it as the leading bytes of a per-element array of tableStride floats per element, so
+// that every call of a multi-call batch finds its own copy at its own first element).
+struct KeyframeSlerpParams {
+  uint keyCount;     // keyframes K >= 2
+  uint tableStride;  // floats per element of the table binding
+  uint unused0;
+  uint unused1;
+};
+
 #ifdef __cplusplus
 }  // namespace vkrot::iface
 #endif

@@ -151,3 +151,6 @@ add_dependencies(cli_hardening_test vkrot_cli)
 add_executable(embed_test embed_test.cpp)
 target_link_libraries(embed_test PRIVATE vkrot Vulkan::Headers vkrot_warnings GTest::gtest GTest::gmock GTest::gtest_main)
 gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENVIRONMENT "${vkrot_syncval}")
+
+# Interpolation along a trajectory (keyframe slerp) on every backend against the long-double oracle.
+vkrot_add_test(traj_keyframe_test LIBS vkrot_gpu_test_support SOURCES traj_keyframe_test.cpp)

@@ -1,5 +1,5 @@
 # The scalar CPU reference (vkrot::ref): float and double, no Vulkan; and vkrot::Pose (double).
-add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp)
+add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp trajectory.cpp)
 target_include_directories(vkrot_reference PUBLIC "${PROJECT_SOURCE_DIR}/src/include")
 target_link_libraries(vkrot_reference PUBLIC glm::glm PRIVATE vkrot_warnings)
 # The reference defines the formulas; keep the compiler from contracting a*b+c into FMA so the

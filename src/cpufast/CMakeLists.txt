@@ -9,6 +9,7 @@ add_library(vkrot_cpufast STATIC
   bandwidth.cpp
   point_kernels.cpp
   quat_kernels.cpp
+  trajectory_kernels.cpp
   thread_pool.cpp)
 target_include_directories(vkrot_cpufast PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
 target_link_libraries(vkrot_cpufast PUBLIC vkrot_reference glm::glm hwy::hwy Threads::Threads

@@ -42,7 +42,8 @@ namespace vkrot::gpu {
 #define VKROT_CONVERT_KERNELS(X)
 
 // Interpolation along a trajectory (vkrot/trajectory.hpp).
-#define VKROT_TRAJECTORY_KERNELS(X)
+#define VKROT_TRAJECTORY_KERNELS(X) \
+  X(KeyframeSlerp, keyframe_slerp, 3, iface::KeyframeSlerpParams) /* t, table */
 
 // Reductions: mean rotation and alignment (vkrot/alignment.hpp).
 #define VKROT_REDUCE_KERNELS(X)
@@ -73,6 +74,8 @@ static_assert(sizeof(iface::ComposeRightParams) == 16);
 static_assert(sizeof(iface::TransformRigidParams) == 32 && offsetof(iface::TransformRigidParams, t) == 16);
 static_assert(sizeof(iface::DeskewParams) == 80 && offsetof(iface::DeskewParams, t0) == 48 &&
               offsetof(iface::DeskewParams, dt) == 64);
+// Trajectory kernels.
+static_assert(sizeof(iface::KeyframeSlerpParams) == 16 && offsetof(iface::KeyframeSlerpParams, tableStride) == 4);
 
 // The parameter struct of kernel K.
 template <KernelId K>

@@ -33,6 +33,8 @@
 // Rotation maths: conversions (<file>.spv.h and <file>_multi.spv.h of VKROT_CONVERT_KERNELS).
 
 // Rotation maths: trajectories (VKROT_TRAJECTORY_KERNELS).
+#include "keyframe_slerp.spv.h"
+#include "keyframe_slerp_multi.spv.h"
 
 // Rotation maths: reductions (VKROT_REDUCE_KERNELS).
 

@@ -356,6 +356,24 @@ class Engine {
   // --- Rotation maths: interpolation along a trajectory (vkrot/trajectory.hpp;
   // src/engine/trajectory.cpp).
 
+  // --- keyframe slerp with SciPy Slerp's semantics (keyframe_slerp.comp): out[i] is the rotation
+  // at time timeOrigin + times[i] along K >= 2 keyframes (keyTimes strictly increasing and
+  // finite; keyRotations non-zero and finite), the shortest-path slerp between the two keyframes
+  // around it (at a keyframe time, that keyframe's rotation). Each query does a binary search on
+  // the device (log2 K reads). A time outside [keyTimes[0], keyTimes[K-1]] (after rounding to
+  // float relative to timeOrigin) is Error(InvalidArgument) naming the query's index and time,
+  // or is clamped with OutOfRange::Clamp; a NaN query time is always an error. Error, against
+  // the long-double slerp of the double keyframes at the float query time: angle <= 8e-7 rad on
+  // the unit 3-sphere (half the 3-D rotation angle), | |q| - 1 | <= 4 FLT_EPSILON (measured: see
+  // the README). out may not share memory with times. The keyframe table is built in double on
+  // the calling thread (64 bytes per keyframe).
+  void slerpKeyframes(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
+                      std::span<const float> times, std::span<glm::quat> out,
+                      const KeyframeOptions& options = {});
+  Future slerpKeyframesAsync(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
+                             std::span<const float> times, std::span<glm::quat> out,
+                             const KeyframeOptions& options = {});
+
   // --- Rotation maths: reductions, the mean rotation and alignment (vkrot/alignment.hpp;
   // src/engine/reduce.cpp).
 

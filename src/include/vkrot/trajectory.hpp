@@ -1,5 +1,27 @@
 // Interpolation along a trajectory: keyframe slerp, the cubic rotation spline, squad, and de-skew
 // with K keyframe poses (the Engine methods in engine.hpp).
+//
+// Conventions: keyframe times are double, strictly increasing, in any unit (seconds, ns); a
+// query time is a float offset from KeyframeOptions::timeOrigin in the same unit (so absolute
+// times such as Unix seconds keep their precision: pass the first keyframe's time as origin).
+// Keyframe rotations are glm::dquat (x, y, z, w in memory; any non-zero length, normalised in
+// double). Results are unit glm::quat.
 #pragma once
 
-namespace vkrot {}  // namespace vkrot
+namespace vkrot {
+
+// What a query time outside [first keyframe time, last keyframe time] does.
+enum class OutOfRange {
+  Error,  // Error(InvalidArgument) naming the first such query (its index and time)
+  Clamp,  // the time is clamped: the first or last keyframe's rotation (SciPy has no clamp)
+};
+
+// Options of Engine::slerpKeyframes.
+struct KeyframeOptions {
+  OutOfRange outside = OutOfRange::Error;
+  // Query i is at time timeOrigin + times[i]; the keyframe times are taken relative to it in
+  // double and rounded to float once.
+  double timeOrigin = 0.0;
+};
+
+}  // namespace vkrot

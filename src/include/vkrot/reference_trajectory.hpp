@@ -1,0 +1,45 @@
+// vkrot's scalar reference for interpolation along a trajectory: the keyframe table the
+// kernels read (prepared in double) and the float formulas of shaders/quat_trajectory.glsl.
+// Conventions as vkrot/reference.hpp.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+
+#include "vkrot/reference.hpp"
+
+namespace vkrot::ref {
+
+// The keyframe table of keyframe_slerp, as floats: first the K keyframe times relative to the
+// time origin (rounded to float), padded with +Inf to a multiple of 4; then per segment i
+// (K - 1 of them) 16 floats: the unit rotation a = q_i (4), b = q_(i+1) negated when
+// dot(q_i, q_(i+1)) < 0 (the shortest path, as SciPy's rotation-vector delta) (4), t_start (the
+// float time of key i), inv_dt = 1 / (t_(i+1) - t_i), shift = (t_start - t_i) inv_dt, Omega,
+// sinc(Omega) (Omega and the normalisations in double, like ref::slerpArc<double>), 3 zeros.
+struct KeyframeTable {
+  std::uint32_t keyCount = 0;
+  std::vector<float> data;
+  // Floats before the first segment.
+  static std::size_t timesFloats(std::uint32_t keys) { return (keys + 3u) & ~std::size_t(3); }
+  static constexpr std::size_t kSegmentFloats = 16;
+};
+
+// Builds the table from K >= 2 keyframe times (strictly increasing, finite; the caller checks)
+// and rotations (non-zero, finite; normalised here), times taken relative to `origin`.
+KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const glm::dquat> rotations,
+                                double origin);
+
+// The segment of query time t (quat_keyframe_segment): the largest i in [0, K - 2] with
+// time_i < t, or 0; `times` are the table's first K floats.
+std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float t);
+
+// keyframe_slerp for one query time (float, relative to the origin): t clamped to the key
+// range, its segment, u = (t - t_start) inv_dt + shift, slerpOnArc. `table` is
+// KeyframeTable::data. A NaN t gives NaN.
+glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t);
+
+}  // namespace vkrot::ref
