@@ -21,7 +21,8 @@ set(VKROT_CONVERT_KERNELS)
 
 # Interpolation along a trajectory.
 set(VKROT_TRAJECTORY_KERNELS
-  keyframe_slerp.comp)
+  keyframe_slerp.comp
+  deskew_keyframes.comp)
 
 # Reductions: mean rotation and alignment.
 set(VKROT_REDUCE_KERNELS)

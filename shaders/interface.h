@@ -50,7 +50,7 @@ VKROT_CONST uint kBindingGroupCalls = 8;
 
 // Header flag bits.
 VKROT_CONST uint kFlagSlerpShortest = 1u;  // slerp_each: flip q1 when dot(q0, q1) < 0
-VKROT_CONST uint kFlagRotateOnly = 2u;     // deskew: apply R(tau) only, no translation (normals)
+VKROT_CONST uint kFlagRotateOnly = 2u;     // deskew, deskew_keyframes: R only, no translation (normals)
 
 // The first 16 bytes of every kernel's push-constant block (and of every multi-call record).
 // A call works on elements [base, end) of its bindings; invocations past `end` do nothing.
@@ -109,7 +109,7 @@ struct DeskewParams {
 };
 
 // --- Interpolation along a trajectory (shaders/quat_trajectory.glsl).
-// keyframe_slerp: the keyframe table (ref::KeyframeTable's layout, reference_trajectory.hpp) is
+// keyframe_slerp and deskew_keyframes: the keyframe table (ref::KeyframeTable's layout, reference_trajectory.hpp) is
 // bound as in1; it starts at float index head.base * tableStride of that binding (the engine
 // binds it as the leading bytes of a per-element array of tableStride floats per element, so
 // that every call of a multi-call batch finds its own copy at its own first element).

@@ -154,3 +154,5 @@ gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENV
 
 # Interpolation along a trajectory (keyframe slerp) on every backend against the long-double oracle.
 vkrot_add_test(traj_keyframe_test LIBS vkrot_gpu_test_support SOURCES traj_keyframe_test.cpp)
+# De-skew along K keyframe poses on every backend against the long-double oracle.
+vkrot_add_test(traj_deskew_test LIBS vkrot_gpu_test_support SOURCES traj_deskew_test.cpp)

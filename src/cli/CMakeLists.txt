@@ -15,6 +15,7 @@ add_executable(vkrot_cli
   check.cpp
   report.cpp
   commands.cpp
+  interpolate_command.cpp
   main.cpp)
 set_target_properties(vkrot_cli PROPERTIES
   OUTPUT_NAME vkrot

@@ -18,6 +18,7 @@
 #include "loadgen.hpp"
 #endif
 #include "flags.hpp"
+#include "interpolate_command.hpp"
 #ifdef VKROT_HAVE_SERVICE
 #include "serve.hpp"
 #endif
@@ -546,6 +547,8 @@ int run(int argc, char** argv) {
   addRotate(app, rotate);
   SlerpCommand slerp;
   addSlerp(app, slerp);
+  InterpolateCommand interpolate;
+  addInterpolate(app, interpolate);
 #ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
@@ -585,6 +588,7 @@ int run(int argc, char** argv) {
   if (loadgenCmd->parsed()) return runLoadgen(loadgen);
 #endif
   if (rotate.app->parsed()) return runRotate(rotate.parsed());
+  if (interpolate.app->parsed()) return runInterpolate(interpolate);
 #ifdef VKROT_HAVE_SERVICE
   if (serve.app->parsed()) return runServe(serve);
 #endif

@@ -33,6 +33,28 @@ KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const g
   return table;
 }
 
+KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::dquat> rotations,
+                            std::span<const glm::dvec3> translations, double origin) {
+  const KeyframeTable slerps = makeKeyframeTable(times, rotations, origin);
+  KeyframeTable table;
+  table.keyCount = slerps.keyCount;
+  table.segmentFloats = KeyframeTable::kPoseSegmentFloats;
+  const std::size_t head = KeyframeTable::timesFloats(table.keyCount);
+  table.data.assign(head + KeyframeTable::kPoseSegmentFloats * (table.keyCount - 1), 0.0f);
+  std::copy(slerps.data.begin(), slerps.data.begin() + static_cast<std::ptrdiff_t>(head), table.data.begin());
+  for (std::uint32_t i = 0; i + 1 < table.keyCount; ++i) {
+    const float* from = slerps.data.data() + head + KeyframeTable::kSegmentFloats * i;
+    float* s = table.data.data() + head + KeyframeTable::kPoseSegmentFloats * i;
+    std::copy(from, from + KeyframeTable::kSegmentFloats, s);
+    const glm::dvec3 d = translations[i + 1] - translations[i];
+    for (int k = 0; k < 3; ++k) {
+      s[16 + k] = static_cast<float>(translations[i][k]);
+      s[20 + k] = static_cast<float>(d[k]);
+    }
+  }
+  return table;
+}
+
 std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float t) {
   std::uint32_t lo = 0, hi = keyCount - 1;
   while (hi - lo > 1) {
@@ -55,6 +77,20 @@ glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t) {
                             s[12]};
   const float u = (t - s[8]) * s[9] + s[10];
   return slerpOnArc(arc, u);
+}
+
+glm::vec3 deskewKeyframes(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly) {
+  if (std::isnan(t)) return glm::vec3(t);
+  t = std::clamp(t, table[0], table[keyCount - 1]);
+  const std::uint32_t i = keyframeSegment(table, keyCount, t);
+  const float* s = table + KeyframeTable::timesFloats(keyCount) + KeyframeTable::kPoseSegmentFloats * i;
+  const SlerpArc<float> arc{quatFromXyzw(s[0], s[1], s[2], s[3]), quatFromXyzw(s[4], s[5], s[6], s[7]), s[11],
+                            s[12]};
+  const float u = (t - s[8]) * s[9] + s[10];
+  const glm::vec3 r = rotateUnit(slerpOnArc(arc, u), p);
+  if (rotateOnly) return r;
+  const glm::vec3 tr(s[16] + u * s[20], s[17] + u * s[21], s[18] + u * s[22]);
+  return glm::vec3(r.x + tr.x, r.y + tr.y, r.z + tr.z);
 }
 
 }  // namespace vkrot::ref

@@ -57,8 +57,7 @@ void checkKeyframes(const char* call, std::span<const double> keyTimes, std::spa
 
 std::shared_ptr<KeyframeCall> prepareKeyframes(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
                                                std::span<const float> times, std::span<glm::quat> out,
-                                               const KeyframeOptions& options) {
-  constexpr const char* kCall = "slerpKeyframes";
+                                               const KeyframeOptions& options, const char* kCall = "slerpKeyframes") {
   checkKeyframes(kCall, keyTimes, keyRotations);
   if (!std::isfinite(options.timeOrigin)) reject(std::string(kCall) + ": the time origin is not finite");
   if (times.size() != out.size()) {
@@ -67,7 +66,7 @@ std::shared_ptr<KeyframeCall> prepareKeyframes(std::span<const double> keyTimes,
   }
   const auto* tb = reinterpret_cast<const std::byte*>(times.data());
   const auto* ob = reinterpret_cast<const std::byte*>(out.data());
-  if (!times.empty() && tb < ob + out.size_bytes() && ob < tb + times.size_bytes()) {
+  if (!times.empty() && ob != nullptr && tb < ob + out.size_bytes() && ob < tb + times.size_bytes()) {
     reject(std::string(kCall) + ": the query times and the output share memory");
   }
   auto c = std::make_shared<KeyframeCall>();
@@ -100,25 +99,22 @@ std::shared_ptr<KeyframeCall> prepareKeyframes(std::span<const double> keyTimes,
   return c;
 }
 
-// Runs a prepared keyframe slerp. The CPU backends read the table through the in1 pointer. The
-// Vulkan runtime binds every array per element, so there the table travels as the leading bytes
-// of a per-element array of `stride` floats per element, in pieces of at most kPiece queries:
-// small enough that the runtime never splits a piece further (its chunks are >= 64 Ki elements
-// at the device limits Vulkan guarantees), so each piece's table starts at its element 0 (and a
-// batched small call's at its own first element: KeyframeSlerpParams).
-void runKeyframes(Engine::Impl& impl, const KeyframeCall& c) {
-  const std::size_t n = c.times.size();
+// Runs a Dispatch whose binding `tableBinding` is a keyframe table (the other inputs and the
+// output per element). The CPU backends read the table through its pointer. The Vulkan runtime
+// binds every array per element, so there the table travels as the leading bytes of a
+// per-element array of `stride` floats per element, in pieces of at most kPiece elements: small
+// enough that the runtime never splits a piece further (its chunks are >= 64 Ki elements at the
+// limits Vulkan guarantees; chunkElements is asked too), so each piece's table starts at its
+// element 0 (and a batched small call's at its own first element: KeyframeSlerpParams).
+void runTableDispatch(Engine::Impl& impl, gpu::Dispatch d, const ref::KeyframeTable& table,
+                      std::uint32_t tableBinding) {
+  const std::size_t n = d.count;
   if (n == 0) return;
-  Dispatch d;
-  d.kernel = KernelId::KeyframeSlerp;
-  d.arrays[iface::kBindingOut] = {nullptr, c.out.data(), sizeof(glm::quat)};
-  const std::size_t tableFloats = c.table.data.size();
+  const std::size_t tableFloats = table.data.size();
   gpu::Runtime* runtime = impl.exec->runtime();
   if (runtime == nullptr) {
-    d.count = n;
-    d.arrays[iface::kBindingIn0] = {c.times.data(), nullptr, sizeof(float)};
-    d.arrays[iface::kBindingIn1] = {c.table.data.data(), nullptr, sizeof(float)};
-    gpu::setParams<KernelId::KeyframeSlerp>(d.push, {c.table.keyCount, 0u, 0u, 0u});
+    d.arrays[tableBinding] = {table.data.data(), nullptr, sizeof(float)};
+    gpu::setParams<KernelId::KeyframeSlerp>(d.push, {table.keyCount, 0u, 0u, 0u});
     impl.run(d);
     return;
   }
@@ -128,26 +124,96 @@ void runKeyframes(Engine::Impl& impl, const KeyframeCall& c) {
   {
     Dispatch probe = d;
     probe.count = piece;
-    probe.arrays[iface::kBindingIn0] = {c.times.data(), nullptr, sizeof(float)};
-    probe.arrays[iface::kBindingIn1] = {c.table.data.data(), nullptr,
-                                        static_cast<std::uint32_t>(4 * strideFor(piece))};
+    probe.arrays[tableBinding] = {table.data.data(), nullptr, static_cast<std::uint32_t>(4 * strideFor(piece))};
     piece = std::min(piece, runtime->chunkElements(probe));
   }
   const std::size_t last = n % piece == 0 ? piece : n % piece;
   std::vector<float> padded(std::max(piece * strideFor(piece), last * strideFor(last)), 0.0f);
-  std::copy(c.table.data.begin(), c.table.data.end(), padded.begin());
+  std::copy(table.data.begin(), table.data.end(), padded.begin());
+  const std::uint32_t bindings = gpu::kernelSpec(d.kernel).bindings;
   for (std::size_t first = 0; first < n; first += piece) {
     const std::size_t count = std::min(piece, n - first);
     const std::size_t stride = strideFor(count);
     Dispatch part = d;
     part.count = count;
-    part.arrays[iface::kBindingOut].write = c.out.data() + first;
-    part.arrays[iface::kBindingIn0] = {c.times.data() + first, nullptr, sizeof(float)};
-    part.arrays[iface::kBindingIn1] = {padded.data(), nullptr, static_cast<std::uint32_t>(4 * stride)};
-    gpu::setParams<KernelId::KeyframeSlerp>(part.push,
-                                            {c.table.keyCount, static_cast<std::uint32_t>(stride), 0u, 0u});
+    for (std::uint32_t b = 0; b < bindings; ++b) {
+      if (b == tableBinding) continue;
+      const std::size_t offset = first * d.arrays[b].elementBytes;
+      if (d.arrays[b].read) part.arrays[b].read = static_cast<const std::byte*>(d.arrays[b].read) + offset;
+      if (d.arrays[b].write) part.arrays[b].write = static_cast<std::byte*>(d.arrays[b].write) + offset;
+    }
+    part.arrays[tableBinding] = {padded.data(), nullptr, static_cast<std::uint32_t>(4 * stride)};
+    gpu::setParams<KernelId::KeyframeSlerp>(part.push, {table.keyCount, static_cast<std::uint32_t>(stride), 0u, 0u});
     impl.run(part);
   }
+}
+
+void runKeyframes(Engine::Impl& impl, const KeyframeCall& c) {
+  Dispatch d;
+  d.kernel = KernelId::KeyframeSlerp;
+  d.count = c.times.size();
+  d.arrays[iface::kBindingOut] = {nullptr, c.out.data(), sizeof(glm::quat)};
+  d.arrays[iface::kBindingIn0] = {c.times.data(), nullptr, sizeof(float)};
+  runTableDispatch(impl, d, c.table, iface::kBindingIn1);
+}
+
+// A de-skew along K poses, checked and prepared on the calling thread.
+struct PoseCall {
+  ref::KeyframeTable table;
+  Dispatch d;
+};
+
+std::shared_ptr<PoseCall> preparePoses(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                       std::span<const float> times, ConstPointSpan in, PointSpan out,
+                                       const KeyframeOptions& options, bool rotateOnly) {
+  constexpr const char* kCall = "transformInterpolated";
+  std::vector<glm::dquat> rotations;
+  std::vector<glm::dvec3> translations;
+  for (const Pose& p : keyPoses) {
+    rotations.push_back(p.rotation);
+    translations.push_back(p.translation);
+  }
+  if (in.stride() != out.stride()) reject(std::string(kCall) + ": input and output points have different layouts");
+  if (in.size() != out.size()) {
+    reject(std::string(kCall) + ": the input has " + std::to_string(in.size()) + " points but the output has " +
+           std::to_string(out.size()));
+  }
+  if (times.size() != in.size()) {
+    reject(std::string(kCall) + ": " + std::to_string(times.size()) + " times for " + std::to_string(in.size()) +
+           " points");
+  }
+  const std::size_t pointBytes = in.stride() * sizeof(float);
+  const auto* ib = reinterpret_cast<const std::byte*>(in.data());
+  const auto* ob = reinterpret_cast<const std::byte*>(out.data());
+  const auto* tb = reinterpret_cast<const std::byte*>(times.data());
+  const std::size_t bytes = in.size() * pointBytes;
+  if (bytes != 0 && ib != ob && ib < ob + bytes && ob < ib + bytes) {
+    reject(std::string(kCall) + ": the input and the output overlap partially; pass the same array for in-place work, or disjoint arrays");
+  }
+  if (bytes != 0 && tb < ob + bytes && ob < tb + times.size_bytes()) {
+    reject(std::string(kCall) + ": the times and the output share memory");
+  }
+  for (std::size_t i = 0; i < translations.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(static_cast<float>(translations[i][k]))) {
+        reject(std::string(kCall) + ": keyframe " + std::to_string(i) + "'s translation is not finite in float");
+      }
+    }
+  }
+  // The rotations, the times and the queries as slerpKeyframes checks them (its output unused).
+  std::vector<glm::quat> none;
+  (void)prepareKeyframes(keyTimes, rotations, times, std::span<glm::quat>(none.data(), times.size()), options, kCall);
+  auto c = std::make_shared<PoseCall>();
+  c->table = ref::makePoseTable(keyTimes, rotations, translations, options.timeOrigin);
+  Dispatch& d = c->d;
+  d.kernel = KernelId::DeskewKeyframes;
+  d.pointStride = in.stride();
+  d.count = in.size();
+  d.push.head.flags = rotateOnly ? iface::kFlagRotateOnly : 0u;
+  d.arrays[iface::kBindingOut] = {nullptr, out.data(), static_cast<std::uint32_t>(pointBytes)};
+  d.arrays[iface::kBindingIn0] = {in.data(), nullptr, static_cast<std::uint32_t>(pointBytes)};
+  d.arrays[iface::kBindingIn1] = {times.data(), nullptr, sizeof(float)};
+  return c;
 }
 
 }  // namespace
@@ -167,6 +233,41 @@ Future Engine::slerpKeyframesAsync(std::span<const double> keyTimes, std::span<c
     return Impl::failed(std::current_exception());
   }
   return impl_->submitWork([this, call] { runKeyframes(*impl_, *call); });
+}
+
+}  // namespace vkrot
+
+namespace vkrot {
+
+void Engine::transformInterpolated(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                   std::span<const float> times, PointSpan points, const KeyframeOptions& options,
+                                   bool rotateOnly) {
+  transformInterpolated(keyTimes, keyPoses, times, ConstPointSpan(points), points, options, rotateOnly);
+}
+
+void Engine::transformInterpolated(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                   std::span<const float> times, ConstPointSpan in, PointSpan out,
+                                   const KeyframeOptions& options, bool rotateOnly) {
+  const auto c = preparePoses(keyTimes, keyPoses, times, in, out, options, rotateOnly);
+  runTableDispatch(*impl_, c->d, c->table, iface::kBindingIn2);
+}
+
+Future Engine::transformInterpolatedAsync(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                          std::span<const float> times, PointSpan points,
+                                          const KeyframeOptions& options, bool rotateOnly) {
+  return transformInterpolatedAsync(keyTimes, keyPoses, times, ConstPointSpan(points), points, options, rotateOnly);
+}
+
+Future Engine::transformInterpolatedAsync(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                          std::span<const float> times, ConstPointSpan in, PointSpan out,
+                                          const KeyframeOptions& options, bool rotateOnly) {
+  std::shared_ptr<PoseCall> call;
+  try {
+    call = preparePoses(keyTimes, keyPoses, times, in, out, options, rotateOnly);
+  } catch (...) {
+    return Impl::failed(std::current_exception());
+  }
+  return impl_->submitWork([this, call] { runTableDispatch(*impl_, call->d, call->table, iface::kBindingIn2); });
 }
 
 }  // namespace vkrot

@@ -23,6 +23,27 @@ KeyframeArgs keyframeArgs(const gpu::Dispatch& d) {
           static_cast<glm::quat*>(d.arrays[iface::kBindingOut].write)};
 }
 
+// deskew_keyframes: ref::deskewKeyframes on elements [begin, end).
+void deskewKeyframesRange(const gpu::Dispatch& d, std::size_t begin, std::size_t end) {
+  const auto* table = static_cast<const float*>(d.arrays[iface::kBindingIn2].read);
+  const std::uint32_t keys = gpu::params<KernelId::DeskewKeyframes>(d.push).keyCount;
+  const auto* t = static_cast<const float*>(d.arrays[iface::kBindingIn1].read);
+  const auto* in = static_cast<const float*>(d.arrays[iface::kBindingIn0].read);
+  auto* out = static_cast<float*>(d.arrays[iface::kBindingOut].write);
+  const bool rotateOnly = (d.push.head.flags & iface::kFlagRotateOnly) != 0;
+  const std::size_t stride = d.pointStride;
+  for (std::size_t i = begin; i < end; ++i) {
+    const float* p = in + stride * i;
+    const float w = stride == 4 ? p[3] : 0.0f;
+    const glm::vec3 r = ref::deskewKeyframes(table, keys, t[i], glm::vec3(p[0], p[1], p[2]), rotateOnly);
+    float* o = out + stride * i;
+    o[0] = r.x;
+    o[1] = r.y;
+    o[2] = r.z;
+    if (stride == 4) o[3] = w;
+  }
+}
+
 }  // namespace
 
 bool runTrajectoryReference(const gpu::Dispatch& d) {
@@ -32,6 +53,7 @@ bool runTrajectoryReference(const gpu::Dispatch& d) {
       for (std::size_t i = 0; i < d.count; ++i) a.out[i] = ref::keyframeSlerp(a.table, a.keys, a.t[i]);
       return true;
     }
+    case KernelId::DeskewKeyframes: deskewKeyframesRange(d, 0, d.count); return true;
     default: return false;
   }
 }
@@ -43,6 +65,10 @@ bool runTrajectoryFast(cpufast::ThreadPool& pool, const gpu::Dispatch& d) {
       cpufast::keyframeSlerp(pool, a.table, a.keys, a.t, a.out, d.count);
       return true;
     }
+    case KernelId::DeskewKeyframes:
+      // A plain loop over the pool (the scalar reference per point, the very bits of Backend::Cpu).
+      cpufast::forRange(pool, d.count, [&](std::size_t b, std::size_t e) { deskewKeyframesRange(d, b, e); });
+      return true;
     default: return false;
   }
 }

@@ -43,7 +43,8 @@ namespace vkrot::gpu {
 
 // Interpolation along a trajectory (vkrot/trajectory.hpp).
 #define VKROT_TRAJECTORY_KERNELS(X) \
-  X(KeyframeSlerp, keyframe_slerp, 3, iface::KeyframeSlerpParams) /* t, table */
+  X(KeyframeSlerp, keyframe_slerp, 3, iface::KeyframeSlerpParams) /* t, table */ \
+  X(DeskewKeyframes, deskew_keyframes, 4, iface::KeyframeSlerpParams) /* points, t, table */
 
 // Reductions: mean rotation and alignment (vkrot/alignment.hpp).
 #define VKROT_REDUCE_KERNELS(X)

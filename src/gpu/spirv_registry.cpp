@@ -35,6 +35,8 @@
 // Rotation maths: trajectories (VKROT_TRAJECTORY_KERNELS).
 #include "keyframe_slerp.spv.h"
 #include "keyframe_slerp_multi.spv.h"
+#include "deskew_keyframes.spv.h"
+#include "deskew_keyframes_multi.spv.h"
 
 // Rotation maths: reductions (VKROT_REDUCE_KERNELS).
 

@@ -370,6 +370,31 @@ class Engine {
   void slerpKeyframes(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
                       std::span<const float> times, std::span<glm::quat> out,
                       const KeyframeOptions& options = {});
+  // --- de-skew along a trajectory of K >= 2 keyframe poses (deskew_keyframes.comp): point i at
+  // time timeOrigin + times[i] gets p' = R(t) p + T(t), with R(t) the keyframe slerp of the
+  // poses' rotations (as slerpKeyframes) and T(t) the translation linear in time between the
+  // same two keyframes (T_s + u (T_(s+1) - T_s), the difference taken in double). With rotateOnly
+  // only R(t) is applied (normals). Times outside the key range: options.outside, as
+  // slerpKeyframes (Error names the point's index). Error per point against the exact
+  // interpolation of the double poses, for |u| <= 1:
+  //   <= (1.6e-6 + 8.5 eps) |p| + 1.5 eps |T_s| + 2 eps |dT_s|   (rotateOnly: (1.6e-6 + 8 eps) |p|)
+  // (the sphere-angle bound 8e-7 rad is 1.6e-6 rad of 3-D rotation; the rest as the two-pose
+  // transformInterpolated). Far from the origin, shift the points and poses by an offset in
+  // double first (Pose::offsetFor), as for the two-pose form. Error(InvalidArgument) for
+  // mismatched lengths or layouts, times sharing memory with the output, and the key checks of
+  // slerpKeyframes (poses: non-zero finite rotations, translations finite in float).
+  void transformInterpolated(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                             std::span<const float> times, PointSpan points,
+                             const KeyframeOptions& options = {}, bool rotateOnly = false);
+  void transformInterpolated(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                             std::span<const float> times, ConstPointSpan in, PointSpan out,
+                             const KeyframeOptions& options = {}, bool rotateOnly = false);
+  Future transformInterpolatedAsync(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                    std::span<const float> times, PointSpan points,
+                                    const KeyframeOptions& options = {}, bool rotateOnly = false);
+  Future transformInterpolatedAsync(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
+                                    std::span<const float> times, ConstPointSpan in, PointSpan out,
+                                    const KeyframeOptions& options = {}, bool rotateOnly = false);
   Future slerpKeyframesAsync(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
                              std::span<const float> times, std::span<glm::quat> out,
                              const KeyframeOptions& options = {});

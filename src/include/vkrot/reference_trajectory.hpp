@@ -20,18 +20,26 @@ namespace vkrot::ref {
 // dot(q_i, q_(i+1)) < 0 (the shortest path, as SciPy's rotation-vector delta) (4), t_start (the
 // float time of key i), inv_dt = 1 / (t_(i+1) - t_i), shift = (t_start - t_i) inv_dt, Omega,
 // sinc(Omega) (Omega and the normalisations in double, like ref::slerpArc<double>), 3 zeros.
+// makePoseTable's segments have 24 floats: these 16, then T_i (3), 0, dT_i = T_(i+1) - T_i (3), 0.
 struct KeyframeTable {
   std::uint32_t keyCount = 0;
+  std::uint32_t segmentFloats = 16;  // kSegmentFloats, or kPoseSegmentFloats
   std::vector<float> data;
   // Floats before the first segment.
   static std::size_t timesFloats(std::uint32_t keys) { return (keys + 3u) & ~std::size_t(3); }
   static constexpr std::size_t kSegmentFloats = 16;
+  static constexpr std::size_t kPoseSegmentFloats = 24;
 };
 
 // Builds the table from K >= 2 keyframe times (strictly increasing, finite; the caller checks)
 // and rotations (non-zero, finite; normalised here), times taken relative to `origin`.
 KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const glm::dquat> rotations,
                                 double origin);
+
+// The pose table of deskew_keyframes: as makeKeyframeTable, with each segment's translation
+// T_i and dT_i = T_(i+1) - T_i computed in double and rounded to float.
+KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::dquat> rotations,
+                            std::span<const glm::dvec3> translations, double origin);
 
 // The segment of query time t (quat_keyframe_segment): the largest i in [0, K - 2] with
 // time_i < t, or 0; `times` are the table's first K floats.
@@ -41,5 +49,9 @@ std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float 
 // range, its segment, u = (t - t_start) inv_dt + shift, slerpOnArc. `table` is
 // KeyframeTable::data. A NaN t gives NaN.
 glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t);
+
+// deskew_keyframes for one point at time t on a pose table: R(t) p + (T_s + u dT_s), R(t) as
+// keyframeSlerp and applied by rotateUnit; without the translation when rotateOnly.
+glm::vec3 deskewKeyframes(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly);
 
 }  // namespace vkrot::ref
