@@ -16,6 +16,7 @@ layout(std430, binding = kBindingOut) writeonly buffer Out { float dst[]; };
 
 uint table_base;
 float keyframe_time(uint i) { return tab[table_base + i]; }
+float keyframe_time_lo(uint i) { return tab[table_base + pc.params.keyCount + i]; }
 
 #include "quat_trajectory.glsl"
 
@@ -26,11 +27,12 @@ void main() {
   bool rotate_only = (pc.head.flags & kFlagRotateOnly) != 0u;
   uint i = element_index();
   if (i >= end) return;
-  float t = clamp(ts[i], keyframe_time(0u), keyframe_time(key_count - 1u));
+  // The clamp range: the float end times, or -Inf..Inf when the host checked the times.
+  float t = min(max(ts[i], tab[table_base + 2u * key_count]), tab[table_base + 2u * key_count + 1u]);
   uint s = quat_keyframe_segment(key_count, t);
   // Segment s: 24 floats after the times: a, b, (t_start, inv_dt, shift, omega),
   // (sinc_omega, 0, 0, 0), (T_s, 0), (dT_s, 0).
-  uint o = table_base + ((key_count + 3u) & ~3u) + 24u * s;
+  uint o = table_base + ((2u * key_count + 5u) & ~3u) + 24u * s;
   vec4 a = vec4(tab[o], tab[o + 1u], tab[o + 2u], tab[o + 3u]);
   vec4 b = vec4(tab[o + 4u], tab[o + 5u], tab[o + 6u], tab[o + 7u]);
   float u = quat_keyframe_fraction(t, tab[o + 8u], tab[o + 9u], tab[o + 10u]);

@@ -8,21 +8,25 @@
 //     angle; DESIGN.md's metric) and | |q| - 1 | <= 4 FLT_EPSILON: the slerp bound 4e-7 rad of
 //     quat_slerp_arc plus Omega |du| <= (pi/2) (1.5 FLT_EPSILON) for the segment fraction u.
 //
-// No function here reads buffers; the keyframe search reads times through keyframe_time(i),
-// which the including shader defines before including this file.
+// No function here reads buffers; the keyframe search reads times through keyframe_time(i) and
+// keyframe_time_lo(i) (the time as a float pair hi + lo of the double time), which the including
+// shader defines before including this file.
 
 #ifndef VKROT_QUAT_TRAJECTORY_GLSL
 #define VKROT_QUAT_TRAJECTORY_GLSL
 
+// Whether keyframe time hi + lo (a float pair of the double time) is before the float t, exactly.
+bool quat_keyframe_before(float hi, float lo, float t) { return hi < t || (hi == t && lo < 0.0); }
+
 // The segment of a query time t among K >= 2 strictly increasing keyframe times (SciPy Slerp's
 // choice: searchsorted(times, t, 'left') - 1, clipped to [0, K - 2]): the largest i in
-// [0, K - 2] with keyframe_time(i) < t, or 0. A binary search: ceil(log2(K - 1)) reads.
+// [0, K - 2] whose exact time is before t, or 0. A binary search: ceil(log2(K - 1)) steps.
 uint quat_keyframe_segment(uint key_count, float t) {
   uint lo = 0u;
   uint hi = key_count - 1u;
   while (hi - lo > 1u) {
     uint mid = (lo + hi) >> 1;
-    if (keyframe_time(mid) < t) lo = mid; else hi = mid;
+    if (quat_keyframe_before(keyframe_time(mid), keyframe_time_lo(mid), t)) lo = mid; else hi = mid;
   }
   return lo;
 }

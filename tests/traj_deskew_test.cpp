@@ -144,8 +144,8 @@ TEST_P(DeskewKeyframes, OutOfRangeNamesThePointOrClamps) {
     EXPECT_EQ(e.kind(), Error::Kind::InvalidArgument);
     EXPECT_NE(std::string(e.what()).find("query time 7"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(engine().transformInterpolatedAsync(tr.times, tr.poses, times, pts, out).get(), Error);
-  engine().transformInterpolatedAsync(tr.times, tr.poses, times, pts, out, {OutOfRange::Clamp, 0.0}).get();
+  EXPECT_THROW(engine().transformInterpolatedAsync(tr.times, tr.poses, times, pts, out).wait(), Error);
+  engine().transformInterpolatedAsync(tr.times, tr.poses, times, pts, out, {OutOfRange::Clamp, 0.0}).wait();
   const glm::dvec3 last = tr.poses.back().apply(glm::dvec3(1, 2, 3));
   EXPECT_LE(glm::length(glm::dvec3(out[7]) - last), 1e-5);
   std::vector<float> shortTimes(9);

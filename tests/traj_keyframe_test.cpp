@@ -123,11 +123,14 @@ TEST_P(KeyframeSlerp, AtKeyframeTimesAndEnds) {
                              [&](float t) { return t < float(tr.times.front()) || t > float(tr.times.back()); }),
               times.end());
   check("keyframe times", tr, times, 0.0);
-  std::vector<glm::quat> out(tr.times.size());
-  std::vector<float> exact(tr.times.begin(), tr.times.end());
-  engine().slerpKeyframes(tr.times, tr.rotations, exact, out);
+  // Keyframe times that float holds exactly: the keyframe's own rotation.
+  Track ex = tr;
+  for (std::size_t i = 0; i < ex.times.size(); ++i) ex.times[i] = 2.0 + 0.25 * double(i);
+  std::vector<glm::quat> out(ex.times.size());
+  std::vector<float> exact(ex.times.begin(), ex.times.end());
+  engine().slerpKeyframes(ex.times, ex.rotations, exact, out);
   for (std::size_t i = 0; i < out.size(); ++i) {
-    EXPECT_LE(rotationAngleBetween(toDouble(out[i]), tr.rotations[i]), kKeyframeAngleBound) << "keyframe " << i;
+    EXPECT_LE(rotationAngleBetween(toDouble(out[i]), ex.rotations[i]), kKeyframeAngleBound) << "keyframe " << i;
   }
 }
 
@@ -174,7 +177,7 @@ TEST_P(KeyframeSlerp, ClampAndOutOfRange) {
     EXPECT_NE(std::string(e.what()).find("query time 1 (0.5)"), std::string::npos) << e.what();
   }
   Future f = engine().slerpKeyframesAsync(tr.times, tr.rotations, times, out);
-  EXPECT_THROW(f.get(), Error);
+  EXPECT_THROW(f.wait(), Error);
   engine().slerpKeyframes(tr.times, tr.rotations, times, out, {OutOfRange::Clamp, 0.0});
   EXPECT_LE(rotationAngleBetween(toDouble(out[1]), tr.rotations[0]), kKeyframeAngleBound);
   EXPECT_LE(rotationAngleBetween(toDouble(out[2]), tr.rotations[2]), kKeyframeAngleBound);
@@ -189,7 +192,7 @@ TEST_P(KeyframeSlerp, AsyncTwinGivesTheSameBits) {
   for (float& t : times) t = static_cast<float>(rng.uniform(tr.times.front(), tr.times.back()));
   std::vector<glm::quat> a(times.size()), b(times.size());
   engine().slerpKeyframes(tr.times, tr.rotations, times, a);
-  engine().slerpKeyframesAsync(tr.times, tr.rotations, times, b).get();
+  engine().slerpKeyframesAsync(tr.times, tr.rotations, times, b).wait();
   EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::quat)));
 }
 

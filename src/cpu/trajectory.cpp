@@ -8,15 +8,20 @@
 namespace vkrot::ref {
 
 KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const glm::dquat> rotations,
-                                double origin) {
+                                double origin, bool clamp) {
   KeyframeTable table;
   const auto keys = static_cast<std::uint32_t>(times.size());
   table.keyCount = keys;
   const std::size_t head = KeyframeTable::timesFloats(keys);
   table.data.assign(head + KeyframeTable::kSegmentFloats * (keys - 1), 0.0f);
-  for (std::size_t i = 0; i < head; ++i) {
-    table.data[i] = i < keys ? static_cast<float>(times[i] - origin) : std::numeric_limits<float>::infinity();
+  for (std::uint32_t i = 0; i < keys; ++i) {
+    const double t = times[i] - origin;
+    table.data[i] = static_cast<float>(t);
+    table.data[keys + i] = static_cast<float>(t - double(table.data[i]));
   }
+  const float inf = std::numeric_limits<float>::infinity();
+  table.data[2 * keys] = clamp ? table.data[0] : -inf;
+  table.data[2 * keys + 1] = clamp ? table.data[keys - 1] : inf;
   for (std::uint32_t i = 0; i + 1 < keys; ++i) {
     const SlerpArc<double> arc = slerpArc(rotations[i], rotations[i + 1], SlerpPath::Shortest);
     float* s = table.data.data() + head + KeyframeTable::kSegmentFloats * i;
@@ -34,8 +39,8 @@ KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const g
 }
 
 KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::dquat> rotations,
-                            std::span<const glm::dvec3> translations, double origin) {
-  const KeyframeTable slerps = makeKeyframeTable(times, rotations, origin);
+                            std::span<const glm::dvec3> translations, double origin, bool clamp) {
+  const KeyframeTable slerps = makeKeyframeTable(times, rotations, origin, clamp);
   KeyframeTable table;
   table.keyCount = slerps.keyCount;
   table.segmentFloats = KeyframeTable::kPoseSegmentFloats;
@@ -59,7 +64,7 @@ std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float 
   std::uint32_t lo = 0, hi = keyCount - 1;
   while (hi - lo > 1) {
     const std::uint32_t mid = (lo + hi) >> 1;
-    if (times[mid] < t) {
+    if (times[mid] < t || (times[mid] == t && times[keyCount + mid] < 0.0f)) {
       lo = mid;
     } else {
       hi = mid;
@@ -70,7 +75,7 @@ std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float 
 
 glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t) {
   if (std::isnan(t)) return quatFromXyzw(t, t, t, t);
-  t = std::clamp(t, table[0], table[keyCount - 1]);
+  t = std::min(std::max(t, table[2 * keyCount]), table[2 * keyCount + 1]);
   const std::uint32_t i = keyframeSegment(table, keyCount, t);
   const float* s = table + KeyframeTable::timesFloats(keyCount) + KeyframeTable::kSegmentFloats * i;
   const SlerpArc<float> arc{quatFromXyzw(s[0], s[1], s[2], s[3]), quatFromXyzw(s[4], s[5], s[6], s[7]), s[11],
@@ -81,7 +86,7 @@ glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t) {
 
 glm::vec3 deskewKeyframes(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly) {
   if (std::isnan(t)) return glm::vec3(t);
-  t = std::clamp(t, table[0], table[keyCount - 1]);
+  t = std::min(std::max(t, table[2 * keyCount]), table[2 * keyCount + 1]);
   const std::uint32_t i = keyframeSegment(table, keyCount, t);
   const float* s = table + KeyframeTable::timesFloats(keyCount) + KeyframeTable::kPoseSegmentFloats * i;
   const SlerpArc<float> arc{quatFromXyzw(s[0], s[1], s[2], s[3]), quatFromXyzw(s[4], s[5], s[6], s[7]), s[11],

@@ -11,7 +11,7 @@ namespace vkrot::cpufast {
 void keyframeSlerp(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t,
                    glm::quat* out, std::size_t n) {
   const float* segments = table + ref::KeyframeTable::timesFloats(keyCount);
-  const float lo = table[0], hi = table[keyCount - 1];
+  const float lo = table[2 * keyCount], hi = table[2 * keyCount + 1];
   forRange(pool, n, [&](std::size_t begin, std::size_t end) {
     constexpr std::size_t kBlock = 256;
     alignas(64) glm::quat a[kBlock], b[kBlock];
@@ -19,7 +19,7 @@ void keyframeSlerp(ThreadPool& pool, const float* table, std::uint32_t keyCount,
     for (std::size_t first = begin; first < end; first += kBlock) {
       const std::size_t count = std::min(kBlock, end - first);
       for (std::size_t j = 0; j < count; ++j) {
-        const float tj = std::clamp(t[first + j], lo, hi);
+        const float tj = std::min(std::max(t[first + j], lo), hi);
         const float* s = segments + ref::KeyframeTable::kSegmentFloats * ref::keyframeSegment(table, keyCount, tj);
         a[j] = ref::quatFromXyzw(s[0], s[1], s[2], s[3]);
         b[j] = ref::quatFromXyzw(s[4], s[5], s[6], s[7]);

@@ -70,7 +70,8 @@ std::shared_ptr<KeyframeCall> prepareKeyframes(std::span<const double> keyTimes,
     reject(std::string(kCall) + ": the query times and the output share memory");
   }
   auto c = std::make_shared<KeyframeCall>();
-  c->table = ref::makeKeyframeTable(keyTimes, keyRotations, options.timeOrigin);
+  const bool clamp = options.outside == OutOfRange::Clamp;
+  c->table = ref::makeKeyframeTable(keyTimes, keyRotations, options.timeOrigin, clamp);
   const float* kt = c->table.data.data();
   const std::uint32_t k = c->table.keyCount;
   for (std::uint32_t i = 1; i < k; ++i) {
@@ -83,12 +84,11 @@ std::shared_ptr<KeyframeCall> prepareKeyframes(std::span<const double> keyTimes,
   if (!std::isfinite(kt[0]) || !std::isfinite(kt[k - 1])) {
     reject(std::string(kCall) + ": the keyframe times relative to the time origin do not fit in float");
   }
-  const float lo = kt[0], hi = kt[k - 1];
-  const bool clamp = options.outside == OutOfRange::Clamp;
   for (std::size_t i = 0; i < times.size(); ++i) {
     const float t = times[i];
     if (std::isnan(t)) reject(std::string(kCall) + ": query time " + std::to_string(i) + " is NaN");
-    if (!clamp && (t < lo || t > hi)) {
+    const double at = options.timeOrigin + double(t);  // the check in double: exact enough
+    if (!clamp && (at < keyTimes.front() || at > keyTimes.back())) {
       reject(std::string(kCall) + ": query time " + std::to_string(i) + " (" + number(options.timeOrigin + t) +
              ") is outside the keyframes' range [" + number(keyTimes.front()) + ", " + number(keyTimes.back()) +
              "] (OutOfRange::Clamp clamps it)");
@@ -204,7 +204,8 @@ std::shared_ptr<PoseCall> preparePoses(std::span<const double> keyTimes, std::sp
   std::vector<glm::quat> none;
   (void)prepareKeyframes(keyTimes, rotations, times, std::span<glm::quat>(none.data(), times.size()), options, kCall);
   auto c = std::make_shared<PoseCall>();
-  c->table = ref::makePoseTable(keyTimes, rotations, translations, options.timeOrigin);
+  c->table = ref::makePoseTable(keyTimes, rotations, translations, options.timeOrigin,
+                                options.outside == OutOfRange::Clamp);
   Dispatch& d = c->d;
   d.kernel = KernelId::DeskewKeyframes;
   d.pointStride = in.stride();

@@ -15,7 +15,10 @@
 namespace vkrot::ref {
 
 // The keyframe table of keyframe_slerp, as floats: first the K keyframe times relative to the
-// time origin (rounded to float), padded with +Inf to a multiple of 4; then per segment i
+// time origin as float pairs hi_i (rounded to float) then lo_i (t_i - hi_i, rounded), so that a
+// float query compares with the exact double time; then the clamp range [c0, c1] (the float
+// end times for clamping, else -Inf, +Inf: the engine checked the queries), padded with zeros to
+// a multiple of 4; then per segment i
 // (K - 1 of them) 16 floats: the unit rotation a = q_i (4), b = q_(i+1) negated when
 // dot(q_i, q_(i+1)) < 0 (the shortest path, as SciPy's rotation-vector delta) (4), t_start (the
 // float time of key i), inv_dt = 1 / (t_(i+1) - t_i), shift = (t_start - t_i) inv_dt, Omega,
@@ -26,23 +29,24 @@ struct KeyframeTable {
   std::uint32_t segmentFloats = 16;  // kSegmentFloats, or kPoseSegmentFloats
   std::vector<float> data;
   // Floats before the first segment.
-  static std::size_t timesFloats(std::uint32_t keys) { return (keys + 3u) & ~std::size_t(3); }
+  static std::size_t timesFloats(std::uint32_t keys) { return (2 * std::size_t(keys) + 2 + 3) & ~std::size_t(3); }
   static constexpr std::size_t kSegmentFloats = 16;
   static constexpr std::size_t kPoseSegmentFloats = 24;
 };
 
 // Builds the table from K >= 2 keyframe times (strictly increasing, finite; the caller checks)
-// and rotations (non-zero, finite; normalised here), times taken relative to `origin`.
+// and rotations (non-zero, finite; normalised here), times taken relative to `origin`; `clamp`
+// sets the clamp range.
 KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const glm::dquat> rotations,
-                                double origin);
+                                double origin, bool clamp);
 
 // The pose table of deskew_keyframes: as makeKeyframeTable, with each segment's translation
 // T_i and dT_i = T_(i+1) - T_i computed in double and rounded to float.
 KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::dquat> rotations,
-                            std::span<const glm::dvec3> translations, double origin);
+                            std::span<const glm::dvec3> translations, double origin, bool clamp);
 
 // The segment of query time t (quat_keyframe_segment): the largest i in [0, K - 2] with
-// time_i < t, or 0; `times` are the table's first K floats.
+// t_i < t exactly (hi_i < t, or hi_i == t and lo_i < 0), or 0; `times` is the table.
 std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float t);
 
 // keyframe_slerp for one query time (float, relative to the origin): t clamped to the key
