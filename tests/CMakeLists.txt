@@ -156,3 +156,7 @@ gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENV
 vkrot_add_test(traj_keyframe_test LIBS vkrot_gpu_test_support SOURCES traj_keyframe_test.cpp)
 # De-skew along K keyframe poses on every backend against the long-double oracle.
 vkrot_add_test(traj_deskew_test LIBS vkrot_gpu_test_support SOURCES traj_deskew_test.cpp)
+# `vkrot interpolate` run as a program (TUM keyframes, exit codes).
+vkrot_add_test(traj_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES traj_cli_test.cpp)
+target_compile_definitions(traj_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+add_dependencies(traj_cli_test vkrot_cli)
