@@ -29,7 +29,7 @@ struct Result {
 };
 
 Result run(const TempDir& dir, const std::string& args) {
-  const std::string out = (dir.path() / "stdout").string(), err = (dir.path() / "stderr").string();
+  const std::string out = (dir.dir() / "stdout").string(), err = (dir.dir() / "stderr").string();
   const std::string cmd = std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
   const int status = std::system(cmd.c_str());
   Result r;
@@ -47,10 +47,10 @@ const char* kTum =
 
 TEST(InterpolateCli, PrintsTumLinesAgainstTheOracle) {
   TempDir dir;
-  writeFile((dir.path() / "k.tum").string(), kTum);
+  writeFile((dir.dir() / "k.tum").string(), kTum);
   for (const char* backend : {"cpu", "cpu-fast", "vulkan"}) {
     const Result r = run(dir, std::string("interpolate --backend ") + backend + " --keyframes '" +
-                                  (dir.path() / "k.tum").string() + "' --times 1700000000.05,1700000000.2,1700000000.3");
+                                  (dir.dir() / "k.tum").string() + "' --times 1700000000.05,1700000000.2,1700000000.3");
     ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
     const std::vector<double> kt{1700000000.0, 1700000000.1, 1700000000.3};
     const std::vector<glm::dquat> kq{vkrot::ref::quatFromXyzw(0.0, 0.0, 0.0, 1.0),
@@ -74,7 +74,7 @@ TEST(InterpolateCli, PrintsTumLinesAgainstTheOracle) {
 
 TEST(InterpolateCli, BadInputIsExit3NamingLineAndColumn) {
   TempDir dir;
-  const std::string k = (dir.path() / "k.tum").string();
+  const std::string k = (dir.dir() / "k.tum").string();
   writeFile(k, "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 x 1\n");
   Result r = run(dir, "interpolate --backend cpu --keyframes '" + k + "' --times 0.5");
   EXPECT_EQ(r.code, 3);
