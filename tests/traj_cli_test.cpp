@@ -62,9 +62,10 @@ TEST(InterpolateCli, PrintsTumLinesAgainstTheOracle) {
       double t, x, y, z;
       glm::dquat q;
       ASSERT_TRUE(lines >> t >> x >> y >> z >> q.x >> q.y >> q.z >> q.w) << backend << ": " << r.out;
-      EXPECT_NEAR(x, expectT[i][0], 1e-6);
-      EXPECT_NEAR(y, expectT[i][1], 1e-6);
-      EXPECT_NEAR(z, expectT[i][2], 1e-6);
+      // A Unix time in double resolves 2.4e-7 s: over gaps of 0.1-0.2 s, 2.4e-6 of the step.
+      EXPECT_NEAR(x, expectT[i][0], 1e-5);
+      EXPECT_NEAR(y, expectT[i][1], 1e-5);
+      EXPECT_NEAR(z, expectT[i][2], 1e-5);
       const glm::dquat exact = vkrot::test::keyframeSlerpExact(kt, kq, (long double)t);
       // Query offsets are float relative to the first pose (0.3 s: 1.5e-8 s), the slerp 8e-7 rad.
       EXPECT_LE(vkrot::test::rotationAngleBetween(q, exact), 2e-6) << backend << " line " << i;
