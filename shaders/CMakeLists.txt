@@ -20,7 +20,9 @@ set(VKROT_KERNELS
 set(VKROT_CONVERT_KERNELS convert_rotation.comp quat_pair.comp)
 
 # Interpolation along a trajectory.
-set(VKROT_TRAJECTORY_KERNELS)
+set(VKROT_TRAJECTORY_KERNELS
+  keyframe_slerp.comp
+  deskew_keyframes.comp)
 
 # Reductions: mean rotation and alignment.
 set(VKROT_REDUCE_KERNELS reduce_mean.comp reduce_pairs.comp)

@@ -19,6 +19,7 @@
 #include "loadgen.hpp"
 #endif
 #include "flags.hpp"
+#include "interpolate_command.hpp"
 #ifdef VKROT_HAVE_SERVICE
 #include "serve.hpp"
 #endif
@@ -556,6 +557,8 @@ int run(int argc, char** argv) {
   addMean(app, mean);
   AlignCommand align;
   addAlign(app, align);
+  InterpolateCommand interpolate;
+  addInterpolate(app, interpolate);
 #ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
@@ -598,6 +601,7 @@ int run(int argc, char** argv) {
   if (convert.app->parsed()) return runConvert(convert);
   if (mean.app->parsed()) return runMean(mean);
   if (align.app->parsed()) return runAlign(align);
+  if (interpolate.app->parsed()) return runInterpolate(interpolate);
 #ifdef VKROT_HAVE_SERVICE
   if (serve.app->parsed()) return runServe(serve);
 #endif

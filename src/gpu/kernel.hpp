@@ -44,7 +44,9 @@ namespace vkrot::gpu {
   X(QuatPair, quat_pair, 3, iface::PairParams)                  /* in0, in1 */
 
 // Interpolation along a trajectory (vkrot/trajectory.hpp).
-#define VKROT_TRAJECTORY_KERNELS(X)
+#define VKROT_TRAJECTORY_KERNELS(X) \
+  X(KeyframeSlerp, keyframe_slerp, 3, iface::KeyframeSlerpParams) /* t, table */ \
+  X(DeskewKeyframes, deskew_keyframes, 4, iface::KeyframeSlerpParams) /* points, t, table */
 
 // Reductions: mean rotation and alignment (vkrot/alignment.hpp).
 #define VKROT_REDUCE_KERNELS(X)                                                      \
@@ -84,6 +86,8 @@ static_assert(sizeof(iface::PairParams) == 16);
 static_assert(sizeof(iface::ReduceMeanParams) == 16);
 static_assert(sizeof(iface::ReducePairsParams) == 32 && offsetof(iface::ReducePairsParams, blockSize) == 12 &&
               offsetof(iface::ReducePairsParams, offsetB) == 16);
+// Trajectory kernels.
+static_assert(sizeof(iface::KeyframeSlerpParams) == 16 && offsetof(iface::KeyframeSlerpParams, tableStride) == 4);
 
 // The parameter struct of kernel K.
 template <KernelId K>
