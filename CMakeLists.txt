@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(vkrot VERSION 0.1.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -7,7 +8,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # The static libraries also go into the Python extension (python/), a shared object.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
@@ -15,14 +16,36 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
   message(FATAL_ERROR "vkrot builds out of source only: cmake -S . -B build")
 endif()
 
+# Built as a part of another project (add_subdirectory, FetchContent): the library, vkrot::glsl
+# and vkrot_add_shaders only, unless asked for; as the top-level project: everything.
+set(vkrot_top ${PROJECT_IS_TOP_LEVEL})
+# The test suite, the bench and the probe use vkrot's internal libraries beside vkrot itself,
+# which only the static library allows (a shared libvkrot hides them).
+if(BUILD_SHARED_LIBS)
+  set(vkrot_top OFF)
+endif()
 option(VKROT_WERROR "Treat compiler warnings as errors" OFF)
 option(VKROT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(VKROT_BUILD_TESTS "Build the test suite" ON)
+option(VKROT_BUILD_TESTS "Build the test suite (static library only)" ${vkrot_top})
 option(VKROT_FUZZ "Build the libFuzzer targets in fuzz/ (clang++ only; see scripts/fuzz.sh)" OFF)
-option(VKROT_BUILD_BENCH "Build the benchmark (vkrot_bench; see BENCHMARKS.md)" ON)
-option(VKROT_BUILD_EXAMPLES "Build examples/ (run by ctest when the tests are built)" ON)
-option(VKROT_SERVICE "Build vkrot serve, the gRPC service, its clients and tests (gRPC, protobuf, prometheus-cpp)" ON)
-option(VKROT_BUILD_PROBE "Build bench/vk_probe, the Vulkan kernel probe (not run by ctest)" ON)
+option(VKROT_BUILD_BENCH "Build the benchmark (vkrot_bench; see BENCHMARKS.md)" ${vkrot_top})
+option(VKROT_BUILD_EXAMPLES "Build examples/ (run by ctest when the tests are built)" ${vkrot_top})
+option(VKROT_SERVICE "Build vkrot serve, the gRPC service, its clients and tests (gRPC, protobuf, prometheus-cpp)" ${vkrot_top})
+option(VKROT_BUILD_PROBE "Build bench/vk_probe, the Vulkan kernel probe (not run by ctest)" ${vkrot_top})
+option(VKROT_BUILD_CLI "Build the vkrot command-line tool" ${PROJECT_IS_TOP_LEVEL})
+option(VKROT_INSTALL "Generate the install rules (cmake --install, the CMake package, CPack)" ${PROJECT_IS_TOP_LEVEL})
+if(BUILD_SHARED_LIBS AND (VKROT_BUILD_TESTS OR VKROT_BUILD_BENCH OR VKROT_BUILD_PROBE OR VKROT_FUZZ))
+  message(FATAL_ERROR "BUILD_SHARED_LIBS=ON builds the library, the CLI and the package only: the "
+    "tests, bench, probe and fuzzers link vkrot's internal libraries, which the shared library hides. "
+    "Configure them in a static build (the default), or pass -DVKROT_BUILD_TESTS=OFF "
+    "-DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF.")
+endif()
+# A shared libvkrot exports its public API only (VKROT_API in the public headers); the internal
+# static libraries it is made of are compiled with hidden symbols.
+if(BUILD_SHARED_LIBS)
+  set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+  set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+endif()
 
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -48,6 +71,8 @@ find_package(glm REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 include(cmake/Shaders.cmake)
+# vkrot_add_shaders(): other projects' shaders that include vkrot's GLSL library (also installed).
+include(cmake/vkrotAddShaders.cmake)
 
 add_subdirectory(shaders)
 add_subdirectory(src/cpu)
@@ -61,7 +86,9 @@ if(VKROT_SERVICE)
   add_subdirectory(src/service)
   add_subdirectory(src/client)
 endif()
-add_subdirectory(src/cli)
+if(VKROT_BUILD_CLI)
+  add_subdirectory(src/cli)
+endif()
 if(VKROT_FUZZ)
   add_subdirectory(fuzz)
 endif()
@@ -72,7 +99,9 @@ if(VKROT_BUILD_TESTS)
 endif()
 
 # The Python client package in the build tree and its tests (after the tests: registered with ctest).
-add_subdirectory(python)
+if(VKROT_BUILD_CLI)
+  add_subdirectory(python)
+endif()
 
 # After the tests, so that the examples are registered with ctest.
 if(VKROT_BUILD_EXAMPLES)
@@ -89,4 +118,9 @@ if(VKROT_BUILD_PROBE)
   add_executable(vk_probe bench/vk_probe.cpp)
   target_link_libraries(vk_probe PRIVATE vkrot vkrot_gpu vkrot_warnings)
   target_include_directories(vk_probe PRIVATE "${PROJECT_SOURCE_DIR}/src")
+endif()
+
+# cmake --install, the CMake package (vkrotConfig.cmake), vkrot.pc, the man page and the .deb.
+if(VKROT_INSTALL)
+  include(cmake/Install.cmake)
 endif()

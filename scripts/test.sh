@@ -2,7 +2,9 @@
 # Installs what is needed, builds vkrot with warnings as errors, and runs every test on lavapipe
 # (or the default Vulkan device) with the validation layer on:
 #   scripts/test.sh               all of it, as CI does (about 45 minutes on 2 cores):
-#                                 1. the suite under ctest in a RelWithDebInfo build (build-test/)
+#                                 1. the suite under ctest in a RelWithDebInfo build (build-test/),
+#                                    with examples/consumer built against the install, the
+#                                    shared library, and (as root) the .deb
 #                                 2. 60 s of libFuzzer per file reader (scripts/fuzz.sh)
 #                                 3. the concurrency tests built with ThreadSanitizer (build-tsan/)
 #                                 4. the suite again built with ASan + UBSan (build-asan/)
@@ -35,7 +37,10 @@ suite() {
 
 if [[ "$mode" == all || "$mode" == --suite ]]; then
   echo "== the suite"
-  suite build-test
+  # As root (CI), the suite also tests the .deb: dpkg -i, the consumer against /usr, dpkg -r.
+  deb=OFF
+  [[ $(id -u) == 0 ]] && deb=ON
+  suite build-test -DVKROT_TEST_DEB=$deb
 fi
 if [[ "$mode" == all ]]; then
   echo "== the file readers under libFuzzer"

@@ -45,3 +45,20 @@ foreach(kernel IN LISTS VKROT_KERNELS)
   vkrot_add_shader(vkrot_shaders ${kernel} SUFFIX multi DEFINE VKROT_MULTI_CALL)
 endforeach()
 add_dependencies(vkrot_spirv vkrot_shaders)
+
+# vkrot::glsl: the GLSL library other projects' shaders include as "vkrot/<file>.glsl" (with -I on
+# this target's include directory; vkrot_add_shaders does that). In the build tree the files are
+# copied to <build>/glsl/vkrot/ (again whenever they change); installed to
+# <prefix>/share/vkrot/glsl/vkrot/.
+set(VKROT_GLSL_LIBRARY quat.glsl)
+set(VKROT_GLSL_BUILD_DIR "${PROJECT_BINARY_DIR}/glsl" PARENT_SCOPE)
+foreach(file IN LISTS VKROT_GLSL_LIBRARY)
+  configure_file(${file} "${PROJECT_BINARY_DIR}/glsl/vkrot/${file}" COPYONLY)
+endforeach()
+set(VKROT_GLSL_LIBRARY ${VKROT_GLSL_LIBRARY} PARENT_SCOPE)
+add_library(vkrot_glsl INTERFACE)
+add_library(vkrot::glsl ALIAS vkrot_glsl)
+set_target_properties(vkrot_glsl PROPERTIES EXPORT_NAME glsl)
+target_include_directories(vkrot_glsl INTERFACE
+  "$<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/glsl>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_DATADIR}/vkrot/glsl>")

@@ -1,7 +1,8 @@
 # The scalar CPU reference (vkrot::ref): float and double, no Vulkan; and vkrot::Pose (double).
 add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp)
-target_include_directories(vkrot_reference PUBLIC "${PROJECT_SOURCE_DIR}/src/include")
-target_link_libraries(vkrot_reference PUBLIC glm::glm PRIVATE vkrot_warnings)
+target_include_directories(vkrot_reference PUBLIC
+  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>" "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+target_link_libraries(vkrot_reference PUBLIC glm::glm PRIVATE $<BUILD_INTERFACE:vkrot_warnings>)
 # The reference defines the formulas; keep the compiler from contracting a*b+c into FMA so the
 # float results are the same on every build.
 target_compile_options(vkrot_reference PRIVATE -ffp-contract=off)

@@ -10,9 +10,10 @@ add_library(vkrot_cpufast STATIC
   point_kernels.cpp
   quat_kernels.cpp
   thread_pool.cpp)
-target_include_directories(vkrot_cpufast PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
+target_include_directories(vkrot_cpufast PUBLIC
+  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src;${PROJECT_SOURCE_DIR}/src/include>")
 target_link_libraries(vkrot_cpufast PUBLIC vkrot_reference glm::glm hwy::hwy Threads::Threads
-  PRIVATE vkrot_warnings)
+  PRIVATE $<BUILD_INTERFACE:vkrot_warnings>)
 # Same formulas, same bits on every target and as the scalar reference (built the same way): no
 # a*b+c contracted into FMA, which only some targets have.
 target_compile_options(vkrot_cpufast PRIVATE -ffp-contract=off)

@@ -1,6 +1,8 @@
 # The public API (vkrot::Engine): validates calls, prepares uniforms in double, and runs them on
-# the Vulkan layer, the CPU fast path or the CPU reference.
-add_library(vkrot STATIC
+# the Vulkan layer, the CPU fast path or the CPU reference. Static by default; BUILD_SHARED_LIBS=ON
+# makes libvkrot.so.<version> (SONAME libvkrot.so.<major>) exporting the public API only, with
+# the internal libraries (vkrot_gpu, vkrot_cpufast, vkrot_reference) linked into it.
+add_library(vkrot
   backends.cpp
   cpu_backend.cpp
   convert.cpp
@@ -17,5 +19,16 @@ add_library(vkrot STATIC
   trajectory.cpp
   trajectory_exec.cpp
   uniforms.cpp)
-target_include_directories(vkrot PUBLIC "${PROJECT_SOURCE_DIR}/src/include" PRIVATE "${PROJECT_SOURCE_DIR}/src")
-target_link_libraries(vkrot PUBLIC vkrot_reference glm::glm PRIVATE vkrot_gpu vkrot_cpufast vkrot_warnings)
+add_library(vkrot::vkrot ALIAS vkrot)
+set_target_properties(vkrot PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(vkrot PUBLIC
+  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>" "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
+  PRIVATE "${PROJECT_SOURCE_DIR}/src")
+# The public headers include glm and vulkan_core.h (external.hpp, record.hpp).
+target_link_libraries(vkrot PUBLIC glm::glm Vulkan::Headers
+  PRIVATE vkrot_gpu vkrot_cpufast $<BUILD_INTERFACE:vkrot_warnings>)
+if(BUILD_SHARED_LIBS)
+  target_link_libraries(vkrot PRIVATE vkrot_reference)
+else()
+  target_link_libraries(vkrot PUBLIC vkrot_reference)
+endif()

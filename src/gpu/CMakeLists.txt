@@ -15,5 +15,6 @@ add_library(vkrot_gpu STATIC
   shared_device.cpp
   spirv_registry.cpp
   vk_error.cpp)
-target_include_directories(vkrot_gpu PUBLIC "${PROJECT_SOURCE_DIR}/src" "${PROJECT_SOURCE_DIR}/src/include")
-target_link_libraries(vkrot_gpu PUBLIC Vulkan::Headers vkrot_spirv ${CMAKE_DL_LIBS} PRIVATE vkrot_warnings)
+target_include_directories(vkrot_gpu PUBLIC
+  "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src;${PROJECT_SOURCE_DIR}/src/include>")
+target_link_libraries(vkrot_gpu PUBLIC Vulkan::Headers $<BUILD_INTERFACE:vkrot_spirv> ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:vkrot_warnings>)

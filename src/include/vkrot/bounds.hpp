@@ -7,6 +7,9 @@
 
 #include <cfloat>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot::bounds {
 
 // rotate, Rodrigues, per-point rotate: |p' - R p| <= kRotateEps * eps * |p|.
@@ -26,3 +29,5 @@ inline constexpr double kDeskewRotation = 2 * kSlerpAngle;
 inline constexpr double kEps = FLT_EPSILON;
 
 }  // namespace vkrot::bounds
+
+VKROT_API_END

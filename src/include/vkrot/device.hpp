@@ -4,6 +4,9 @@
 #include <cstdint>
 #include <string>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot {
 
 // A Vulkan physical device as vkrot sees it.
@@ -32,3 +35,5 @@ struct ValidationMessage {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

@@ -11,7 +11,9 @@
 #include <glm/vec4.hpp>
 
 #include "vkrot/engine.hpp"
+#include "vkrot/export.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot {
 
 // An array of `count` elements of one kind, allocated on `engine`'s device (host-visible device
@@ -65,3 +67,5 @@ class DeviceBuffer {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

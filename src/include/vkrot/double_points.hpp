@@ -27,8 +27,10 @@
 #include <glm/vec3.hpp>
 
 #include "vkrot/engine.hpp"
+#include "vkrot/export.hpp"
 #include "vkrot/pose.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot {
 
 // Most points sharing one offset.
@@ -50,3 +52,5 @@ void transformInterpolatedDoublePoints(Engine& engine, const Pose& start, const 
                                        std::span<const glm::dvec3> in, std::span<glm::dvec3> out);
 
 }  // namespace vkrot
+
+VKROT_API_END

@@ -36,11 +36,13 @@
 #include "vkrot/convert.hpp"
 #include "vkrot/device.hpp"
 #include "vkrot/error.hpp"
+#include "vkrot/export.hpp"
 #include "vkrot/future.hpp"
 #include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
 #include "vkrot/trajectory.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot {
 
 struct ExternalDevice;  // vkrot/external.hpp
@@ -367,3 +369,5 @@ class Engine {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

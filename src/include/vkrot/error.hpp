@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot {
 
 // What went wrong, in a sentence a user can act on. Thrown by every vkrot function that fails;
@@ -32,3 +35,5 @@ class Error : public std::runtime_error {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

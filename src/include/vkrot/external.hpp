@@ -8,6 +8,9 @@
 
 #include <vulkan/vulkan_core.h>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot {
 
 // A Vulkan device the caller made and keeps. vkrot destroys none of these handles; it creates
@@ -55,3 +58,5 @@ struct BufferRef {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

@@ -5,6 +5,9 @@
 #include <chrono>
 #include <memory>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot {
 
 namespace detail {
@@ -42,3 +45,5 @@ class Future {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

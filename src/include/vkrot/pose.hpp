@@ -18,8 +18,10 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "vkrot/export.hpp"
 #include "vkrot/reference.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot {
 
 struct OffsetPose;
@@ -127,3 +129,5 @@ class PoseArc {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

@@ -58,9 +58,11 @@
 #include <vulkan/vulkan_core.h>
 
 #include "vkrot/engine.hpp"
+#include "vkrot/export.hpp"
 #include "vkrot/external.hpp"
 #include "vkrot/pose.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot {
 
 // How points are stored in a buffer: packed xyz (12 bytes) or xyzw (16 bytes, w copied through).
@@ -176,3 +178,5 @@ class Recorder {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

@@ -18,6 +18,9 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot::ref {
 
 template <class T> using Quat = glm::qua<T, glm::defaultp>;
@@ -153,3 +156,5 @@ template <class T> T atan2NonNegative(T y, T x);
 template <class T> T sinc(T x);
 
 }  // namespace vkrot::ref
+
+VKROT_API_END
