@@ -22,6 +22,9 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot {
 
 // Engine::meanRotation's result: SciPy's Rotation.mean (the chordal L2 mean, Markley et al.
@@ -66,3 +69,5 @@ struct RigidAlignment {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END

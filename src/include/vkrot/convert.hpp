@@ -36,8 +36,10 @@
 #include <string>
 #include <string_view>
 
+#include "vkrot/export.hpp"
 #include "vkrot/reference.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot {
 
 // How rotations are stored in a float array, one after another.
@@ -70,3 +72,5 @@ bool parseRotationLayout(std::string_view text, RotationLayout& out, std::string
 std::string toString(const RotationLayout& layout);
 
 }  // namespace vkrot
+
+VKROT_API_END

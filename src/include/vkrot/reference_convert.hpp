@@ -9,8 +9,10 @@
 #include <cstdint>
 #include <limits>
 
+#include "vkrot/export.hpp"
 #include "vkrot/reference.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot::ref {
 
 namespace convert_detail {
@@ -196,3 +198,5 @@ template <class T> T angleBetween(const Quat<T>& qa, const Quat<T>& qb) {
 }
 
 }  // namespace vkrot::ref
+
+VKROT_API_END

@@ -7,7 +7,9 @@
 #include <cstddef>
 
 #include "vkrot/alignment.hpp"
+#include "vkrot/export.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot::ref {
 
 // Partial record sizes (interface.h kReduceMeanPartialFloats / kReducePairsPartialFloats).
@@ -39,3 +41,5 @@ RigidAlignment umeyamaFromSums(const std::array<double, kPairSums>& sums, const 
                                const double* offsetB, bool withScaling);
 
 }  // namespace vkrot::ref
+
+VKROT_API_END

@@ -10,8 +10,10 @@
 
 #include <glm/gtc/quaternion.hpp>
 
+#include "vkrot/export.hpp"
 #include "vkrot/reference.hpp"
 
+VKROT_API_BEGIN
 namespace vkrot::ref {
 
 // The keyframe table of keyframe_slerp, as floats: first the K keyframe times relative to the
@@ -59,3 +61,5 @@ glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t);
 glm::vec3 deskewKeyframes(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly);
 
 }  // namespace vkrot::ref
+
+VKROT_API_END

@@ -8,6 +8,9 @@
 // double). Results are unit glm::quat.
 #pragma once
 
+#include "vkrot/export.hpp"
+
+VKROT_API_BEGIN
 namespace vkrot {
 
 // What a query time outside [first keyframe time, last keyframe time] does.
@@ -25,3 +28,5 @@ struct KeyframeOptions {
 };
 
 }  // namespace vkrot
+
+VKROT_API_END
