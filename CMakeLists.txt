@@ -40,8 +40,8 @@ if(BUILD_SHARED_LIBS AND (VKROT_BUILD_TESTS OR VKROT_BUILD_BENCH OR VKROT_BUILD_
     "Configure them in a static build (the default), or pass -DVKROT_BUILD_TESTS=OFF "
     "-DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF.")
 endif()
-# A shared libvkrot exports its public API only (VKROT_API in the public headers); the internal
-# static libraries it is made of are compiled with hidden symbols.
+# A shared libvkrot exports its public API only: the internal static libraries it is made of are
+# compiled with hidden symbols, and src/engine/exports.map makes the engine's internals local.
 if(BUILD_SHARED_LIBS)
   set(CMAKE_CXX_VISIBILITY_PRESET hidden)
   set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)

@@ -28,6 +28,13 @@ target_include_directories(vkrot PUBLIC
 target_link_libraries(vkrot PUBLIC glm::glm Vulkan::Headers
   PRIVATE vkrot_gpu vkrot_cpufast $<BUILD_INTERFACE:vkrot_warnings>)
 if(BUILD_SHARED_LIBS)
+  # The internal libraries are compiled with hidden symbols (CMAKE_CXX_VISIBILITY_PRESET); the
+  # engine's and the reference's own files with default ones, since their functions take glm
+  # types, which are hidden wherever glm is compiled hidden; exports.map then makes the engine's
+  # internal namespaces local, so that the public API alone is exported.
+  set_target_properties(vkrot vkrot_reference PROPERTIES CXX_VISIBILITY_PRESET default)
+  target_link_options(vkrot PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map")
+  set_property(TARGET vkrot APPEND PROPERTY LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/exports.map")
   target_link_libraries(vkrot PRIVATE vkrot_reference)
 else()
   target_link_libraries(vkrot PUBLIC vkrot_reference)

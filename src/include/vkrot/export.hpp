@@ -1,6 +1,8 @@
-// Symbol visibility of vkrot's public API. A shared libvkrot (BUILD_SHARED_LIBS=ON) is compiled
-// with hidden symbols (-fvisibility=hidden): only what the public headers declare between
-// VKROT_API_BEGIN and VKROT_API_END is exported. In the static library these change nothing.
+// Symbol visibility of vkrot's public API. In a shared libvkrot (BUILD_SHARED_LIBS=ON) vkrot's
+// internal libraries are compiled with hidden symbols (-fvisibility=hidden); what the public
+// headers declare between VKROT_API_BEGIN and VKROT_API_END keeps default visibility wherever
+// it is compiled (the error type thrown from the internals, for one), and src/engine/exports.map
+// keeps the internal namespaces out of the exports. In the static library these change nothing.
 #pragma once
 
 #if defined(__GNUC__) || defined(__clang__)
