@@ -91,6 +91,7 @@ set(CPACK_PACKAGE_DESCRIPTION
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # vkrot_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_STRIP_FILES ON)              # the executables and shared objects (not the .a files)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)   # Depends from the binaries' shared libraries
 # Beside what dpkg-shlibdeps finds: the Vulkan loader and a driver (loaded at run time, so not a
 # link dependency), and what the headers, vkrotConfig.cmake and vkrot_add_shaders need.

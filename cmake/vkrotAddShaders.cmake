@@ -16,9 +16,12 @@
 #   else:  the modules are <build>/<target>_spirv/a.spv, built before <target>; with
 #          INSTALL_DESTINATION, `cmake --install` puts them there.
 # Shipped with the vkrot package (find_package(vkrot)) and defined by add_subdirectory(vkrot).
-set(_VKROT_EMBED_SCRIPT "${CMAKE_CURRENT_LIST_DIR}/vkrotEmbedSpirv.cmake")
-if(NOT EXISTS "${_VKROT_EMBED_SCRIPT}")
-  set(_VKROT_EMBED_SCRIPT "${CMAKE_CURRENT_LIST_DIR}/EmbedSpirv.cmake")  # vkrot's source tree
+# The embed script beside this file (a global property: the function may be called from any
+# directory of the build, also from a parent project of add_subdirectory(vkrot)).
+if(EXISTS "${CMAKE_CURRENT_LIST_DIR}/vkrotEmbedSpirv.cmake")
+  set_property(GLOBAL PROPERTY VKROT_EMBED_SCRIPT "${CMAKE_CURRENT_LIST_DIR}/vkrotEmbedSpirv.cmake")
+else()
+  set_property(GLOBAL PROPERTY VKROT_EMBED_SCRIPT "${CMAKE_CURRENT_LIST_DIR}/EmbedSpirv.cmake")  # the sources
 endif()
 
 function(vkrot_add_shaders target)
@@ -35,6 +38,7 @@ function(vkrot_add_shaders target)
   if(arg_EMBED AND arg_INSTALL_DESTINATION)
     message(FATAL_ERROR "vkrot_add_shaders(${target}): EMBED and INSTALL_DESTINATION exclude each other")
   endif()
+  get_property(embed_script GLOBAL PROPERTY VKROT_EMBED_SCRIPT)
   find_program(VKROT_GLSLANG_VALIDATOR glslangValidator REQUIRED)
   find_program(VKROT_SPIRV_VAL spirv-val REQUIRED)
   if(NOT arg_TARGET_ENV)
@@ -76,7 +80,7 @@ function(vkrot_add_shaders target)
       set(hdr "${out_dir}/${name}.spv.h")
       list(APPEND outputs "${hdr}")
       set(embed COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DHEADER=${hdr} -DSYMBOL=${symbol}
-                        -P "${_VKROT_EMBED_SCRIPT}")
+                        -P "${embed_script}")
     endif()
     add_custom_command(
       OUTPUT ${outputs}
@@ -86,7 +90,7 @@ function(vkrot_add_shaders target)
       COMMAND "${VKROT_SPIRV_VAL}" --target-env ${arg_TARGET_ENV} "${spv}"
       ${embed}
       MAIN_DEPENDENCY "${src}"
-      DEPENDS "${_VKROT_EMBED_SCRIPT}"
+      DEPENDS "${embed_script}"
       DEPFILE "${spv}.d"
       COMMENT "Compiling and validating ${name} (${target})"
       COMMAND_EXPAND_LISTS

@@ -116,7 +116,7 @@ EOF
     dpkg-deb --field "$deb" Depends | grep -q 'libc6' || fail "Depends lacks the shared libraries (shlibdeps)"
     trap 'dpkg -r vkrot >/dev/null 2>&1 || true' EXIT
     dpkg -i "$deb"
-    dpkg -L vkrot | while read -r f; do [[ -f "$f" ]] && echo "$f"; done >"$work/files.txt"
+    dpkg -L vkrot | while read -r f; do if [[ -f "$f" ]]; then echo "$f"; fi; done >"$work/files.txt"
     vkrot devices
     /usr/bin/python3 -c 'import vkrot, sys; print("python: vkrot from", vkrot.__file__)' 2>/dev/null ||
       echo "python: the package has no Python module (built without VKROT_PYTHON)"
@@ -124,7 +124,7 @@ EOF
     dpkg -r vkrot
     trap - EXIT
     if dpkg -s vkrot 2>/dev/null | grep -q '^Status: install'; then fail "dpkg -r left vkrot installed"; fi
-    left=$(while read -r f; do [[ -e "$f" ]] && echo "$f"; done <"$work/files.txt")
+    left=$(while read -r f; do if [[ -e "$f" ]]; then echo "$f"; fi; done <"$work/files.txt")
     [[ -z "$left" ]] || fail "dpkg -r left files behind: $left"
     echo "dpkg -r removed all $(wc -l <"$work/files.txt") files"
     ;;
