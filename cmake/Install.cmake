@@ -2,7 +2,8 @@
 #   bin/vkrot                                 the CLI (component "cli")
 #   lib/libvkrot.a (or libvkrot.so.<version>) the library; the static one with the internal
 #                                             libraries it needs (libvkrot_gpu.a, ...)
-#   include/vkrot/*.hpp                       the public headers (not client.hpp without the service)
+#   include/vkrot/*.hpp                       the public headers (not client.hpp: the service's client
+#                                             library is not installed)
 #   share/vkrot/glsl/vkrot/*.glsl             the GLSL library (vkrot::glsl)
 #   lib/cmake/vkrot/                          vkrotConfig.cmake, vkrotConfigVersion.cmake
 #                                             (SameMajorVersion), vkrotTargets.cmake,
@@ -26,9 +27,8 @@ install(TARGETS ${vkrot_export_targets} EXPORT vkrotTargets
   LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT lib NAMELINK_COMPONENT dev
   INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
 file(GLOB vkrot_public_headers "${PROJECT_SOURCE_DIR}/src/include/vkrot/*.hpp")
-if(NOT VKROT_SERVICE)
-  list(FILTER vkrot_public_headers EXCLUDE REGEX "/client\\.hpp$")
-endif()
+# vkrot/client.hpp goes with the service's client library, which is not installed yet.
+list(FILTER vkrot_public_headers EXCLUDE REGEX "/client\\.hpp$")
 install(FILES ${vkrot_public_headers} DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/vkrot" COMPONENT dev)
 list(TRANSFORM VKROT_GLSL_LIBRARY PREPEND "${PROJECT_SOURCE_DIR}/shaders/" OUTPUT_VARIABLE vkrot_glsl_files)
 install(FILES ${vkrot_glsl_files} DESTINATION "${VKROT_GLSL_INSTALL_DIR}/vkrot" COMPONENT dev)
