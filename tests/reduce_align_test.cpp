@@ -176,6 +176,43 @@ TEST_P(AlignTest, BadInputNamesTheElement) {
   EXPECT_THROW(engine().alignVectorsAsync(a, shorter, {}, v).wait(), Error);
 }
 
+// A bad pair or weight inside a whole block (CpuFast: SIMD lanes over 16384-pair blocks), at
+// each lane position, named as in a short array; packed xyz and xyzw points.
+TEST_P(AlignTest, BadPairInsideABlockIsNamed) {
+  const std::size_t n = 2 * 16384 + 3;
+  std::vector<glm::vec3> a(n, glm::vec3(1.0f, 2.0f, 3.0f)), b(n, glm::vec3(1.0f, 2.0f, 3.0f));
+  std::vector<glm::vec4> a4(n, glm::vec4(1.0f, 2.0f, 3.0f, 0.0f)), b4(n, glm::vec4(1.0f, 2.0f, 3.0f, 0.0f));
+  std::vector<float> w(n, 1.0f);
+  auto message = [&](bool four) -> std::string {
+    try {
+      if (four) {
+        (void)engine().alignVectors(a4, b4, w);
+      } else {
+        (void)engine().alignVectors(a, b, w);
+      }
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  for (std::size_t bad : {std::size_t{16384}, std::size_t{20001}, std::size_t{20006}, std::size_t{32767}}) {
+    const std::string pair = "pair " + std::to_string(bad) + " ";
+    b[bad].x = NAN;
+    b4[bad].x = NAN;
+    EXPECT_NE(message(false).find(pair), std::string::npos) << message(false);
+    EXPECT_NE(message(true).find(pair), std::string::npos) << message(true);
+    b[bad].x = 1.0f;
+    b4[bad].x = 1.0f;
+    a[bad].z = 3e30f;  // |a|^2 overflows float
+    EXPECT_NE(message(false).find(pair), std::string::npos) << message(false);
+    a[bad].z = 3.0f;
+    w[bad] = -1.0f;
+    EXPECT_NE(message(true).find("weight " + std::to_string(bad) + " "), std::string::npos) << message(true);
+    w[bad] = 1.0f;
+  }
+  EXPECT_EQ(message(false), "no error");
+}
+
 TEST_P(AlignTest, UmeyamaMatchesEigenFarFromTheOrigin) {
   std::mt19937 rng(24);
   const std::size_t n = GetParam() == Backend::Cpu ? 100000 : 400000;

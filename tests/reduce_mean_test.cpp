@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -132,6 +133,37 @@ TEST_P(MeanRotationTest, BadInputNamesTheElement) {
   EXPECT_NE(message({}, {}).find("no quaternions"), std::string::npos);
   MeanRotation m;
   EXPECT_THROW(engine().meanRotationAsync({}, {}, m).wait(), Error);
+}
+
+// The bad record inside a whole block (CpuFast's blocks are 16384 records of SIMD lanes; the
+// GPU's 64), at each lane position of a vector, named as in a short array.
+TEST_P(MeanRotationTest, BadRecordInsideABlockIsNamed) {
+  const std::size_t n = 3 * 16384 + 5;
+  const glm::quat one = ref::quatFromWxyz(0.5f, 0.5f, 0.5f, 0.5f);
+  std::vector<glm::quat> q(n, one);
+  std::vector<float> w(n, 2.0f);
+  for (std::size_t bad : {std::size_t{20000}, std::size_t{20001}, std::size_t{20003}, std::size_t{20007},
+                          std::size_t{40015}, std::size_t{16384}}) {
+    q[bad] = ref::quatFromWxyz(0.0f, 0.0f, NAN, 0.0f);
+    try {
+      (void)engine().meanRotation(q, w);
+      ADD_FAILURE() << "no error for quaternion " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("quaternion " + std::to_string(bad) + " "), std::string::npos) << e.what();
+    }
+    q[bad] = one;
+    w[bad] = std::numeric_limits<float>::infinity();
+    try {
+      (void)engine().meanRotation(q, w);
+      ADD_FAILURE() << "no error for weight " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("weight " + std::to_string(bad) + " "), std::string::npos) << e.what();
+    }
+    w[bad] = 2.0f;
+  }
+  const MeanRotation m = engine().meanRotation(q, w);
+  EXPECT_NEAR(m.weightSum, 2.0 * static_cast<double>(n), 1e-9 * static_cast<double>(n));
+  EXPECT_LE(rotationAngle(toL(m.rotation), toL(glm::dquat(one))), 1e-6L);
 }
 
 }  // namespace
