@@ -1,4 +1,5 @@
 # vkrot_add_shader(<target> <file.comp> [SUFFIX <s> DEFINE <macro>])
+# (vkrot's own kernels; the command is vkrot_add_shaders' own, cmake/vkrotAddShaders.cmake)
 # Compiles a compute shader to SPIR-V at build time (glslangValidator, Vulkan 1.1 target, with a
 # depfile so that editing an included .glsl/.h rebuilds exactly the shaders that include it),
 # validates it with spirv-val, and turns it into a C++ header holding
@@ -15,35 +16,12 @@ function(vkrot_add_shader target source)
     string(APPEND name "_${arg_SUFFIX}")
     set(defines "-D${arg_DEFINE}")
     set(main "")  # a source is the MAIN_DEPENDENCY of one command only
-    set(depends "${src}")
   else()
-    set(main MAIN_DEPENDENCY "${src}")
-    set(depends "")
+    set(main MAIN_DEPENDENCY)
   endif()
   set(out_dir "${CMAKE_CURRENT_BINARY_DIR}/spirv")
-  set(spv "${out_dir}/${name}.spv")
+  _vkrot_shader_command("${src}" "${name}" "${out_dir}" EMBED ${main} TARGET_ENV vulkan1.1
+    FLAGS -g0 ${defines} COMMENT "Compiling and validating ${name}")
   set(hdr "${out_dir}/${name}.spv.h")
-  string(REPLACE "_" ";" parts "${name}")
-  set(symbol "k")
-  foreach(part IN LISTS parts)
-    string(SUBSTRING "${part}" 0 1 first)
-    string(SUBSTRING "${part}" 1 -1 rest)
-    string(TOUPPER "${first}" first)
-    string(APPEND symbol "${first}${rest}")
-  endforeach()
-  string(APPEND symbol "Spirv")
-  add_custom_command(
-    OUTPUT "${spv}" "${hdr}"
-    COMMAND "${CMAKE_COMMAND}" -E make_directory "${out_dir}"
-    COMMAND "${GLSLANG_VALIDATOR}" -V --target-env vulkan1.1 -g0 --quiet ${defines}
-            --depfile "${spv}.d" -o "${spv}" "${src}"
-    COMMAND "${SPIRV_VAL}" --target-env vulkan1.1 "${spv}"
-    COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DHEADER=${hdr} -DSYMBOL=${symbol}
-            -P "${PROJECT_SOURCE_DIR}/cmake/EmbedSpirv.cmake"
-    ${main}
-    DEPENDS "${PROJECT_SOURCE_DIR}/cmake/EmbedSpirv.cmake" ${depends}
-    DEPFILE "${spv}.d"
-    COMMENT "Compiling and validating ${name}"
-    VERBATIM)
   target_sources(${target} PRIVATE "${hdr}")
 endfunction()

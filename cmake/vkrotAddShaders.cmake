@@ -24,6 +24,62 @@ else()
   set_property(GLOBAL PROPERTY VKROT_EMBED_SCRIPT "${CMAKE_CURRENT_LIST_DIR}/EmbedSpirv.cmake")  # the sources
 endif()
 
+# _vkrot_spirv_symbol(<out-var> <name>): the C++ name of a module's words, my_kernel -> kMyKernelSpirv.
+function(_vkrot_spirv_symbol out name)
+  string(REGEX REPLACE "[^A-Za-z0-9]+" ";" parts "${name}")
+  set(symbol "k")
+  foreach(part IN LISTS parts)
+    string(SUBSTRING "${part}" 0 1 first)
+    string(SUBSTRING "${part}" 1 -1 rest)
+    string(TOUPPER "${first}" first)
+    string(APPEND symbol "${first}${rest}")
+  endforeach()
+  set(${out} "${symbol}Spirv" PARENT_SCOPE)
+endfunction()
+
+# _vkrot_shader_command(<src> <name> <out-dir> [EMBED] [MAIN_DEPENDENCY] TARGET_ENV <env>
+#                       [FLAGS <glslang flags>...] [DEPENDS <files>...] COMMENT <text>)
+# The build command of one module: glslangValidator (with a depfile) to <out-dir>/<name>.spv,
+# spirv-val, and with EMBED the header <out-dir>/<name>.spv.h holding k<Name>Spirv[]. Shared by
+# vkrot_add_shaders and vkrot's own kernels (cmake/Shaders.cmake). MAIN_DEPENDENCY: <src> is
+# the command's main dependency (a source can be that of one command only).
+function(_vkrot_shader_command src name out_dir)
+  cmake_parse_arguments(arg "EMBED;MAIN_DEPENDENCY" "TARGET_ENV;COMMENT" "FLAGS;DEPENDS" ${ARGN})
+  get_property(embed_script GLOBAL PROPERTY VKROT_EMBED_SCRIPT)
+  find_program(VKROT_GLSLANG_VALIDATOR glslangValidator REQUIRED)
+  find_program(VKROT_SPIRV_VAL spirv-val REQUIRED)
+  set(spv "${out_dir}/${name}.spv")
+  set(outputs "${spv}")
+  set(embed "")
+  if(arg_EMBED)
+    _vkrot_spirv_symbol(symbol "${name}")
+    set(hdr "${out_dir}/${name}.spv.h")
+    list(APPEND outputs "${hdr}")
+    set(embed COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DHEADER=${hdr} -DSYMBOL=${symbol}
+                      -P "${embed_script}")
+  endif()
+  set(main "")
+  set(depends ${arg_DEPENDS})
+  if(arg_MAIN_DEPENDENCY)
+    set(main MAIN_DEPENDENCY "${src}")
+  else()
+    list(APPEND depends "${src}")
+  endif()
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND "${CMAKE_COMMAND}" -E make_directory "${out_dir}"
+    COMMAND "${VKROT_GLSLANG_VALIDATOR}" -V --target-env ${arg_TARGET_ENV} --quiet ${arg_FLAGS}
+            --depfile "${spv}.d" -o "${spv}" "${src}"
+    COMMAND "${VKROT_SPIRV_VAL}" --target-env ${arg_TARGET_ENV} "${spv}"
+    ${embed}
+    ${main}
+    DEPENDS "${embed_script}" ${depends}
+    DEPFILE "${spv}.d"
+    COMMENT "${arg_COMMENT}"
+    COMMAND_EXPAND_LISTS
+    VERBATIM)
+endfunction()
+
 function(vkrot_add_shaders target)
   cmake_parse_arguments(arg "EMBED" "TARGET_ENV;INSTALL_DESTINATION" "SOURCES;DEFINES;INCLUDE_DIRS" ${ARGN})
   if(arg_UNPARSED_ARGUMENTS)
@@ -38,9 +94,6 @@ function(vkrot_add_shaders target)
   if(arg_EMBED AND arg_INSTALL_DESTINATION)
     message(FATAL_ERROR "vkrot_add_shaders(${target}): EMBED and INSTALL_DESTINATION exclude each other")
   endif()
-  get_property(embed_script GLOBAL PROPERTY VKROT_EMBED_SCRIPT)
-  find_program(VKROT_GLSLANG_VALIDATOR glslangValidator REQUIRED)
-  find_program(VKROT_SPIRV_VAL spirv-val REQUIRED)
   if(NOT arg_TARGET_ENV)
     set(arg_TARGET_ENV vulkan1.1)
   endif()
@@ -65,36 +118,13 @@ function(vkrot_add_shaders target)
     get_filename_component(src "${source}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
     get_filename_component(name "${src}" NAME_WE)
     set(spv "${out_dir}/${name}.spv")
-    set(outputs "${spv}")
     set(embed "")
     if(arg_EMBED)
-      string(REGEX REPLACE "[^A-Za-z0-9]+" ";" parts "${name}")
-      set(symbol "k")
-      foreach(part IN LISTS parts)
-        string(SUBSTRING "${part}" 0 1 first)
-        string(SUBSTRING "${part}" 1 -1 rest)
-        string(TOUPPER "${first}" first)
-        string(APPEND symbol "${first}${rest}")
-      endforeach()
-      string(APPEND symbol "Spirv")
+      set(embed EMBED)
       set(hdr "${out_dir}/${name}.spv.h")
-      list(APPEND outputs "${hdr}")
-      set(embed COMMAND "${CMAKE_COMMAND}" -DSPV=${spv} -DHEADER=${hdr} -DSYMBOL=${symbol}
-                        -P "${embed_script}")
     endif()
-    add_custom_command(
-      OUTPUT ${outputs}
-      COMMAND "${CMAKE_COMMAND}" -E make_directory "${out_dir}"
-      COMMAND "${VKROT_GLSLANG_VALIDATOR}" -V --target-env ${arg_TARGET_ENV} --quiet ${includes}
-              ${defines} --depfile "${spv}.d" -o "${spv}" "${src}"
-      COMMAND "${VKROT_SPIRV_VAL}" --target-env ${arg_TARGET_ENV} "${spv}"
-      ${embed}
-      MAIN_DEPENDENCY "${src}"
-      DEPENDS "${embed_script}"
-      DEPFILE "${spv}.d"
-      COMMENT "Compiling and validating ${name} (${target})"
-      COMMAND_EXPAND_LISTS
-      VERBATIM)
+    _vkrot_shader_command("${src}" "${name}" "${out_dir}" ${embed} TARGET_ENV ${arg_TARGET_ENV}
+      FLAGS ${includes} ${defines} MAIN_DEPENDENCY COMMENT "Compiling and validating ${name} (${target})")
     if(arg_EMBED)
       target_sources(${target} PRIVATE "${hdr}")
     else()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds vkrot with warnings as errors, and runs every test on lavapipe
 # (or the default Vulkan device) with the validation layer on:
-#   scripts/test.sh               all of it, as CI does (about 45 minutes on 2 cores):
+#   scripts/test.sh               all of it, as CI does (about 40 minutes on 2 cores):
 #                                 1. the suite under ctest in a RelWithDebInfo build (build-test/),
 #                                    with examples/consumer built against the install, the
 #                                    shared library, and (as root) the .deb
@@ -11,6 +11,8 @@
 #   scripts/test.sh --suite       1 only (a few minutes: for development)
 #   scripts/test.sh --tsan        3 only
 #   scripts/test.sh --sanitize    4 only
+# VKROT_LAVAPIPE=1 pins the Vulkan loader to lavapipe (scripts/lavapipe-env.sh); VKROT_DEVICE
+# picks one of several devices (vkrot devices lists them).
 # Any failure stops the run with a non-zero exit; ctest's summary is the last word of each suite
 # (the ASan + UBSan suite runs last, so its summary closes the run).
 set -euo pipefail
@@ -23,16 +25,28 @@ case "$mode" in
 esac
 
 scripts/install-deps.sh
+# VKROT_LAVAPIPE=1: every Vulkan test on lavapipe, even where a GPU is present.
+if [[ ${VKROT_LAVAPIPE:-0} == 1 ]]; then
+  # shellcheck source=scripts/lavapipe-env.sh
+  . scripts/lavapipe-env.sh
+fi
 
-# Builds and runs the suite in build dir $1 with extra CMake flags $2...
+# Every build here: -g1 (line tables: backtraces and sanitizer reports keep files and lines) is
+# a third faster to compile than -g, and nothing here runs a debugger.
+flags_o2="-O2 -g1 -DNDEBUG"
+
+# Builds and runs the suite in build dir $1 with extra CMake flags $2...; $CTEST_ARGS, if set,
+# goes to ctest too.
 suite() {
   local dir=$1
   shift
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON "$@" >/dev/null
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags_o2" "$@" >/dev/null
   cmake --build "$dir"
   echo "== Vulkan devices the suite will see (VKROT_DEVICE=${VKROT_DEVICE:-<automatic>}):"
   "$dir/vkrot" devices || true
-  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+  # shellcheck disable=SC2086 # CTEST_ARGS is a list of arguments
+  ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" ${CTEST_ARGS:-}
 }
 
 if [[ "$mode" == all || "$mode" == --suite ]]; then
@@ -55,7 +69,7 @@ if [[ "$mode" == all || "$mode" == --tsan ]]; then
   # scripts/tsan.supp lists the suppressions it needs, each with its reason.
   echo "== the concurrency tests under ThreadSanitizer"
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON \
-    -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags_o2" -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
     -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF >/dev/null
   cmake --build build-tsan --target concurrency_test cache_writer small_calls_test
   export TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp"
@@ -71,8 +85,11 @@ if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   # the stress test makes 500 calls per thread instead of 2000 (the first suite ran them all;
   # under ASan they cost about 2 minutes of the run's 45).
   # -O1 -g1 (line tables only), as the sanitizers' own docs suggest: it compiles in about half
-  # the time of -O2 -g with ASan, and reports keep function names and lines.
-  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
+  # the time of -O2 -g with ASan, and reports keep function names and lines. The "plain."
+  # copies of the Vulkan kernel tests are left out: they differ from the others in the shader
+  # (the untuned kernel) only, which the first suite checked; the host code they run is the same.
+  CTEST_ARGS="-E ^plain\\." ASAN_OPTIONS=detect_leaks=0 \
+    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
     suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 fi

@@ -177,3 +177,10 @@ add_dependencies(traj_cli_test vkrot_cli)
 vkrot_add_test(reduce_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES reduce_cli_test.cpp)
 target_compile_definitions(reduce_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(reduce_cli_test vkrot_cli)
+
+# docs/headless-ci.md: its quotes are still in the scripts, the Dockerfile and the CI example
+# run only the project's scripts, and pinning the loader to lavapipe works as it says.
+add_test(NAME docs.headless_ci
+  COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/docs/headless_ci_test.py"
+    "${PROJECT_SOURCE_DIR}" "$<TARGET_FILE:vkrot_cli>")
+set_tests_properties(docs.headless_ci PROPERTIES TIMEOUT 120)
