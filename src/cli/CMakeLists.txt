@@ -6,7 +6,8 @@ find_package(CLI11 CONFIG REQUIRED)
 add_library(vkrot_cli_text STATIC
   flags.cpp
   io.cpp
-  text_format.cpp)
+  text_format.cpp
+  tum.cpp)
 target_include_directories(vkrot_cli_text PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 # vkrot_io for io::OutputFile, the all-or-nothing output shared with vkrot_pointcloud.
 target_link_libraries(vkrot_cli_text PUBLIC vkrot_reference vkrot_io glm::glm PRIVATE vkrot_warnings)

@@ -21,6 +21,7 @@
 #include "report.hpp"
 #include "remote.hpp"
 #include "text_format.hpp"
+#include "tum.hpp"
 #include "io/output_file.hpp"
 #include "pointcloud/job.hpp"
 #include "vkrot/engine.hpp"
@@ -241,6 +242,73 @@ Pose deskewPose(const RotateOptions& o, const char* which) {
   return Pose::fromRotation(quatFlag(*quat).unit, t);
 }
 
+// --trajectory FILE with --time-property, --time-unit and --time-base (TrajectorySpec), after
+// rejecting every flag of the other transforms.
+pointcloud::TrajectorySpec trajectorySpec(const RotateOptions& o, std::string& description) {
+  std::vector<std::string> others;
+  for (const FlagValue& f : o.rotations) others.push_back(f.flag);
+  if (o.translate) others.push_back("--translate");
+  if (o.center) others.push_back("--center");
+  if (o.inverse) others.push_back("--inverse");
+  for (const FlagValue& f : o.deskew) others.push_back(f.flag);
+  if (o.timeRange) others.push_back("--time-range");
+  if (!o.trajectory) {
+    throw UsageError("--time-unit and --time-base give the point times along a trajectory: they "
+                     "need --trajectory FILE");
+  }
+  if (!others.empty()) {
+    std::string given;
+    for (std::size_t i = 0; i < others.size(); ++i) {
+      given += (i == 0 ? "" : i + 1 == others.size() ? " and " : ", ") + others[i];
+    }
+    throw UsageError("--trajectory is its own transform (each point gets the trajectory's pose at "
+                     "its time): do not combine it with " + given +
+                     " (a rotation flag, --translate, --center, --inverse, --start-*/--end-* or "
+                     "--time-range)");
+  }
+  if (!o.timeProperty) {
+    throw UsageError("--trajectory needs --time-property NAME: the per-point time (a PLY vertex "
+                     "property or a named XYZ column)");
+  }
+  pointcloud::TrajectorySpec spec;
+  spec.timeProperty = *o.timeProperty;
+  if (o.timeUnit) {
+    const std::string& u = *o.timeUnit;
+    if (u == "s") {
+      spec.timeUnit = 1.0;
+    } else if (u == "ms") {
+      spec.timeUnit = 1e-3;
+    } else if (u == "us") {
+      spec.timeUnit = 1e-6;
+    } else if (u == "ns") {
+      spec.timeUnit = 1e-9;
+    } else {
+      throw UsageError("--time-unit: " + quoteToken(u) + " is not a unit; use s, ms, us or ns");
+    }
+  }
+  const TumTrajectory tum = readTum(*o.trajectory);
+  spec.name = tum.name;
+  spec.times = tum.times;
+  spec.poses = tum.poses();
+  std::string baseText = "0 s";
+  if (o.timeBase) {
+    if (*o.timeBase == "first-pose") {
+      spec.timeBase = tum.times.front();
+      baseText = "the first pose's time, " + shortest(spec.timeBase) + " s";
+    } else if (parseDouble(*o.timeBase, spec.timeBase) != NumberStatus::Ok) {
+      throw UsageError("--time-base: " + quoteToken(*o.timeBase) +
+                       " is neither a finite number of seconds nor 'first-pose'");
+    } else {
+      baseText = shortest(spec.timeBase) + " s";
+    }
+  }
+  description = "de-skew along the trajectory " + spec.name + " (" +
+                count(spec.times.size(), "pose") + ", [" + shortest(spec.times.front()) + ", " +
+                shortest(spec.times.back()) + "] s) at each point's time " + baseText + " + '" +
+                spec.timeProperty + "' x " + shortest(spec.timeUnit) + " s";
+  return spec;
+}
+
 class ProgressLine {
  public:
   void operator()(const pointcloud::Progress& p) {
@@ -278,7 +346,9 @@ int runRotate(const RotateOptions& o) {
   if (o.chunkPoints > 0) job.chunkPoints = o.chunkPoints;
   std::string description;
 
-  if (!o.deskew.empty() || o.timeProperty || o.timeRange) {
+  if (o.trajectory || o.timeUnit || o.timeBase) {
+    job.transform = trajectorySpec(o, description);
+  } else if (!o.deskew.empty() || o.timeProperty || o.timeRange) {
     if (!o.rotations.empty() || o.translate || o.center || o.inverse) {
       throw UsageError(
           "de-skew (--start-*/--end-*) is its own transform: do not combine it with a rotation "
@@ -286,7 +356,7 @@ int runRotate(const RotateOptions& o) {
     }
     if (o.deskew.empty()) {
       throw UsageError("--time-property and --time-range need --start-quat-wxyz and "
-                       "--end-quat-wxyz");
+                       "--end-quat-wxyz (or, for --time-property, --trajectory FILE)");
     }
     pointcloud::DeskewSpec spec;
     spec.start = deskewPose(o, "start");
@@ -351,12 +421,14 @@ int runRotate(const RotateOptions& o) {
   if (o.check) {
     // Rigid: every point against the exact result, each with its own bound (JobStats); de-skew:
     // the device's rotation against the CPU reference's.
-    const bool deskew = std::holds_alternative<pointcloud::DeskewSpec>(job.transform);
+    const bool along = std::holds_alternative<pointcloud::TrajectorySpec>(job.transform);
+    const bool deskew = along || std::holds_alternative<pointcloud::DeskewSpec>(job.transform);
+    const double bound = along ? pointcloud::kTrajectoryCheckBoundEps : pointcloud::kDeskewCheckBoundEps;
     checkText = "max " +
                 std::string(deskew ? deviationLabel(engine) : "|result - exact|") + " = " +
                 printf1("%.3g", stats.checkMaxAbs) + " absolute, " +
                 printf1("%.3g", stats.checkMaxRel) + " FLT_EPSILON*|p|; " +
-                (deskew ? "bound " + printf1("%.3g", pointcloud::kDeskewCheckBoundEps)
+                (deskew ? "bound " + printf1("%.3g", bound)
                         : printf1("%.0f", 100 * stats.checkMaxBoundUse) + "% of the bound") +
                 ": ok";
   }

@@ -100,7 +100,14 @@ constexpr const char* kRotateFooter =
     "--axis-angle-rad, --matrix, --euler-deg, --euler-rad), then optionally --translate,\n"
     "--center and --inverse: p' = R (p - c) + c + t. Or, instead, de-skew with\n"
     "--start-quat-wxyz/--end-quat-wxyz (and --start-translate/--end-translate,\n"
-    "--time-property, --time-range). Precision: positions are doubles on the host; each run of\n"
+    "--time-property, --time-range), or de-skew along a TUM trajectory of K poses with\n"
+    "--trajectory FILE --time-property NAME [--time-unit s|ms|us|ns] [--time-base S|first-pose]:\n"
+    "point time (s) = TIME_BASE + value x TIME_UNIT, on the trajectory's clock; each point gets\n"
+    "the pose between the two poses around its time (slerp, translation linear in time). Point\n"
+    "times are read exactly (uint32 ns, float64 Unix seconds) and taken relative to the first\n"
+    "pose in double before any float; a time outside the trajectory is exit 3 naming the point\n"
+    "(nothing is written; from a file to standard output every time is checked first).\n"
+    "Precision: positions are doubles on the host; each run of\n"
     "points is shifted by an offset o in double before the float32 device work and back after\n"
     "(double data: runs are cut where the data jump), so map coordinates (e.g. 4e6 m) keep\n"
     "sub-millimetre accuracy and every point has |p' - exact| <= 8.5 FLT_EPSILON |p - o| with\n"
@@ -112,6 +119,9 @@ constexpr const char* kRotateFooter =
     "  vkrot rotate --euler-deg zyx:90,0,0 --center centroid in.ply -o out.ply --format ascii\n"
     "  vkrot rotate --start-quat-wxyz 1,0,0,0 --end-quat-wxyz 0.9998,0,0,0.0175\n"
     "        --end-translate 1.2,0,0 --time-property timestamp sweep.ply -o deskewed.ply\n"
+    "  vkrot rotate --trajectory odom.tum --time-property t --time-unit ns\n"
+    "        --time-base 1700000000.05 ouster.ply -o deskewed.ply   # uint32 ns after the sweep start\n"
+    "  vkrot rotate --trajectory odom.tum --time-property timestamp hesai.ply -o deskewed.ply\n"
     "  printf '1 0 0\\n' | vkrot rotate --quat-wxyz 0.7071068,0,0,0.7071068\n\n";
 
 constexpr const char* kSlerpFooter =
@@ -284,12 +294,15 @@ struct RotateCommand {
   CLI::App* app = nullptr;
   RotateOptions options;
   std::vector<NamedValue> rotations, deskew;
-  std::string translate, center, timeProperty, timeRange, format;
+  std::string translate, center, timeProperty, timeRange, format, trajectory, timeUnit, timeBase;
   CLI::Option* translateOption = nullptr;
   CLI::Option* centerOption = nullptr;
   CLI::Option* timePropertyOption = nullptr;
   CLI::Option* timeRangeOption = nullptr;
   CLI::Option* formatOption = nullptr;
+  CLI::Option* trajectoryOption = nullptr;
+  CLI::Option* timeUnitOption = nullptr;
+  CLI::Option* timeBaseOption = nullptr;
   std::string remote;
   CLI::Option* remoteOption = nullptr;
 
@@ -302,6 +315,9 @@ struct RotateCommand {
     if (timePropertyOption->count() > 0) o.timeProperty = timeProperty;
     if (timeRangeOption->count() > 0) o.timeRange = timeRange;
     if (formatOption->count() > 0) o.format = format;
+    if (trajectoryOption->count() > 0) o.trajectory = trajectory;
+    if (timeUnitOption->count() > 0) o.timeUnit = timeUnit;
+    if (timeBaseOption->count() > 0) o.timeBase = timeBase;
     if (remoteOption->count() > 0) o.remote = remote;
     return o;
   }
@@ -386,6 +402,29 @@ void addRotate(CLI::App& app, RotateCommand& c) {
       "extrapolates); default: the min and max of the time property, from a first pass over "
       "IN (a regular file: required when reading standard input)");
   timeRangeOption->type_name("T0,T1");
+  c.trajectoryOption = rotateCmd.add_option(
+      "--trajectory", c.trajectory,
+      "de-skew along a trajectory: a TUM file (evo, ORB-SLAM, KISS-ICP), one pose per line "
+      "'timestamp tx ty tz qx qy qz qw' (seconds; quaternion scalar LAST), at least 2, "
+      "timestamps strictly increasing, '#' comments. Each point gets the pose at its own time "
+      "(--time-property, with --time-unit and --time-base): the rotations slerped and the "
+      "translations linear in time between the two poses around it. A point outside the "
+      "trajectory's time range is exit 3 naming it. Not with a rotation flag, --translate, "
+      "--center, --inverse, --start-*/--end-* or --time-range");
+  c.trajectoryOption->type_name("FILE");
+  c.timeUnitOption = rotateCmd.add_option(
+      "--time-unit", c.timeUnit,
+      "--trajectory: the unit of the --time-property values: s (default), ms, us or ns (e.g. "
+      "Ouster 't' and Autoware 'time_stamp': uint32 ns after the sweep start)");
+  c.timeUnitOption->type_name("s|ms|us|ns");
+  c.timeBaseOption = rotateCmd.add_option(
+      "--time-base", c.timeBase,
+      "--trajectory: seconds added to every point time, on the trajectory's clock: a point's "
+      "time is TIME_BASE + value x TIME_UNIT. A number (default 0: the values are times on the "
+      "trajectory's clock already, e.g. Hesai's float64 Unix-seconds 'timestamp'), e.g. the "
+      "sweep's start time for Ouster 't'; or 'first-pose': the first pose's timestamp (the "
+      "values count from the trajectory's start)");
+  c.timeBaseOption->type_name("SECONDS|first-pose");
   CLI::Option*& formatOption = c.formatOption;
   formatOption = rotateCmd.add_option(
       "--format", c.format,

@@ -76,7 +76,7 @@ class InputStream {
 
 int runRotateRemote(const RotateOptions& o, const pointcloud::JobOptions& job) {
   const auto* rigid = std::get_if<pointcloud::RigidSpec>(&job.transform);
-  refuse(!rigid, "de-skew (--start-*/--end-*)");
+  refuse(!rigid, "de-skew (--start-*/--end-*, --trajectory)");
   refuse(o.check, "--check");
   refuse(o.roundIntegerPositions, "--round-integer-positions");
   refuse(rigid->inverse, "--inverse");

@@ -98,4 +98,24 @@ glm::vec3 deskewKeyframes(const float* table, std::uint32_t keyCount, float t, c
   return glm::vec3(r.x + tr.x, r.y + tr.y, r.z + tr.z);
 }
 
+PoseTrack::PoseTrack(std::span<const double> times, std::span<const Pose> poses)
+    : times_(times.begin(), times.end()) {
+  arcs_.reserve(poses.size() - 1);
+  for (std::size_t i = 0; i + 1 < poses.size(); ++i) arcs_.emplace_back(poses[i], poses[i + 1]);
+}
+
+PoseTrack::Where PoseTrack::locate(double t) const {
+  t = std::min(std::max(t, times_.front()), times_.back());
+  const auto first = std::lower_bound(times_.begin(), times_.end(), t);
+  const std::ptrdiff_t s = std::clamp<std::ptrdiff_t>((first - times_.begin()) - 1, 0,
+                                                      static_cast<std::ptrdiff_t>(arcs_.size()) - 1);
+  const auto i = static_cast<std::size_t>(s);
+  return {static_cast<std::uint32_t>(i), (t - times_[i]) / (times_[i + 1] - times_[i])};
+}
+
+glm::dvec3 PoseTrack::apply(double t, const glm::dvec3& p) const {
+  const Where w = locate(t);
+  return arcs_[w.segment].at(arcs_[w.segment].point(p), w.u);
+}
+
 }  // namespace vkrot::ref

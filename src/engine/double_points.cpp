@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 
 #include "vkrot/error.hpp"
 #include "vkrot/reference.hpp"
+#include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot {
 namespace {
@@ -128,6 +130,37 @@ void transformInterpolatedDoublePoints(Engine& engine, const Pose& start, const 
         const PoseArc::Point off = arc.point(run.offset);
         for (std::size_t i = run.begin; i < run.end; ++i) {
           o[i] = arc.at(off, static_cast<double>(tau[i])) + glm::dvec3(r[i]);
+        }
+      });
+}
+
+void transformInterpolatedDoublePoints(Engine& engine, std::span<const double> keyTimes,
+                                       std::span<const Pose> keyPoses, std::span<const float> times,
+                                       std::span<const glm::dvec3> in, std::span<glm::dvec3> out,
+                                       const KeyframeOptions& options) {
+  checkSpans(in, out, "transformInterpolatedDoublePoints");
+  if (times.size() != in.size()) {
+    throw Error(Error::Kind::InvalidArgument,
+                "transformInterpolatedDoublePoints: " + std::to_string(times.size()) +
+                    " times for " + std::to_string(in.size()) + " points");
+  }
+  std::optional<ref::PoseTrack> track;  // made once the engine has checked the keyframes
+  runOnResiduals(
+      in, out,
+      [&](std::vector<glm::vec3>& r) {
+        engine.transformInterpolated(keyTimes, keyPoses, times, r, options, /*rotateOnly=*/true);
+        track.emplace(keyTimes, keyPoses);
+      },
+      [&](const Run& run, std::size_t, std::vector<glm::vec3>& r, std::span<glm::dvec3> o) {
+        std::uint32_t segment = UINT32_MAX;
+        PoseArc::Point off;
+        for (std::size_t i = run.begin; i < run.end; ++i) {
+          const ref::PoseTrack::Where w = track->locate(options.timeOrigin + double(times[i]));
+          if (w.segment != segment) {
+            segment = w.segment;
+            off = track->arc(segment).point(run.offset);
+          }
+          o[i] = track->arc(segment).at(off, w.u) + glm::dvec3(r[i]);
         }
       });
 }

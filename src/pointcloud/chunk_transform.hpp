@@ -6,6 +6,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstdint>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "pointcloud/job.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
+#include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot::pointcloud::detail {
 
@@ -33,6 +35,22 @@ struct Run {
   std::size_t begin = 0;
   std::size_t end = 0;
   glm::dvec3 offset{0.0};
+};
+
+// A trajectory's clock (TrajectorySpec): the poses' times relative to the first, and each
+// point's time on that scale, checked against the trajectory's range.
+struct TrajectoryClock {
+  explicit TrajectoryClock(const TrajectorySpec& s);
+
+  const TrajectorySpec& spec;
+  std::vector<double> keyTimes;  // spec.times - spec.times[0]
+  double shift = 0;              // spec.timeBase - spec.times[0]
+
+  // rel[i] = shift + value[i] * timeUnit for the chunk's points, values[i] the time property;
+  // Error(Input) "<input>: <where>: ..." for the first point whose time is not finite or lies
+  // outside the trajectory (naming its value, its time in seconds and the range).
+  void pointTimes(const std::string& inputName, const io::Chunk& chunk, std::vector<double>& values,
+                  std::vector<double>& rel) const;
 };
 
 // The per-chunk work of one job, set up by run() (job.cpp) and used by the engine's thread only.
@@ -55,6 +73,9 @@ struct ChunkTransform {
   std::optional<std::pair<glm::dvec3, double>> axisAngle;
   const DeskewSpec* deskew = nullptr;
   std::optional<PoseArc> deskewHost;  // R(tau) o + t(tau) in double
+  const TrajectorySpec* trajectory = nullptr;
+  std::optional<TrajectoryClock> clock;  // trajectory: the point times
+  std::optional<ref::PoseTrack> track;   // trajectory: R(t) o + T(t) in double (relative times)
   std::array<double, 2> timeRange{0, 1};
   bool check = false;
   bool roundIntegers = false;   // some of x, y, z are integers, rounded in the output
@@ -68,6 +89,10 @@ struct ChunkTransform {
   std::vector<glm::dvec3> input;  // --check: the positions as read
   std::vector<float> tau;
   std::vector<double> times;
+  std::vector<double> relTimes;  // trajectory: the point times relative to the first pose
+  std::vector<std::uint32_t> order;  // trajectory: the points by time (or as they are)
+  std::vector<glm::vec3> windowPoints, windowReference;
+  std::vector<float> windowTimes;
 
   // Error(Input): "<file>: <where the point is>: <what>".
   [[noreturn]] void badPoint(const io::Chunk& chunk, std::size_t i, const std::string& what) const;
@@ -79,6 +104,10 @@ struct ChunkTransform {
 
   // Splits the chunk's points into runs and picks each run's offset (floatOffset, doubleRunEnd).
   void chooseRuns(const std::vector<glm::dvec3>& positions);
+
+  // process() for a trajectory: the residuals rotated by R(t) on the device (over the poses
+  // around the chunk's times), R(t) o + T(t) added in double; `finite` as fits().
+  void alongTrajectory(io::Chunk& chunk, bool& finite);
 
   // Transforms the chunk's positions (and normals) in place; Error(Input) naming the point for
   // a result that is not finite or does not fit its property; CheckFailed for --check.
@@ -97,8 +126,9 @@ struct ChunkTransform {
   // offset arithmetic.
   void compareWithExact(const io::Chunk& chunk);
 
-  // --check, de-skew: the device's rotated residuals against the CPU reference's.
-  void compareWithReference(const io::Chunk& chunk);
+  // --check, de-skew: the device's rotated residuals against the CPU reference's, within
+  // boundEps FLT_EPSILON |r|.
+  void compareWithReference(const io::Chunk& chunk, double boundEps);
 
   // Notes one point's --check figures in stats.
   void record(const io::Chunk& chunk, std::size_t i, double abs, double rel, double use);

@@ -59,13 +59,16 @@ void requireTimeProperty(const io::PointReader& reader, const std::string& input
          "' for the point times" + (have.empty() ? "" : "; it has: " + have));
 }
 
+// `clock`: check every point's time against the trajectory (Error(Input) naming the first
+// outside it) before any output is written.
 Scan firstPass(const std::string& path, bool centroid, const std::string* timeProperty,
-               std::size_t chunkPoints) {
+               std::size_t chunkPoints, const detail::TrajectoryClock* clock = nullptr) {
   io::FileSource source{std::filesystem::path(path)};
   auto reader = io::openReader(source);
   if (timeProperty) requireTimeProperty(*reader, source.name(), *timeProperty);
+  if (clock) requireTimeProperty(*reader, source.name(), clock->spec.timeProperty);
   io::Chunk chunk;
-  std::vector<double> times;
+  std::vector<double> times, rel;
   // Sum relative to the first point, so the sum does not lose the digits that matter.
   std::optional<glm::dvec3> origin;
   glm::dvec3 sum(0.0);
@@ -90,6 +93,7 @@ Scan firstPass(const std::string& path, bool centroid, const std::string* timePr
         hi = std::max(hi, times[i]);
       }
     }
+    if (clock) clock->pointTimes(source.name(), chunk, times, rel);
     n += chunk.size();
   }
   Scan scan;
@@ -162,6 +166,31 @@ void emptyInput(const JobOptions& options, JobStats& stats) {
   stats.bytesWritten = out.bytesWritten();
 }
 
+// The trajectory's own checks, before any file is opened (Error(InvalidArgument)).
+void checkTrajectory(const TrajectorySpec& t) {
+  if (t.times.size() != t.poses.size()) {
+    badJob("the trajectory has " + std::to_string(t.times.size()) + " times but " +
+           std::to_string(t.poses.size()) + " poses");
+  }
+  if (t.times.size() < 2) badJob("the trajectory needs at least 2 poses");
+  for (std::size_t i = 0; i < t.times.size(); ++i) {
+    if (!std::isfinite(t.times[i]) || (i > 0 && !(t.times[i] > t.times[i - 1]))) {
+      badJob("the trajectory's times must be finite and strictly increasing (pose " +
+             std::to_string(i) + ")");
+    }
+    const Pose& p = t.poses[i];
+    const glm::dquat& q = p.rotation;
+    if (!std::isfinite(q.x + q.y + q.z + q.w) || (q.x == 0 && q.y == 0 && q.z == 0 && q.w == 0) ||
+        !std::isfinite(p.translation.x + p.translation.y + p.translation.z)) {
+      badJob("the trajectory's pose " + std::to_string(i) + " is zero or not finite");
+    }
+  }
+  if (!(t.timeUnit > 0) || !std::isfinite(t.timeUnit) || !std::isfinite(t.timeBase)) {
+    badJob("the time unit must be positive and the time base finite");
+  }
+  if (t.timeProperty.empty()) badJob("the trajectory needs the points' time property");
+}
+
 }  // namespace
 
 glm::dquat RigidSpec::quaternion() const {
@@ -191,6 +220,12 @@ JobStats run(Engine& engine, const JobOptions& options) {
   JobStats stats;
   const auto* rigidSpec = std::get_if<RigidSpec>(&options.transform);
   const auto* deskew = std::get_if<DeskewSpec>(&options.transform);
+  const auto* trajectory = std::get_if<TrajectorySpec>(&options.transform);
+  std::optional<detail::TrajectoryClock> clock;
+  if (trajectory) {
+    checkTrajectory(*trajectory);
+    clock.emplace(*trajectory);
+  }
 
   // The first pass, when the transform needs the data.
   const bool needCentroid = rigidSpec && rigidSpec->centerAtCentroid;
@@ -213,6 +248,16 @@ JobStats run(Engine& engine, const JobOptions& options) {
                      options.chunkPoints);
     stats.firstPassSeconds = secondsSince(t);
     if (needCentroid) stats.centroid = scan.centroid;
+  }
+  // Standard output cannot be taken back: check every point's time first when the input is a
+  // file (a file output is all or nothing anyway).
+  if (clock && isStdStream(options.output) && !isStdStream(options.input)) {
+    io::FileSource probe{std::filesystem::path(options.input)};
+    if (probe.size() && *probe.size() > 0) {
+      const auto t = Clock::now();
+      firstPass(options.input, false, nullptr, options.chunkPoints, &*clock);
+      stats.firstPassSeconds = secondsSince(t);
+    }
   }
 
   io::CountingSource source(options.input);
@@ -256,6 +301,11 @@ JobStats run(Engine& engine, const JobOptions& options) {
       work.axisAngle = std::make_pair(aa->axis, rigidSpec->inverse ? -aa->angle : aa->angle);
     }
     stats.pose = *work.rigid;
+  } else if (trajectory) {
+    requireTimeProperty(*reader, source.name(), trajectory->timeProperty);
+    work.trajectory = trajectory;
+    work.clock.emplace(*trajectory);
+    work.track.emplace(clock->keyTimes, trajectory->poses);
   } else {
     requireTimeProperty(*reader, source.name(), deskew->timeProperty);
     work.timeRange = deskew->timeRange.value_or(scan.timeRange);
@@ -276,7 +326,7 @@ JobStats run(Engine& engine, const JobOptions& options) {
     stats.timeRange = work.timeRange;
     work.deskewHost.emplace(deskew->start, deskew->end);
   }
-  if (options.check && deskew) {
+  if (options.check && (deskew || trajectory)) {
     EngineOptions cpuOptions;
     cpuOptions.backend = Backend::Cpu;
     work.cpu = std::make_unique<Engine>(cpuOptions);

@@ -44,6 +44,7 @@
 #include <stdexcept>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
@@ -92,6 +93,28 @@ struct DeskewSpec {
   std::optional<std::array<double, 2>> timeRange;
 };
 
+// De-skew along a trajectory of K >= 2 poses (vkrot rotate --trajectory, a TUM file): each point
+// gets the pose at its own time, between the two poses around it (segment s: the largest with
+// t_s < t, else the first), the rotation slerped on the shortest path and the translation linear
+// in time, as Engine::transformInterpolated's keyframe form. A point's time in seconds is
+//   time = timeBase + value * timeUnit,
+// value its timeProperty as read (exactly, as double: uint32 nanoseconds, float64 seconds, ...).
+// A point whose time is outside [times.front(), times.back()] is Error(Input) naming the point,
+// its time and the trajectory's range. Precision: times are taken relative to the first pose in
+// double (timeBase - times[0] first, so absolute float64 seconds near 1.7e9 lose nothing), and
+// each chunk's device call gets the poses around its points with a time origin at the first of
+// them, so the float offsets the device sees stay short. Far-from-origin points as for a rigid
+// pose: the device rotates r = p - o by R(t), the host adds R(t) o + T(t) in double
+// (ref::PoseTrack).
+struct TrajectorySpec {
+  std::vector<double> times;  // the poses' times in seconds, strictly increasing, finite
+  std::vector<Pose> poses;    // one per time
+  std::string name;           // where the poses came from, for messages (the TUM file's name)
+  std::string timeProperty;   // a scalar vertex property (PLY) or a named column (XYZ header)
+  double timeUnit = 1.0;      // seconds per unit of the property (1: seconds, 1e-9: nanoseconds)
+  double timeBase = 0.0;      // seconds added to every scaled value
+};
+
 // What a progress callback sees, about five times a second and once at the end (done, before
 // the output is committed: a callback that throws stops the job and leaves no output).
 struct Progress {
@@ -107,7 +130,7 @@ struct JobOptions {
   std::string input;   // path, or empty / "-" for standard input
   std::string output;  // path, or empty / "-" for standard output
   OutputFormat format = OutputFormat::Same;
-  std::variant<RigidSpec, DeskewSpec> transform;
+  std::variant<RigidSpec, DeskewSpec, TrajectorySpec> transform;
   // Points per chunk (also records per chunk of other elements). Small values exercise chunk
   // boundaries; the default keeps a chunk near 25 MB.
   std::size_t chunkPoints = std::size_t{1} << 16;
@@ -134,7 +157,7 @@ struct JobStats {
   std::string outputFormat;
   Pose pose;                 // the rigid pose applied (RigidSpec)
   std::optional<glm::dvec3> centroid;
-  std::optional<std::array<double, 2>> timeRange;
+  std::optional<std::array<double, 2>> timeRange;  // de-skew: T0, T1; trajectory: the points' times (s)
   double firstPassSeconds = 0;
   double readSeconds = 0;       // reader thread busy
   double transformSeconds = 0;  // engine and host arithmetic
@@ -142,8 +165,8 @@ struct JobStats {
   double writeSeconds = 0;      // writer thread busy
   double totalSeconds = 0;
   // --check: rigid transforms compare every output point with R p + t in long double (from the
-  // double input and pose); de-skew compares the device's rotated residuals with the CPU
-  // reference's. The largest difference, absolute and in FLT_EPSILON * |p|, the largest
+  // double input and pose); de-skew (two poses or a trajectory) compares the device's rotated
+  // residuals with the CPU reference's. The largest difference, absolute and in FLT_EPSILON * |p|, the largest
   // fraction of the point's own bound (> 1 fails), and the index of the worst point.
   double checkMaxAbs = 0;
   double checkMaxRel = 0;
@@ -161,6 +184,12 @@ struct JobStats {
 // (kDeskewRotation + kRotateEps FLT_EPSILON) |r| of the exact rotation (vkrot/bounds.hpp).
 inline constexpr double kDeskewCheckBoundEps =
     bounds::kRotateEps + bounds::kDeskewRotation / bounds::kEps;
+
+// The bound --check asserts for de-skew along a trajectory, in FLT_EPSILON |r|: the device's and
+// the CPU reference's rotateOnly results are each within (2 kDeskewRotation + kRotateEps eps) |r|
+// of the exact rotation (engine.hpp, the keyframe form), so they differ by at most twice that.
+inline constexpr double kTrajectoryCheckBoundEps =
+    2 * (bounds::kRotateEps + 2 * bounds::kDeskewRotation / bounds::kEps);
 
 // --check found a result beyond its documented bound; nothing was committed.
 class CheckFailed : public std::runtime_error {

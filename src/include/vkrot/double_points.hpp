@@ -51,6 +51,17 @@ void transformInterpolatedDoublePoints(Engine& engine, const Pose& start, const 
                                        std::span<const float> tau,
                                        std::span<const glm::dvec3> in, std::span<glm::dvec3> out);
 
+// out[i] = the pose at time options.timeOrigin + times[i] along K >= 2 keyframe poses, applied
+// to in[i] (Engine::transformInterpolated's keyframe form: slerp of the rotations, translation
+// linear in time): the device rotates the residuals by R(t) (rotateOnly), ref::PoseTrack adds
+// R(t) o + T(t) in double, so the device's slerp error, kDeskewRotation |p - o| at most twice
+// (the keyframe bound, 1.6e-6 rad), applies to |p - o| only. Argument errors and times outside
+// the key range as that call (options.outside).
+void transformInterpolatedDoublePoints(Engine& engine, std::span<const double> keyTimes,
+                                       std::span<const Pose> keyPoses, std::span<const float> times,
+                                       std::span<const glm::dvec3> in, std::span<glm::dvec3> out,
+                                       const KeyframeOptions& options = {});
+
 }  // namespace vkrot
 
 VKROT_API_END

@@ -11,6 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "vkrot/export.hpp"
+#include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
 
 VKROT_API_BEGIN
@@ -59,6 +60,35 @@ glm::quat keyframeSlerp(const float* table, std::uint32_t keyCount, float t);
 // deskew_keyframes for one point at time t on a pose table: R(t) p + (T_s + u dT_s), R(t) as
 // keyframeSlerp and applied by rotateUnit; without the translation when rotateOnly.
 glm::vec3 deskewKeyframes(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly);
+
+// The pose along K >= 2 keyframe poses in double, for the part of a de-skew that stays on the
+// host: points stored as o + r have the device rotate r by R(t) and the host add R(t) o + T(t)
+// (the point-cloud job, transformInterpolatedDoublePoints). At time t the segment is s, the
+// largest in [0, K - 2] with t_s < t (else 0: SciPy's searchsorted(times, t) - 1, as the
+// kernels choose it), u = (t - t_s) / (t_(s+1) - t_s), and the pose is
+// interpolate(pose_s, pose_(s+1), u) (shortest-path slerp, translation linear in u), evaluated
+// by the segment's PoseArc: a rotation about its fixed axis, accurate to a few DBL_EPSILON |o|.
+// Times outside [t_0, t_(K-1)] are clamped to it.
+class PoseTrack {
+ public:
+  // `times` strictly increasing and finite, poses non-zero and finite (the caller checks).
+  PoseTrack(std::span<const double> times, std::span<const Pose> poses);
+
+  // A time's segment and its fraction u in [0, 1] along it.
+  struct Where {
+    std::uint32_t segment = 0;
+    double u = 0;
+  };
+  Where locate(double t) const;
+  // The PoseArc of segment s (poses s and s + 1).
+  const PoseArc& arc(std::uint32_t s) const { return arcs_[s]; }
+  // R(t) p + T(t) in double.
+  glm::dvec3 apply(double t, const glm::dvec3& p) const;
+
+ private:
+  std::vector<double> times_;
+  std::vector<PoseArc> arcs_;
+};
 
 }  // namespace vkrot::ref
 
