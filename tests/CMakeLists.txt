@@ -173,6 +173,12 @@ vkrot_add_test(traj_deskew_test LIBS vkrot_gpu_test_support SOURCES traj_deskew_
 vkrot_add_test(traj_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES traj_cli_test.cpp)
 target_compile_definitions(traj_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(traj_cli_test vkrot_cli)
+# `vkrot rotate --trajectory` run as a program (TUM poses, PLY and XYZ, every backend, against the
+# long-double oracle; errors), and the K-pose double-point path of the library.
+vkrot_add_test(traj_rotate_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES traj_rotate_cli_test.cpp)
+target_compile_definitions(traj_rotate_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+add_dependencies(traj_rotate_cli_test vkrot_cli)
+vkrot_add_test(traj_double_points_test LIBS vkrot_gpu_test_support SOURCES traj_double_points_test.cpp)
 # `vkrot mean` and `vkrot align` run as programs (known answers, bad input).
 vkrot_add_test(reduce_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES reduce_cli_test.cpp)
 target_compile_definitions(reduce_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")

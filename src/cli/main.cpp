@@ -443,7 +443,8 @@ void addRotate(CLI::App& app, RotateCommand& c) {
                      "long double from the input's values) and report the largest error "
                      "(absolute, and in FLT_EPSILON*|p|); exit 1 and write nothing if a point "
                      "exceeds its documented bound, 8.5 FLT_EPSILON*|p - o| with |p - o| <= |p| "
-                     "(de-skew: against the CPU reference, 8 FLT_EPSILON*|p| + 8e-7 |p|)");
+                     "(de-skew: the device's rotation of p - o against the CPU reference's, within "
+                     "8 FLT_EPSILON*|p| + 8e-7 |p|; --trajectory: 2 (8 FLT_EPSILON + 1.6e-6) |p - o|)");
   rotateCmd.add_flag("--round-integer-positions", rotate.roundIntegerPositions,
                      "accept PLY vertices whose x, y or z are integers (char ... uint): each "
                      "result is rounded to the nearest integer, and the largest rounding is "
