@@ -350,20 +350,24 @@ TEST(RotateTrajectoryCli, XyzRelativeSecondsFromTheFirstPose) {
   const Track tr = makeTrack(rng, t0, 0.1, 8, 0.05, glm::dvec3(0.5, 0.5, 0), 1.5);
   writeFile(dir / "odom.tum", tr.tum());
   std::uniform_real_distribution<float> when(0.0f, 0.0999f);
+  // The time column as short text; the tool reads it as double.
+  std::vector<std::string> timeText;
   std::vector<Pt> pts = floatPoints(rng, 2000, [&](std::size_t, Pt& p) {
-    p.value = when(rng);
+    timeText.push_back(floatText(when(rng)));
+    p.value = std::strtod(timeText.back().c_str(), nullptr);
     p.time = Real(t0) + Real(p.value);
   });
   std::string text = "x y z time\n";
-  for (const Pt& p : pts) {
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Pt& p = pts[i];
     text += floatText(float(p.p.x)) + " " + floatText(float(p.p.y)) + " " + floatText(float(p.p.z)) + " " +
-            floatText(float(p.value)) + "\n";
+            timeText[i] + "\n";
   }
   writeFile(dir / "in.xyz", text);
   for (const char* backend : kBackends) {
     const std::string what = std::string(backend) + " XYZ, relative s";
     const Result r = run(dir, std::string("rotate --backend ") + backend + " --trajectory '" + (dir / "odom.tum").string() +
-                                  "' --time-property time --time-base first-pose < '" + (dir / "in.xyz").string() + "'");
+                                  "' --time-property time --time-base first-pose '" + (dir / "in.xyz").string() + "'");
     ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
     std::istringstream lines(r.out);
     std::string header;
@@ -506,8 +510,8 @@ TEST(RotateTrajectoryCli, HelpDescribesTheTrajectoryFlags) {
   TempDir dir;
   const Result r = run(dir, "rotate --help");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* text : {"--trajectory", "--time-unit", "--time-base", "first-pose", "TIME_BASE + value x TIME_UNIT",
-                           "timestamp tx ty tz qx qy qz qw"}) {
+  for (const char* text : {"--trajectory FILE", "--time-unit s|ms|us|ns", "--time-base SECONDS|first-pose",
+                           "TIME_BASE + value x TIME_UNIT", "vkrot rotate --trajectory odom.tum"}) {
     EXPECT_NE(r.out.find(text), std::string::npos) << text;
   }
 }

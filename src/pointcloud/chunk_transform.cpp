@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <span>
 
@@ -93,6 +94,17 @@ TrajectoryClock::TrajectoryClock(const TrajectorySpec& s) : spec(s) {
   shift = s.timeBase - s.times.front();
 }
 
+namespace {
+
+// A time as plain decimals where that reads well (1700000000.15, 150000000), else shortText.
+std::string timeText(double v) {
+  if (v != 0 && !(std::fabs(v) >= 1e-6 && std::fabs(v) < 1e17)) return shortText(v);
+  char text[64];
+  return std::string(text, std::to_chars(text, text + sizeof text, v, std::chars_format::fixed).ptr);
+}
+
+}  // namespace
+
 void TrajectoryClock::pointTimes(const std::string& inputName, const io::Chunk& chunk,
                                  std::vector<double>& values, std::vector<double>& rel) const {
   chunk.scalar(spec.timeProperty, values);
@@ -117,14 +129,16 @@ void TrajectoryClock::pointTimes(const std::string& inputName, const io::Chunk& 
     if (!std::isfinite(values[i])) throw Error(Error::Kind::Input, head + what + " is not finite");
     const double seconds = spec.timeBase + values[i] * spec.timeUnit;
     const double off = rel[i] < first ? first - rel[i] : rel[i] - last;
+    char offText[32];
+    std::snprintf(offText, sizeof offText, "%.3g", off);
     throw Error(Error::Kind::Input,
-                head + what + " = " + shortText(values[i]) + " " + unit + ", i.e. " +
-                    shortText(seconds) + " s, is outside the trajectory " + spec.name +
-                    " [" + shortText(spec.times.front()) + ", " + shortText(spec.times.back()) +
-                    "] s (" + shortText(off) + " s " +
+                head + what + " = " + timeText(values[i]) + " " + unit + ", i.e. " +
+                    timeText(seconds) + " s, is outside the trajectory " + spec.name +
+                    " [" + timeText(spec.times.front()) + ", " + timeText(spec.times.back()) +
+                    "] s (" + offText + " s " +
                     (rel[i] < first ? "before its first pose" : "after its last pose") +
                     "); a point's time is --time-base + value x --time-unit, here " +
-                    shortText(spec.timeBase) + " s + value x " + shortText(u) + " s");
+                    timeText(spec.timeBase) + " s + value x " + shortText(u) + " s");
   }
 }
 
