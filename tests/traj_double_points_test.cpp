@@ -72,8 +72,9 @@ TEST_P(TrajectoryDoublePoints, FarFromTheOriginWithinTheBound) {
     in[i] = centre + glm::dvec3(u(rng), u(rng), u(rng));
     times[i] = static_cast<float>(i < 2 ? tr.times[i == 0 ? 0 : tr.times.size() - 1] : when(rng));
   }
-  // The poses' times relative to 0, float query times: exact as given.
-  transformInterpolatedDoublePoints(engine(), tr.times, tr.poses, times, in, out);
+  // Float query times: point 1 at the last pose's time rounded to float, just beyond it: clamped
+  // (the oracle clamps too).
+  transformInterpolatedDoublePoints(engine(), tr.times, tr.poses, times, in, out, {OutOfRange::Clamp, 0.0});
   const double h = std::sqrt(3.0) * radius;
   double worst = 0, worstUse = 0;
   for (std::size_t i = 0; i < in.size(); ++i) {
