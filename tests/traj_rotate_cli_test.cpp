@@ -50,9 +50,11 @@ struct Result {
   std::string out, err;
 };
 
-Result run(const TempDir& dir, const std::string& args) {
+// Runs the tool with `args`, standard input from `input` (default: nothing).
+Result run(const TempDir& dir, const std::string& args, const std::string& input = "/dev/null") {
   const std::string out = (dir.dir() / "stdout").string(), err = (dir.dir() / "stderr").string();
-  const std::string cmd = std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const std::string cmd =
+      std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' <'" + input + "'";
   const int status = std::system(cmd.c_str());
   Result r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -136,10 +138,11 @@ struct Pt {
 
 // The maxima of one run, printed with the test's results.
 struct Measure {
-  double maxAbs = 0, maxUse = 0, maxNormalUse = 0;
+  double maxAbs = 0, maxUse = 0, maxNormalUse = -1;  // -1: no normals
   void print(const std::string& what) const {
-    std::printf("[ measured ] %s: max |error| %.3g m, %.3g of the bound; normals %.3g of theirs\n", what.c_str(),
-                maxAbs, maxUse, maxNormalUse);
+    std::printf("[ measured ] %s: max |error| %.3g m, %.3g of the bound", what.c_str(), maxAbs, maxUse);
+    if (maxNormalUse >= 0) std::printf("; normals %.3g of theirs", maxNormalUse);
+    std::printf("\n");
   }
 };
 
@@ -299,45 +302,59 @@ TEST(RotateTrajectoryCli, AsciiPlyFloat64UnixSecondsFarFromTheOrigin) {
   writeFile(dir / "odom.tum", tr.tum());
   const glm::dvec3 centre(4.0e6, -3.0e6, 120.0);
   std::uniform_real_distribution<double> u(-1, 1), when(0, 0.0999);
-  std::vector<Pt> pts(2000);
+  std::uniform_int_distribution<std::uint32_t> ns(0, 99'900'000);
+  // Two clocks per point: 'timestamp' (float64 Unix seconds, which resolve 2.4e-7 s there) and
+  // 't' (uint32 ns after the first pose, which a float offset does not resolve: the far-away
+  // part R(t) o must be evaluated at the exact time).
+  std::vector<Pt> pts(2000), nsPts(pts.size());
   glm::dvec3 lo(1e300), hi(-1e300);
   std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(pts.size()) +
                      "\nproperty double x\nproperty double y\nproperty double z\nproperty double timestamp\n"
-                     "end_header\n";
+                     "property uint t\nend_header\n";
   for (std::size_t i = 0; i < pts.size(); ++i) {
     pts[i].p = centre + glm::dvec3(u(rng), u(rng), u(rng)) * 15.0;
     pts[i].value = i == 0 ? t0 : i == 1 ? tr.times.back() : t0 + when(rng);
     pts[i].time = Real(pts[i].value);
+    nsPts[i].p = pts[i].p;
+    nsPts[i].value = double(ns(rng));
+    nsPts[i].time = Real(t0) + Real(nsPts[i].value) * Real(1e-9);
     lo = glm::min(lo, pts[i].p);
     hi = glm::max(hi, pts[i].p);
-    text += g17(pts[i].p.x) + " " + g17(pts[i].p.y) + " " + g17(pts[i].p.z) + " " + g17(pts[i].value) + "\n";
+    text += g17(pts[i].p.x) + " " + g17(pts[i].p.y) + " " + g17(pts[i].p.z) + " " + g17(pts[i].value) + " " +
+            g17(nsPts[i].value) + "\n";
   }
   writeFile(dir / "in.ply", text);
   // Each run's offset is the centre of its box, inside the cloud's box.
   const double halfDiagonal = 0.5 * glm::length(hi - lo);
   for (const char* backend : kBackends) {
-    const std::string what = std::string(backend) + " ascii PLY at 4e6 m, float64 s";
-    const Result r = run(dir, std::string("rotate --backend ") + backend + " --trajectory '" + (dir / "odom.tum").string() +
-                                  "' --time-property timestamp '" + (dir / "in.ply").string() + "' -o '" +
-                                  (dir / "out.ply").string() + "'");
-    ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
-    const std::string out = readFile(dir / "out.ply");
-    const std::size_t head = out.find("end_header\n");
-    ASSERT_NE(head, std::string::npos);
-    std::istringstream lines(out.substr(head + 11));
-    Measure m;
-    int failures = 0;
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      glm::dvec3 got;
-      double ts = 0;
-      ASSERT_TRUE(lines >> got.x >> got.y >> got.z >> ts) << what << " line " << i;
-      EXPECT_EQ(ts, pts[i].value) << what;
-      checkPoint(tr, pts[i], got, halfDiagonal, 0.1 * 0x1p-24, false, m, what, i, failures);
+    for (const bool nanoseconds : {false, true}) {
+      const std::string what =
+          std::string(backend) + " ascii PLY at 5e6 m, " + (nanoseconds ? "uint32 ns" : "float64 s");
+      const std::vector<Pt>& in = nanoseconds ? nsPts : pts;
+      const Result r = run(dir, std::string("rotate --backend ") + backend + " --trajectory '" +
+                                    (dir / "odom.tum").string() + "' --time-property " +
+                                    (nanoseconds ? "t --time-unit ns --time-base first-pose '" : "timestamp '") +
+                                    (dir / "in.ply").string() + "' -o '" + (dir / "out.ply").string() + "'");
+      ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
+      const std::string out = readFile(dir / "out.ply");
+      const std::size_t head = out.find("end_header\n");
+      ASSERT_NE(head, std::string::npos);
+      std::istringstream lines(out.substr(head + 11));
+      Measure m;
+      int failures = 0;
+      for (std::size_t i = 0; i < in.size(); ++i) {
+        glm::dvec3 got;
+        double ts = 0, t = 0;
+        ASSERT_TRUE(lines >> got.x >> got.y >> got.z >> ts >> t) << what << " line " << i;
+        EXPECT_EQ(ts, pts[i].value) << what;
+        EXPECT_EQ(t, nsPts[i].value) << what;
+        checkPoint(tr, in[i], got, halfDiagonal, 0.1 * 0x1p-24, false, m, what, i, failures);
+      }
+      EXPECT_EQ(failures, 0) << what;
+      // Sub-millimetre at 5e6 m (a float step there is 0.5 m).
+      EXPECT_LT(m.maxAbs, 1e-3) << what;
+      m.print(what);
     }
-    EXPECT_EQ(failures, 0) << what;
-    // Sub-millimetre at 5e6 m (a float step there is 0.5 m).
-    EXPECT_LT(m.maxAbs, 1e-3) << what;
-    m.print(what);
   }
 }
 
@@ -384,6 +401,31 @@ TEST(RotateTrajectoryCli, XyzRelativeSecondsFromTheFirstPose) {
     }
     EXPECT_EQ(failures, 0) << what;
     m.print(what);
+  }
+}
+
+// --check (the device's rotation against the CPU reference's) and standard streams: from
+// standard input to standard output, the bytes of the file run.
+TEST(RotateTrajectoryCli, CheckAndStandardStreams) {
+  TempDir dir;
+  std::mt19937_64 rng(105);
+  const double t0 = 1700000400.0;
+  const Track tr = makeTrack(rng, t0, 0.1, 10, 0.05, glm::dvec3(1, 2, 3), 2.0);
+  writeFile(dir / "odom.tum", tr.tum());
+  std::uniform_int_distribution<std::uint32_t> ns(0, 99'000'000);
+  const std::vector<Pt> pts = floatPoints(rng, 5000, [&](std::size_t, Pt& p) { p.value = double(ns(rng)); });
+  writeFile(dir / "in.ply", binaryPly(pts, "uint", "t"));
+  const std::string flags = " --trajectory '" + (dir / "odom.tum").string() +
+                            "' --time-property t --time-unit ns --time-base first-pose";
+  for (const char* backend : kBackends) {
+    Result r = run(dir, std::string("rotate --backend ") + backend + " --check" + flags + " '" +
+                            (dir / "in.ply").string() + "' -o '" + (dir / "out.ply").string() + "'");
+    ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
+    EXPECT_NE(r.err.find("bound 42.8: ok"), std::string::npos) << r.err;
+    const std::string file = readFile(dir / "out.ply");
+    r = run(dir, std::string("rotate --backend ") + backend + flags, (dir / "in.ply").string());
+    ASSERT_EQ(r.code, 0) << backend << ": " << r.err;
+    EXPECT_TRUE(r.out == file) << backend << ": standard output differs from the file output";
   }
 }
 
