@@ -93,9 +93,12 @@ struct Track {
     }
     return s;
   }
-  // The exact pose at time t applied to p (rotateOnly: the rotation only), long double.
+  std::vector<double> relTimes;  // times - times[0] (exact: Sterbenz)
+  // The exact pose at time times[0] + t applied to p (rotateOnly: the rotation only), long
+  // double. Relative times: a long double resolves only 1.2e-10 s of a Unix time, which moves
+  // a point at 5e6 m by millimetres at 10 rad/s.
   glm::dvec3 exact(Real t, const glm::dvec3& p, bool rotateOnly) const {
-    return vkrot::test::deskewKeyframesExact(times, rotations, translations, t, p, rotateOnly);
+    return vkrot::test::deskewKeyframesExact(relTimes, rotations, translations, t, p, rotateOnly);
   }
 };
 
@@ -126,10 +129,12 @@ Track makeTrack(std::mt19937_64& rng, double t0, double span, std::size_t k, dou
     // A quaternion-space step of angle a is a rotation of a: omega = a / dt.
     tr.maxOmega = std::max(tr.maxOmega, angle / dt);
   }
+  for (const double t : tr.times) tr.relTimes.push_back(t - tr.times.front());
   return tr;
 }
 
-// One input point: position, normal, the time property's value and the exact time in seconds.
+// One input point: position, normal, the time property's value and its exact time in seconds
+// after the trajectory's first pose.
 struct Pt {
   glm::dvec3 p, n;
   double value = 0;
@@ -258,7 +263,7 @@ TEST(RotateTrajectoryCli, BinaryPlyUint32NanosecondsAfterTheSweepStart) {
   std::uniform_int_distribution<std::uint32_t> ns(0, 97'000'000);
   std::vector<Pt> pts = floatPoints(rng, 3000, [&](std::size_t i, Pt& p) {
     p.value = i == 0 ? 0.0 : i == 1 ? 97'999'000.0 : double(ns(rng));  // the sweep's ends
-    p.time = Real(base) + Real(p.value) * Real(1e-9);
+    p.time = (Real(base) - Real(t0)) + Real(p.value) * Real(1e-9);
   });
   writeFile(dir / "in.ply", binaryPly(pts, "uint", "t"));
   for (const char* backend : kBackends) {
@@ -279,7 +284,7 @@ TEST(RotateTrajectoryCli, ChunksSpanningSecondsInRandomTimeOrder) {
   std::uniform_real_distribution<double> u(0, 4.9999);
   std::vector<Pt> pts = floatPoints(rng, 5000, [&](std::size_t, Pt& p) {
     p.value = t0 + u(rng);  // absolute float64 seconds, in no particular order
-    p.time = Real(p.value);
+    p.time = Real(p.value) - Real(t0);
   });
   writeFile(dir / "in.ply", binaryPly(pts, "double", "timestamp"));
   for (const char* backend : kBackends) {
@@ -314,10 +319,10 @@ TEST(RotateTrajectoryCli, AsciiPlyFloat64UnixSecondsFarFromTheOrigin) {
   for (std::size_t i = 0; i < pts.size(); ++i) {
     pts[i].p = centre + glm::dvec3(u(rng), u(rng), u(rng)) * 15.0;
     pts[i].value = i == 0 ? t0 : i == 1 ? tr.times.back() : t0 + when(rng);
-    pts[i].time = Real(pts[i].value);
+    pts[i].time = Real(pts[i].value) - Real(t0);
     nsPts[i].p = pts[i].p;
     nsPts[i].value = double(ns(rng));
-    nsPts[i].time = Real(t0) + Real(nsPts[i].value) * Real(1e-9);
+    nsPts[i].time = Real(nsPts[i].value) * Real(1e-9);
     lo = glm::min(lo, pts[i].p);
     hi = glm::max(hi, pts[i].p);
     text += g17(pts[i].p.x) + " " + g17(pts[i].p.y) + " " + g17(pts[i].p.z) + " " + g17(pts[i].value) + " " +
@@ -372,7 +377,7 @@ TEST(RotateTrajectoryCli, XyzRelativeSecondsFromTheFirstPose) {
   std::vector<Pt> pts = floatPoints(rng, 2000, [&](std::size_t, Pt& p) {
     timeText.push_back(floatText(when(rng)));
     p.value = std::strtod(timeText.back().c_str(), nullptr);
-    p.time = Real(t0) + Real(p.value);
+    p.time = Real(p.value);
   });
   std::string text = "x y z time\n";
   for (std::size_t i = 0; i < pts.size(); ++i) {
