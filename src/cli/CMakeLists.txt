@@ -16,6 +16,7 @@ add_executable(vkrot_cli
   check.cpp
   report.cpp
   commands.cpp
+  rotate_trajectory.cpp
   convert_command.cpp
   mean_command.cpp align_command.cpp
   interpolate_command.cpp

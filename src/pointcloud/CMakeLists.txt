@@ -4,6 +4,7 @@
 find_package(Threads REQUIRED)
 add_library(vkrot_pointcloud STATIC
   chunk_transform.cpp
-  job.cpp)
+  job.cpp
+  trajectory_transform.cpp)
 target_include_directories(vkrot_pointcloud PUBLIC "${PROJECT_SOURCE_DIR}/src")
 target_link_libraries(vkrot_pointcloud PUBLIC vkrot vkrot_io Threads::Threads PRIVATE vkrot_warnings)
