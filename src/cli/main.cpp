@@ -106,9 +106,9 @@ constexpr const char* kRotateFooter =
     "the pose between the two poses around its time (slerp, translation linear in time). Point\n"
     "times are read exactly (uint32 ns, float64 Unix seconds) and taken relative to the first\n"
     "pose in double before any float; a time outside the trajectory is exit 3 naming the point\n"
-    "(nothing is written; from a file to standard output every time is checked first).\n"
-    "Precision: positions are doubles on the host; each run of\n"
-    "points is shifted by an offset o in double before the float32 device work and back after\n"
+    "(no output file is left; from a file to standard output every time is checked first).\n"
+    "Precision: positions are doubles on the host; each run of points is shifted by an\n"
+    "offset o in double before the float32 device work and back after\n"
     "(double data: runs are cut where the data jump), so map coordinates (e.g. 4e6 m) keep\n"
     "sub-millimetre accuracy and every point has |p' - exact| <= 8.5 FLT_EPSILON |p - o| with\n"
     "|p - o| <= |p|. NaN or infinite coordinates are rejected (with the line or byte offset).\n"
@@ -120,7 +120,7 @@ constexpr const char* kRotateFooter =
     "  vkrot rotate --start-quat-wxyz 1,0,0,0 --end-quat-wxyz 0.9998,0,0,0.0175\n"
     "        --end-translate 1.2,0,0 --time-property timestamp sweep.ply -o deskewed.ply\n"
     "  vkrot rotate --trajectory odom.tum --time-property t --time-unit ns\n"
-    "        --time-base 1700000000.05 ouster.ply -o deskewed.ply   # uint32 ns after the sweep start\n"
+    "        --time-base 1700000000.05 ouster.ply -o deskewed.ply   # uint32 ns after it\n"
     "  vkrot rotate --trajectory odom.tum --time-property timestamp hesai.ply -o deskewed.ply\n"
     "  printf '1 0 0\\n' | vkrot rotate --quat-wxyz 0.7071068,0,0,0.7071068\n\n";
 
