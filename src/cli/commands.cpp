@@ -21,6 +21,7 @@
 #include "report.hpp"
 #include "remote.hpp"
 #include "text_format.hpp"
+#include "rotate_trajectory.hpp"
 #include "io/output_file.hpp"
 #include "pointcloud/job.hpp"
 #include "vkrot/engine.hpp"
@@ -278,7 +279,9 @@ int runRotate(const RotateOptions& o) {
   if (o.chunkPoints > 0) job.chunkPoints = o.chunkPoints;
   std::string description;
 
-  if (!o.deskew.empty() || o.timeProperty || o.timeRange) {
+  if (o.trajectory || o.timeUnit || o.timeBase) {
+    job.transform = trajectorySpec(o, description);
+  } else if (!o.deskew.empty() || o.timeProperty || o.timeRange) {
     if (!o.rotations.empty() || o.translate || o.center || o.inverse) {
       throw UsageError(
           "de-skew (--start-*/--end-*) is its own transform: do not combine it with a rotation "
@@ -286,7 +289,7 @@ int runRotate(const RotateOptions& o) {
     }
     if (o.deskew.empty()) {
       throw UsageError("--time-property and --time-range need --start-quat-wxyz and "
-                       "--end-quat-wxyz");
+                       "--end-quat-wxyz (or, for --time-property, --trajectory FILE)");
     }
     pointcloud::DeskewSpec spec;
     spec.start = deskewPose(o, "start");
@@ -351,12 +354,14 @@ int runRotate(const RotateOptions& o) {
   if (o.check) {
     // Rigid: every point against the exact result, each with its own bound (JobStats); de-skew:
     // the device's rotation against the CPU reference's.
-    const bool deskew = std::holds_alternative<pointcloud::DeskewSpec>(job.transform);
+    const bool along = std::holds_alternative<pointcloud::TrajectorySpec>(job.transform);
+    const bool deskew = along || std::holds_alternative<pointcloud::DeskewSpec>(job.transform);
+    const double bound = along ? pointcloud::kTrajectoryCheckBoundEps : pointcloud::kDeskewCheckBoundEps;
     checkText = "max " +
                 std::string(deskew ? deviationLabel(engine) : "|result - exact|") + " = " +
                 printf1("%.3g", stats.checkMaxAbs) + " absolute, " +
                 printf1("%.3g", stats.checkMaxRel) + " FLT_EPSILON*|p|; " +
-                (deskew ? "bound " + printf1("%.3g", pointcloud::kDeskewCheckBoundEps)
+                (deskew ? "bound " + printf1("%.3g", bound)
                         : printf1("%.0f", 100 * stats.checkMaxBoundUse) + "% of the bound") +
                 ": ok";
   }

@@ -160,6 +160,8 @@ void ChunkTransform::process(io::Chunk& chunk) {
       stats.checkSeconds += secondsSince(start);
     }
     if (chunk.hasNormals()) rotateOnDevice(engine, normals);
+  } else if (trajectory) {
+    alongTrajectory(chunk, finite);
   } else {
     chunk.scalar(deskew->timeProperty, times);
     tau.resize(n);
@@ -180,7 +182,7 @@ void ChunkTransform::process(io::Chunk& chunk) {
     if (cpu) {
       const auto start = Clock::now();
       cpu->transformInterpolated(deskew->start, deskew->end, tau, reference, true);
-      compareWithReference(chunk);
+      compareWithReference(chunk, kDeskewCheckBoundEps);
       stats.checkSeconds += secondsSince(start);
     }
     for (const Run& run : runs) {
@@ -197,9 +199,11 @@ void ChunkTransform::process(io::Chunk& chunk) {
 
   // Only when some point failed: find the first and say which check it failed.
   for (std::size_t i = 0; !finite && i < n; ++i) {
+    const std::string* property = deskew ? &deskew->timeProperty
+                                  : trajectory ? &trajectory->timeProperty : nullptr;
     const std::string timeNote =
-        deskew ? " (its time '" + deskew->timeProperty + "' is " + shortText(times[i]) + ")"
-               : std::string();
+        property ? " (its time '" + *property + "' is " + shortText(times[i]) + ")"
+                 : std::string();
     for (int c = 0; c < 3; ++c) {
       if (!std::isfinite(r[i][c])) {
         badPoint(chunk, i, "the transformed point is not finite (coordinates too large for "
@@ -288,12 +292,12 @@ void ChunkTransform::compareWithExact(const io::Chunk& chunk) {
   failIfBeyond(chunk, "|result - exact R p + t (long double)|");
 }
 
-void ChunkTransform::compareWithReference(const io::Chunk& chunk) {
+void ChunkTransform::compareWithReference(const io::Chunk& chunk, double boundEps) {
   const std::size_t n = r.size();
   for (std::size_t i = 0; i < n; ++i) {
     const double abs = ref::safeLength(glm::dvec3(r[i]) - glm::dvec3(reference[i]));
     const double rel = abs / (bounds::kEps * std::max(ref::safeLength(glm::dvec3(r[i])), kTinyNorm));
-    record(chunk, i, abs, rel, rel / kDeskewCheckBoundEps);
+    record(chunk, i, abs, rel, rel / boundEps);
   }
   failIfBeyond(chunk, "|engine - CPU reference|");
 }
