@@ -52,8 +52,17 @@ add_dependencies(vkrot_spirv vkrot_shaders)
 # this target's include directory; vkrot_add_shaders does that). In the build tree the files are
 # copied to <build>/glsl/vkrot/ (again whenever they change); installed to
 # <prefix>/share/vkrot/glsl/vkrot/.
-# quat_convert.glsl and quat_trajectory.glsl are built on quat.glsl: include it first.
-set(VKROT_GLSL_LIBRARY quat.glsl quat_convert.glsl quat_trajectory.glsl)
+# One concern per file (each includes what it needs; quat.glsl includes the first five):
+# algebra, rotation of vectors, Rodrigues, atan2/sinc, slerp/nlerp, conversions, keyframes.
+set(VKROT_GLSL_LIBRARY
+  quat.glsl
+  quat_algebra.glsl
+  quat_rotate.glsl
+  quat_rodrigues.glsl
+  quat_trig.glsl
+  quat_slerp.glsl
+  quat_convert.glsl
+  quat_trajectory.glsl)
 set(VKROT_GLSL_BUILD_DIR "${PROJECT_BINARY_DIR}/glsl" PARENT_SCOPE)
 foreach(file IN LISTS VKROT_GLSL_LIBRARY)
   configure_file(${file} "${PROJECT_BINARY_DIR}/glsl/vkrot/${file}" COPYONLY)

@@ -1,5 +1,5 @@
 // quat_convert.glsl — rotation conversions and element-wise quaternion operations (GLSL 4.50),
-// built on quat.glsl (include it first). Conventions are quat.glsl's: quaternions (x, y, z, w),
+// built on quat_algebra.glsl and quat_trig.glsl (it includes them). Conventions are quat_algebra.glsl's: quaternions (x, y, z, w),
 // Hamilton product, right-handed, radians. Matrices are row-major arrays r(i, j) = m[3 i + j]
 // with p' = R p. Bounds are float32 errors against a long-double oracle on the same float
 // inputs, measured over >= 1 M seeded cases plus edge cases (tests/convert_*_test.cpp; the
@@ -9,8 +9,12 @@
 #ifndef VKROT_QUAT_CONVERT_GLSL
 #define VKROT_QUAT_CONVERT_GLSL
 
+#include "quat_algebra.glsl"
+#include "quat_trig.glsl"
+
 // atan2(y, x) over the whole plane, in (-pi, pi] (atan2(+-0, x < 0) = pi): quat_atan2_nonneg
 // reflected; <= 4 ULP of pi.
+// Bound: <= 4 ULP of pi (selftest: 4 eps pi absolute). Builtins: abs.
 float qc_atan2(float y, float x) {
   float r = quat_atan2_nonneg(abs(y), abs(x));
   if (x < 0.0) r = QUAT_PI - r;
@@ -18,9 +22,11 @@ float qc_atan2(float y, float x) {
 }
 
 // Largest |component| of v, for scaling before a length (no under/overflow of the squares).
+// Bound: exact. Builtins: abs, max.
 float qc_max_abs(vec3 v) { return max(abs(v.x), max(abs(v.y), abs(v.z))); }
 
 // |v| without under/overflow of the squares; 0 for v == 0.
+// Bound: <= 2 eps |v|. Builtins: abs, max, length.
 float qc_length(vec3 v) {
   float m = qc_max_abs(v);
   return m > 0.0 ? m * length(v / m) : 0.0;
@@ -28,6 +34,7 @@ float qc_length(vec3 v) {
 
 // Row-major rotation matrix of q/|q| (q of any non-zero length: s = 2/|q|^2, no square root).
 // Error <= 5 FLT_EPSILON per entry (4.2 measured).
+// Bound: <= 5 eps per entry. Builtins: dot, sqrt.
 void qc_matrix_from_quat(vec4 q, out float m[9]) {
   q = quat_normalize(q);
   float x = q.x, y = q.y, z = q.z, w = q.w;
@@ -45,6 +52,7 @@ void qc_matrix_from_quat(vec4 q, out float m[9]) {
 // normalised. Rot. err <= 1.2e-6 rad for orthonormal input (float-rounded rotation matrices)
 // and input within ||M^T M - I|| <= 0.1 of one. A matrix with det < 0 or far from orthogonal
 // gives a unit quaternion of no particular meaning; a zero or non-finite one gives NaN.
+// Bound: rot. err <= 1.2e-6 rad. Builtins: sqrt, abs, max, transpose.
 vec4 qc_quat_from_matrix(float m[9]) {
   mat3 x = mat3(m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]);  // columns
   float big = max(qc_max_abs(x[0]), max(qc_max_abs(x[1]), qc_max_abs(x[2])));
@@ -75,6 +83,7 @@ vec4 qc_quat_from_matrix(float m[9]) {
 // Rotation vector (axis * angle, angle in [0, pi]) of q/|q|, taking w >= 0: angle =
 // 2 atan2(|v|, w) and factor angle/|v| (2/w when |v| is 0), so it stays exact near 0 and near
 // pi. Error <= 4 FLT_EPSILON * max(1, angle) (absolute, per component).
+// Bound: <= 4 eps max(1, angle) per component. Builtins: sqrt, length, dot.
 vec3 qc_rotvec_from_quat(vec4 q) {
   q = quat_normalize(q);
   if (q.w < 0.0) q = -q;
@@ -86,6 +95,7 @@ vec3 qc_rotvec_from_quat(vec4 q) {
 // Unit quaternion of the rotation vector r (angle |r| about r/|r|): (r sinc(|r|/2) / 2,
 // cos(|r|/2)), renormalised; the series of quat_sinc below 0.25 makes it exact near 0.
 // Rot. err <= 1.2e-6 rad for |r| <= 2 pi.
+// Bound: rot. err <= 1.2e-6 rad for |r| <= 2 pi. Builtins: cos, sin, sqrt, length.
 vec4 qc_quat_from_rotvec(vec3 r) {
   float h = 0.5 * qc_length(r);
   return quat_normalize(vec4(r * (0.5 * quat_sinc(h)), cos(h)));
@@ -94,6 +104,7 @@ vec4 qc_quat_from_rotvec(vec3 r) {
 // Axis and angle of q/|q| (w >= 0 taken): vec4(unit axis, angle in [0, pi]); the identity gives
 // axis (1, 0, 0). Angle error <= 3 FLT_EPSILON * pi absolute; axis error <= 2 FLT_EPSILON / sin(angle/2)
 // relative to the exact axis (the axis itself is ill-conditioned near the identity).
+// Bound: angle <= 3 eps pi absolute; axis <= 2 eps / sin(angle/2). Builtins: sqrt, length.
 vec4 qc_axis_angle_from_quat(vec4 q) {
   q = quat_normalize(q);
   if (q.w < 0.0) q = -q;
@@ -102,7 +113,8 @@ vec4 qc_axis_angle_from_quat(vec4 q) {
   return vec4(q.xyz / s, 2.0 * quat_atan2_nonneg(s, q.w));
 }
 
-// Elementary rotation by `angle` about basis axis `axis` (0 = x, 1 = y, 2 = z).
+// Elementary rotation (x, y, z, w) by `angle` radians about basis axis `axis` (0 = x, 1 = y, 2 = z).
+// Bound: the driver's sin/cos of angle/2 (selftest: 2 eps absolute per component). Builtins: sin, cos.
 vec4 qc_elementary(uint axis, float angle) {
   vec4 q = vec4(0.0, 0.0, 0.0, cos(0.5 * angle));
   q[axis] = sin(0.5 * angle);
@@ -112,6 +124,7 @@ vec4 qc_elementary(uint axis, float angle) {
 // Quaternion of Euler angles e (radians) about axes a0, a1, a2: intrinsic R = R0 R1 R2 (about
 // the moving axes), extrinsic R = R2 R1 R0 (about the fixed axes). Rot. err <= 6e-7 rad for
 // angles within [-2 pi, 2 pi].
+// Bound: rot. err <= 6e-7 rad for angles in [-2 pi, 2 pi]. Builtins: sin, cos, sqrt.
 vec4 qc_quat_from_euler(uvec3 axes, bool intrinsic, vec3 e) {
   vec4 q0 = qc_elementary(axes.x, e.x), q1 = qc_elementary(axes.y, e.y), q2 = qc_elementary(axes.z, e.z);
   return quat_normalize(intrinsic ? quat_mul(quat_mul(q0, q1), q2) : quat_mul(quat_mul(q2, q1), q0));
@@ -123,6 +136,7 @@ vec4 qc_quat_from_euler(uvec3 axes, bool intrinsic, vec3 e) {
 // (-pi, pi]. At gimbal lock (the middle angle within ~FLT_EPSILON of a limit) the third angle
 // is 0, the first carries the rest, and `locked` is set. Rot. err of the angles read back
 // <= 1.5e-6 rad everywhere, lock included; each angle away from lock <= 2e-6 / cos-distance.
+// Bound: rot. err of the angles read back <= 1.5e-6 rad. Builtins: sqrt, length, abs.
 vec3 qc_euler_from_quat(uvec3 axes, bool intrinsic, vec4 q, out bool locked) {
   vec4 n = quat_normalize(q);
   bool proper = axes.x == axes.z;
@@ -172,6 +186,7 @@ vec3 qc_euler_from_quat(uvec3 axes, bool intrinsic, vec4 q, out bool locked) {
 // Angle (radians, [0, pi]) of the rotation a^-1 b between q/|q| rotations: 4 atan2(|a - b|,
 // |a + b|) after b is flipped to dot(a, b) >= 0 (well conditioned at 0 and pi). Error <=
 // 8 FLT_EPSILON absolute.
+// Bound: <= 8 eps absolute (radians). Builtins: sqrt, length, dot.
 float qc_angle_between(vec4 a, vec4 b) {
   a = quat_normalize(a);
   b = quat_normalize(b);
@@ -184,6 +199,7 @@ float qc_angle_between(vec4 a, vec4 b) {
 // axis from the better-conditioned cross product. Opposite vectors: 180° about an axis
 // perpendicular to u. A zero vector gives NaN. |R u - v| <= 1e-6 for unit u, v and the angle
 // within 1e-6 rad of theirs, opposite vectors included.
+// Bound: |R u - v| <= 1e-6 for unit u, v (angle within 1e-6 rad). Builtins: sqrt, length, cross, abs.
 vec4 qc_rotation_between(vec3 u, vec3 v) {
   u = u / qc_length(u);
   v = v / qc_length(v);
