@@ -48,6 +48,10 @@ foreach(kernel IN LISTS VKROT_KERNELS)
 endforeach()
 add_dependencies(vkrot_spirv vkrot_shaders)
 
+# `vkrot selftest` (src/selftest): every GLSL library function and the driver builtins it relies
+# on, one per dispatch (selftest_interface.h is its contract with the host).
+vkrot_add_shader(vkrot_shaders selftest_glsl.comp)
+
 # vkrot::glsl: the GLSL library other projects' shaders include as "vkrot/<file>.glsl" (with -I on
 # this target's include directory; vkrot_add_shaders does that). In the build tree the files are
 # copied to <build>/glsl/vkrot/ (again whenever they change); installed to

@@ -18,12 +18,13 @@ add_executable(vkrot_cli
   convert_command.cpp
   mean_command.cpp align_command.cpp
   interpolate_command.cpp
+  selftest_command.cpp
   main.cpp)
 set_target_properties(vkrot_cli PROPERTIES
   OUTPUT_NAME vkrot
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_compile_definitions(vkrot_cli PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot vkrot_pointcloud CLI11::CLI11 vkrot_warnings)
+target_link_libraries(vkrot_cli PRIVATE vkrot_cli_text vkrot vkrot_pointcloud vkrot_selftest CLI11::CLI11 vkrot_warnings)
 
 # `vkrot serve` (src/service) when the service is built.
 if(VKROT_SERVICE)

@@ -25,6 +25,7 @@
 #endif
 #include "align_command.hpp"
 #include "mean_command.hpp"
+#include "selftest_command.hpp"
 #include "vkrot/error.hpp"
 
 namespace vkrot::cli {
@@ -559,6 +560,8 @@ int run(int argc, char** argv) {
   addAlign(app, align);
   InterpolateCommand interpolate;
   addInterpolate(app, interpolate);
+  SelftestCommand selftest;
+  addSelftest(app, selftest);
 #ifdef VKROT_HAVE_SERVICE
   LoadgenOptions loadgen;
   CLI::App* loadgenCmd = addLoadgen(app, loadgen);
@@ -602,6 +605,7 @@ int run(int argc, char** argv) {
   if (mean.app->parsed()) return runMean(mean);
   if (align.app->parsed()) return runAlign(align);
   if (interpolate.app->parsed()) return runInterpolate(interpolate);
+  if (selftest.app->parsed()) return runSelftest(selftest);
 #ifdef VKROT_HAVE_SERVICE
   if (serve.app->parsed()) return runServe(serve);
 #endif
