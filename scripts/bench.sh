@@ -22,3 +22,13 @@ cmake --build build-bench -j "${BENCH_JOBS:-2}" --target vkrot_bench
 echo "== uptime before the run: $(uptime)" >&2
 build-bench/bench/vkrot_bench --json "$prefix.json" "$@" | tee "$prefix.txt"
 /usr/bin/python3 scripts/plot-bench.py "$prefix.json" "$prefix.png" --markdown "$prefix.md"
+
+# --- vkrot selftest (issue 12 §3): the full self-test's JSON beside the benchmark's outputs
+# (<prefix>-selftest.json), on the device VKROT_DEVICE names (default: automatic). Its exit code
+# is reported, not fatal: a device beyond a bound is a finding, not a broken benchmark.
+cmake --build build-bench -j "${BENCH_JOBS:-2}" --target vkrot_cli
+if build-bench/vkrot selftest --json "$prefix-selftest.json" >"$prefix-selftest.txt"; then
+  echo "== selftest: every row within its bound ($prefix-selftest.json)" >&2
+else
+  echo "== selftest: rows beyond their bounds, see $prefix-selftest.txt" >&2
+fi

@@ -177,3 +177,16 @@ add_dependencies(traj_cli_test vkrot_cli)
 vkrot_add_test(reduce_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES reduce_cli_test.cpp)
 target_compile_definitions(reduce_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(reduce_cli_test vkrot_cli)
+
+# `vkrot selftest` (issue 12 §3) as a program on lavapipe: --quick passes with a row for every
+# library function, builtin and kernel; a bound tightened through --testing-bound fails and is
+# named; bad flags are exit 2. selftest.reference_doc: docs/glsl-reference.md is what
+# scripts/glsl-reference.py makes of the header comments and the committed selftest JSON.
+foreach(mode quick violation)
+  add_test(NAME selftest.${mode} COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/selftest_test.py"
+    ${mode} "$<TARGET_FILE:vkrot_cli>" "${CMAKE_CURRENT_BINARY_DIR}/selftest-${mode}.json")
+endforeach()
+add_test(NAME selftest.usage COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/selftest_test.py"
+  usage "$<TARGET_FILE:vkrot_cli>")
+add_test(NAME selftest.reference_doc COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/glsl-reference.py" --check)
+set_tests_properties(selftest.quick selftest.violation selftest.usage selftest.reference_doc PROPERTIES TIMEOUT 300 LABELS selftest)
