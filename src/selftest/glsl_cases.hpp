@@ -16,7 +16,16 @@
 namespace vkrot::selftest {
 
 // One case's inputs a, b, c, d (selftest_glsl.comp).
-using Case = std::array<glm::vec4, 4>;
+struct Case {
+  std::array<glm::vec4, 4> v;
+  Case(glm::vec4 a = glm::vec4(0), glm::vec4 b = glm::vec4(0), glm::vec4 c = glm::vec4(0),
+       glm::vec4 d = glm::vec4(0))
+      : v{a, b, c, d} {}
+  const glm::vec4& operator[](std::size_t i) const { return v[i]; }
+  glm::vec4& operator[](std::size_t i) { return v[i]; }
+  const glm::vec4* begin() const { return v.data(); }
+  const glm::vec4* end() const { return v.data() + v.size(); }
+};
 
 // The largest errors of the cases seen so far.
 struct Errors {

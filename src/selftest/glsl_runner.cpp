@@ -18,7 +18,12 @@ namespace vkrot::selftest {
 namespace st = selftest::iface;
 
 struct GlslRunner::State {
-  explicit State(const std::string& device) : context(gpu::ContextOptions{.device = device}) {}
+  explicit State(const std::string& device) : context(contextOptions(device)) {}
+  static gpu::ContextOptions contextOptions(const std::string& device) {
+    gpu::ContextOptions o;
+    o.device = device;
+    return o;
+  }
 
   gpu::Context context;
   vk::raii::DescriptorSetLayout setLayout{nullptr};
