@@ -22,7 +22,7 @@ float quat_nan() { return uintBitsToFloat(0x7fc00000u); }
 vec4 quat_identity() { return vec4(0.0, 0.0, 0.0, 1.0); }
 
 // Hamilton product a·b (x, y, z, w): the rotation b followed by a; not renormalised, |a·b| = |a| |b|.
-// Bound: <= 2 ULP per component of |a||b| (selftest: 4 eps |a||b|). Builtins: cross, dot.
+// Bound: <= 4 eps |a||b| per component. Builtins: cross, dot.
 vec4 quat_mul(vec4 a, vec4 b) {
   return vec4(a.w * b.xyz + b.w * a.xyz + cross(a.xyz, b.xyz), a.w * b.w - dot(a.xyz, b.xyz));
 }
@@ -34,7 +34,7 @@ vec4 quat_conjugate(vec4 q) { return vec4(-q.xyz, q.w); }
 // Factor f such that v * f has a squared length in a safe range, or 1 when it already has.
 // Guards the squared norm against underflow (|v| < 1e-15) and overflow (|v| > 1e15); a zero, NaN
 // or Inf input gives a non-finite factor (0 -> 1/0), so the caller's result is non-finite too.
-// Bound: exact (a power-free reciprocal; only its effect on the caller matters). Builtins: abs, max.
+// Bound: 1 or 1/max|v_i| within 3 eps (the division's rounding). Builtins: abs, max.
 float quat_safe_scale(float n2, vec4 v) {
   if (n2 >= 1e-30 && n2 <= 1e30) return 1.0;
   vec4 a = abs(v);
@@ -51,7 +51,7 @@ vec4 quat_inverse(vec4 q) {
 }
 
 // q / |q| (x, y, z, w). A zero or non-finite q gives non-finite components.
-// Bound: <= 2 ULP per component (selftest: 3 eps absolute). Builtins: dot, sqrt.
+// Bound: <= 3 eps per component (absolute). Builtins: dot, sqrt.
 vec4 quat_normalize(vec4 q) {
   vec4 s = q * quat_safe_scale(dot(q, q), q);
   return s / sqrt(dot(s, s));

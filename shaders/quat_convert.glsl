@@ -14,7 +14,7 @@
 
 // atan2(y, x) over the whole plane, in (-pi, pi] (atan2(+-0, x < 0) = pi): quat_atan2_nonneg
 // reflected; <= 4 ULP of pi.
-// Bound: <= 4 ULP of pi (selftest: 4 eps pi absolute). Builtins: abs.
+// Bound: <= 4 ULP of pi (9.5e-7 rad) absolute. Builtins: abs.
 float qc_atan2(float y, float x) {
   float r = quat_atan2_nonneg(abs(y), abs(x));
   if (x < 0.0) r = QUAT_PI - r;

@@ -15,9 +15,9 @@ vec3 rodrigues_rotate(vec3 k, float c, float s, float omc, vec3 p) {
 }
 
 // Rodrigues' rotation of p by `angle` radians about `axis` (any length). A zero axis leaves p
-// unchanged when angle == 0 and gives NaN otherwise. Relies on the driver's sin/cos (on
-// lavapipe within 7e-8 absolute), so the bound holds for |angle| <= 2 pi on accurate drivers.
-// Bound: <= 8 eps |p| + 2 |sin/cos error| |p| (selftest: 16 eps |p|). Builtins: sin, cos, sqrt, dot, cross.
+// unchanged when angle == 0 and gives NaN otherwise. Relies on the driver's sin/cos being within
+// 1 eps absolute (lavapipe: 7e-8) for |angle| <= 2 pi.
+// Bound: <= 8 eps |p|. Builtins: sin, cos, sqrt, dot, cross.
 vec3 rodrigues_rotate_axis_angle(vec3 axis, float angle, vec3 p) {
   if (axis == vec3(0.0)) return angle == 0.0 ? p : vec3(quat_nan());
   vec3 a = axis * quat_safe_scale(dot(axis, axis), vec4(axis, 0.0));

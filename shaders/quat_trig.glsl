@@ -9,7 +9,7 @@
 
 // atan(z) for |z| <= tan(pi/8): odd minimax polynomial. Coefficients of Cephes' atanf
 // (S. L. Moshier, Cephes Math Library 2.2).
-// Bound: <= 2 ULP (selftest: 2 eps |atan z|). Builtins: none.
+// Bound: <= 2 ULP. Builtins: none.
 float quat_atan_core(float z) {
   float z2 = z * z;
   float p = ((8.05374449538e-2 * z2 - 1.38776856032e-1) * z2 + 1.99777106478e-1) * z2
@@ -24,7 +24,7 @@ float quat_atan01(float z) {
 }
 
 // atan2(y, x) for y >= 0, x >= 0 (lengths), radians in [0, pi/2]; atan2(0, 0) = 0.
-// Bound: <= 3.5 ULP (selftest: 3.5 eps |result|). Builtins: none.
+// Bound: <= 3.5 ULP. Builtins: none.
 float quat_atan2_nonneg(float y, float x) {
   if (y <= x) return x == 0.0 ? 0.0 : quat_atan01(y / x);
   return QUAT_PI_2 - quat_atan01(x / y);
@@ -32,7 +32,7 @@ float quat_atan2_nonneg(float y, float x) {
 
 // sin(x)/x (x in radians), with sinc(0) = 1; Taylor series for |x| < 0.25 (truncation < 5e-11),
 // else the driver's sin(x)/x.
-// Bound: <= 2 eps + the driver's sin error / |x| (selftest: 4 eps for |x| <= pi). Builtins: sin, abs.
+// Bound: <= 6 eps absolute for |x| <= pi (2 eps + 4 times the driver's sin error, <= 1 eps). Builtins: sin, abs.
 float quat_sinc(float x) {
   if (abs(x) < 0.25) {
     float x2 = x * x;

@@ -124,7 +124,7 @@ std::vector<GlslTest> algebra() {
       {"quat_identity", kStQuatIdentity, "mismatches", 0, "", 0, false,
        [](Gen&, std::vector<Case>& c) { c.push_back({}); },
        [](const Case&, const glm::vec4* out, Errors& e) { checkExact(out[0], {0, 0, 0, 1}, e); }},
-      {"quat_mul", kStQuatMul, "eps|a||b|", 2, "", 0, false, makeTwoQuats,
+      {"quat_mul", kStQuatMul, "eps|a||b|", 4, "", 0, false, makeTwoQuats,
        [](const Case& in, const glm::vec4* out, Errors& e) {
          const Q r = ref::mul(ref::widen(in[0]), ref::widen(in[1]));
          const LD rr[4] = {r.x, r.y, r.z, r.w};
@@ -180,7 +180,7 @@ std::vector<GlslTest> rodriguesAndTrig() {
          for (int j = 0; j < 3; ++j) r[j] = p[j] * c + x[j] * s + k[j] * kp * omc;
          e.add(ref::absError(f(out[0]), r, 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
        }},
-      {"rodrigues_rotate_axis_angle", kStRodriguesRotateAxisAngle, "eps|p|", 16, "", 0, false,
+      {"rodrigues_rotate_axis_angle", kStRodriguesRotateAxisAngle, "eps|p|", 8, "", 0, false,
        [](Gen& g, std::vector<Case>& c) {
          for (std::size_t i = 0; i < g.count + 5; ++i) {
            const float angle = i == 0 ? 0 : i == 1 ? 1e-7f : static_cast<float>(g.uniform(-2 * M_PI, 2 * M_PI));

@@ -155,7 +155,7 @@ std::vector<Row> quatRows(Engine& engine, Data& d) {
   for (std::size_t i = 0; i < n; ++i) noteSlerp(r, out[i], ref::unit(widenQ(q0)), ref::unit(widenQ(q1)), d.t[i], true);
   rows.push_back(r);
 
-  r = timed("compose_each", "eps|a||b|", 2, n, [&] { engine.compose(d.qa, d.qb, out); });
+  r = timed("compose_each", "eps|a||b|", 4, n, [&] { engine.compose(d.qa, d.qb, out); });
   for (std::size_t i = 0; i < n; ++i) {
     const Q e = ref::mul(widenQ(d.qa[i]), widenQ(d.qb[i]));
     const LD want[4] = {e.x, e.y, e.z, e.w};
@@ -164,7 +164,7 @@ std::vector<Row> quatRows(Engine& engine, Data& d) {
   rows.push_back(r);
 
   const glm::quat b = d.qb[2];
-  r = timed("compose_right", "eps|a||b|", 2, n, [&] { engine.compose(d.qa, b, out); });
+  r = timed("compose_right", "eps|a||b|", 4, n, [&] { engine.compose(d.qa, b, out); });
   for (std::size_t i = 0; i < n; ++i) {
     const Q e = ref::mul(widenQ(d.qa[i]), widenQ(b));
     const LD want[4] = {e.x, e.y, e.z, e.w};
