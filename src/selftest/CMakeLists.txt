@@ -8,6 +8,7 @@ add_library(vkrot_selftest STATIC
   glsl_cases_quat.cpp
   glsl_runner.cpp
   kernel_cases.cpp
+  kernel_cases_maths.cpp
   report.cpp
   selftest.cpp)
 target_include_directories(vkrot_selftest PUBLIC "${PROJECT_SOURCE_DIR}/src")

@@ -180,6 +180,7 @@ std::vector<Row> kernelRows(Engine& engine, bool quick) {
   Data d = makeData(quick, 0x6b65726e656cull);
   std::vector<Row> rows = pointRows(engine, d);
   for (Row& r : quatRows(engine, d)) rows.push_back(std::move(r));
+  for (Row& r : mathsKernelRows(engine, quick)) rows.push_back(std::move(r));
   return rows;
 }
 

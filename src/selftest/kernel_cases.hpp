@@ -11,5 +11,7 @@ namespace vkrot::selftest {
 
 // One row per kernel (rotate_quat, ..., deskew): its error in the unit of its bound.
 std::vector<Row> kernelRows(Engine& engine, bool quick);
+// The rotation-maths kernels: conversions, element-wise operations, trajectories, reductions.
+std::vector<Row> mathsKernelRows(Engine& engine, bool quick);
 
 }  // namespace vkrot::selftest
