@@ -22,7 +22,7 @@ float quat_nan() { return uintBitsToFloat(0x7fc00000u); }
 vec4 quat_identity() { return vec4(0.0, 0.0, 0.0, 1.0); }
 
 // Hamilton product a·b (x, y, z, w): the rotation b followed by a; not renormalised, |a·b| = |a| |b|.
-// Bound: <= 4 eps |a||b| per component. Builtins: cross, dot.
+// Bound: <= 4 eps |a||b| per component, for |a||b| >= 1e-30 (no subnormal products). Builtins: cross, dot.
 vec4 quat_mul(vec4 a, vec4 b) {
   return vec4(a.w * b.xyz + b.w * a.xyz + cross(a.xyz, b.xyz), a.w * b.w - dot(a.xyz, b.xyz));
 }

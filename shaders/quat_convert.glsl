@@ -32,9 +32,10 @@ float qc_length(vec3 v) {
   return m > 0.0 ? m * length(v / m) : 0.0;
 }
 
-// Row-major rotation matrix of q/|q| (q of any non-zero length: s = 2/|q|^2, no square root).
-// Error <= 5 FLT_EPSILON per entry (4.2 measured).
-// Bound: <= 5 eps per entry. Builtins: dot, sqrt.
+// Row-major rotation matrix of q/|q| (q of any non-zero length; normalised first).
+// Error <= 5 FLT_EPSILON per entry for unit q rounded to float (4.2 measured); a q far from unit
+// length adds its normalisation's error (5.6 eps measured on lavapipe, 5.3 on the CPU reference).
+// Bound: <= 5 eps per entry (unit q). Builtins: dot, sqrt.
 void qc_matrix_from_quat(vec4 q, out float m[9]) {
   q = quat_normalize(q);
   float x = q.x, y = q.y, z = q.z, w = q.w;

@@ -41,7 +41,7 @@ vec4 quat_slerp_arc(vec4 a, vec4 b, float omega, float sinc_omega, float t) {
 
 // Normalised linear interpolation normalize((1-t) q0 + t q1), (x, y, z, w), with q1 negated when
 // `shortest` and dot(q0, q1) < 0. Cheaper than slerp; the angle is not linear in t.
-// Bound: <= 3 eps per component of the exact nlerp. Builtins: dot, sqrt.
+// Bound: <= 4 eps cond per component, cond = (|1-t||q0| + |t||q1|) / |(1-t) q0 + t q1|. Builtins: dot, sqrt.
 vec4 quat_nlerp(vec4 q0, vec4 q1, float t, bool shortest) {
   if (shortest && dot(q0, q1) < 0.0) q1 = -q1;
   return quat_normalize((1.0 - t) * q0 + t * q1);

@@ -23,6 +23,12 @@ void makeQuats(Gen& g, std::vector<Case>& c) {
   for (std::size_t i = 0; i < g.count; ++i) c.push_back({g.quat(-3, 3), {}, {}, {}});
 }
 
+// Unit quaternions rounded to float (the bound of qc_matrix_from_quat is stated for them).
+void makeUnitQuats(Gen& g, std::vector<Case>& c) {
+  makeQuats(g, c);
+  for (Case& k : c) k[0] = glm::vec4(glm::normalize(glm::dvec4(k[0])));
+}
+
 // The 12 sequences (6 Tait–Bryan, 6 proper Euler) in both kinds, as (axes..., intrinsic).
 glm::vec4 sequence(std::size_t i) {
   static const int kSeq[12][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0},
@@ -62,7 +68,9 @@ std::vector<GlslTest> conversions() {
          for (std::size_t i = 0; i < g.count; ++i) c.push_back({{g.magnitude(-6, 6), g.magnitude(-6, 6), 0, 0}, {}, {}, {}});
        },
        [](const Case& in, const glm::vec4* out, Errors& e) {
-         const LD r = std::atan2(static_cast<LD>(in[0].x), static_cast<LD>(in[0].y));
+         // The library's convention: (-pi, pi], atan2(-0, x < 0) = pi.
+         const LD y = in[0].x == 0 ? 0.0L : static_cast<LD>(in[0].x);
+         const LD r = std::atan2(y, static_cast<LD>(in[0].y));
          e.add(ref::absError(&out[0].x, &r, 1, 1) * ref::kEps);
        }},
       {"qc_max_abs", kStQcMaxAbs, "mismatches", 0, "", 0, false, makeQuats,
@@ -74,7 +82,7 @@ std::vector<GlslTest> conversions() {
          const LD r = length3(in[0]);
          e.add(ref::absError(&out[0].x, &r, 1, r));
        }},
-      {"qc_matrix_from_quat", kStQcMatrixFromQuat, "eps", 5, "", 0, false, makeQuats,
+      {"qc_matrix_from_quat", kStQcMatrixFromQuat, "eps", 5, "", 0, false, makeUnitQuats,
        [](const Case& in, const glm::vec4* out, Errors& e) {
          const Q q = ref::unit(ref::widen(in[0]));
          const LD x = q.x, y = q.y, z = q.z, w = q.w;

@@ -90,12 +90,12 @@ std::vector<glm::vec4> GlslRunner::run(std::uint32_t func, std::span<const glm::
   dev.updateDescriptorSets(writes, nullptr);
 
   const st::Push push{func, count, static_cast<std::uint32_t>(keys.size()), 0};
-  const vk::CommandBuffer cmd = *state_->commands;
+  vk::raii::CommandBuffer& cmd = state_->commands;  // raii: calls go through its dispatcher
   cmd.reset();
   cmd.begin(vk::CommandBufferBeginInfo(vk::CommandBufferUsageFlagBits::eSimultaneousUse));
   cmd.bindPipeline(vk::PipelineBindPoint::eCompute, *state_->pipeline);
   cmd.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *state_->layout, 0, *sets.front(), nullptr);
-  cmd.pushConstants(*state_->layout, vk::ShaderStageFlagBits::eCompute, 0, sizeof(push), &push);
+  cmd.pushConstants<st::Push>(*state_->layout, vk::ShaderStageFlagBits::eCompute, 0, push);
   cmd.dispatch((count + st::kStWorkgroupSize - 1) / st::kStWorkgroupSize, 1, 1);
   // The shader's writes, made visible to the host's reads after the fence.
   const vk::MemoryBarrier toHost(vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eHostRead);
@@ -107,7 +107,8 @@ std::vector<glm::vec4> GlslRunner::run(std::uint32_t func, std::span<const glm::
   for (int round = 0; round < 2; ++round) {  // the first also compiles the pipeline on some drivers
     dev.resetFences(*state_->fence);
     const auto start = std::chrono::steady_clock::now();
-    context.queue().submit(vk::SubmitInfo(nullptr, nullptr, cmd), *state_->fence);
+    const vk::CommandBuffer handle = *cmd;
+    context.queue().submit(vk::SubmitInfo(nullptr, nullptr, handle), *state_->fence);
     if (dev.waitForFences(*state_->fence, VK_TRUE, std::numeric_limits<std::uint64_t>::max()) !=
         vk::Result::eSuccess) {
       throw std::runtime_error("selftest: waiting for the device failed");
