@@ -40,11 +40,21 @@ def library_files():
 def parse_file(name):
     """(file summary, [function]) of one include: its first comment block and each commented function."""
     lines = open(os.path.join(ROOT, "shaders", name), encoding="utf-8").read().splitlines()
-    summary = []
+    blocks = []  # the first paragraph: runs of text, and indented lines as a list
     for line in lines:
-        if not line.startswith("//"):
+        if not line.startswith("//") or not line[2:].strip():
             break
-        summary.append(line[2:].strip())
+        if line.startswith("//   "):
+            name, _, what = line[2:].strip().partition(" ")
+            item = f"- `{name}`: {what.strip()}"
+            if blocks and blocks[-1][0] == "list":
+                blocks[-1][1].append(item)
+            else:
+                blocks.append(("list", [item]))
+        elif blocks and blocks[-1][0] == "text":
+            blocks[-1][1].append(line[2:].strip())
+        else:
+            blocks.append(("text", [line[2:].strip()]))
     functions = []
     for i, line in enumerate(lines):
         m = SIGNATURE.match(line)
@@ -63,7 +73,8 @@ def parse_file(name):
         functions.append({"name": m.group(2), "signature": f"{m.group(1)} {m.group(2)}({m.group(3)})",
                           "what": what.strip(), "bound": bound.strip().rstrip("."),
                           "builtins": builtins.strip().rstrip("."), "file": name, "line": i + 1})
-    return " ".join(summary), functions
+    summary = "\n\n".join("\n".join(b) if kind == "list" else " ".join(b) for kind, b in blocks)
+    return summary, functions
 
 
 def load_rows(path):
@@ -91,6 +102,10 @@ def measured(row):
         return f"{err} {unit} (information)"
     bound = f"{row['bound']:.3g}" + (f" / {row['bound2']:.3g}" if "unit2" in row else "")
     return f"{err} {unit} (≤ {bound}: {'pass' if row['passed'] else 'FAIL'})"
+
+
+def rows_of_first(devices):
+    return devices[0][1][1]
 
 
 def render():
@@ -127,8 +142,8 @@ def render():
         out += [header, "|" + "---|" * (4 + len(devices))]
         for f in funcs:
             functions.append(f["name"])
-            cols = [measured(rows.get(("glsl", f["name"]))) for _, (_, rows) in devices]
-            if cols[0] == "—":
+            cols = [cell(measured(rows.get(("glsl", f["name"])))) for _, (_, rows) in devices]
+            if rows_of_first(devices).get(("glsl", f["name"])) is None:
                 raise Stale(f"shaders/{f['file']}:{f['line']}: {f['name']} has no row in {DEVICES[0][1]}")
             out.append(f"| `{cell(f['signature'])}` | {cell(f['what'])} | {cell(f['bound'])} | "
                        f"{cell(f['builtins'])} | " + " | ".join(cols) + " |")
@@ -143,7 +158,7 @@ def render():
         out += ["| name | " + " | ".join(l for l, _ in devices) + " |", "|" + "---|" * (1 + len(devices))]
         names = [n for (g, n) in devices[0][1][1] if g == group]
         for n in names:
-            out.append(f"| `{n}` | " + " | ".join(measured(rows.get((group, n))) for _, (_, rows) in devices) + " |")
+            out.append(f"| `{n}` | " + " | ".join(cell(measured(rows.get((group, n)))) for _, (_, rows) in devices) + " |")
         out.append("")
     return "\n".join(out), functions
 
