@@ -3,7 +3,7 @@
 
   selftest_test.py quick VKROT JSON     --quick on lavapipe: exit 0, a passing row for every library
                                         function, builtin and kernel (scripts/glsl-reference.py
-                                        --check-json), the table on stdout
+                                        --check-json), the table on stdout; --all-devices --json -
   selftest_test.py violation VKROT JSON a bound tightened through the hidden --testing-bound: exit 1,
                                         the row named on stderr and failed in the JSON, others pass
   selftest_test.py usage VKROT          bad flags: exit 2 with a message naming the flag
@@ -52,6 +52,11 @@ def quick(vkrot, path):
                            "--check-json", path]).returncode
     if code != 0:
         fail("glsl-reference.py --check-json")
+    # --all-devices with the JSON on standard output (the table on stderr): one report per device.
+    code, out, err = run([vkrot, "selftest", "--quick", "--all-devices", "--json", "-"])
+    devices = json.loads(out)["devices"]
+    if code != 0 or not devices or not all(d["passed"] for d in devices) or "rows within" not in err:
+        fail(f"--all-devices --json -: exit {code}", out[:2000], err)
 
 
 def violation(vkrot, path):

@@ -8,6 +8,7 @@
 #include "flags.hpp"
 #include "io/output_file.hpp"
 #include "selftest/selftest.hpp"
+#include "vkrot/error.hpp"
 
 namespace vkrot::cli {
 
@@ -20,9 +21,11 @@ void addSelftest(CLI::App& app, SelftestCommand& c) {
                     "Vulkan device: an index from 'vkrot devices' or a case-insensitive substring of its "
                     "name (default: $VKROT_DEVICE, else automatic)")
       ->type_name("N|NAME");
-  c.app->add_option("--json", c.json, "also write the rows as JSON to FILE ('-': standard output)")
+  c.app->add_option("--json", c.json,
+                    "also write the rows as JSON to FILE ('-': standard output, the table then going to "
+                    "standard error)")
       ->type_name("FILE");
-  c.app->add_flag("--quick", c.quick, "a few thousand cases per function (seconds on lavapipe) instead of ~1 M");
+  c.app->add_flag("--quick", c.quick, "a few thousand cases per function (seconds on lavapipe) instead of 2^18 to 2^20");
   c.app->add_flag("--all-devices", c.allDevices, "run on each usable device in turn");
   // Testing only: replace a row's bound, so that the failure path can be exercised for real.
   c.app->add_option("--testing-bound", c.testingBounds)->group("")->type_name("NAME=VALUE");
@@ -63,8 +66,20 @@ int runSelftest(const SelftestCommand& c) {
   std::vector<selftest::Report> reports;
   for (const std::string& d : devices) {
     options.device = d;
-    reports.push_back(selftest::run(options));
-    std::cout << selftest::formatTable(reports.back()) << std::flush;
+    try {
+      reports.push_back(selftest::run(options));
+    } catch (const Error& e) {
+      if (e.kind() != Error::Kind::NoDevice) throw;
+      // The self-test is about a Vulkan device: a CPU backend is no way round a missing one.
+      std::string message = e.what();
+      for (const std::string cpu : {", or use a CPU backend", " or use a CPU backend"}) {
+        if (message.ends_with(cpu)) message.resize(message.size() - cpu.size());
+      }
+      std::fprintf(stderr, "vkrot: selftest: %s\n", message.c_str());
+      return kExitDevice;
+    }
+    // With the JSON on standard output, the table goes to standard error.
+    (c.json == "-" ? std::cerr : std::cout) << selftest::formatTable(reports.back()) << std::flush;
   }
   if (!c.json.empty()) {
     io::OutputFile out(c.json);
