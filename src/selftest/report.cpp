@@ -67,7 +67,7 @@ std::string formatTable(const Report& report) {
   s << "vkrot selftest on " << report.device.name << " (" << report.device.type << ", " << report.device.driver
     << ")" << (report.quick ? ", quick" : "") << "\n";
   char line[256];
-  std::snprintf(line, sizeof line, "%-8s %-28s %10s %10s  %-18s %8s %-6s %12s\n", "group", "function", "max error",
+  std::snprintf(line, sizeof line, "%-8s %-30s %15s %15s  %-22s %8s %-6s %12s\n", "group", "function", "max error",
                 "bound", "unit", "cases", "result", "throughput");
   s << line;
   for (const Row& r : report.rows) {
@@ -78,7 +78,7 @@ std::string formatTable(const Report& report) {
       bound += "/" + number(r.bound2);
       unit += ", " + r.unit2;
     }
-    std::snprintf(line, sizeof line, "%-8s %-28s %10s %10s  %-18s %8zu %-6s %12s\n", r.group.c_str(), r.name.c_str(),
+    std::snprintf(line, sizeof line, "%-8s %-30s %15s %15s  %-22s %8zu %-6s %12s\n", r.group.c_str(), r.name.c_str(),
                   err.c_str(), bound.c_str(), unit.c_str(), r.cases,
                   r.informational ? "info" : r.passed() ? "pass" : "FAIL", rate(r.throughput()).c_str());
     s << line;
