@@ -104,7 +104,7 @@ std::vector<glm::vec4> GlslRunner::run(std::uint32_t func, std::span<const glm::
   cmd.end();
 
   seconds = std::numeric_limits<double>::infinity();
-  for (int round = 0; round < 2; ++round) {  // the first also compiles the pipeline on some drivers
+  for (int round = 0; round < 3; ++round) {  // the first also compiles the pipeline on some drivers
     dev.resetFences(*state_->fence);
     const auto start = std::chrono::steady_clock::now();
     const vk::CommandBuffer handle = *cmd;

@@ -25,7 +25,7 @@ class GlslRunner {
 
   const DeviceInfo& device() const;
   // Runs function `func` (selftest_interface.h) on inputs.size() / 4 cases; returns their
-  // outputs (3 vec4 per case). `seconds`: the faster of two runs, submit to fence.
+  // outputs (3 vec4 per case). `seconds`: the fastest of three runs, submit to fence.
   std::vector<glm::vec4> run(std::uint32_t func, std::span<const glm::vec4> inputs,
                              std::span<const glm::vec2> keys, double& seconds);
 

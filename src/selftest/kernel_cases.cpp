@@ -51,17 +51,7 @@ Data makeData(bool quick, std::uint64_t seed) {
 }
 
 Row timed(const char* name, const char* unit, double bound, std::size_t n, const std::function<void()>& call) {
-  Row row;
-  row.group = "kernel";
-  row.name = name;
-  row.unit = unit;
-  row.bound = bound;
-  row.cases = n;
-  call();  // the first call also creates the pipeline
-  const auto start = std::chrono::steady_clock::now();
-  call();
-  row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return row;
+  return timedRow(name, unit, bound, n, call);
 }
 
 void note(Row& row, LD e) {
@@ -175,6 +165,23 @@ std::vector<Row> quatRows(Engine& engine, Data& d) {
 }
 
 }  // namespace
+
+Row timedRow(const char* name, const char* unit, double bound, std::size_t cases, const std::function<void()>& call) {
+  Row row;
+  row.group = "kernel";
+  row.name = name;
+  row.unit = unit;
+  row.bound = bound;
+  row.cases = cases;
+  call();
+  row.seconds = INFINITY;
+  for (int round = 0; round < 3; ++round) {
+    const auto start = std::chrono::steady_clock::now();
+    call();
+    row.seconds = std::min(row.seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  return row;
+}
 
 std::vector<Row> kernelRows(Engine& engine, bool quick) {
   Data d = makeData(quick, 0x6b65726e656cull);

@@ -18,17 +18,7 @@ using ref::Q;
 constexpr double kEps = bounds::kEps;
 
 Row row(const char* name, const char* unit, double bound, std::size_t n, const std::function<void()>& call) {
-  Row r;
-  r.group = "kernel";
-  r.name = name;
-  r.unit = unit;
-  r.bound = bound;
-  r.cases = n;
-  call();  // the first call also creates the pipeline
-  const auto start = std::chrono::steady_clock::now();
-  call();
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return r;
+  return timedRow(name, unit, bound, n, call);
 }
 
 void note(Row& r, double e) {
