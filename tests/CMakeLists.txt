@@ -190,3 +190,16 @@ add_test(NAME docs.headless_ci
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/docs/headless_ci_test.py"
     "${PROJECT_SOURCE_DIR}" "$<TARGET_FILE:vkrot_cli>")
 set_tests_properties(docs.headless_ci PROPERTIES TIMEOUT 120)
+
+# `vkrot selftest` (issue 12 §3) as a program on lavapipe: --quick passes with a row for every
+# library function, builtin and kernel; a bound tightened through --testing-bound fails and is
+# named; bad flags are exit 2. selftest.reference_doc: docs/glsl-reference.md is what
+# scripts/glsl-reference.py makes of the header comments and the committed selftest JSON.
+foreach(mode quick violation)
+  add_test(NAME selftest.${mode} COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/selftest_test.py"
+    ${mode} "$<TARGET_FILE:vkrot_cli>" "${CMAKE_CURRENT_BINARY_DIR}/selftest-${mode}.json")
+endforeach()
+add_test(NAME selftest.usage COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/selftest_test.py"
+  usage "$<TARGET_FILE:vkrot_cli>")
+add_test(NAME selftest.reference_doc COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/glsl-reference.py" --check)
+set_tests_properties(selftest.quick selftest.violation selftest.usage selftest.reference_doc PROPERTIES TIMEOUT 300 LABELS selftest)
