@@ -9,7 +9,8 @@
 //
 // Bounds (float32, every backend; the rotation error is the angle of the rotation between the
 // result and the long-double oracle's; measured maxima are in the README):
-//   quaternion -> matrix        <= 5 FLT_EPSILON per entry
+//   quaternion -> matrix        <= 5 FLT_EPSILON per entry for a unit q; <= 6 for q of any
+//                               length (its normalisation adds up to ~0.7: 5.6 measured)
 //   matrix -> quaternion        rotation error <= 1.2e-6 rad (Shepperd: every trace). Input
 //                               that is only nearly orthonormal (||M^T M - I|| <= 0.1, any
 //                               uniform positive scale) is projected onto the nearest rotation
