@@ -177,3 +177,8 @@ add_dependencies(traj_cli_test vkrot_cli)
 vkrot_add_test(reduce_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES reduce_cli_test.cpp)
 target_compile_definitions(reduce_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(reduce_cli_test vkrot_cli)
+
+# The CPU fast path's SIMD conversion loops (issue 11 §5): the reference's bits at every vector
+# position, partial vector, output alignment (non-temporal stores), thread count and SIMD target;
+# Euler -> quaternion against the reference and the long-double oracle.
+vkrot_add_test(convert_fast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES convert_fast_test.cpp)

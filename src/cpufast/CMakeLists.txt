@@ -9,6 +9,7 @@ add_library(vkrot_cpufast STATIC
   bandwidth.cpp
   point_kernels.cpp
   convert_kernels.cpp
+  convert_simd.cpp
   quat_kernels.cpp
   reduce_kernels.cpp
   trajectory_kernels.cpp

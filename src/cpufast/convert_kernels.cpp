@@ -1,8 +1,10 @@
 // The batched conversions on the CPU (cpufast/convert.hpp): convert_rotation and quat_pair one
 // element at a time, the same float formulas as the kernels; the fast path runs them over the
-// thread pool, and the quaternion -> matrix loop (the common case) has a branch-free form
-// that the compiler vectorises.
+// thread pool, through the SIMD loops of convert_simd.cpp where one covers the format pair
+// (quaternion <-> matrix, quaternion <-> Euler angles) and element by element otherwise.
 #include "cpufast/convert.hpp"
+
+#include "cpufast/convert_simd.hpp"
 
 #include <array>
 
@@ -98,27 +100,8 @@ void pairElement(std::uint32_t op, const float* a, const float* b, float* out, s
   d[0] = q.x, d[1] = q.y, d[2] = q.z, d[3] = q.w;
 }
 
-namespace {
-// Quaternion xyzw -> row-major matrix: the same float operations as ref::matrixRowMajor, without
-// branches, so the loop vectorises.
-void quatToMatrixRange(const float* in, float* out, std::size_t begin, std::size_t end) {
-  for (std::size_t i = begin; i < end; ++i) {
-    const float* s = in + 4 * i;
-    const float n = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
-    const float x = s[0] / n, y = s[1] / n, z = s[2] / n, w = s[3] / n;
-    float* d = out + 9 * i;
-    d[0] = 1.0f - 2.0f * (y * y + z * z), d[1] = 2.0f * (x * y - w * z), d[2] = 2.0f * (x * z + w * y);
-    d[3] = 2.0f * (x * y + w * z), d[4] = 1.0f - 2.0f * (x * x + z * z), d[5] = 2.0f * (y * z - w * x);
-    d[6] = 2.0f * (x * z - w * y), d[7] = 2.0f * (y * z + w * x), d[8] = 1.0f - 2.0f * (x * x + y * y);
-  }
-}
-}  // namespace
-
 void convertRotations(ThreadPool& pool, const iface::ConvertParams& p, const float* in, void* out, std::size_t n) {
-  if (p.from == iface::kRotQuatXyzw && p.to == iface::kRotMatrix) {
-    forRange(pool, n, [&](std::size_t b, std::size_t e) { quatToMatrixRange(in, static_cast<float*>(out), b, e); });
-    return;
-  }
+  if (convertRotationsSimd(pool, p, in, out, n)) return;
   forRange(pool, n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) convertElement(p, in, out, i);
   });

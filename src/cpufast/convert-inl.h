@@ -1,0 +1,119 @@
+// Per-target vector building blocks of the CPU fast path's conversions (cpufast/convert_simd.cpp;
+// Highway, included once per target, hence the toggling include guard). Each function repeats
+// the float operations of the scalar reference (vkrot/reference_convert.hpp, src/cpu/reference.cpp)
+// in the same order, so that with -ffp-contract=off every lane gets the reference's bits.
+
+#if defined(VKROT_CPUFAST_CONVERT_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef VKROT_CPUFAST_CONVERT_INL_H_
+#undef VKROT_CPUFAST_CONVERT_INL_H_
+#else
+#define VKROT_CPUFAST_CONVERT_INL_H_
+#endif
+
+#include <cstddef>
+
+#include "cpufast/math-inl.h"
+#include "hwy/highway.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace vkrot::cpufast::HWY_NAMESPACE {
+namespace conv {
+
+// ---------------------------------------------------------------- 9 interleaved floats
+
+// A row-major 3x3 matrix per element, m[k] holding entry k of every lane's element. Stored as
+// a 3-way interleave of 3-way interleaves: B_c = interleave(m[c], m[c+3], m[c+6]) (3 vectors),
+// then interleave(B_0[j], B_1[j], B_2[j]) is floats 3Nj .. 3N(j+1) of the output, which is
+// element-major 9 floats each (lane l's m0 .. m8). Loading is the same backwards.
+HWY_INLINE void Store9(DF d, const VF (&m)[9], float* HWY_RESTRICT p) {
+  const std::size_t n = hn::Lanes(d);
+  alignas(64) float b[3][3 * kMaxLanes];
+  for (int c = 0; c < 3; ++c) StoreXyz(d, m[c], m[c + 3], m[c + 6], b[c]);
+  for (std::size_t j = 0; j < 3; ++j) {
+    StoreXyz(d, hn::Load(d, b[0] + n * j), hn::Load(d, b[1] + n * j), hn::Load(d, b[2] + n * j),
+             p + 3 * n * j);
+  }
+}
+
+HWY_INLINE void Load9(DF d, const float* HWY_RESTRICT p, VF (&m)[9]) {
+  const std::size_t n = hn::Lanes(d);
+  alignas(64) float b[3][3 * kMaxLanes];
+  for (std::size_t j = 0; j < 3; ++j) {
+    VF x, y, z;
+    LoadXyz(d, p + 3 * n * j, x, y, z);
+    hn::Store(x, d, b[0] + n * j);
+    hn::Store(y, d, b[1] + n * j);
+    hn::Store(z, d, b[2] + n * j);
+  }
+  for (int c = 0; c < 3; ++c) LoadXyz(d, b[c], m[c], m[c + 3], m[c + 6]);
+}
+
+// ---------------------------------------------------------------- the reference's expressions
+
+// convert_detail::normalized: each component divided by sqrt(x x + y y + z z + w w), summed
+// left to right (no safe scaling: a zero quaternion gives NaN, as in the reference).
+HWY_INLINE void NormalizeDivide(VF& x, VF& y, VF& z, VF& w) {
+  const VF n = hn::Sqrt(((x * x + y * y) + z * z) + w * w);
+  x = x / n;
+  y = y / n;
+  z = z / n;
+  w = w / n;
+}
+
+// atanCore (src/cpu/reference.cpp): z + z z^2 p(z^2), Cephes' atanf polynomial.
+HWY_INLINE VF AtanCoreRef(DF d, VF z) {
+  const VF z2 = z * z;
+  const VF p = ((hn::Set(d, 8.05374449538e-2f) * z2 - hn::Set(d, 1.38776856032e-1f)) * z2 +
+                hn::Set(d, 1.99777106478e-1f)) * z2 -
+               hn::Set(d, 3.33329491539e-1f);
+  return z + (z * z2) * p;
+}
+
+// atan01 for z in [0, 1]: pi/4 + atanCore((z - 1)/(z + 1)) above tan(pi/8), else atanCore(z).
+HWY_INLINE VF Atan01Ref(DF d, VF z) {
+  const MF mid = z > hn::Set(d, 0.41421356237f);
+  const VF one = hn::Set(d, 1.0f);
+  const VF r = AtanCoreRef(d, hn::IfThenElse(mid, (z - one) / (z + one), z));
+  return hn::IfThenElse(mid, hn::Set(d, 0.785398163397448309616f) + r, r);
+}
+
+// ref::atan2NonNegative<float> (y, x >= 0): y <= x ? (x == 0 ? 0 : atan01(y/x))
+// : pi/2 - atan01(x/y). NaN in -> NaN out.
+HWY_INLINE VF Atan2NonNegativeRef(DF d, VF y, VF x) {
+  const MF below = y <= x;
+  const VF r = Atan01Ref(d, hn::IfThenElse(below, y, x) / hn::IfThenElse(below, x, y));
+  const VF lowHalf = hn::IfThenElse(x == hn::Zero(d), hn::Zero(d), r);
+  return hn::IfThenElse(below, lowHalf, hn::Set(d, 1.57079632679489661923f) - r);
+}
+
+// convert_detail::atan2Full: in (-pi, pi], atan2(+-0, x < 0) = pi.
+HWY_INLINE VF Atan2FullRef(DF d, VF y, VF x) {
+  VF r = Atan2NonNegativeRef(d, hn::Abs(y), hn::Abs(x));
+  r = hn::IfThenElse(x < hn::Zero(d), hn::Set(d, 3.14159265358979323846f) - r, r);
+  return hn::IfThenElse(y < hn::Zero(d), hn::Neg(r), r);
+}
+
+// eulerFromQuat's wrap of (-3 pi, 3 pi) into (-pi, pi].
+HWY_INLINE VF WrapRef(DF d, VF x) {
+  const VF pi = hn::Set(d, 3.14159265358979323846f);
+  const VF twoPi = hn::Set(d, 2.0f * 3.14159265358979323846f);
+  return hn::IfThenElse(x > pi, x - twoPi, hn::IfThenElse(x <= hn::Neg(pi), x + twoPi, x));
+}
+
+// ref::multiply(a, b) (Hamilton): c = a.xyz x b.xyz; (a.w b.xyz + b.w a.xyz + c,
+// a.w b.w - dot3(a.xyz, b.xyz)).
+struct Quat4 {
+  VF x, y, z, w;
+};
+HWY_INLINE Quat4 MultiplyRef(const Quat4& a, const Quat4& b) {
+  VF cx, cy, cz;
+  Cross(a.x, a.y, a.z, b.x, b.y, b.z, cx, cy, cz);
+  return {(a.w * b.x + b.w * a.x) + cx, (a.w * b.y + b.w * a.y) + cy, (a.w * b.z + b.w * a.z) + cz,
+          a.w * b.w - Dot3(a.x, a.y, a.z, b.x, b.y, b.z)};
+}
+
+}  // namespace conv
+}  // namespace vkrot::cpufast::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#endif  // VKROT_CPUFAST_CONVERT_INL_H_

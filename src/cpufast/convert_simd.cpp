@@ -1,0 +1,345 @@
+// The CPU fast path's conversion loops (cpufast/convert_simd.hpp), compiled once per SIMD target
+// by Highway's foreach_target and dispatched at run time. Every loop works on one vector per
+// component (the interleaved layouts come apart with math-inl.h's and convert-inl.h's shuffles)
+// and repeats the scalar element's float operations in the same order.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "cpufast/convert_simd.hpp"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "cpufast/convert_simd.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+#include "hwy/cache_control.h"
+
+#include "cpufast/convert-inl.h"
+#include "cpufast/math-inl.h"
+
+#ifndef VKROT_CPUFAST_CONVERT_SIMD_ARGS_
+#define VKROT_CPUFAST_CONVERT_SIMD_ARGS_
+namespace vkrot::cpufast {
+// One call's arguments, shared by the per-target code and the dispatching wrapper.
+struct ConvertSimdArgs {
+  const float* in;
+  float* out;           // uint32 flags for the gimbal-lock output, written as their bits
+  bool wxyzIn, wxyzOut;  // quaternion component order
+  float inScale, outScale;  // degrees -> radians in, radians -> degrees out (or 1)
+  // Euler: the sequence's axes, and eulerFromQuat's i, j, k and sign
+  int axes[3];
+  bool intrinsic, proper, flagsOnly;
+  int i, j, k;
+  float sign;
+  bool stream;  // non-temporal stores for the whole vectors
+};
+}  // namespace vkrot::cpufast
+#endif
+
+HWY_BEFORE_NAMESPACE();
+namespace vkrot::cpufast::HWY_NAMESPACE {
+namespace {
+
+using conv::Quat4;
+
+// Runs block(in, out) (one vector of elements, kIn floats each in, kOut out, unaligned) over
+// [begin, end). Partial vectors (the tail, and with streaming the elements before the output's
+// first 64-byte boundary) run the same code on a copy padded with zeros, so every element gets
+// the same bits wherever it sits and whatever the stores.
+template <std::size_t kIn, std::size_t kOut, class Block>
+HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std::size_t end,
+                         const Block& block) {
+  const std::size_t n = hn::Lanes(d);
+  const auto partial = [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
+    alignas(64) float src[kIn * kMaxLanes] = {};
+    alignas(64) float dst[kOut * kMaxLanes];
+    std::memcpy(src, a.in + kIn * i, kIn * count * sizeof(float));
+    block(src, dst);
+    std::memcpy(a.out + kOut * i, dst, kOut * count * sizeof(float));
+  };
+  std::size_t i = begin;
+  std::size_t peel = 0;
+  bool stream = a.stream;
+  if (stream) {
+    while (peel < n && (reinterpret_cast<std::uintptr_t>(a.out + kOut * (begin + peel)) & 63u) != 0) ++peel;
+    stream = peel < n;
+  }
+  if (!stream) {
+    for (; i + n <= end; i += n) block(a.in + kIn * i, a.out + kOut * i);
+  } else {
+    if (peel > 0) {
+      const std::size_t count = peel < end - begin ? peel : end - begin;
+      partial(i, count);
+      i += count;
+    }
+    alignas(64) float dst[kOut * kMaxLanes];
+    for (; i + n <= end; i += n) {
+      block(a.in + kIn * i, dst);
+      float* HWY_RESTRICT o = a.out + kOut * i;
+      for (std::size_t v = 0; v < kOut; ++v) hn::Stream(hn::Load(d, dst + n * v), d, o + n * v);
+    }
+  }
+  if (i < end) partial(i, end - i);
+  if (stream) hwy::FlushStream();
+}
+
+HWY_INLINE Quat4 LoadQuat(DF d, bool wxyz, const float* HWY_RESTRICT p) {
+  VF c0, c1, c2, c3;
+  LoadXyzw(d, p, c0, c1, c2, c3);
+  return wxyz ? Quat4{c1, c2, c3, c0} : Quat4{c0, c1, c2, c3};
+}
+
+HWY_INLINE void StoreQuat(DF d, bool wxyz, const Quat4& q, float* HWY_RESTRICT p) {
+  if (wxyz) {
+    StoreXyzw(d, q.w, q.x, q.y, q.z, p);
+  } else {
+    StoreXyzw(d, q.x, q.y, q.z, q.w, p);
+  }
+}
+
+}  // namespace
+
+// ref::matrixRowMajor.
+void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  const VF one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
+  RunRange<4, 9>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
+    Quat4 q = LoadQuat(d, a.wxyzIn, in);
+    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    const VF x = q.x, y = q.y, z = q.z, w = q.w;
+    const VF m[9] = {one - two * (y * y + z * z), two * (x * y - w * z),       two * (x * z + w * y),
+                     two * (x * y + w * z),       one - two * (x * x + z * z), two * (y * z - w * x),
+                     two * (x * z - w * y),       two * (y * z + w * x),       one - two * (x * x + y * y)};
+    conv::Store9(d, m, out);
+  });
+}
+
+namespace {
+
+// ref::quatFromMatrixProjected on one vector of matrices: scaled by the largest entry and the RMS
+// column length, three Newton–Schulz steps, Shepperd's case of the largest component chosen by
+// masks (one square root, the cases' numerators selected), w >= 0, normalised.
+HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
+  VF x[3][3];
+  VF big = hn::Zero(d);
+  for (int r = 0; r < 3; ++r) {
+    big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
+  }
+  const VF invBig = hn::Set(d, 1.0f) / big;
+  VF sum = hn::Zero(d);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      x[r][c] = m[3 * r + c] * invBig;
+      sum = sum + x[r][c] * x[r][c];
+    }
+  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum / hn::Set(d, 3.0f));
+  for (auto& row : x)
+    for (VF& e : row) e = e * inv;
+  const VF half = hn::Set(d, 0.5f), threeHalves = hn::Set(d, 1.5f), zero = hn::Zero(d);
+  for (int step = 0; step < 3; ++step) {
+    VF g[3][3];  // 1.5 I - 0.5 X^T X (symmetric: the products commute, so g[c][r] == g[r][c])
+    for (int r = 0; r < 3; ++r)
+      for (int c = r; c < 3; ++c) {
+        const VF p = (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
+        g[r][c] = (r == c ? threeHalves : zero) - half * p;
+        g[c][r] = g[r][c];
+      }
+    VF y[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) x[r][c] = y[r][c];
+  }
+  const VF one = hn::Set(d, 1.0f);
+  const VF t = (x[0][0] + x[1][1]) + x[2][2];
+  const MF c0 = hn::And(hn::And(t >= x[0][0], t >= x[1][1]), t >= x[2][2]);
+  const MF c1 = hn::AndNot(c0, hn::And(x[0][0] >= x[1][1], x[0][0] >= x[2][2]));
+  const MF c2 = hn::AndNot(hn::Or(c0, c1), x[1][1] >= x[2][2]);
+  const MF c3 = hn::Not(hn::Or(hn::Or(c0, c1), c2));
+  const VF arg0 = one + t;
+  const VF arg1 = ((one + x[0][0]) - x[1][1]) - x[2][2];
+  const VF arg2 = ((one + x[1][1]) - x[0][0]) - x[2][2];
+  const VF arg3 = ((one + x[2][2]) - x[0][0]) - x[1][1];
+  const VF arg = hn::IfThenElse(c0, arg0, hn::IfThenElse(c1, arg1, hn::IfThenElse(c2, arg2, arg3)));
+  const VF s = hn::Set(d, 2.0f) * hn::Sqrt(arg);
+  const VF quarter = hn::Set(d, 0.25f) * s;
+  const VF d21 = x[2][1] - x[1][2], d02 = x[0][2] - x[2][0], d10 = x[1][0] - x[0][1];
+  const VF s01 = x[0][1] + x[1][0], s02 = x[0][2] + x[2][0], s12 = x[1][2] + x[2][1];
+  // numerators of x, y, z, w per case (the case's own component is 0.25 s instead)
+  const auto pick = [&](VF v0, VF v1, VF v2, VF v3) VKROT_LAMBDA_INLINE {
+    return hn::IfThenElse(c0, v0, hn::IfThenElse(c1, v1, hn::IfThenElse(c2, v2, v3)));
+  };
+  Quat4 q{pick(d21, one, s01, s02) / s, pick(d02, s01, one, s12) / s, pick(d10, s02, s12, one) / s,
+          pick(one, d21, d02, d10) / s};
+  q.x = hn::IfThenElse(c1, quarter, q.x);
+  q.y = hn::IfThenElse(c2, quarter, q.y);
+  q.z = hn::IfThenElse(c3, quarter, q.z);
+  q.w = hn::IfThenElse(c0, quarter, q.w);
+  const VF flip = hn::IfThenElseZero(q.w < zero, hn::Set(d, -0.0f));
+  q = {hn::Xor(q.x, flip), hn::Xor(q.y, flip), hn::Xor(q.z, flip), hn::Xor(q.w, flip)};
+  conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+  return q;
+}
+
+}  // namespace
+
+// quatFromMatrixProjected, then the quaternion output's normalisation.
+void MatrixToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  RunRange<9, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
+    VF m[9];
+    conv::Load9(d, in, m);
+    Quat4 q = QuatOfMatrix(d, m);
+    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    StoreQuat(d, a.wxyzOut, q, out);
+  });
+}
+
+namespace {
+
+// ref::eulerFromQuat on one vector: the angles in the sequence's order (times outScale) and the
+// gimbal-lock mask (kFlagsOnly: the mask alone).
+template <bool kFlagsOnly>
+HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF& e1, VF& e2, MF& locked) {
+  conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+  const VF v[3] = {q.x, q.y, q.z};
+  const VF sign = hn::Set(d, a.sign);
+  VF qa, qb, qc, qd;
+  if (a.proper) {
+    qa = q.w, qb = v[a.i], qc = v[a.j], qd = sign * v[a.k];
+  } else {
+    qa = q.w - v[a.j], qb = v[a.i] + sign * v[a.k], qc = v[a.j] + q.w, qd = sign * v[a.k] - v[a.i];
+  }
+  const VF hab = hn::Sqrt(qa * qa + qb * qb);
+  const VF hcd = hn::Sqrt(qc * qc + qd * qd);
+  const VF eps = hn::Set(d, 1.1920928955078125e-7f);
+  const MF atZero = hcd <= eps * hab;
+  const MF atPi = hn::AndNot(atZero, hab <= eps * hcd);
+  locked = hn::Or(atZero, atPi);
+  if constexpr (kFlagsOnly) return;
+  const VF halfSum = conv::Atan2FullRef(d, qb, qa);
+  const VF halfDiff = conv::Atan2FullRef(d, qd, qc);
+  const VF zero = hn::Zero(d), two = hn::Set(d, 2.0f), pi = hn::Set(d, 3.14159265358979323846f);
+  const VF sum2 = two * halfSum;
+  const VF diff2 = a.intrinsic ? two * halfDiff : hn::Set(d, -2.0f) * halfDiff;
+  VF middle = hn::IfThenElse(atZero, zero,
+                             hn::IfThenElse(atPi, pi, two * conv::Atan2NonNegativeRef(d, hcd, hab)));
+  const VF lockedAngle = hn::IfThenElse(atZero, sum2, diff2);
+  VF first = hn::IfThenElse(locked, a.intrinsic ? zero : lockedAngle, halfSum - halfDiff);
+  VF last = hn::IfThenElse(locked, a.intrinsic ? lockedAngle : zero, halfSum + halfDiff);
+  if (!a.proper) {
+    last = last * sign;
+    middle = middle - hn::Set(d, 3.14159265358979323846f / 2.0f);
+  }
+  first = conv::WrapRef(d, first);
+  last = conv::WrapRef(d, last);
+  const VF scale = hn::Set(d, a.outScale);
+  e0 = (a.intrinsic ? last : first) * scale;
+  e1 = middle * scale;
+  e2 = (a.intrinsic ? first : last) * scale;
+}
+
+}  // namespace
+
+// eulerFromQuat (angles, or with flagsOnly the uint32 gimbal-lock flags).
+void QuatToEulerRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  if (a.flagsOnly) {
+    const hn::RebindToUnsigned<DF> du;
+    RunRange<4, 1>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
+      VF e0 = hn::Zero(d), e1 = e0, e2 = e0;
+      MF locked;
+      EulerOfQuat<true>(d, a, LoadQuat(d, a.wxyzIn, in), e0, e1, e2, locked);
+      hn::StoreU(hn::BitCast(d, hn::IfThenElseZero(hn::RebindMask(du, locked), hn::Set(du, 1u))), d, out);
+    });
+    return;
+  }
+  RunRange<4, 3>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
+    VF e0, e1, e2;
+    MF locked;
+    EulerOfQuat<false>(d, a, LoadQuat(d, a.wxyzIn, in), e0, e1, e2, locked);
+    StoreXyz(d, e0, e1, e2, out);
+  });
+}
+
+// quatFromEuler (ref::fromEuler, normalised), then the quaternion output's normalisation.
+void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  RunRange<3, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
+    VF e[3];
+    LoadXyz(d, in, e[0], e[1], e[2]);
+    Quat4 el[3];
+    for (int t = 0; t < 3; ++t) {
+      VF s, c, omc;
+      SinCosOmc(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c, omc);
+      const VF zero = hn::Zero(d);
+      el[t] = {a.axes[t] == 0 ? s : zero, a.axes[t] == 1 ? s : zero, a.axes[t] == 2 ? s : zero, c};
+    }
+    Quat4 q = a.intrinsic ? conv::MultiplyRef(conv::MultiplyRef(el[0], el[1]), el[2])
+                          : conv::MultiplyRef(conv::MultiplyRef(el[2], el[1]), el[0]);
+    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    StoreQuat(d, a.wxyzOut, q, out);
+  });
+}
+
+}  // namespace vkrot::cpufast::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace vkrot::cpufast {
+
+HWY_EXPORT(QuatToMatrixRange);
+HWY_EXPORT(MatrixToQuatRange);
+HWY_EXPORT(QuatToEulerRange);
+HWY_EXPORT(EulerToQuatRange);
+
+namespace {
+// Outputs from this size on bypass the caches (they would only evict the input).
+constexpr std::size_t kStreamBytes = std::size_t(16) << 20;
+}  // namespace
+
+bool convertRotationsSimd(ThreadPool& pool, const iface::ConvertParams& p, const float* in, void* out,
+                          std::size_t n) {
+  using RangeFn = void (*)(const ConvertSimdArgs&, std::size_t, std::size_t);
+  const bool quatIn = p.from == iface::kRotQuatXyzw || p.from == iface::kRotQuatWxyz;
+  const bool quatOut = p.to == iface::kRotQuatXyzw || p.to == iface::kRotQuatWxyz;
+  if (quatOut && (p.options & (iface::kConvConjugate | iface::kConvInverse)) != 0) return false;
+  ConvertSimdArgs a{};
+  a.in = in;
+  a.out = static_cast<float*>(out);
+  a.wxyzIn = p.from == iface::kRotQuatWxyz;
+  a.wxyzOut = p.to == iface::kRotQuatWxyz;
+  a.inScale = (p.options & iface::kConvDegreesIn) ? 0.017453292519943295f : 1.0f;
+  a.outScale = (p.options & iface::kConvDegreesOut) ? 57.29577951308232f : 1.0f;
+  a.axes[0] = int(p.axes & 15u), a.axes[1] = int((p.axes >> 4) & 15u), a.axes[2] = int((p.axes >> 8) & 15u);
+  a.intrinsic = (p.axes & 4096u) != 0;
+  // eulerFromQuat's indices
+  a.proper = a.axes[0] == a.axes[2];
+  a.i = a.intrinsic ? a.axes[2] : a.axes[0];
+  a.j = a.axes[1];
+  a.k = a.proper ? 3 - a.i - a.j : (a.intrinsic ? a.axes[0] : a.axes[2]);
+  a.sign = float((a.i - a.j) * (a.j - a.k) * (a.k - a.i) / 2);
+  for (int ax : a.axes)
+    if (ax < 0 || ax > 2) return false;
+  std::size_t outFloats = 0;
+  RangeFn fn = nullptr;
+  if (quatIn && p.to == iface::kRotMatrix) {
+    fn = HWY_DYNAMIC_DISPATCH(QuatToMatrixRange), outFloats = 9;
+  } else if (p.from == iface::kRotMatrix && quatOut) {
+    fn = HWY_DYNAMIC_DISPATCH(MatrixToQuatRange), outFloats = 4;
+  } else if (quatIn && (p.to == iface::kRotEuler || p.to == iface::kRotGimbalFlag)) {
+    a.flagsOnly = p.to == iface::kRotGimbalFlag;
+    fn = HWY_DYNAMIC_DISPATCH(QuatToEulerRange), outFloats = a.flagsOnly ? 1 : 3;
+  } else if (p.from == iface::kRotEuler && quatOut) {
+    fn = HWY_DYNAMIC_DISPATCH(EulerToQuatRange), outFloats = 4;
+  } else {
+    return false;
+  }
+  a.stream = n * outFloats * sizeof(float) >= kStreamBytes;
+  forRange(pool, n, [&](std::size_t b, std::size_t e) { fn(a, b, e); });
+  return true;
+}
+
+}  // namespace vkrot::cpufast
+#endif  // HWY_ONCE
