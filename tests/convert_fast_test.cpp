@@ -159,9 +159,10 @@ TEST(ConvertFast, SameBitsAsTheReference) {
   EXPECT_EQ(pairs, 4u + 24u);
 }
 
-// Euler -> quaternion: the sines and cosines are vkrot's (<= 0.51 ULP) rather than the C
-// library's, so the bits may differ from the reference; the rotations agree within 2.5e-7 rad and
-// with the oracle within convert_ops_test's bound, angles beyond +-pi included.
+// Euler -> quaternion: the sines and cosines are float polynomials (within 7e-8 absolute, about
+// 1 ULP) rather than the C library's, so the bits may differ from the reference; three half
+// angles' worth of that keeps the rotations within 5e-7 rad of the reference's (4.3e-7 measured)
+// and within convert_ops_test's bound of the oracle, in degrees and beyond +-pi too.
 TEST(ConvertFast, EulerToQuatMatchesTheReference) {
   double worstRef = 0, worstOracle = 0;
   forEachPair(70001, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
@@ -180,7 +181,7 @@ TEST(ConvertFast, EulerToQuatMatchesTheReference) {
     }
   });
   std::printf("[ measured ] CpuFast Euler -> quat: vs reference %.3g rad, vs oracle %.3g rad\n", worstRef, worstOracle);
-  EXPECT_LE(worstRef, 2.5e-7);
+  EXPECT_LE(worstRef, 5e-7);
   EXPECT_LE(worstOracle, 6e-7);
 }
 

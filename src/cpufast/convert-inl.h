@@ -112,6 +112,35 @@ HWY_INLINE Quat4 MultiplyRef(const Quat4& a, const Quat4& b) {
           a.w * b.w - Dot3(a.x, a.y, a.z, b.x, b.y, b.z)};
 }
 
+// sin x and cos x of float lanes for the half angles of Euler -> quaternion: lanes with
+// |x| <= float(pi/2) (every half angle of angles in [-pi, pi]) take Cephes' sinf/cosf polynomials
+// on [-pi/4, pi/4] in float, the upper quarter reflected through pi/2 - |x| (pi/2 in two parts;
+// the subtraction is exact there), within about 1 ULP of the true values (absolute 6e-8 near
+// cos = 0); the other lanes take math-inl.h's SinCosOmc (0.51 ULP, any x). Each lane's path
+// depends on its own x only.
+HWY_INLINE void SinCosHalfTurn(DF d, VF x, VF& s, VF& c) {
+  const VF ax = hn::Abs(x);
+  const VF pio2Hi = hn::Set(d, 1.57079637050628662109375f);
+  const MF upper = ax > hn::Set(d, 0.785398185253143310546875f);  // float(pi/2) / 2
+  const VF r = hn::IfThenElse(upper, (pio2Hi - ax) + hn::Set(d, -4.37113900018624283e-8f), ax);
+  const VF z = r * r;
+  const VF sr = r + (r * z) * ((hn::Set(d, -1.9515295891e-4f) * z + hn::Set(d, 8.3321608736e-3f)) * z -
+                               hn::Set(d, 1.6666654611e-1f));
+  const VF cr = ((z * z) * ((hn::Set(d, 2.443315711809948e-5f) * z - hn::Set(d, 1.388731625493765e-3f)) * z +
+                            hn::Set(d, 4.166664568298827e-2f)) -
+                 hn::Set(d, 0.5f) * z) +
+                hn::Set(d, 1.0f);
+  s = hn::CopySign(hn::IfThenElse(upper, cr, sr), x);
+  c = hn::IfThenElse(upper, sr, cr);
+  const MF inRange = ax <= pio2Hi;
+  if (HWY_UNLIKELY(!hn::AllTrue(d, inRange))) {
+    VF sl, cl, omc;
+    SinCosOmc(d, x, sl, cl, omc);
+    s = hn::IfThenElse(inRange, s, sl);
+    c = hn::IfThenElse(inRange, c, cl);
+  }
+}
+
 }  // namespace conv
 }  // namespace vkrot::cpufast::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();

@@ -270,8 +270,8 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     LoadXyz(d, in, e[0], e[1], e[2]);
     Quat4 el[3];
     for (int t = 0; t < 3; ++t) {
-      VF s, c, omc;
-      SinCosOmc(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c, omc);
+      VF s, c;
+      conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c);
       const VF zero = hn::Zero(d);
       el[t] = {a.axes[t] == 0 ? s : zero, a.axes[t] == 1 ? s : zero, a.axes[t] == 2 ? s : zero, c};
     }

@@ -2,8 +2,8 @@
 // quaternion -> matrix, matrix -> quaternion, quaternion -> Euler angles (and the gimbal-lock
 // flags) and Euler angles -> quaternion. Each repeats the float operations of the scalar element
 // (cpufast::convertElement) lane by lane, so the results are the reference's bits, except
-// Euler -> quaternion, whose sines and cosines are vkrot's polynomials (within 0.51 ULP) rather
-// than the C library's.
+// Euler -> quaternion, whose sines and cosines are float polynomials (convert-inl.h's
+// SinCosHalfTurn, about 1 ULP) rather than the C library's.
 #pragma once
 
 #include <cstddef>
