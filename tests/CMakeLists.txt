@@ -203,3 +203,8 @@ add_test(NAME selftest.usage COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DI
   usage "$<TARGET_FILE:vkrot_cli>")
 add_test(NAME selftest.reference_doc COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/scripts/glsl-reference.py" --check)
 set_tests_properties(selftest.quick selftest.violation selftest.usage selftest.reference_doc PROPERTIES TIMEOUT 300 LABELS selftest)
+
+# The CPU fast path's SIMD conversion loops (issue 11 §5): the reference's bits at every vector
+# position, partial vector, output alignment (non-temporal stores), thread count and SIMD target;
+# Euler -> quaternion against the reference and the long-double oracle.
+vkrot_add_test(convert_fast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES convert_fast_test.cpp)
