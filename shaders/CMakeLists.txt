@@ -22,7 +22,9 @@ set(VKROT_CONVERT_KERNELS convert_rotation.comp quat_pair.comp)
 # Interpolation along a trajectory.
 set(VKROT_TRAJECTORY_KERNELS
   keyframe_slerp.comp
-  deskew_keyframes.comp)
+  deskew_keyframes.comp
+  rotation_spline.comp
+  squad_keyframes.comp)
 
 # Reductions: mean rotation and alignment.
 set(VKROT_REDUCE_KERNELS reduce_mean.comp reduce_pairs.comp)

@@ -184,6 +184,11 @@ struct KeyframeSlerpParams {
   uint unused1;
 };
 
+// --- Smooth interpolation (shaders/quat_spline.glsl): rotation_spline and squad_keyframes take
+// KeyframeSlerpParams and their tables as keyframe_slerp does. rotation_spline's output by flag:
+VKROT_CONST uint kFlagSplineVelocity = 4u;      // the angular velocity (3 floats per query)
+VKROT_CONST uint kFlagSplineAcceleration = 8u;  // the angular acceleration (3 floats); neither: the rotation
+
 #ifdef __cplusplus
 }  // namespace vkrot::iface
 #endif

@@ -169,6 +169,8 @@ vkrot_add_test(reduce_test LIBS vkrot_gpu_test_support Eigen3::Eigen
 vkrot_add_test(traj_keyframe_test LIBS vkrot_gpu_test_support SOURCES traj_keyframe_test.cpp)
 # De-skew along K keyframe poses on every backend against the long-double oracle.
 vkrot_add_test(traj_deskew_test LIBS vkrot_gpu_test_support SOURCES traj_deskew_test.cpp)
+# The cubic rotation spline and squad on every backend against the long-double oracle and known answers.
+vkrot_add_test(traj_spline_test LIBS vkrot_gpu_test_support SOURCES traj_spline_test.cpp)
 # `vkrot interpolate` run as a program (TUM keyframes, exit codes).
 vkrot_add_test(traj_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES traj_cli_test.cpp)
 target_compile_definitions(traj_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")

@@ -2,7 +2,7 @@
 # Eigen (header-only, Debian libeigen3-dev) solves the reductions' small eigenproblem and SVD; it
 # is needed to build vkrot only, not by its users (no Eigen type in a public header).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp reduce.cpp trajectory.cpp)
+add_library(vkrot_reference STATIC pose.cpp pose_arc.cpp reference.cpp reduce.cpp trajectory.cpp spline.cpp)
 target_include_directories(vkrot_reference PUBLIC
   "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/include>" "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
 target_link_libraries(vkrot_reference PUBLIC glm::glm

@@ -12,6 +12,7 @@ add_library(vkrot_cpufast STATIC
   quat_kernels.cpp
   reduce_kernels.cpp
   trajectory_kernels.cpp
+  spline_kernels.cpp
   thread_pool.cpp)
 target_include_directories(vkrot_cpufast PUBLIC
   "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src;${PROJECT_SOURCE_DIR}/src/include>")

@@ -16,6 +16,8 @@ add_library(vkrot
   record.cpp
   reduce.cpp
   reduce_exec.cpp
+  spline.cpp
+  spline_exec.cpp
   trajectory.cpp
   trajectory_exec.cpp
   uniforms.cpp)

@@ -3,6 +3,7 @@
 
 #include "cpufast/trajectory.hpp"
 #include "engine/maths_exec.hpp"
+#include "engine/spline_exec.hpp"
 #include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot::engine {
@@ -54,7 +55,7 @@ bool runTrajectoryReference(const gpu::Dispatch& d) {
       return true;
     }
     case KernelId::DeskewKeyframes: deskewKeyframesRange(d, 0, d.count); return true;
-    default: return false;
+    default: return runSplineReference(d);  // spline_exec.cpp
   }
 }
 
@@ -69,7 +70,7 @@ bool runTrajectoryFast(cpufast::ThreadPool& pool, const gpu::Dispatch& d) {
       // A plain loop over the pool (the scalar reference per point, the very bits of Backend::Cpu).
       cpufast::forRange(pool, d.count, [&](std::size_t b, std::size_t e) { deskewKeyframesRange(d, b, e); });
       return true;
-    default: return false;
+    default: return runSplineFast(pool, d);  // spline_exec.cpp
   }
 }
 

@@ -46,7 +46,9 @@ namespace vkrot::gpu {
 // Interpolation along a trajectory (vkrot/trajectory.hpp).
 #define VKROT_TRAJECTORY_KERNELS(X) \
   X(KeyframeSlerp, keyframe_slerp, 3, iface::KeyframeSlerpParams) /* t, table */ \
-  X(DeskewKeyframes, deskew_keyframes, 4, iface::KeyframeSlerpParams) /* points, t, table */
+  X(DeskewKeyframes, deskew_keyframes, 4, iface::KeyframeSlerpParams) /* points, t, table */ \
+  X(RotationSpline, rotation_spline, 3, iface::KeyframeSlerpParams) /* t, table */ \
+  X(SquadKeyframes, squad_keyframes, 3, iface::KeyframeSlerpParams) /* t, table */
 
 // Reductions: mean rotation and alignment (vkrot/alignment.hpp).
 #define VKROT_REDUCE_KERNELS(X)                                                      \

@@ -41,6 +41,10 @@
 #include "keyframe_slerp_multi.spv.h"
 #include "deskew_keyframes.spv.h"
 #include "deskew_keyframes_multi.spv.h"
+#include "rotation_spline.spv.h"
+#include "rotation_spline_multi.spv.h"
+#include "squad_keyframes.spv.h"
+#include "squad_keyframes_multi.spv.h"
 
 // Rotation maths: reductions (VKROT_REDUCE_KERNELS).
 #include "reduce_mean.spv.h"

@@ -40,6 +40,7 @@
 #include "vkrot/future.hpp"
 #include "vkrot/pose.hpp"
 #include "vkrot/reference.hpp"
+#include "vkrot/spline.hpp"
 #include "vkrot/trajectory.hpp"
 
 VKROT_API_BEGIN
@@ -425,6 +426,21 @@ class Engine {
                                     std::span<const float> times, ConstPointSpan in, PointSpan out,
                                     const KeyframeOptions& options = {}, bool rotateOnly = false);
   Future slerpKeyframesAsync(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
+                             std::span<const float> times, std::span<glm::quat> out,
+                             const KeyframeOptions& options = {});
+  // --- smooth interpolation (vkrot/spline.hpp; src/engine/spline.cpp): SciPy RotationSpline's C2
+  // cubic spline through the keyframes (rotation_spline.comp; the angular rates solved on the
+  // calling thread in double, O(K)), evaluated at times[i] into each non-empty span of `out`;
+  // and GLM's squad (squad_keyframes.comp). Keyframes, query times, OutOfRange (Clamp: every
+  // output at the clamped time) and errors as slerpKeyframes. Error bounds: quat_spline.glsl.
+  void rotationSpline(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
+                      std::span<const float> times, const SplineOutputs& out, const KeyframeOptions& options = {});
+  Future rotationSplineAsync(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
+                             std::span<const float> times, const SplineOutputs& out,
+                             const KeyframeOptions& options = {});
+  void squadKeyframes(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
+                      std::span<const float> times, std::span<glm::quat> out, const KeyframeOptions& options = {});
+  Future squadKeyframesAsync(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
                              std::span<const float> times, std::span<glm::quat> out,
                              const KeyframeOptions& options = {});
 
