@@ -17,8 +17,8 @@
 //     for segments turning up to ~3 rad;
 //   * angular velocity: |error| <= 2e-6 W, W the largest |v'| of the spline's knots (the
 //     coefficients' float rounding, scaled by the rate);
-//   * angular acceleration: |error| <= 2e-5 (W^2 + G), G the largest |v''| at the knots;
-//   * squad: sphere angle <= 2e-6 rad against glm::squad in double on the same keyframes.
+//   * angular acceleration: |error| <= 2e-6 (W^2 + G), G the largest |v''| at the knots;
+//   * squad: sphere angle <= 8e-7 rad against glm::squad in double on the same keyframes.
 //
 // The keyframe search reads times through keyframe_time(i) and keyframe_time_lo(i) (the time
 // as a float pair hi + lo of the double time), which the including shader defines first.

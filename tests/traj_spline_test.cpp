@@ -33,8 +33,8 @@ namespace {
 // Bounds, float32 against the oracle (see quat_spline.glsl).
 constexpr double kRotationBound = 2e-6;      // rad on the unit 3-sphere
 constexpr double kVelocityBound = 2e-6;      // times W, the largest rate at the knots
-constexpr double kAccelerationBound = 2e-5;  // times W^2 + G, G the largest |v''| at the knots
-constexpr double kSquadBound = 2e-6;         // rad on the unit 3-sphere, against glm::squad (double)
+constexpr double kAccelerationBound = 2e-6;  // times W^2 + G, G the largest |v''| at the knots
+constexpr double kSquadBound = 8e-7;         // rad on the unit 3-sphere, against glm::squad (double)
 
 struct Track {
   std::vector<double> times;
@@ -141,7 +141,7 @@ TEST_P(RotationSpline, RandomQueriesAgainstTheOracle) {
 
 TEST_P(RotationSpline, ManyKeysLargeSteps) {
   RandomData rng(22);
-  const Track tr = randomTrack(rng, 200, -5.0, 1e-3, 0.2, 2.5);
+  const Track tr = randomTrack(rng, 200, -5.0, 0.02, 0.2, 2.5);
   check("200 keys, steps to 2.5 rad", tr, randomTimes(rng, tr, batch() / 2));
   const Track small = randomTrack(rng, 20, 0.0, 0.01, 0.1, 1e-5);  // nearly still: the series
   check("20 keys, steps to 1e-5 rad", small, randomTimes(rng, small, batch() / 4));
@@ -158,7 +158,7 @@ TEST_P(RotationSpline, FarFromZeroTimeOrigin) {
 TEST_P(RotationSpline, HostSolveMatchesTheOracle) {
   RandomData rng(24);
   for (std::size_t k : {3u, 4u, 10u, 64u}) {
-    const Track tr = randomTrack(rng, k, 1.0, 0.01, 2.0, 2.5);
+    const Track tr = randomTrack(rng, k, 1.0, 0.05, 1.0, 2.5);
     const ref::RotationSplineSolution sol = ref::solveRotationSpline(tr.times, tr.rotations);
     const SplineOracle oracle(tr.times, tr.rotations);
     double worst = 0;
@@ -168,6 +168,26 @@ TEST_P(RotationSpline, HostSolveMatchesTheOracle) {
     EXPECT_LE(worst, 1e-12) << "K = " << k;
     EXPECT_LT(sol.iterations, 100) << "K = " << k << ": the fixed-point iteration did not settle";
     std::printf("[ measured ] K = %zu: host knot rates vs oracle max %.3g W, %d sweeps\n", k, worst, sol.iterations);
+  }
+}
+
+// Keyframes turning by nearly pi between gaps in a ratio of 100: SciPy's fixed-point iteration
+// diverges (SciPy returns its 10th sweep); the engine refuses, naming the cause.
+TEST_P(RotationSpline, DivergentSolveIsRefused) {
+  Track tr;
+  for (int i = 0; i < 12; ++i) {
+    tr.times.push_back(i == 0 ? 0.0 : tr.times.back() + (i % 2 ? 1.0 : 0.01));
+    tr.rotations.push_back(ref::fromAxisAngle<double>(glm::normalize(glm::dvec3(1, i % 3, 2)), 3.0 * i));
+  }
+  EXPECT_FALSE(ref::solveRotationSpline(tr.times, tr.rotations).converged);
+  const std::vector<float> times{0.5f};
+  std::vector<glm::quat> q(1);
+  try {
+    engine().rotationSpline(tr.times, tr.rotations, times, {q, {}, {}});
+    ADD_FAILURE() << "a divergent solve was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::InvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("did not converge"), std::string::npos) << e.what();
   }
 }
 

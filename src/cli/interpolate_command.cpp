@@ -139,6 +139,8 @@ void addInterpolate(CLI::App& app, InterpolateCommand& c) {
       "the two poses around the time, and the translation linear in time between them (in double).\n"
       "Query times are taken relative to the first pose's time and rounded to float (1 us at 100 s).\n"
       "A time outside the trajectory is exit 3 naming it (--clamp: the first or last pose).\n"
+      "--spline: the rotation of SciPy's RotationSpline (C2 cubic through the poses); --squad: GLM's\n"
+      "squad; the translation stays linear in time.\n"
       "Example: vkrot interpolate --keyframes poses.tum --times 0.05,0.1");
   cmd.add_option("--keyframes", c.keyframes, "the trajectory: TUM lines 'timestamp tx ty tz qx qy qz qw', times strictly increasing")
       ->required()
@@ -147,6 +149,8 @@ void addInterpolate(CLI::App& app, InterpolateCommand& c) {
   auto* file = cmd.add_option("--times-file", c.timesFile, "query times, one per line ('-': standard input)")->type_name("FILE");
   times->excludes(file);
   cmd.add_flag("--clamp", c.clamp, "clamp times outside the trajectory to its ends instead of failing");
+  auto* spline = cmd.add_flag("--spline", c.spline, "rotations from the C2 cubic rotation spline (SciPy RotationSpline)");
+  cmd.add_flag("--squad", c.squad, "rotations from GLM's squad")->excludes(spline);
   cmd.add_option("--backend", c.backend, "vulkan, cpu, cpu-fast or auto (default)")->type_name("NAME");
 }
 
@@ -170,7 +174,14 @@ int runInterpolate(const InterpolateCommand& c) {
   options.backend = backendNamed(c.backend);
   Engine engine(options);
   std::vector<glm::quat> out(queries.size());
-  engine.slerpKeyframes(tr.times, tr.rotations, offsets, out, {OutOfRange::Clamp, origin});
+  const KeyframeOptions clamped{OutOfRange::Clamp, origin};
+  if (c.spline) {
+    engine.rotationSpline(tr.times, tr.rotations, offsets, {out, {}, {}}, clamped);
+  } else if (c.squad) {
+    engine.squadKeyframes(tr.times, tr.rotations, offsets, out, clamped);
+  } else {
+    engine.slerpKeyframes(tr.times, tr.rotations, offsets, out, clamped);
+  }
   for (std::size_t i = 0; i < queries.size(); ++i) {
     const double t = std::clamp(queries[i].t, tr.times.front(), tr.times.back());
     std::size_t s = 0;

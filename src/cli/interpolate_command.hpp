@@ -15,6 +15,8 @@ struct InterpolateCommand {
   std::string times;      // --times t1,t2,...
   std::string timesFile;  // --times-file F: one time per line
   bool clamp = false;
+  bool spline = false;  // --spline: the cubic rotation spline (Engine::rotationSpline)
+  bool squad = false;   // --squad: GLM's squad (Engine::squadKeyframes)
   std::string backend = "auto";
 };
 

@@ -201,6 +201,7 @@ RotationSplineSolution solveRotationSpline(std::span<const double> times, std::s
   b0[n - 1] -= 2.0 / dt[k - 2] * (a[k - 2] * s.rates[k - 1]);
   std::vector<dmat3> cPrime(n);
   std::vector<dvec3> yPrime(n);
+  s.converged = false;
   for (int iteration = 0; iteration < 100; ++iteration) {
     s.iterations = iteration + 1;
     // Block Thomas: lower block of row r is 2 A^-1(rotvec_r) / dt_r, upper 2 A(rotvec_(r+1)) / dt_(r+1).
@@ -227,15 +228,17 @@ RotationSplineSolution solveRotationSpline(std::span<const double> times, std::s
       s.rates[r + 1] = w;
       next = w;
     }
-    if (converged) break;
+    if (converged) {
+      s.converged = true;
+      break;
+    }
   }
   for (std::size_t i = 0; i + 1 < k; ++i) s.rotvecDots.push_back(a[i] * s.rates[i + 1]);
   return s;
 }
 
-KeyframeTable makeSplineTable(std::span<const double> times, std::span<const glm::dquat> rotations, double origin,
+KeyframeTable makeSplineTable(std::span<const double> times, const RotationSplineSolution& sol, double origin,
                               bool clamp) {
-  const RotationSplineSolution sol = solveRotationSpline(times, rotations);
   KeyframeTable table;
   fillHead(table, times, origin, clamp, KeyframeTable::kSegmentFloats);
   const std::size_t head = KeyframeTable::timesFloats(table.keyCount);

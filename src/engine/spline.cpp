@@ -73,8 +73,16 @@ std::shared_ptr<SplineCall> prepare(const char* call, std::span<const double> ke
   if (!std::isfinite(options.timeOrigin)) reject(c + ": the time origin is not finite");
   auto p = std::make_shared<SplineCall>();
   const bool clamp = options.outside == OutOfRange::Clamp;
-  p->table = squad ? ref::makeSquadTable(keyTimes, keyRotations, options.timeOrigin, clamp)
-                   : ref::makeSplineTable(keyTimes, keyRotations, options.timeOrigin, clamp);
+  if (squad) {
+    p->table = ref::makeSquadTable(keyTimes, keyRotations, options.timeOrigin, clamp);
+  } else {
+    const ref::RotationSplineSolution solution = ref::solveRotationSpline(keyTimes, keyRotations);
+    if (!solution.converged) {
+      reject(c + ": the spline's angular rates did not converge after " + std::to_string(solution.iterations) +
+             " sweeps of SciPy's fixed-point iteration (keyframes turning fast between very uneven gaps)");
+    }
+    p->table = ref::makeSplineTable(keyTimes, solution, options.timeOrigin, clamp);
+  }
   const float* kt = p->table.data.data();
   const std::uint32_t k = p->table.keyCount;
   for (std::uint32_t i = 1; i < k; ++i) {
@@ -96,9 +104,8 @@ std::shared_ptr<SplineCall> prepare(const char* call, std::span<const double> ke
              number(keyTimes.front()) + ", " + number(keyTimes.back()) + "] (OutOfRange::Clamp clamps it)");
     }
   }
-  // A spline solve that did not settle (huge rotation rates) would give garbage coefficients.
-  for (float f : p->table.data) {
-    if (std::isnan(f)) reject(c + ": the spline's coefficients are not finite (keyframes too far apart in rotation)");
+  for (std::size_t i = ref::KeyframeTable::timesFloats(k); i < p->table.data.size(); ++i) {
+    if (!std::isfinite(p->table.data[i])) reject(c + ": the spline's coefficients do not fit in float (rates too large)");
   }
   p->times = times;
   return p;

@@ -37,6 +37,10 @@ struct RotationSplineSolution {
   std::vector<glm::dvec3> rates;      // K angular rates at the knots (rad per time unit)
   std::vector<glm::dvec3> rotvecDots; // K - 1
   int iterations = 0;                 // fixed-point sweeps done (0 for K = 2)
+  // Whether the sweeps settled. SciPy's iteration diverges for keyframes that turn fast
+  // between very uneven gaps (e.g. steps near pi with gaps in a ratio of 100); then the rates
+  // are not the spline's (SciPy returns them silently after 10 sweeps; the engine refuses).
+  bool converged = true;
 };
 // `times`: K >= 2, strictly increasing, finite; `rotations`: non-zero, finite (the caller checks).
 RotationSplineSolution solveRotationSpline(std::span<const double> times, std::span<const glm::dquat> rotations);
@@ -47,7 +51,7 @@ RotationSplineSolution solveRotationSpline(std::span<const double> times, std::s
 // with v_i = ((C_i u + B_i) u + A_i) u, A_i = dt rates_i, B_i = 3 rotvecs_i - 2 dt rates_i -
 // dt rotvecDots_i, C_i = -2 rotvecs_i + dt rates_i + dt rotvecDots_i (computed in double), and
 // t_start, inv_dt, shift as the keyframe table's (u = (t - t_start) inv_dt + shift).
-KeyframeTable makeSplineTable(std::span<const double> times, std::span<const glm::dquat> rotations,
+KeyframeTable makeSplineTable(std::span<const double> times, const RotationSplineSolution& solution,
                               double origin, bool clamp);
 
 // The segment of a query time for the spline and squad (SciPy RotationSpline's choice:
