@@ -1,5 +1,5 @@
-// `vkrot interpolate`: keyframe slerp of a TUM trajectory at given times (Engine::slerpKeyframes),
-// printed as TUM lines.
+// `vkrot interpolate`: keyframe slerp of a TUM trajectory at given times (Engine::slerpKeyframes;
+// --spline: Engine::rotationSpline, --squad: Engine::squadKeyframes), printed as TUM lines.
 #pragma once
 
 #include <string>

@@ -432,7 +432,12 @@ class Engine {
   // cubic spline through the keyframes (rotation_spline.comp; the angular rates solved on the
   // calling thread in double, O(K)), evaluated at times[i] into each non-empty span of `out`;
   // and GLM's squad (squad_keyframes.comp). Keyframes, query times, OutOfRange (Clamp: every
-  // output at the clamped time) and errors as slerpKeyframes. Error bounds: quat_spline.glsl.
+  // output at the clamped time) and errors as slerpKeyframes; a solve whose fixed-point iteration
+  // does not converge is Error(InvalidArgument). Error against the long-double spline of the
+  // double keyframes at the float query time: rotation sphere angle <= 2e-6 rad; angular
+  // velocity <= 2e-6 W and acceleration <= 2e-6 (W^2 + G), W and G the largest |v'| and |v''| of
+  // the rotation-vector cubics at the knots; squad <= 8e-7 rad against glm::squad in double
+  // (quat_spline.glsl; measured: the README).
   void rotationSpline(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
                       std::span<const float> times, const SplineOutputs& out, const KeyframeOptions& options = {});
   Future rotationSplineAsync(std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
