@@ -12,6 +12,7 @@ find_package(Threads REQUIRED)
 add_executable(vkrot_bench
   concurrency.cpp
   convert_rows.cpp
+  maths_rows.cpp
   harness.cpp
   peers.cpp
   report.cpp
@@ -36,6 +37,8 @@ if(VKROT_BUILD_TESTS)
   set_tests_properties(vkrot_bench_quick PROPERTIES TIMEOUT 300 LABELS bench)
   add_test(NAME vkrot_bench_concurrency_quick COMMAND vkrot_bench --concurrency --quick)
   set_tests_properties(vkrot_bench_concurrency_quick PROPERTIES TIMEOUT 300 LABELS bench)
+  add_test(NAME vkrot_bench_maths_quick COMMAND vkrot_bench --maths --quick)
+  set_tests_properties(vkrot_bench_maths_quick PROPERTIES TIMEOUT 300 LABELS bench)
 endif()
 
 # Quick throughput probes; not built by default and not run by ctest:

@@ -2,12 +2,14 @@
 #include "maths_rows.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <functional>
 #include <memory>
 #include <random>
+#include <string>
 #include <thread>
 
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // Eigen's fixed-size SVD (GCC 12)
@@ -84,6 +86,7 @@ int runMathsRows(const std::vector<std::string>& args) {
     std::printf("no Vulkan engine: %s\n", e.what());
   }
 
+  std::vector<std::string> failures;  // results checked against the peers (the smoke test's point)
   std::mt19937 rng(3);
   std::normal_distribution<float> g;
   std::vector<glm::quat> q(n);
@@ -112,9 +115,7 @@ int runMathsRows(const std::vector<std::string>& args) {
   {
     const auto print = section("mean", 16.0 * double(n), &q[0].x, 4 * n);
     print("limit: read stream", best(reps, [&] { (void)readStream(&q[0].x, 4 * n, threads); }));
-    for (auto& [name, engine] : engines) {
-      print(name, best(reps, [&] { (void)engine->meanRotation(q); }));
-    }
+    Eigen::Vector4d peer;
     print("Eigen scalar loop (1 thread)", best(reps, [&] {
             Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
             for (const glm::quat& v : q) {
@@ -122,8 +123,15 @@ int runMathsRows(const std::vector<std::string>& args) {
               m.noalias() += x * x.transpose() / x.squaredNorm();
             }
             const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(m);
-            if (eig.eigenvalues()(3) < 0.0) std::printf("?");
+            peer = eig.eigenvectors().col(3);
           }));
+    for (auto& [name, engine] : engines) {
+      vkrot::MeanRotation m;
+      print(name, best(reps, [&] { m = engine->meanRotation(q); }));
+      const glm::dquat& mr = m.rotation;
+      const double dot = std::abs(mr.x * peer(0) + mr.y * peer(1) + mr.z * peer(2) + mr.w * peer(3));
+      if (!(dot > 1.0 - 1e-9)) failures.push_back(name + " mean: |dot| with the Eigen mean " + std::to_string(dot));
+    }
   }
   // Kabsch (alignVectors): reads 24 B per pair.
   {
@@ -133,7 +141,12 @@ int runMathsRows(const std::vector<std::string>& args) {
             (void)readStream(&b[0].x, 3 * n, threads);
           }));
     for (auto& [name, engine] : engines) {
-      print(name, best(reps, [&] { (void)engine->alignVectors(a, b); }));
+      vkrot::VectorAlignment v;
+      print(name, best(reps, [&] { v = engine->alignVectors(a, b); }));
+      // a ~ R b with b = r a (+ noise): R is r's inverse
+      const glm::dquat rinv = glm::conjugate(glm::dquat(r));
+      const double dot = std::abs(glm::dot(v.rotation, rinv));
+      if (!(dot > 1.0 - 1e-6)) failures.push_back(name + " align: |dot| with the true rotation " + std::to_string(dot));
     }
     print("Eigen scalar loop (1 thread)", best(reps, [&] {
             Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
@@ -162,8 +175,10 @@ int runMathsRows(const std::vector<std::string>& args) {
             (void)readStream(t.data(), n, threads);
             (void)readStream(&out[0].x, 4 * n, threads);
           }));
+    std::vector<std::vector<glm::quat>> results;
     for (auto& [name, engine] : engines) {
       print(name, best(reps, [&] { engine->slerpKeyframes(keyTimes, keys, t, out); }));
+      results.push_back(out);
     }
     std::vector<glm::quat> keysF(kKeys);
     for (std::size_t k = 0; k < kKeys; ++k) keysF[k] = glm::quat(keys[k]);
@@ -177,8 +192,17 @@ int runMathsRows(const std::vector<std::string>& args) {
               out[i] = glm::slerp(keysF[k], keysF[k + 1], u);
             }
           }));
+    for (std::size_t e = 0; e < results.size(); ++e) {
+      for (std::size_t i = 0; i < n; i += 997) {
+        if (!(std::abs(glm::dot(results[e][i], out[i])) > 1.0f - 1e-5f)) {
+          failures.push_back(engines[e].first + " keyframe slerp: query " + std::to_string(i) + " differs from glm");
+          break;
+        }
+      }
+    }
   }
-  return 0;
+  for (const std::string& f : failures) std::printf("MISMATCH: %s\n", f.c_str());
+  return failures.empty() ? 0 : 1;
 }
 
 }  // namespace bench

@@ -32,6 +32,7 @@
 
 #include "concurrency.hpp"
 #include "convert_rows.hpp"
+#include "maths_rows.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
 #include "harness.hpp"
@@ -703,6 +704,8 @@ int main(int argc, char** argv) {
     }
     // The conversion rows (bench/convert_rows.cpp): `vkrot_bench --convert [--quick] [--sizes N]`.
     if (std::find(args.begin(), args.end(), "--convert") != args.end()) return bench::runConvertRows(args);
+    // Mean, Kabsch and keyframe slerp (bench/maths_rows.cpp): `vkrot_bench --maths [--quick] [--sizes N]`.
+    if (std::find(args.begin(), args.end(), "--maths") != args.end()) return bench::runMathsRows(args);
     return run(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "vkrot_bench: " << e.what() << "\n";
