@@ -70,6 +70,11 @@ vkrot_add_test(double_points_test LIBS vkrot GTest::gtest_main SOURCES double_po
 # position and forced SIMD target, and how Backend::Auto chooses (its accuracy: kernels_test).
 vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_test.cpp)
 
+# The CPU fast path on every SIMD target compiled in and run by this CPU (AVX3, AVX2, SSE4,
+# SSSE3, the x86-64 baseline), forced one at a time: every kernel against the reference and the
+# oracle, and the same bits for 1, 2 and 3 threads (no Vulkan device needed; a few seconds).
+vkrot_add_test(cpufast_isa_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_isa_test.cpp)
+
 # The vkrot tool's text formats, flag values, whole-file input and row output (no Vulkan).
 vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
   SOURCES text_format_test.cpp)

@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <memory>
 
+#include "cpufast/cpufast.hpp"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "cpufast/bandwidth.cpp"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
@@ -31,6 +33,8 @@ void ScaleRange(float* data, float factor, std::size_t begin, std::size_t end) {
   for (; i < end; ++i) data[i] *= factor;
 }
 
+std::int64_t StreamDispatchedTarget() { return HWY_TARGET; }
+
 }  // namespace vkrot::cpufast::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -38,6 +42,9 @@ HWY_AFTER_NAMESPACE();
 namespace vkrot::cpufast {
 
 HWY_EXPORT(ScaleRange);
+HWY_EXPORT(StreamDispatchedTarget);
+
+std::int64_t detail::streamTarget() { return HWY_DYNAMIC_DISPATCH(StreamDispatchedTarget)(); }
 
 void streamInPlace(ThreadPool& pool, float* data, std::size_t n, float factor) {
   forRange(pool, n, [&](std::size_t b, std::size_t e) {

@@ -79,4 +79,23 @@ void composeRight(ThreadPool& pool, const glm::quat* a, const glm::quat& b, glm:
 const char* targetName();
 const char* instructionSet();
 
+// The Highway targets this library was compiled for (HWY_TARGETS: a bit per target; on x86
+// AVX3, AVX2, SSE4, SSSE3 and the baseline, SCALAR or EMU128), whatever the CPU runs.
+std::int64_t compiledTargets();
+
+// The target each kernel file's dispatch table calls now (hwy::SetSupportedTargetsForTest
+// re-chooses them all; tests assert that each one followed).
+struct DispatchedTargets {
+  std::int64_t point;   // point_kernels.cpp (rotate, Rodrigues, transform, de-skew)
+  std::int64_t quat;    // quat_kernels.cpp (slerp, compose)
+  std::int64_t stream;  // bandwidth.cpp (the in-place stream)
+};
+DispatchedTargets dispatchedTargets();
+
+namespace detail {
+// The dispatch tables of quat_kernels.cpp and bandwidth.cpp (for dispatchedTargets()).
+std::int64_t quatKernelsTarget();
+std::int64_t streamTarget();
+}  // namespace detail
+
 }  // namespace vkrot::cpufast

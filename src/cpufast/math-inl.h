@@ -127,6 +127,68 @@ HWY_INLINE void StoreXyzw(DF d, VF x, VF y, VF z, VF w, float* HWY_RESTRICT p) {
   hn::StoreU(Permute2(xy1, detail::kIn4Hi, zw1), d, p + 48);
 }
 
+#elif HWY_TARGET == HWY_AVX2
+
+// AVX2 has no two-source permute across 128-bit halves; Highway's LoadInterleaved3/4 and
+// StoreInterleaved3/4 move whole halves with vperm2f128 first. Here the halves come from
+// memory instead: 128-bit loads into the low half, vinsertf128 from memory into the high half
+// (a load and a blend, no lane-crossing shuffle), and 128-bit stores of each half on the way
+// out; in between, in-lane shuffles only: 5 (xyz) and 8 (xyzw) each way per 8 points.
+// (Intel's "3D Vector Normalization Using 256-Bit Intel AVX" for xyz; _MM_TRANSPOSE4_PS per
+// half for xyzw.) Lane k holds point k, as with Highway's.
+
+namespace detail {
+HWY_INLINE __m256 LoadHalves(const float* HWY_RESTRICT lo, const float* HWY_RESTRICT hi) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(lo)), _mm_loadu_ps(hi), 1);
+}
+HWY_INLINE void StoreHalves(__m256 v, float* HWY_RESTRICT lo, float* HWY_RESTRICT hi) {
+  _mm_storeu_ps(lo, _mm256_castps256_ps128(v));
+  _mm_storeu_ps(hi, _mm256_extractf128_ps(v, 1));
+}
+}  // namespace detail
+
+HWY_INLINE void LoadXyz(DF, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z) {
+  const __m256 m03 = detail::LoadHalves(p, p + 12);  // points 0, 1.3 | 4, 5.3
+  const __m256 m14 = detail::LoadHalves(p + 4, p + 16);
+  const __m256 m25 = detail::LoadHalves(p + 8, p + 20);
+  const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));
+  const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));
+  x = VF{_mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0))};
+  y = VF{_mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0))};
+  z = VF{_mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1))};
+}
+
+HWY_INLINE void StoreXyz(DF, VF x, VF y, VF z, float* HWY_RESTRICT p) {
+  const __m256 rxy = _mm256_shuffle_ps(x.raw, y.raw, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 ryz = _mm256_shuffle_ps(y.raw, z.raw, _MM_SHUFFLE(3, 1, 3, 1));
+  const __m256 rzx = _mm256_shuffle_ps(z.raw, x.raw, _MM_SHUFFLE(3, 1, 2, 0));
+  detail::StoreHalves(_mm256_shuffle_ps(rxy, rzx, _MM_SHUFFLE(2, 0, 2, 0)), p, p + 12);
+  detail::StoreHalves(_mm256_shuffle_ps(ryz, rxy, _MM_SHUFFLE(3, 1, 2, 0)), p + 4, p + 16);
+  detail::StoreHalves(_mm256_shuffle_ps(rzx, ryz, _MM_SHUFFLE(3, 1, 3, 1)), p + 8, p + 20);
+}
+
+HWY_INLINE void LoadXyzw(DF, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z, VF& w) {
+  const __m256 a = detail::LoadHalves(p, p + 16), b = detail::LoadHalves(p + 4, p + 20);
+  const __m256 c = detail::LoadHalves(p + 8, p + 24), e = detail::LoadHalves(p + 12, p + 28);
+  const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpacklo_ps(c, e);  // x x y y
+  const __m256 t2 = _mm256_unpackhi_ps(a, b), t3 = _mm256_unpackhi_ps(c, e);  // z z w w
+  x = VF{_mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t1)))};
+  y = VF{_mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t0), _mm256_castps_pd(t1)))};
+  z = VF{_mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(t2), _mm256_castps_pd(t3)))};
+  w = VF{_mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(t2), _mm256_castps_pd(t3)))};
+}
+
+HWY_INLINE void StoreXyzw(DF, VF x, VF y, VF z, VF w, float* HWY_RESTRICT p) {
+  const __m256d t0 = _mm256_castps_pd(_mm256_unpacklo_ps(x.raw, y.raw));  // x y x y
+  const __m256d t1 = _mm256_castps_pd(_mm256_unpackhi_ps(x.raw, y.raw));
+  const __m256d t2 = _mm256_castps_pd(_mm256_unpacklo_ps(z.raw, w.raw));  // z w z w
+  const __m256d t3 = _mm256_castps_pd(_mm256_unpackhi_ps(z.raw, w.raw));
+  detail::StoreHalves(_mm256_castpd_ps(_mm256_unpacklo_pd(t0, t2)), p, p + 16);
+  detail::StoreHalves(_mm256_castpd_ps(_mm256_unpackhi_pd(t0, t2)), p + 4, p + 20);
+  detail::StoreHalves(_mm256_castpd_ps(_mm256_unpacklo_pd(t1, t3)), p + 8, p + 24);
+  detail::StoreHalves(_mm256_castpd_ps(_mm256_unpackhi_pd(t1, t3)), p + 12, p + 28);
+}
+
 #else
 
 HWY_INLINE void LoadXyz(DF d, const float* HWY_RESTRICT p, VF& x, VF& y, VF& z) {

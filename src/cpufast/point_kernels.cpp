@@ -331,6 +331,13 @@ const char* targetName() {
   return hwy::TargetName(HWY_DYNAMIC_DISPATCH(DispatchedTarget)());
 }
 
+std::int64_t compiledTargets() { return HWY_TARGETS; }
+
+DispatchedTargets dispatchedTargets() {
+  return {HWY_DYNAMIC_DISPATCH(DispatchedTarget)(), detail::quatKernelsTarget(),
+          detail::streamTarget()};
+}
+
 const char* instructionSet() {
   switch (HWY_DYNAMIC_DISPATCH(DispatchedTarget)()) {
 #if HWY_ARCH_X86

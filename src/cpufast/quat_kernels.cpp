@@ -195,6 +195,8 @@ void ComposeRightRange(const ComposeArgs& a, std::size_t begin, std::size_t end)
       });
 }
 
+std::int64_t QuatDispatchedTarget() { return HWY_TARGET; }
+
 }  // namespace vkrot::cpufast::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
 
@@ -205,6 +207,9 @@ HWY_EXPORT(SlerpEachRange);
 HWY_EXPORT(SlerpArcRange);
 HWY_EXPORT(ComposeEachRange);
 HWY_EXPORT(ComposeRightRange);
+HWY_EXPORT(QuatDispatchedTarget);
+
+std::int64_t detail::quatKernelsTarget() { return HWY_DYNAMIC_DISPATCH(QuatDispatchedTarget)(); }
 
 void slerpEach(ThreadPool& pool, const glm::quat* q0, const glm::quat* q1, const float* t,
                glm::quat* out, std::size_t n, ref::SlerpPath path) {
