@@ -3,7 +3,8 @@
 // next to the machine's in-place read+write bandwidth measured in the same run
 // (cpufast::measureInPlaceBandwidth) and to plain glm loops (glm::quat * vec3, glm::slerp) on
 // one thread. Prints medians of a few repeats and the ratios.
-//   cmake --build build --target cpufast_probe && build/bench/cpufast_probe [repeats]
+//   cmake --build build --target cpufast_probe && build/bench/cpufast_probe [repeats] [target]
+// (target: a Highway target name, e.g. AVX2, forced for the whole run; bench/isa.hpp).
 #include <time.h>
 #include <algorithm>
 #include <chrono>
@@ -17,6 +18,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "cpufast/bandwidth.hpp"
+#include "isa.hpp"
 #include "cpufast/cpufast.hpp"
 #include "vkrot/engine.hpp"
 
@@ -71,6 +73,8 @@ volatile float gSink;
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
+  const auto isa = bench::parseIsaList(argc > 2 ? argv[2] : "");
+  const bench::ForcedTarget forced(isa.empty() ? 0 : isa.front().bits);
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t nRotate = std::size_t(32) << 20, nSlerp = std::size_t(8) << 20;
   std::mt19937 rng(7);
@@ -108,6 +112,10 @@ int main(int argc, char** argv) {
     std::printf("%-40s %2u thr  %6.2f Gpts/s  %6.1f GB/s  bandwidth %6.1f GB/s  = %5.1f%%\n", what,
                 threads, double(nRotate) / rot[rot.size() / 2] * 1e-9, kb * 1e-9, bw * 1e-9,
                 100.0 * kb / bw);
+    if (threads == 1) {
+      std::printf("%-40s %2u thr  %6.2f Gpts/s of thread CPU time\n", what, threads,
+                  double(nRotate) / medianCpuSeconds(repeats, kernel) * 1e-9);
+    }
   };
   for (unsigned threads : {hw, 1u}) {
     vkrot::Engine e = fastEngine(threads);

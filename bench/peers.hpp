@@ -1,8 +1,9 @@
 // What vkrot is measured against: the memory-bandwidth limit and the CPU loops a user would
 // write with glm or Eigen. Each function is one whole pass over the data, compiled in its own
 // translation unit with the project's flags, so what is timed is the loop as a user's build gets
-// it. Points are updated in place (as vkrot::Engine::rotate(q, points) does); quaternions are
-// stored x, y, z, w, the memory order of glm::quat and Eigen::Quaternionf alike.
+// it; the glm and Eigen loops also built for this machine (bench::peers_native). Points are
+// updated in place (as vkrot::Engine::rotate(q, points) does); quaternions are stored x, y, z,
+// w, the memory order of glm::quat and Eigen::Quaternionf alike.
 #pragma once
 
 #include <cstddef>
@@ -22,30 +23,17 @@ void streamScale(float* p, std::size_t n, float k);
 // thread start-up).
 void streamScaleThreads(float* p, std::size_t n, float k, unsigned threads, int passes);
 
-// ---- rotate by one unit quaternion, in place
-void glmRotate(const glm::quat& q, std::span<glm::vec3> points);        // p = q * p
-void glmRotate(const glm::quat& q, std::span<glm::vec4> points);        // xyz = q * xyz, w kept
-void eigenQuatRotate(const glm::quat& q, std::span<glm::vec3> points);  // col = q * col
-void eigenQuatRotate(const glm::quat& q,
-                     std::span<glm::vec4> points);  // Map<Matrix3Xf, OuterStride<4>>
-// R = q.toRotationMatrix(); R × Map<Matrix3Xf> (xyzw: Map<Matrix3Xf, 0, OuterStride<4>>).
-void eigenMatrixRotate(const glm::quat& q, std::span<glm::vec3> points);
-void eigenMatrixRotate(const glm::quat& q, std::span<glm::vec4> points);
-// M = [R 0; 0 1] (4 × 4) × Map<Matrix4Xf>: whole xyzw columns, w kept by the 1.
-void eigenMatrix4Rotate(const glm::quat& q, std::span<glm::vec4> points);
-
-// ---- Rodrigues by one axis-angle (axis of any non-zero length, radians), in place
-// R = mat3(glm::rotate(mat4(1), angle, axis)), then p = R * p.
-void glmMatrixRodrigues(const glm::vec3& axis, float angle, std::span<glm::vec3> points);
-// p cos + (k × p) sin + k (k·p)(1 − cos), with k, sin, cos computed once per pass.
-void glmFormulaRodrigues(const glm::vec3& axis, float angle, std::span<glm::vec3> points);
-// R = AngleAxisf(angle, axis.normalized()).toRotationMatrix(); R × Map<Matrix3Xf>.
-void eigenMatrixRodrigues(const glm::vec3& axis, float angle, std::span<glm::vec3> points);
-
-// ---- element-wise slerp: out[i] = slerp(q0[i], q1[i], t[i]) (both take the shortest path)
-void glmSlerp(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
-              std::span<const float> t, std::span<glm::quat> out);
-void eigenSlerp(std::span<const glm::quat> q0, std::span<const glm::quat> q1,
-                std::span<const float> t, std::span<glm::quat> out);
+#include "peer_loops.hpp"  // the glm and Eigen loops, with the project's flags
 
 }  // namespace bench::peers
+
+// The same glm and Eigen loops compiled with -O3 -march=native (peers_native.cpp, a shared
+// library of its own with hidden symbols, so that no inline glm or Eigen function is shared
+// with the portable build): what a user who builds for this machine gets.
+#pragma GCC visibility push(default)  // the library's only exported symbols
+namespace bench::peers_native {
+
+#include "peer_loops.hpp"
+
+}  // namespace bench::peers_native
+#pragma GCC visibility pop

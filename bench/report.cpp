@@ -218,6 +218,49 @@ void printSummary(std::ostream& out, const Report& report) {
   out << std::flush;
 }
 
+void printIsaTargets(std::ostream& out, const Report& report, unsigned threads) {
+  const auto endsWith = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  bool header = false;
+  for (const std::string op : {"rotate-xyz", "rotate-xyzw", "slerp"}) {
+    std::map<std::size_t, double> bestNative, glm, glmNative;
+    for (const Row& r : report.rows) {
+      if (r.op != op || r.kind != RowKind::Peer) continue;
+      if (endsWith(r.pathId, "-native")) bestNative[r.n] = std::max(bestNative[r.n], r.mpts());
+      if (r.pathId == "glm") glm[r.n] = r.mpts();
+      if (r.pathId == "glm-native") glmNative[r.n] = r.mpts();
+    }
+    for (const Row& r : report.rows) {
+      if (r.op != op || r.pathId.rfind("vkrot-cpufast", 0) != 0) continue;
+      if (!header) {
+        out << "\n== Issue 13 targets, one run (load average " << report.loadStart << " at start, "
+            << report.loadEnd << " at end)\n"
+            << "   rotate: % of the all-thread in-place stream (>= 90%), x best -march=native peer "
+               "(>= 1.5), x best peer;\n"
+            << "   slerp: Mpts/s per thread (/" << threads
+            << ") over glm::slerp, portable and -march=native (>= 10)\n";
+        header = true;
+      }
+      char line[256];
+      const std::string target = r.pathId == "vkrot-cpufast" ? "best" : r.pathId.substr(14);
+      if (op == "slerp") {
+        const double perThread = r.mpts() / std::max(1u, threads);
+        std::snprintf(line, sizeof line, "   %-12s %-6s %-7s %9.1f Mpts/s  %5.1fx glm  %5.1fx glm-native\n",
+                      op.c_str(), sizeLabel(r.n).c_str(), target.c_str(), r.mpts(),
+                      glm[r.n] > 0 ? perThread / glm[r.n] : 0.0,
+                      glmNative[r.n] > 0 ? perThread / glmNative[r.n] : 0.0);
+      } else {
+        std::snprintf(line, sizeof line, "   %-12s %-6s %-7s %9.1f Mpts/s  %4.0f%% stream  %5.2fx native peer  %5.2fx best peer\n",
+                      op.c_str(), sizeLabel(r.n).c_str(), target.c_str(), r.mpts(), r.pctBandwidthAll(),
+                      bestNative[r.n] > 0 ? r.mpts() / bestNative[r.n] : 0.0, r.ratioBestPeer());
+      }
+      out << line;
+    }
+  }
+  out << std::flush;
+}
+
 nlohmann::json toJson(const Report& report) {
   using nlohmann::json;
   const MachineInfo& m = report.machine;

@@ -89,6 +89,13 @@ void printFixedCosts(std::ostream& out, const std::vector<FixedCost>& fixed);
 // Per operation: the limit, the best peer and every vkrot path, Mpts/s and ratio, at each size.
 void printSummary(std::ostream& out, const Report& report);
 
+// The targets of issue 13 as ratios from this run, for every CpuFast row (the default target and
+// each --isa one) at each size: rotate-xyz and rotate-xyzw as % of the all-thread in-place
+// stream (target >= 90%) and as a multiple of the best -march=native peer (>= 1.5x) and of the
+// best peer of all; slerp per thread (Mpts/s / `threads`) over glm::slerp, portable and native
+// (>= 10x). Nothing when the run has none of these operations.
+void printIsaTargets(std::ostream& out, const Report& report, unsigned threads);
+
 nlohmann::json toJson(const Report& report);
 
 }  // namespace bench

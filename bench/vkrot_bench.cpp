@@ -14,6 +14,7 @@
 // pipeline cache), a 64-point call, and an empty submit + fence wait below the Engine.
 // See harness.hpp for why this is a custom harness rather than Google Benchmark.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -35,6 +36,7 @@
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
 #include "harness.hpp"
+#include "isa.hpp"
 #include "peers.hpp"
 #include "report.hpp"
 #include "vkrot/engine.hpp"
@@ -144,6 +146,7 @@ struct Path {
   unsigned threads = 1;
   std::function<void(Data&)> pass;
   std::string note;
+  std::int64_t target = 0;  // a Highway target forced while this path runs (--isa), 0: none
 };
 
 // An Engine measured as a path: the Backend::Cpu reference, each Vulkan device, CpuFast.
@@ -152,16 +155,27 @@ struct EnginePath {
   RowKind kind;
   unsigned threads;  // 0: the backend decides (lavapipe: LP_NUM_THREADS, default all cores)
   std::shared_ptr<vkrot::Engine> engine;
+  std::int64_t target = 0;  // as Path::target
 };
 
 // The CPU fast path as a row, and what Backend::Auto picks, as a note.
-void addCpuEngines(std::vector<EnginePath>& engines, std::vector<std::string>& notes) {
+// With --isa, one more row per target, the same engine with that target forced.
+void addCpuEngines(std::vector<EnginePath>& engines, std::vector<std::string>& notes,
+                   const std::vector<IsaTarget>& isas, unsigned threads) {
   vkrot::EngineOptions options;
   options.backend = vkrot::Backend::CpuFast;
+  options.threads = threads;
   try {
     auto engine = std::make_shared<vkrot::Engine>(options);
     engines.push_back(
         {"vkrot-cpufast", "vkrot CpuFast: " + engine->describe(), RowKind::Vkrot, 0, engine});
+    for (const IsaTarget& isa : isas) {
+      const ForcedTarget forced(isa.bits);
+      std::string id = "vkrot-cpufast-" + isa.name;
+      std::transform(id.begin(), id.end(), id.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+      engines.push_back({id, "vkrot CpuFast forced " + isa.name + ": " + engine->describe(),
+                         RowKind::Vkrot, 0, engine, isa.bits});
+    }
   } catch (const vkrot::Error& e) {
     notes.push_back(std::string("Backend::CpuFast could not be created: ") + e.what());
   }
@@ -180,9 +194,19 @@ std::vector<Path> pathsFor(Op op, const std::vector<EnginePath>& engines) {
   const auto peer = [&](std::string id, std::string name, std::function<void(Data&)> pass) {
     paths.push_back({std::move(id), std::move(name), RowKind::Peer, 1, std::move(pass), {}});
   };
+  // The glm and Eigen loops again, built with -O3 -march=native (bench/peers_native.cpp).
+  const auto native = [&](std::string id, std::string name, std::function<void(Data&)> pass) {
+    peer(id + "-native", name + " [-O3 -march=native]", std::move(pass));
+  };
+  namespace nat = bench::peers_native;
   switch (op) {
     case Op::RotateXyz:
       peer("glm", "glm: p = quat * vec3", [=](Data& d) { glmRotate(q, std::span(d.xyz)); });
+      native("glm", "glm: p = quat * vec3", [=](Data& d) { nat::glmRotate(q, std::span(d.xyz)); });
+      native("eigen-quat", "Eigen: col = Quaternionf * col",
+             [=](Data& d) { nat::eigenQuatRotate(q, std::span(d.xyz)); });
+      native("eigen-matrix", "Eigen: Matrix3f * Map<Matrix3Xf>",
+             [=](Data& d) { nat::eigenMatrixRotate(q, std::span(d.xyz)); });
       peer("eigen-quat", "Eigen: col = Quaternionf * col",
            [=](Data& d) { eigenQuatRotate(q, std::span(d.xyz)); });
       peer("eigen-matrix", "Eigen: Matrix3f * Map<Matrix3Xf>",
@@ -197,6 +221,14 @@ std::vector<Path> pathsFor(Op op, const std::vector<EnginePath>& engines) {
            [=](Data& d) { eigenMatrixRotate(q, std::span(d.xyzw)); });
       peer("eigen-matrix4", "Eigen: Matrix4f * Map<Matrix4Xf>",
            [=](Data& d) { eigenMatrix4Rotate(q, std::span(d.xyzw)); });
+      native("glm", "glm: p = vec4(quat * vec3(p), p.w)",
+             [=](Data& d) { nat::glmRotate(q, std::span(d.xyzw)); });
+      native("eigen-quat", "Eigen: Quaternionf * col, OuterStride<4>",
+             [=](Data& d) { nat::eigenQuatRotate(q, std::span(d.xyzw)); });
+      native("eigen-matrix", "Eigen: Matrix3f * Map<3Xf, OuterStride<4>>",
+             [=](Data& d) { nat::eigenMatrixRotate(q, std::span(d.xyzw)); });
+      native("eigen-matrix4", "Eigen: Matrix4f * Map<Matrix4Xf>",
+             [=](Data& d) { nat::eigenMatrix4Rotate(q, std::span(d.xyzw)); });
       break;
     case Op::RodriguesXyz:
       peer("glm-matrix", "glm: mat3(rotate(angle, axis)) * p",
@@ -205,11 +237,20 @@ std::vector<Path> pathsFor(Op op, const std::vector<EnginePath>& engines) {
            [](Data& d) { glmFormulaRodrigues(kAxis, kAngle, std::span(d.xyz)); });
       peer("eigen-matrix", "Eigen: AngleAxisf matrix * Map<Matrix3Xf>",
            [](Data& d) { eigenMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
+      native("glm-matrix", "glm: mat3(rotate(angle, axis)) * p",
+             [](Data& d) { nat::glmMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
+      native("glm-formula", "glm: Rodrigues formula, sin/cos hoisted",
+             [](Data& d) { nat::glmFormulaRodrigues(kAxis, kAngle, std::span(d.xyz)); });
+      native("eigen-matrix", "Eigen: AngleAxisf matrix * Map<Matrix3Xf>",
+             [](Data& d) { nat::eigenMatrixRodrigues(kAxis, kAngle, std::span(d.xyz)); });
       break;
     case Op::Slerp:
       peer("glm", "glm::slerp(q0, q1, t)", [](Data& d) { glmSlerp(d.q0, d.q1, d.t, d.out); });
       peer("eigen-quat", "Eigen: q0.slerp(t, q1)",
            [](Data& d) { eigenSlerp(d.q0, d.q1, d.t, d.out); });
+      native("glm", "glm::slerp(q0, q1, t)", [](Data& d) { nat::glmSlerp(d.q0, d.q1, d.t, d.out); });
+      native("eigen-quat", "Eigen: q0.slerp(t, q1)",
+             [](Data& d) { nat::eigenSlerp(d.q0, d.q1, d.t, d.out); });
       break;
   }
   for (const EnginePath& e : engines) {
@@ -219,7 +260,8 @@ std::vector<Path> pathsFor(Op op, const std::vector<EnginePath>& engines) {
                      e.kind,
                      e.threads,
                      [engine, op](Data& d) { runEngine(*engine, op, d); },
-                     {}});
+                     {},
+                     e.target});
   }
   return paths;
 }
@@ -242,7 +284,10 @@ Check check(Op op, const Path& path, std::size_t n) {
   Data in, d;
   fill(op, n, in, 12345);
   d = in;
-  path.pass(d);
+  {
+    const ForcedTarget forced(path.target);
+    path.pass(d);
+  }
   Check c;
   // A sanity bound that catches a wrong layout, order or sign, not ULPs (the test suite does
   // accuracy). Every path measured so far is within 2e-7; the fixed-seed random pairs stay away
@@ -440,7 +485,7 @@ int run(int argc, char** argv) {
       "vkrot_bench: vkrot's paths against the bandwidth limit and the CPU peers (see "
       "BENCHMARKS.md)");
   bool quick = false, skipFixed = false;
-  std::string sizesText = "1K,64K,1M,8M,32M", opsText, pathsText, jsonPath;
+  std::string sizesText = "1K,64K,1M,8M,32M", opsText, pathsText, jsonPath, isaText;
   TimingOptions timing;
   double minSampleMs = 20;
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
@@ -459,7 +504,11 @@ int run(int argc, char** argv) {
                  "only paths whose id or name contains one of these comma-separated words (limits "
                  "always run)");
   app.add_option("--json", jsonPath, "also write the results as JSON to this file");
-  app.add_option("--threads", threads, "threads of the all-threads bandwidth limit")
+  app.add_option("--isa", isaText,
+                 "also time the CPU fast path on each of these SIMD targets, forced one at a time: "
+                 "comma-separated avx3 (avx512), avx2, sse4, ssse3, scalar (the x86-64 "
+                 "baseline), or all (every one this CPU runs)");
+  app.add_option("--threads", threads, "threads of the all-threads bandwidth limit and of the CPU fast path")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--min-sample-ms", minSampleMs,
@@ -494,6 +543,13 @@ int run(int argc, char** argv) {
 
   std::vector<std::size_t> sizes;
   for (const auto& s : splitList(sizesText)) sizes.push_back(parseSize(s));
+  std::vector<IsaTarget> isas;
+  try {
+    isas = parseIsaList(isaText);
+  } catch (const std::exception& e) {
+    std::cerr << "vkrot_bench: " << e.what() << "\n";
+    return 2;
+  }
   std::vector<Op> ops;
   for (const auto& name : splitList(opsText)) {
     const auto it = std::find_if(std::begin(kAllOps), std::end(kAllOps),
@@ -548,7 +604,8 @@ int run(int argc, char** argv) {
                    {"quick", quick},
                    {"check_elements", checkN},
                    {"fixed_reps", fixedTiming.reps},
-                   {"warm_engines", warmEngines}};
+                   {"warm_engines", warmEngines},
+                   {"isa", isaText}};
   if (quick)
     report.notes.push_back(
         "--quick: a smoke test with tiny N and one repetition, not a measurement");
@@ -580,7 +637,7 @@ int run(int argc, char** argv) {
     engines.push_back({"vkrot-cpu", "vkrot Backend::Cpu (scalar reference)", RowKind::Reference, 1,
                        std::make_shared<vkrot::Engine>(options)});
   }
-  addCpuEngines(engines, report.notes);
+  addCpuEngines(engines, report.notes, isas, threads);
   printHeader(std::cout, report);
 
   for (const auto& d : devices) {
@@ -655,6 +712,7 @@ int run(int argc, char** argv) {
       fill(op, n, d, 1);
       for (const Path& p : paths) {
         Row r = row(p.id, p.name, p.kind, p.threads);
+        const ForcedTarget forced(p.target);
         r.timing = measure(
             [&](int passes) {
               for (int i = 0; i < passes; ++i) p.pass(d);
@@ -678,6 +736,7 @@ int run(int argc, char** argv) {
   report.pressureEnd = cpuPressure();
   report.wallSeconds = nowSeconds() - start;
   printSummary(std::cout, report);
+  printIsaTargets(std::cout, report, threads);
   std::cout << "\nat end: load average " << report.loadEnd << ", CPU pressure "
             << report.pressureEnd << "; wall time " << report.wallSeconds << " s"
             << (report.allChecksOk ? "" : "; SOME CHECKS FAILED (see the check column)") << "\n";

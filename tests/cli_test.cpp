@@ -588,6 +588,8 @@ TEST_F(cliDevices, NoDriverIsAClearFailure) {
   noDriver.env["VK_DRIVER_FILES"] = "/nonexistent";
   const auto r = run({"devices"}, noDriver);
   EXPECT_EQ(r.code, 4);
+  EXPECT_THAT(r.out, HasSubstr("CPU fast path (--backend cpu-fast; auto without a hardware GPU): "
+                               "CPU fast path ("));
   EXPECT_THAT(r.err, StartsWith("vkrot: "));
   EXPECT_TRUE(r.err.find("mesa-vulkan-drivers") != std::string::npos ||
               r.err.find("no Vulkan") != std::string::npos)

@@ -614,6 +614,13 @@ int runDevices(const DevicesOptions& o) {
     return kExitOk;
   }
   {
+    // The SIMD target the fast path dispatches to on this CPU (chosen at run time).
+    EngineOptions fastOptions;
+    fastOptions.backend = Backend::CpuFast;
+    std::printf("CPU fast path (--backend cpu-fast; auto without a hardware GPU): %s\n",
+                Engine(fastOptions).describe().c_str());
+  }
+  {
     EngineOptions autoOptions;
     autoOptions.backend = Backend::Auto;
     autoOptions.device = o.common.device;
