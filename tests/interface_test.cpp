@@ -58,7 +58,8 @@ TEST(Interface, EachShaderReadsTheParameterStructOfItsKernelId) {
 }
 
 TEST(Interface, EveryComputeShaderIsAKernelOrItsCpuVariant) {
-  std::set<std::string> known;
+  // The one other shader: vkrot selftest's harness of the GLSL library functions (src/selftest).
+  std::set<std::string> known{"selftest_glsl.comp"};
   for (std::size_t i = 0; i < kKernelCount; ++i) {
     const auto id = static_cast<KernelId>(i);
     known.insert(std::string(kernelSpec(id).name) + ".comp");
