@@ -97,5 +97,13 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)   # Depends from the binaries' shared lib
 # link dependency), and what the headers, vkrotConfig.cmake and vkrot_add_shaders need.
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
   "libvulkan1, mesa-vulkan-drivers | vulkan-icd, libglm-dev, libvulkan-dev, libhwy-dev, glslang-tools, spirv-tools")
+# The Python package's (python/CMakeLists.txt): what dpkg-shlibdeps cannot see in .py files; the
+# client's gRPC and vkrot.dask's Dask are suggested only.
+get_property(vkrot_deb_depends GLOBAL PROPERTY VKROT_DEB_DEPENDS)
+foreach(dep IN LISTS vkrot_deb_depends)
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", ${dep}")
+endforeach()
+get_property(vkrot_deb_suggests GLOBAL PROPERTY VKROT_DEB_SUGGESTS)
+list(JOIN vkrot_deb_suggests ", " CPACK_DEBIAN_PACKAGE_SUGGESTS)
 set(CPACK_DEB_COMPONENT_INSTALL OFF)
 include(CPack)

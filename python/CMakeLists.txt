@@ -109,6 +109,16 @@ set(VKROT_PYTHON_INSTALL_DIR "${vkrot_py_install_default}" CACHE STRING
   "Where `cmake --install` puts the vkrot package, relative to the prefix (or absolute)")
 install(DIRECTORY "${vkrot_py_out}" DESTINATION "${VKROT_PYTHON_INSTALL_DIR}" COMPONENT python
   PATTERN "__pycache__" EXCLUDE)
+# What the installed package needs at run time, for the .deb's Depends (cmake/Install.cmake):
+# numpy always (the client too); the extension is built for this python3's minor version.
+set(vkrot_py_depends "python3-numpy")
+if(VKROT_PYTHON)
+  math(EXPR vkrot_py_next "${Python_VERSION_MINOR} + 1")
+  list(APPEND vkrot_py_depends "python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR})"
+    "python3 (<< ${Python_VERSION_MAJOR}.${vkrot_py_next})")
+endif()
+set_property(GLOBAL APPEND PROPERTY VKROT_DEB_DEPENDS ${vkrot_py_depends})
+set_property(GLOBAL APPEND PROPERTY VKROT_DEB_SUGGESTS "python3-grpcio" "python3-protobuf" "python3-dask")
 
 if(VKROT_BUILD_TESTS)
   # The package installed into a private prefix, as a user's `cmake --install` would; every

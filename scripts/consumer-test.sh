@@ -120,8 +120,14 @@ EOF
     dpkg -i "$deb"
     dpkg -L vkrot | while read -r f; do if [[ -f "$f" ]]; then echo "$f"; fi; done >"$work/files.txt"
     vkrot devices
-    /usr/bin/python3 -c 'import vkrot, sys; print("python: vkrot from", vkrot.__file__)' 2>/dev/null ||
-      echo "python: the package has no Python module (built without VKROT_PYTHON)"
+    # The Python package, when the .deb has it: imported by Debian's python3 from /usr (from /, so
+    # never from a source tree), its Depends (numpy) satisfied.
+    if grep -q 'dist-packages/vkrot/__init__.py' <<<"$(dpkg-deb --contents "$deb")"; then
+      (cd / && /usr/bin/python3 -c 'import vkrot; assert vkrot.__file__.startswith("/usr/lib/"), vkrot.__file__
+print("python: vkrot from", vkrot.__file__)') || fail "the package's Python module does not import"
+    else
+      echo "python: the package has no Python module"
+    fi
     configure_and_run "$work/consumer" -DVKROT_CONSUMER_MODE=package
     dpkg -r vkrot
     trap - EXIT
