@@ -11,24 +11,12 @@
 #include <Eigen/Geometry>
 #include <glm/gtc/quaternion.hpp>
 
+#include "best_of.hpp"
 #include "peers.hpp"
 #include "vkrot/engine.hpp"
 
 namespace bench {
 namespace {
-
-double seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-// Best of `reps` timings of f.
-double best(int reps, const std::function<void()>& f) {
-  double t = 1e30;
-  for (int r = 0; r < reps; ++r) {
-    const double s = seconds();
-    f();
-    t = std::min(t, seconds() - s);
-  }
-  return t;
-}
 
 struct Case {
   const char* name;

@@ -16,23 +16,12 @@
 #include <Eigen/Dense>
 #include <glm/gtc/quaternion.hpp>
 
+#include "best_of.hpp"
 #include "vkrot/alignment.hpp"
 #include "vkrot/engine.hpp"
 
 namespace bench {
 namespace {
-
-double seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-double best(int reps, const std::function<void()>& f) {
-  double t = 1e30;
-  for (int r = 0; r < reps; ++r) {
-    const double s = seconds();
-    f();
-    t = std::min(t, seconds() - s);
-  }
-  return t;
-}
 
 // The read limit: every thread sums its own contiguous slice of p (4 independent float sums,
 // so the adds are not the bound).
