@@ -1,48 +1,22 @@
 // `vkrot convert` run as a program: formats both ways on every backend, the gimbal-lock column,
 // and bad input (line and column on stderr, exit 3, nothing on stdout).
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
+
 namespace {
 
-namespace fs = std::filesystem;
-
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using Result = vkrot::test::CliResult;
 
 // Runs `vkrot ARGS` with `input` on stdin.
 Result run(const std::string& args, const std::string& input) {
-  const fs::path dir = fs::temp_directory_path() / ("vkrot-convert-cli-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::ofstream(dir / "in") << input;
-  const std::string cmd = std::string("'") + VKROT_CLI_PATH + "' " + args + " < '" + (dir / "in").string() + "' > '" +
-                          (dir / "out").string() + "' 2> '" + (dir / "err").string() + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(dir / "out");
-  r.err = slurp(dir / "err");
-  fs::remove_all(dir);
-  return r;
+  const vkrot::test::TempDir dir("vkrot-convert-cli");
+  return vkrot::test::runCliWithInput(dir.dir(), args, input);
 }
 
 std::vector<std::vector<double>> rows(const std::string& text) {

@@ -1,11 +1,9 @@
 // `vkrot mean` and `vkrot align` run as programs on every backend: known answers (a weighted mean
 // worked out by hand, a rigid transform recovered from a transformed copy, --apply writing B
 // onto A), and bad input (exit 3, a message naming the place, nothing on stdout, no output file).
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -16,23 +14,15 @@
 #include <glm/gtc/quaternion.hpp>
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "vkrot/reference.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using Result = vkrot::test::CliResult;
+using vkrot::test::readFile;
 
 class ReduceCli : public ::testing::TestWithParam<const char*> {
  protected:
@@ -44,15 +34,7 @@ class ReduceCli : public ::testing::TestWithParam<const char*> {
 
   // Runs `vkrot ARGS --backend <param>` in the test's directory with `input` on stdin.
   Result run(const std::string& args, const std::string& input = {}) {
-    std::ofstream(dir_ / "stdin") << input;
-    const std::string cmd = "cd '" + dir_.string() + "' && '" + VKROT_CLI_PATH + "' " + args + " --backend " +
-                            GetParam() + " < stdin > stdout 2> stderr";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(dir_ / "stdout");
-    r.err = slurp(dir_ / "stderr");
-    return r;
+    return vkrot::test::runCliWithInput(dir_, args + " --backend " + GetParam(), input);
   }
 
   fs::path dir_;
@@ -142,7 +124,7 @@ TEST_P(ReduceCli, AlignRecoversARigidTransformAndApplies) {
   EXPECT_EQ(v[12], 0.0);
   EXPECT_EQ(v[15], 1.0);
   EXPECT_LT(v[16], 1e-4);  // RMS residual, metres
-  const std::vector<double> applied = numbers(slurp(dir_ / "BA.xyz"));
+  const std::vector<double> applied = numbers(readFile(dir_ / "BA.xyz"));
   ASSERT_EQ(applied.size(), 3 * a.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_LT(glm::length(glm::dvec3(applied[3 * i], applied[3 * i + 1], applied[3 * i + 2]) - a[i]), 1e-3) << i;

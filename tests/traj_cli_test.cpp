@@ -1,10 +1,8 @@
 // `vkrot interpolate` run as a program: TUM keyframes in, TUM lines out (checked against the
 // long-double oracle), bad input is exit 3 naming line and column, a time outside the
 // trajectory is exit 3 naming it, --clamp clamps.
-#include <sys/wait.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -12,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "support/double_reference.hpp"
 #include "support/temp_dir.hpp"
 #include "support/trajectory_oracle.hpp"
@@ -19,25 +18,12 @@
 
 namespace {
 
-using vkrot::test::readFile;
 using vkrot::test::TempDir;
 using vkrot::test::writeFile;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = vkrot::test::CliResult;
 
-Result run(const TempDir& dir, const std::string& args) {
-  const std::string out = (dir.dir() / "stdout").string(), err = (dir.dir() / "stderr").string();
-  const std::string cmd = std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readFile(out);
-  r.err = readFile(err);
-  return r;
-}
+Result run(const TempDir& dir, const std::string& args) { return vkrot::test::runCli(dir.dir(), args); }
 
 const char* kTum =
     "# timestamp tx ty tz qx qy qz qw\n"

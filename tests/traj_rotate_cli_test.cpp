@@ -12,7 +12,6 @@
 // (double data: <= the cloud's half-diagonal), plus |omega| |r| dt for the device's float time
 // offset (dt <= span 2^-24), plus the output's rounding to float (0.87 eps |p'| for float
 // properties), plus a few double roundings of the offset arithmetic.
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -20,7 +19,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -30,6 +28,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "support/double_reference.hpp"
 #include "support/temp_dir.hpp"
 #include "support/trajectory_oracle.hpp"
@@ -45,22 +44,11 @@ using Real = long double;
 constexpr double kEps = FLT_EPSILON;
 const char* const kBackends[] = {"cpu", "cpu-fast", "vulkan"};
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = vkrot::test::CliResult;
 
 // Runs the tool with `args`, standard input from `input` (default: nothing).
 Result run(const TempDir& dir, const std::string& args, const std::string& input = "/dev/null") {
-  const std::string out = (dir.dir() / "stdout").string(), err = (dir.dir() / "stderr").string();
-  const std::string cmd =
-      std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' <'" + input + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readFile(out);
-  r.err = readFile(err);
-  return r;
+  return vkrot::test::runCli(dir.dir(), args, input);
 }
 
 std::string g17(double v) {

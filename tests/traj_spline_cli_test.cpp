@@ -1,16 +1,15 @@
 // `vkrot interpolate --spline` / `--squad` run as a program: TUM keyframes in, TUM lines out,
 // the rotations checked against the long-double spline oracle (tests/support/spline_oracle.hpp)
 // and, for squad, against the keyframes at their times; --spline with --squad is refused.
-#include <sys/wait.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "support/double_reference.hpp"
 #include "support/spline_oracle.hpp"
 #include "support/temp_dir.hpp"
@@ -18,25 +17,12 @@
 
 namespace {
 
-using vkrot::test::readFile;
 using vkrot::test::TempDir;
 using vkrot::test::writeFile;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = vkrot::test::CliResult;
 
-Result run(const TempDir& dir, const std::string& args) {
-  const std::string out = (dir.dir() / "stdout").string(), err = (dir.dir() / "stderr").string();
-  const std::string cmd = std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readFile(out);
-  r.err = readFile(err);
-  return r;
-}
+Result run(const TempDir& dir, const std::string& args) { return vkrot::test::runCli(dir.dir(), args); }
 
 const char* kTum =
     "# timestamp tx ty tz qx qy qz qw\n"
