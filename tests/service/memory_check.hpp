@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <thread>
@@ -25,6 +26,17 @@ inline constexpr bool kMemoryBoundChecked = false;
 inline constexpr bool kMemoryBoundChecked = true;
 #endif
 
+// How long the first call after a fault may take to be answered. After 10 000 dropped
+// connections the server still has to read each one's end; under a sanitizer that takes several
+// times as long (a CI run under ASan + UBSan on 2 busy cores passed 10 s: DEADLINE_EXCEEDED,
+// with the server up and answering the next call at once), so there the wait is 60 s. Either
+// way the call waits for the channel to be ready rather than failing on its first connect.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr std::chrono::seconds kAnswerWithin{60};
+#else
+inline constexpr std::chrono::seconds kAnswerWithin{10};
+#endif
+
 // Expects `peakBytes` (a VmHWM) within `bound`, where this build checks it (kMemoryBoundChecked).
 inline void expectPeakWithinBound(std::uint64_t peakBytes, const MemoryBound& bound) {
   if (kMemoryBoundChecked) {
@@ -41,15 +53,18 @@ inline void expectServingWithinBound(ServerProcess& server, const std::string& a
   auto channel = channelTo(address);
   auto stub = vkrot::v1::RotationService::NewStub(channel);
   grpc::ClientContext ctx;
-  ctx.set_deadline(in(std::chrono::milliseconds(10000)));
+  ctx.set_deadline(in(kAnswerWithin));
+  ctx.set_wait_for_ready(true);
   vkrot::v1::InfoResponse info;
+  const auto t0 = std::chrono::steady_clock::now();
   const grpc::Status s = stub->Info(&ctx, vkrot::v1::InfoRequest(), &info);
-  EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message() << " after " << waited << " s";
   EXPECT_EQ(healthStatus(*channel), 1);
   const MemoryStatus m = server.memory();
   ASSERT_TRUE(m.valid);
   expectPeakWithinBound(m.hwmBytes, bound);
-  std::printf("[ memory ] VmRSS %llu MiB, VmHWM %llu MiB, bound %s\n",
+  std::printf("[ memory ] Info answered in %.2f s; VmRSS %llu MiB, VmHWM %llu MiB, bound %s\n", waited,
               static_cast<unsigned long long>(m.rssBytes >> 20),
               static_cast<unsigned long long>(m.hwmBytes >> 20), bound.describe().c_str());
 }
