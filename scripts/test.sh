@@ -68,8 +68,10 @@ if [[ "$mode" == all || "$mode" == --tsan ]]; then
   # driver (lavapipe, the loader, the validation layer) is not instrumented, and
   # scripts/tsan.supp lists the suppressions it needs, each with its reason.
   echo "== the concurrency tests under ThreadSanitizer"
+  # -O1 -g1, as under ASan below: a quarter less compile time than -O2, and TSan's reports
+  # keep their lines.
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags_o2" -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
     -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF >/dev/null
   cmake --build build-tsan --target concurrency_test cache_writer small_calls_test
   export TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp"
@@ -88,8 +90,11 @@ if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   # the time of -O2 -g with ASan, and reports keep function names and lines. The "plain."
   # copies of the Vulkan kernel tests are left out: they differ from the others in the shader
   # (the untuned kernel) only, which the first suite checked; the host code they run is the same.
+  # The tests share one precompiled header here (VKROT_TEST_PCH, cmake/TestPch.cmake), and their
+  # own sources and the SIMD kernels are built without UBSan (tests/ and src/cpufast/
+  # CMakeLists.txt say why).
   CTEST_ARGS="-E ^plain\\." ASAN_OPTIONS=detect_leaks=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
     suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
+    -DVKROT_TEST_PCH=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 fi

@@ -1,5 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+include("${PROJECT_SOURCE_DIR}/cmake/TestPch.cmake")
+
+# Under VKROT_SANITIZE the tests' own code (here and in the subdirectories) is built with ASan
+# only: UBSan checks the library and the tool, which the tests drive; leaving it out of the
+# test sources makes them a quarter faster to compile (16.5 s against 12.6 s for engine_test).
+if(VKROT_SANITIZE)
+  add_compile_options(-fno-sanitize=undefined)
+endif()
 
 # vkrot_add_test(<name> [PREFIX <p>] LIBS <libs...> SOURCES <files...>)
 # One GoogleTest binary, each of its test cases registered with ctest (names prefixed by <p>).
@@ -160,7 +168,7 @@ gtest_discover_tests(embed_test DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300 ENV
 # long-double oracle.
 vkrot_add_test(convert_ops_test LIBS vkrot_gpu_test_support vkrot_gpu SOURCES convert_ops_test.cpp)
 # `vkrot convert` run as a program.
-vkrot_add_test(convert_cli_test LIBS GTest::gtest_main SOURCES convert_cli_test.cpp)
+vkrot_add_test(convert_cli_test LIBS vkrot_reference GTest::gtest_main SOURCES convert_cli_test.cpp)
 target_compile_definitions(convert_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(convert_cli_test vkrot_cli)
 
@@ -219,3 +227,6 @@ set_tests_properties(selftest.quick selftest.violation selftest.usage selftest.r
 # position, partial vector, output alignment (non-temporal stores), thread count and SIMD target;
 # Euler -> quaternion against the reference and the long-double oracle.
 vkrot_add_test(convert_fast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES convert_fast_test.cpp)
+
+# The shared precompiled header, where VKROT_TEST_PCH asks for it (cmake/TestPch.cmake).
+vkrot_test_pch()

@@ -58,3 +58,6 @@ add_dependencies(vk_fault_test vkrot_cli vkrot_vk_fault_layer)
 # The test sets VK_ADD_LAYER_PATH and VK_INSTANCE_LAYERS itself (gtest_discover_tests splits a
 # list of ENVIRONMENT values into separate properties, so only the first would arrive).
 gtest_discover_tests(vk_fault_test TEST_PREFIX "fault." DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+
+# The shared precompiled header, where VKROT_TEST_PCH asks for it (cmake/TestPch.cmake).
+vkrot_test_pch()

@@ -24,3 +24,6 @@ add_executable(pending_gate_test pending_gate_test.cpp "${PROJECT_SOURCE_DIR}/sr
 target_include_directories(pending_gate_test PRIVATE "${PROJECT_SOURCE_DIR}/src/service")
 target_link_libraries(pending_gate_test PRIVATE vkrot_warnings GTest::gtest GTest::gtest_main)
 gtest_discover_tests(pending_gate_test TEST_PREFIX "service." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+# The shared precompiled header, where VKROT_TEST_PCH asks for it (cmake/TestPch.cmake).
+vkrot_test_pch()
