@@ -188,6 +188,9 @@ struct KeyframeSlerpParams {
 // KeyframeSlerpParams and their tables as keyframe_slerp does. rotation_spline's output by flag:
 VKROT_CONST uint kFlagSplineVelocity = 4u;      // the angular velocity (3 floats per query)
 VKROT_CONST uint kFlagSplineAcceleration = 8u;  // the angular acceleration (3 floats); neither: the rotation
+// deskew_keyframes: the table's segments are the spline's (ref::makeSplinePoseTable) and R(t) is
+// the rotation spline's (quat_spline.glsl) instead of the keyframe slerp.
+VKROT_CONST uint kFlagDeskewSpline = 16u;
 
 #ifdef __cplusplus
 }  // namespace vkrot::iface

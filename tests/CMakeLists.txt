@@ -190,6 +190,13 @@ vkrot_add_test(traj_rotate_cli_test LIBS vkrot_reference glm::glm GTest::gtest_m
 target_compile_definitions(traj_rotate_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
 add_dependencies(traj_rotate_cli_test vkrot_cli)
 vkrot_add_test(traj_double_points_test LIBS vkrot_gpu_test_support SOURCES traj_double_points_test.cpp)
+# De-skew along K poses with the rotation spline (KeyframeRotation::Spline) on every backend
+# against the long-double spline oracle, rotationSpline and the slerp form; the double-point path.
+# `vkrot rotate --trajectory --spline` run as a program against the long-double spline oracle.
+vkrot_add_test(traj_rotate_spline_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES traj_rotate_spline_cli_test.cpp)
+target_compile_definitions(traj_rotate_spline_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")
+add_dependencies(traj_rotate_spline_cli_test vkrot_cli)
+vkrot_add_test(traj_deskew_spline_test LIBS vkrot_gpu_test_support SOURCES traj_deskew_spline_test.cpp)
 # `vkrot mean` and `vkrot align` run as programs (known answers, bad input).
 vkrot_add_test(reduce_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES reduce_cli_test.cpp)
 target_compile_definitions(reduce_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")

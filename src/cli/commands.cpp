@@ -279,7 +279,7 @@ int runRotate(const RotateOptions& o) {
   if (o.chunkPoints > 0) job.chunkPoints = o.chunkPoints;
   std::string description;
 
-  if (o.trajectory || o.timeUnit || o.timeBase) {
+  if (o.trajectory || o.timeUnit || o.timeBase || o.spline) {
     job.transform = trajectorySpec(o, description);
   } else if (!o.deskew.empty() || o.timeProperty || o.timeRange) {
     if (!o.rotations.empty() || o.translate || o.center || o.inverse) {
@@ -356,7 +356,10 @@ int runRotate(const RotateOptions& o) {
     // the device's rotation against the CPU reference's.
     const bool along = std::holds_alternative<pointcloud::TrajectorySpec>(job.transform);
     const bool deskew = along || std::holds_alternative<pointcloud::DeskewSpec>(job.transform);
-    const double bound = along ? pointcloud::kTrajectoryCheckBoundEps : pointcloud::kDeskewCheckBoundEps;
+    const auto* trajectory = std::get_if<pointcloud::TrajectorySpec>(&job.transform);
+    const double bound = !along ? pointcloud::kDeskewCheckBoundEps
+                         : trajectory->rotation == KeyframeRotation::Spline ? pointcloud::kTrajectorySplineCheckBoundEps
+                                                                            : pointcloud::kTrajectoryCheckBoundEps;
     checkText = "max " +
                 std::string(deskew ? deviationLabel(engine) : "|result - exact|") + " = " +
                 printf1("%.3g", stats.checkMaxAbs) + " absolute, " +

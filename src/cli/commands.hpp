@@ -54,6 +54,7 @@ struct RotateOptions {
   std::optional<std::string> trajectory;  // --trajectory FILE (TUM): de-skew along its poses
   std::optional<std::string> timeUnit;    // --time-unit s|ms|us|ns
   std::optional<std::string> timeBase;    // --time-base SECONDS|first-pose
+  bool spline = false;                    // --spline: the trajectory's rotation spline, not slerp
   std::optional<std::string> format;  // --format
   std::size_t chunkPoints = 0;        // --chunk-points (hidden); 0: the library's default
   bool progress = false;              // --progress (else only when stderr is a terminal)

@@ -104,7 +104,9 @@ constexpr const char* kRotateFooter =
     "--time-property, --time-range), or de-skew along a TUM trajectory of K poses with\n"
     "--trajectory FILE --time-property NAME [--time-unit s|ms|us|ns] [--time-base S|first-pose]:\n"
     "point time (s) = TIME_BASE + value x TIME_UNIT, on the trajectory's clock; each point gets\n"
-    "the pose between the two poses around its time (slerp, translation linear in time). Point\n"
+    "the pose between the two poses around its time (slerp, translation linear in time; with\n"
+    "--spline the rotation is the C2 cubic rotation spline through all the poses, as\n"
+    "'vkrot interpolate --spline', SciPy's RotationSpline). Point\n"
     "times are read exactly (uint32 ns, float64 Unix seconds) and taken relative to the first\n"
     "pose in double before any float; a time outside the trajectory is exit 3 naming the point\n"
     "(no output file is left; from a file to standard output every time is checked first).\n"
@@ -123,6 +125,7 @@ constexpr const char* kRotateFooter =
     "  vkrot rotate --trajectory odom.tum --time-property t --time-unit ns\n"
     "        --time-base 1700000000.05 ouster.ply -o deskewed.ply   # uint32 ns after it\n"
     "  vkrot rotate --trajectory odom.tum --time-property timestamp hesai.ply -o deskewed.ply\n"
+    "  vkrot rotate --trajectory imu.tum --time-property t --spline sweep.ply -o deskewed.ply\n"
     "  printf '1 0 0\\n' | vkrot rotate --quat-wxyz 0.7071068,0,0,0.7071068\n\n";
 
 constexpr const char* kSlerpFooter =
@@ -426,6 +429,11 @@ void addRotate(CLI::App& app, RotateCommand& c) {
       "sweep's start time for Ouster 't'; or 'first-pose': the first pose's timestamp (the "
       "values count from the trajectory's start)");
   c.timeBaseOption->type_name("SECONDS|first-pose");
+  rotateCmd.add_flag("--spline", rotate.spline,
+                     "--trajectory: each point's rotation from the C2 cubic rotation spline through "
+                     "all the poses (SciPy RotationSpline, as 'vkrot interpolate --spline') instead "
+                     "of the slerp between the two poses around its time; the translation stays "
+                     "linear in time");
   CLI::Option*& formatOption = c.formatOption;
   formatOption = rotateCmd.add_option(
       "--format", c.format,

@@ -19,6 +19,10 @@ pointcloud::TrajectorySpec trajectorySpec(const RotateOptions& o, std::string& d
   for (const FlagValue& f : o.deskew) others.push_back(f.flag);
   if (o.timeRange) others.push_back("--time-range");
   if (!o.trajectory) {
+    if (o.spline) {
+      throw UsageError("--spline interpolates the rotations of a trajectory: it needs --trajectory "
+                       "FILE --time-property NAME");
+    }
     throw UsageError("--time-unit and --time-base give the point times along a trajectory: they "
                      "need --trajectory FILE");
   }
@@ -38,6 +42,7 @@ pointcloud::TrajectorySpec trajectorySpec(const RotateOptions& o, std::string& d
   }
   pointcloud::TrajectorySpec spec;
   spec.timeProperty = *o.timeProperty;
+  spec.rotation = o.spline ? KeyframeRotation::Spline : KeyframeRotation::Slerp;
   if (o.timeUnit) {
     const std::string& u = *o.timeUnit;
     if (u == "s") {
@@ -68,7 +73,8 @@ pointcloud::TrajectorySpec trajectorySpec(const RotateOptions& o, std::string& d
       baseText = shortest(spec.timeBase) + " s";
     }
   }
-  description = "de-skew along the trajectory " + spec.name + " (" +
+  description = std::string(o.spline ? "de-skew along the rotation spline of " : "de-skew along the trajectory ") +
+                spec.name + " (" +
                 count(spec.times.size(), "pose") + ", [" + shortest(spec.times.front()) + ", " +
                 shortest(spec.times.back()) + "] s) at each point's time " + baseText + " + '" +
                 spec.timeProperty + "' x " + shortest(spec.timeUnit) + " s";

@@ -9,8 +9,9 @@
 namespace vkrot::cli {
 
 // The TrajectorySpec of --trajectory FILE (read here: tum.hpp), --time-property, --time-unit
-// s|ms|us|ns and --time-base SECONDS|first-pose; `description` gets the --stats line. UsageError
-// for --time-unit or --time-base without --trajectory, for any flag of another transform given
+// s|ms|us|ns, --time-base SECONDS|first-pose and --spline (the rotation spline through the
+// poses instead of slerp); `description` gets the --stats line. UsageError for --time-unit,
+// --time-base or --spline without --trajectory, for any flag of another transform given
 // with it (naming them), a missing --time-property, an unknown unit or a bad base;
 // Error(Input) for a bad TUM file.
 pointcloud::TrajectorySpec trajectorySpec(const RotateOptions& options, std::string& description);

@@ -152,6 +152,25 @@ void put(float* s, const dquat& q) {
   s[3] = static_cast<float>(q.w);
 }
 
+// Segment i's cubic coefficients A, B, C in the fraction u (makeSplineTable's comment), double.
+void cubicOf(std::span<const double> times, const RotationSplineSolution& sol, std::size_t i, dvec3& a, dvec3& b,
+             dvec3& c) {
+  const double dt = times[i + 1] - times[i];
+  a = dt * sol.rates[i];
+  b = 3.0 * sol.rotvecs[i] - 2.0 * dt * sol.rates[i] - dt * sol.rotvecDots[i];
+  c = -2.0 * sol.rotvecs[i] + dt * sol.rates[i] + dt * sol.rotvecDots[i];
+}
+
+// The rotation at clamped time t on the spline segment at `s` (16 floats of makeSplineTable):
+// q_s exp(v(u)), normalised; shared by rotationSpline and deskewSpline, so that they agree bit
+// for bit.
+glm::quat splineRotationOn(const float* s, float t) {
+  const glm::vec3 a(s[4], s[5], s[6]), b(s[8], s[9], s[10]), c(s[12], s[13], s[14]);
+  const float u = (t - s[7]) * s[11] + s[15];
+  const glm::vec3 v = ((c * u + b) * u + a) * u;
+  return normalize(multiply(quatFromXyzw(s[0], s[1], s[2], s[3]), splineExp(v)));
+}
+
 }  // namespace
 
 std::vector<glm::dquat> chainHemispheres(std::span<const glm::dquat> rotations) {
@@ -245,10 +264,8 @@ KeyframeTable makeSplineTable(std::span<const double> times, const RotationSplin
   for (std::uint32_t i = 0; i + 1 < table.keyCount; ++i) {
     float* s = table.data.data() + head + KeyframeTable::kSegmentFloats * i;
     put(s, sol.rotations[i]);
-    const double dt = times[i + 1] - times[i];
-    const dvec3 a = dt * sol.rates[i];
-    const dvec3 b = 3.0 * sol.rotvecs[i] - 2.0 * dt * sol.rates[i] - dt * sol.rotvecDots[i];
-    const dvec3 c = -2.0 * sol.rotvecs[i] + dt * sol.rates[i] + dt * sol.rotvecDots[i];
+    dvec3 a, b, c;
+    cubicOf(times, sol, i, a, b, c);
     for (int j = 0; j < 3; ++j) {
       s[4 + j] = static_cast<float>(a[j]);
       s[8 + j] = static_cast<float>(b[j]);
@@ -261,6 +278,56 @@ KeyframeTable makeSplineTable(std::span<const double> times, const RotationSplin
     s[15] = f[2];
   }
   return table;
+}
+
+KeyframeTable makeSplinePoseTable(std::span<const double> times, const RotationSplineSolution& solution,
+                                  std::span<const glm::dvec3> translations, double origin, bool clamp) {
+  const KeyframeTable spline = makeSplineTable(times, solution, origin, clamp);
+  KeyframeTable table;
+  table.keyCount = spline.keyCount;
+  table.segmentFloats = KeyframeTable::kPoseSegmentFloats;
+  const std::size_t head = KeyframeTable::timesFloats(table.keyCount);
+  table.data.assign(head + KeyframeTable::kPoseSegmentFloats * (table.keyCount - 1), 0.0f);
+  std::copy(spline.data.begin(), spline.data.begin() + static_cast<std::ptrdiff_t>(head), table.data.begin());
+  for (std::uint32_t i = 0; i + 1 < table.keyCount; ++i) {
+    const float* from = spline.data.data() + head + KeyframeTable::kSegmentFloats * i;
+    float* s = table.data.data() + head + KeyframeTable::kPoseSegmentFloats * i;
+    std::copy(from, from + KeyframeTable::kSegmentFloats, s);
+    const dvec3 d = translations[i + 1] - translations[i];
+    for (int k = 0; k < 3; ++k) {
+      s[16 + k] = static_cast<float>(translations[i][k]);
+      s[20 + k] = static_cast<float>(d[k]);
+    }
+  }
+  return table;
+}
+
+glm::vec3 deskewSpline(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly) {
+  if (std::isnan(t)) return glm::vec3(t);
+  t = std::min(std::max(t, table[2 * keyCount]), table[2 * keyCount + 1]);
+  const std::uint32_t i = splineSegment(table, keyCount, t);
+  const float* s = table + KeyframeTable::timesFloats(keyCount) + KeyframeTable::kPoseSegmentFloats * i;
+  const glm::vec3 r = rotateUnit(splineRotationOn(s, t), p);
+  if (rotateOnly) return r;
+  const float u = (t - s[7]) * s[11] + s[15];
+  const glm::vec3 tr(s[16] + u * s[20], s[17] + u * s[21], s[18] + u * s[22]);
+  return glm::vec3(r.x + tr.x, r.y + tr.y, r.z + tr.z);
+}
+
+glm::dquat rotationSplineAt(std::span<const double> times, const RotationSplineSolution& solution, double t) {
+  const std::size_t k = times.size();
+  t = std::min(std::max(t, times.front()), times.back());
+  // The largest i in [0, K - 2] with t_i <= t (splineSegment's choice).
+  const auto after = std::upper_bound(times.begin(), times.end() - 1, t);
+  const std::size_t i = std::min<std::size_t>(k - 2, static_cast<std::size_t>(std::max<std::ptrdiff_t>(
+                                                         0, (after - times.begin()) - 1)));
+  dvec3 a, b, c;
+  cubicOf(times, solution, i, a, b, c);
+  const double u = (t - times[i]) / (times[i + 1] - times[i]);
+  const dvec3 v = ((c * u + b) * u + a) * u;
+  const double theta = glm::length(v);
+  const dvec3 h = v * (0.5 * sinc(0.5 * theta));
+  return normalize(solution.rotations[i] * quatFromXyzw(h.x, h.y, h.z, std::cos(0.5 * theta)));
 }
 
 std::uint32_t splineSegment(const float* times, std::uint32_t keyCount, float t) {
@@ -307,7 +374,7 @@ SplineSample rotationSpline(const float* table, std::uint32_t keyCount, float t)
   const glm::vec3 vdd = (6.0f * c * u + 2.0f * b) * (invDt * invDt);
   const Coefficients<float> k = coefficients(std::sqrt(glm::dot(v, v)));
   SplineSample out;
-  out.rotation = normalize(multiply(quatFromXyzw(s[0], s[1], s[2], s[3]), splineExp(v)));
+  out.rotation = splineRotationOn(s, t);
   out.angularVelocity = rate(v, vd, k);
   out.angularAcceleration = rate(v, vdd, k) + nonlinear(v, vd, k);
   return out;

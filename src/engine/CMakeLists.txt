@@ -12,6 +12,7 @@ add_library(vkrot
   engine.cpp
   environment.cpp
   future.cpp
+  keyframe_calls.cpp
   ops.cpp
   record.cpp
   reduce.cpp

@@ -11,6 +11,7 @@
 
 #include "vkrot/error.hpp"
 #include "vkrot/reference.hpp"
+#include "vkrot/reference_spline.hpp"
 #include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot {
@@ -145,13 +146,32 @@ void transformInterpolatedDoublePoints(Engine& engine, std::span<const double> k
                     " times for " + std::to_string(in.size()) + " points");
   }
   std::optional<ref::PoseTrack> track;  // made once the engine has checked the keyframes
+  std::optional<ref::RotationSplineSolution> spline;
+  const bool withSpline = options.rotation == KeyframeRotation::Spline;
   runOnResiduals(
       in, out,
       [&](std::vector<glm::vec3>& r) {
         engine.transformInterpolated(keyTimes, keyPoses, times, r, options, /*rotateOnly=*/true);
         track.emplace(keyTimes, keyPoses);
+        if (withSpline) {
+          std::vector<glm::dquat> rotations;
+          for (const Pose& p : keyPoses) rotations.push_back(p.rotation);
+          spline.emplace(ref::solveRotationSpline(keyTimes, rotations));
+        }
       },
       [&](const Run& run, std::size_t, std::vector<glm::vec3>& r, std::span<glm::dvec3> o) {
+        if (withSpline) {
+          // R(t) o + T(t): the spline's rotation in double, the translation linear on the segment.
+          for (std::size_t i = run.begin; i < run.end; ++i) {
+            const double t = options.timeOrigin + double(times[i]);
+            const ref::PoseTrack::Where w = track->locate(t);
+            const glm::dvec3& t0 = keyPoses[w.segment].translation;
+            const glm::dvec3& t1 = keyPoses[w.segment + 1].translation;
+            const glm::dquat q = ref::rotationSplineAt(keyTimes, *spline, t);
+            o[i] = ref::rotate(q, run.offset) + (t0 + w.u * (t1 - t0)) + glm::dvec3(r[i]);
+          }
+          return;
+        }
         std::uint32_t segment = UINT32_MAX;
         PoseArc::Point off;
         for (std::size_t i = run.begin; i < run.end; ++i) {

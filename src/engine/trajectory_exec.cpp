@@ -4,6 +4,7 @@
 #include "cpufast/trajectory.hpp"
 #include "engine/maths_exec.hpp"
 #include "engine/spline_exec.hpp"
+#include "vkrot/reference_spline.hpp"
 #include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot::engine {
@@ -24,7 +25,8 @@ KeyframeArgs keyframeArgs(const gpu::Dispatch& d) {
           static_cast<glm::quat*>(d.arrays[iface::kBindingOut].write)};
 }
 
-// deskew_keyframes: ref::deskewKeyframes on elements [begin, end).
+// deskew_keyframes: ref::deskewKeyframes (ref::deskewSpline with kFlagDeskewSpline) on elements
+// [begin, end).
 void deskewKeyframesRange(const gpu::Dispatch& d, std::size_t begin, std::size_t end) {
   const auto* table = static_cast<const float*>(d.arrays[iface::kBindingIn2].read);
   const std::uint32_t keys = gpu::params<KernelId::DeskewKeyframes>(d.push).keyCount;
@@ -32,11 +34,12 @@ void deskewKeyframesRange(const gpu::Dispatch& d, std::size_t begin, std::size_t
   const auto* in = static_cast<const float*>(d.arrays[iface::kBindingIn0].read);
   auto* out = static_cast<float*>(d.arrays[iface::kBindingOut].write);
   const bool rotateOnly = (d.push.head.flags & iface::kFlagRotateOnly) != 0;
+  const auto deskew = (d.push.head.flags & iface::kFlagDeskewSpline) != 0 ? ref::deskewSpline : ref::deskewKeyframes;
   const std::size_t stride = d.pointStride;
   for (std::size_t i = begin; i < end; ++i) {
     const float* p = in + stride * i;
     const float w = stride == 4 ? p[3] : 0.0f;
-    const glm::vec3 r = ref::deskewKeyframes(table, keys, t[i], glm::vec3(p[0], p[1], p[2]), rotateOnly);
+    const glm::vec3 r = deskew(table, keys, t[i], glm::vec3(p[0], p[1], p[2]), rotateOnly);
     float* o = out + stride * i;
     o[0] = r.x;
     o[1] = r.y;

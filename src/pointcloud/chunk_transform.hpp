@@ -20,6 +20,7 @@
 #include "pointcloud/job.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
+#include "vkrot/reference_spline.hpp"
 #include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot::pointcloud::detail {
@@ -76,6 +77,8 @@ struct ChunkTransform {
   const TrajectorySpec* trajectory = nullptr;
   std::optional<TrajectoryClock> clock;  // trajectory: the point times
   std::optional<ref::PoseTrack> track;   // trajectory: R(t) o + T(t) in double (relative times)
+  // trajectory with KeyframeRotation::Spline: the spline through all the poses (relative times).
+  std::optional<ref::RotationSplineSolution> spline;
   std::array<double, 2> timeRange{0, 1};
   bool check = false;
   bool roundIntegers = false;   // some of x, y, z are integers, rounded in the output

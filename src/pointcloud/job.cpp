@@ -306,6 +306,15 @@ JobStats run(Engine& engine, const JobOptions& options) {
     work.trajectory = trajectory;
     work.clock.emplace(*trajectory);
     work.track.emplace(clock->keyTimes, trajectory->poses);
+    if (trajectory->rotation == KeyframeRotation::Spline) {
+      std::vector<glm::dquat> rotations;
+      for (const Pose& p : trajectory->poses) rotations.push_back(p.rotation);
+      work.spline.emplace(ref::solveRotationSpline(clock->keyTimes, rotations));
+      if (!work.spline->converged) {
+        badJob("the rotation spline through the trajectory's poses did not converge (poses turning fast "
+               "between very uneven gaps); de-skew without the spline");
+      }
+    }
   } else {
     requireTimeProperty(*reader, source.name(), deskew->timeProperty);
     work.timeRange = deskew->timeRange.value_or(scan.timeRange);

@@ -113,6 +113,9 @@ struct TrajectorySpec {
   std::string timeProperty;   // a scalar vertex property (PLY) or a named column (XYZ header)
   double timeUnit = 1.0;      // seconds per unit of the property (1: seconds, 1e-9: nanoseconds)
   double timeBase = 0.0;      // seconds added to every scaled value
+  // R(t): the keyframe slerp, or the cubic rotation spline through all the poses (the
+  // translation is linear in time either way).
+  KeyframeRotation rotation = KeyframeRotation::Slerp;
 };
 
 // What a progress callback sees, about five times a second and once at the end (done, before
@@ -190,6 +193,10 @@ inline constexpr double kDeskewCheckBoundEps =
 // of the exact rotation (engine.hpp, the keyframe form), so they differ by at most twice that.
 inline constexpr double kTrajectoryCheckBoundEps =
     2 * (bounds::kRotateEps + 2 * bounds::kDeskewRotation / bounds::kEps);
+// The same with KeyframeRotation::Spline: each result within (kDeskewSplineRotation + kRotateEps
+// eps) |r| of the exact spline rotation.
+inline constexpr double kTrajectorySplineCheckBoundEps =
+    2 * (bounds::kRotateEps + bounds::kDeskewSplineRotation / bounds::kEps);
 
 // --check found a result beyond its documented bound; nothing was committed.
 class CheckFailed : public std::runtime_error {

@@ -98,14 +98,18 @@ void ChunkTransform::alongTrajectory(io::Chunk& chunk, bool& finite) {
       while (end < n && relTimes[order[end]] - wlo <= kTimeWindow) ++end;
       whi = relTimes[order[end - 1]];
     }
-    // The poses around the window's times.
-    const std::uint32_t first = track->locate(wlo).segment;
-    const std::uint32_t last = track->locate(whi).segment + 1;
+    // The poses around the window's times; all of them for the spline, which depends on every
+    // pose (the engine solves it again per call: O(K)).
+    const bool withSpline = spline.has_value();
+    const std::uint32_t first = withSpline ? 0 : track->locate(wlo).segment;
+    const std::uint32_t last =
+        withSpline ? static_cast<std::uint32_t>(keys.size() - 1) : track->locate(whi).segment + 1;
     const std::span<const double> keySlice(keys.data() + first, last - first + 1);
     const std::span<const Pose> poseSlice(trajectory->poses.data() + first, last - first + 1);
     // Offsets within +-(whi - wlo) / 2: a 0.1 s sweep resolves 2e-9 s.
     const double origin = 0.5 * (wlo + whi);
-    const KeyframeOptions options{OutOfRange::Clamp, origin};
+    const KeyframeOptions options{OutOfRange::Clamp, origin,
+                                  withSpline ? KeyframeRotation::Spline : KeyframeRotation::Slerp};
     const std::size_t m = end - begin;
     windowPoints.resize(m);
     windowTimes.resize(m);
@@ -131,11 +135,26 @@ void ChunkTransform::alongTrajectory(io::Chunk& chunk, bool& finite) {
   }
   if (cpu) {
     const auto checkStart = Clock::now();
-    compareWithReference(chunk, kTrajectoryCheckBoundEps);
+    compareWithReference(chunk, spline ? kTrajectorySplineCheckBoundEps : kTrajectoryCheckBoundEps);
     stats.checkSeconds += secondsSince(checkStart);
   }
   // The offsets' part at the exact (double) time: the device's float time offset, within
   // 3e-8 s, then moves only r (by |omega| |r| 3e-8), not the far-away R(t) o + T(t).
+  if (spline) {
+    // The spline's rotation in double, the translation linear on the segment.
+    const std::vector<Pose>& poses = trajectory->poses;
+    for (const Run& run : runs) {
+      for (std::size_t i = run.begin; i < run.end; ++i) {
+        const ref::PoseTrack::Where w = track->locate(relTimes[i]);
+        const glm::dvec3& t0 = poses[w.segment].translation;
+        const glm::dvec3& t1 = poses[w.segment + 1].translation;
+        const glm::dquat q = ref::rotationSplineAt(keys, *spline, relTimes[i]);
+        chunk.positions[i] = ref::rotate(q, run.offset) + (t0 + w.u * (t1 - t0)) + glm::dvec3(r[i]);
+        finite &= fits(r[i], chunk.positions[i]);
+      }
+    }
+    return;
+  }
   for (const Run& run : runs) {
     std::uint32_t segment = UINT32_MAX;
     PoseArc::Point off;

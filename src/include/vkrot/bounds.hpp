@@ -25,6 +25,11 @@ inline constexpr double kRigidTranslationEps = 1.0;
 //   rotate only: <= (kDeskewRotation + kRotateEps eps) |p|.
 // kDeskewRotation is twice kSlerpAngle: a sphere angle of a is a 3-D rotation of 2a.
 inline constexpr double kDeskewRotation = 2 * kSlerpAngle;
+// The rotation spline (Engine::rotationSpline): sphere angle to the exact spline <= kSplineAngle.
+inline constexpr double kSplineAngle = 2e-6;
+// De-skew along keyframe poses with KeyframeRotation::Spline: as the slerp form with
+// kDeskewSplineRotation (the spline's sphere angle as a 3-D rotation) for kDeskewRotation.
+inline constexpr double kDeskewSplineRotation = 2 * kSplineAngle;
 
 inline constexpr double kEps = FLT_EPSILON;
 

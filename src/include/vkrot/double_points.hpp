@@ -56,7 +56,10 @@ void transformInterpolatedDoublePoints(Engine& engine, const Pose& start, const 
 // linear in time): the device rotates the residuals by R(t) (rotateOnly), ref::PoseTrack adds
 // R(t) o + T(t) in double, so the device's slerp error, kDeskewRotation |p - o| at most twice
 // (the keyframe bound, 1.6e-6 rad), applies to |p - o| only. Argument errors and times outside
-// the key range as that call (options.outside).
+// the key range as that call (options.outside). With options.rotation =
+// KeyframeRotation::Spline the device rotates by the spline's R(t) and the host adds
+// ref::rotationSplineAt(t) o + T(t): the spline's error, kDeskewSplineRotation |p - o|, applies
+// to |p - o| only.
 void transformInterpolatedDoublePoints(Engine& engine, std::span<const double> keyTimes,
                                        std::span<const Pose> keyPoses, std::span<const float> times,
                                        std::span<const glm::dvec3> in, std::span<glm::dvec3> out,

@@ -413,6 +413,13 @@ class Engine {
   // double first (Pose::offsetFor), as for the two-pose form. Error(InvalidArgument) for
   // mismatched lengths or layouts, times sharing memory with the output, and the key checks of
   // slerpKeyframes (poses: non-zero finite rotations, translations finite in float).
+  // With options.rotation = KeyframeRotation::Spline, R(t) is instead the cubic rotation spline
+  // through all K rotations (SciPy RotationSpline: rotationSpline's R(t), the same table
+  // segment and fraction, fused in the same kernel), the translation still linear on the
+  // spline's segment; its solve errors are rotationSpline's. Error per point then:
+  //   <= (4e-6 + 8.5 eps) |p| + 1.5 eps |T_s| + 2 eps |dT_s|   (rotateOnly: (4e-6 + 8 eps) |p|)
+  // (the spline's sphere-angle bound 2e-6 rad is 4e-6 rad of 3-D rotation: bounds.hpp's
+  // kDeskewSplineRotation).
   void transformInterpolated(std::span<const double> keyTimes, std::span<const Pose> keyPoses,
                              std::span<const float> times, PointSpan points,
                              const KeyframeOptions& options = {}, bool rotateOnly = false);

@@ -54,6 +54,22 @@ RotationSplineSolution solveRotationSpline(std::span<const double> times, std::s
 KeyframeTable makeSplineTable(std::span<const double> times, const RotationSplineSolution& solution,
                               double origin, bool clamp);
 
+// The pose table of deskew_keyframes with KeyframeRotation::Spline (iface::kFlagDeskewSpline):
+// makeSplineTable's head and 16 floats per segment, each segment followed by T_i (3), 0,
+// dT_i = T_(i+1) - T_i (3), 0 (from double, as makePoseTable): 24 floats per segment.
+KeyframeTable makeSplinePoseTable(std::span<const double> times, const RotationSplineSolution& solution,
+                                  std::span<const glm::dvec3> translations, double origin, bool clamp);
+
+// deskew_keyframes with the spline, one point at time t on a makeSplinePoseTable table: R(t) p
+// + (T_s + u dT_s), R(t) the rotation of rotationSpline (the same segment s and fraction u),
+// applied by rotateUnit; without the translation when rotateOnly. A NaN t gives NaN.
+glm::vec3 deskewSpline(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly);
+
+// The spline's rotation at time t in double (t clamped to [times[0], times[K-1]]; the segment
+// as splineSegment on the double times): q_s exp(v_s(t - t_s)), unit. For the host part of a
+// de-skew far from the origin (transformInterpolatedDoublePoints, the point-cloud job).
+glm::dquat rotationSplineAt(std::span<const double> times, const RotationSplineSolution& solution, double t);
+
 // The segment of a query time for the spline and squad (SciPy RotationSpline's choice:
 // searchsorted(times, t, 'right') - 1, clipped to [0, K - 2]): the largest i in [0, K - 2] with
 // t_i <= t exactly, or 0; `times` is the table. At an interior key time t_i this is segment i,

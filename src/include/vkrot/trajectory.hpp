@@ -19,12 +19,24 @@ enum class OutOfRange {
   Clamp,  // the time is clamped: the first or last keyframe's rotation (SciPy has no clamp)
 };
 
-// Options of Engine::slerpKeyframes.
+// How a de-skew along keyframe poses interpolates the rotation (KeyframeOptions::rotation).
+enum class KeyframeRotation {
+  Slerp,   // the shortest-path slerp between the two keyframes around t (SciPy Slerp)
+  Spline,  // the C2 cubic rotation spline through all the keyframes (SciPy RotationSpline,
+           // vkrot/spline.hpp), as Engine::rotationSpline evaluates it
+};
+
+// Options of Engine::slerpKeyframes, rotationSpline, squadKeyframes and of the keyframe form of
+// transformInterpolated.
 struct KeyframeOptions {
   OutOfRange outside = OutOfRange::Error;
   // Query i is at time timeOrigin + times[i]; the keyframe times are taken relative to it in
   // double and rounded to float once.
   double timeOrigin = 0.0;
+  // Read by the de-skew only (Engine::transformInterpolated with keyframe poses and
+  // transformInterpolatedDoublePoints); the rotation calls name their interpolation themselves.
+  // The translation is linear in time either way.
+  KeyframeRotation rotation = KeyframeRotation::Slerp;
 };
 
 }  // namespace vkrot
