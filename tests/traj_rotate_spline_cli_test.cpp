@@ -12,8 +12,6 @@
 // plus 2 W |r| dt for the device's float time offset (dt <= span 2^-24; W the largest angular
 // rate at the spline's knots, doubled for the rate between them), plus the output's rounding to
 // float (0.87 eps |p'|), plus a few double roundings of the offset arithmetic.
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -28,6 +26,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cli_run.hpp"
 #include "support/double_reference.hpp"
 #include "support/spline_oracle.hpp"
 #include "support/temp_dir.hpp"
@@ -45,21 +44,10 @@ constexpr double kEps = FLT_EPSILON;
 constexpr double kSplineRotation = 4e-6;  // bounds::kDeskewSplineRotation
 const char* const kBackends[] = {"cpu", "cpu-fast", "vulkan"};
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = vkrot::test::CliResult;
 
 Result run(const TempDir& dir, const std::string& args, const std::string& input = "/dev/null") {
-  const std::string out = (dir.dir() / "stdout").string(), err = (dir.dir() / "stderr").string();
-  const std::string cmd =
-      std::string("'") + VKROT_CLI_PATH + "' " + args + " >'" + out + "' 2>'" + err + "' <'" + input + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readFile(out);
-  r.err = readFile(err);
-  return r;
+  return vkrot::test::runCli(dir.dir(), args, input);
 }
 
 std::string g17(double v) {
