@@ -6,7 +6,8 @@ option(VKROT_TEST_PCH "Compile the tests with one shared precompiled header (fas
 
 # vkrot_test_pch(): with VKROT_TEST_PCH, each GoogleTest program defined so far in the calling
 # directory reuses the precompiled header of vkrot_test_pch_owner, a program made for it with the
-# tests' own flags (GCC uses a precompiled header only when the flags it was made with match).
+# tests' own flags (GCC uses a precompiled header only when the flags it was made with match, and
+# CMake's -Winvalid-pch makes a mismatch an error under -Werror).
 function(vkrot_test_pch)
   if(NOT VKROT_TEST_PCH)
     return()
@@ -15,6 +16,7 @@ function(vkrot_test_pch)
     file(WRITE "${PROJECT_BINARY_DIR}/test_pch_owner.cpp" "int main() { return 0; }\n")
     add_executable(vkrot_test_pch_owner "${PROJECT_BINARY_DIR}/test_pch_owner.cpp")
     target_link_libraries(vkrot_test_pch_owner PRIVATE vkrot_warnings GTest::gtest GTest::gmock)
+    target_compile_options(vkrot_test_pch_owner PRIVATE -pthread)
     target_precompile_headers(vkrot_test_pch_owner PRIVATE
       <gmock/gmock.h> <gtest/gtest.h> <vulkan/vulkan_raii.hpp> <glm/glm.hpp> <glm/gtc/quaternion.hpp>
       <algorithm> <array> <chrono> <cmath> <cstdint> <cstring> <filesystem> <functional> <map>
@@ -26,6 +28,9 @@ function(vkrot_test_pch)
     get_target_property(libs ${t} LINK_LIBRARIES)
     if(type STREQUAL "EXECUTABLE" AND NOT t STREQUAL "vkrot_test_pch_owner" AND "GTest::gtest" IN_LIST libs)
       target_precompile_headers(${t} REUSE_FROM vkrot_test_pch_owner)
+      # -pthread everywhere: the gRPC tests get it from their libraries, and GCC refuses a
+      # precompiled header made with _REENTRANT defined differently.
+      target_compile_options(${t} PRIVATE -pthread)
     endif()
   endforeach()
 endfunction()
