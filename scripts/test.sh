@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds vkrot with warnings as errors, and runs every test on lavapipe
 # (or the default Vulkan device) with the validation layer on:
-#   scripts/test.sh               all of it, as CI does (about 40 minutes on 2 cores):
+#   scripts/test.sh               all of it, as CI does (about 45 minutes on 2 cores):
 #                                 1. the suite under ctest in a RelWithDebInfo build (build-test/),
 #                                    with examples/consumer built against the install, the
 #                                    shared library, and (as root) the .deb
