@@ -30,6 +30,7 @@
 #include "support/double_reference.hpp"
 #include "support/spline_oracle.hpp"
 #include "support/temp_dir.hpp"
+#include "support/trajectory_cli.hpp"
 #include "vkrot/reference.hpp"
 
 namespace {
@@ -38,7 +39,7 @@ using vkrot::test::readFile;
 using vkrot::test::SplineOracle;
 using vkrot::test::TempDir;
 using vkrot::test::writeFile;
-using Real = long double;
+using namespace vkrot::test::trajectory_cli;  // Track, Pt, binaryPly, ...
 
 constexpr double kEps = FLT_EPSILON;
 constexpr double kSplineRotation = 4e-6;  // bounds::kDeskewSplineRotation
@@ -48,57 +49,6 @@ using Result = vkrot::test::CliResult;
 
 Result run(const TempDir& dir, const std::string& args, const std::string& input = "/dev/null") {
   return vkrot::test::runCli(dir.dir(), args, input);
-}
-
-std::string g17(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
-// K poses from t0 over `span` s, rotation steps up to maxStep rad about random axes (a curved
-// path), translations near `origin`.
-struct Track {
-  std::vector<double> times, relTimes;
-  std::vector<glm::dquat> rotations;
-  std::vector<glm::dvec3> translations;
-  double tMax = 0;
-
-  std::string tum() const {
-    std::string s = "# timestamp tx ty tz qx qy qz qw\n";
-    for (std::size_t i = 0; i < times.size(); ++i) {
-      const glm::dquat& q = rotations[i];
-      const glm::dvec3& t = translations[i];
-      s += g17(times[i]) + " " + g17(t.x) + " " + g17(t.y) + " " + g17(t.z) + " " + g17(q.x) + " " + g17(q.y) + " " +
-           g17(q.z) + " " + g17(q.w) + "\n";
-    }
-    return s;
-  }
-};
-
-Track makeTrack(std::mt19937_64& rng, double t0, double span, std::size_t k, double maxStep, glm::dvec3 origin,
-                double metres) {
-  std::uniform_real_distribution<double> u(-1, 1), gap(0.6, 1.4);
-  Track tr;
-  glm::dquat q = glm::normalize(vkrot::ref::quatFromWxyz(0.9, 0.1, -0.2, 0.3));
-  glm::dvec3 t = origin;
-  std::vector<double> gaps;
-  double sum = 0;
-  for (std::size_t i = 0; i + 1 < k; ++i) sum += gaps.emplace_back(gap(rng));
-  double time = t0;
-  for (std::size_t i = 0; i < k; ++i) {
-    tr.times.push_back(time);
-    tr.rotations.push_back(q);
-    tr.translations.push_back(t);
-    tr.tMax = std::max(tr.tMax, glm::length(t));
-    if (i + 1 == k) break;
-    q = glm::normalize(vkrot::ref::fromAxisAngle<double>(glm::normalize(glm::dvec3(u(rng), u(rng), u(rng))),
-                                                         maxStep * (0.5 + 0.5 * u(rng))) * q);
-    t += glm::dvec3(u(rng), u(rng), u(rng)) * (metres / double(k));
-    time += gaps[i] / sum * span;
-  }
-  for (const double v : tr.times) tr.relTimes.push_back(v - tr.times.front());
-  return tr;
 }
 
 // The exact spline de-skew at relative time t (long double spline of the relative times; the
@@ -117,59 +67,6 @@ glm::dvec3 exact(const Track& tr, const SplineOracle& oracle, Real t, const glm:
     out[c] = static_cast<double>(o[c] + (rotateOnly ? Real(0) : a + u * (b - a)));
   }
   return out;
-}
-
-struct Pt {
-  glm::dvec3 p, n;
-  double value = 0;
-  Real time = 0;  // seconds after the first pose
-};
-
-std::string binaryPly(const std::vector<Pt>& pts, bool isUint, const char* timeName) {
-  std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(pts.size()) +
-                  "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-                  "property float nz\nproperty " + (isUint ? "uint " : "double ") + timeName + "\nend_header\n";
-  for (const Pt& p : pts) {
-    const float v[6] = {float(p.p.x), float(p.p.y), float(p.p.z), float(p.n.x), float(p.n.y), float(p.n.z)};
-    s.append(reinterpret_cast<const char*>(v), sizeof v);
-    if (isUint) {
-      const auto t = static_cast<std::uint32_t>(p.value);
-      s.append(reinterpret_cast<const char*>(&t), 4);
-    } else {
-      s.append(reinterpret_cast<const char*>(&p.value), 8);
-    }
-  }
-  return s;
-}
-
-// Positions and normals of a binary PLY written like binaryPly's input (empty when it is not).
-std::vector<Pt> readBinaryPly(const std::string& bytes, bool isUint, std::size_t n) {
-  std::vector<Pt> out;
-  const std::size_t head = bytes.find("end_header\n");
-  const std::size_t record = 24 + (isUint ? 4 : 8);
-  if (head == std::string::npos || bytes.size() != head + 11 + n * record) return out;
-  const char* d = bytes.data() + head + 11;
-  for (std::size_t i = 0; i < n; ++i, d += record) {
-    float v[6];
-    std::memcpy(v, d, sizeof v);
-    Pt p;
-    p.p = glm::dvec3(v[0], v[1], v[2]);
-    p.n = glm::dvec3(v[3], v[4], v[5]);
-    out.push_back(p);
-  }
-  return out;
-}
-
-template <class F>
-std::vector<Pt> floatPoints(std::mt19937_64& rng, std::size_t n, F time) {
-  std::uniform_real_distribution<double> u(-1, 1), r(std::log(0.05), std::log(60.0));
-  std::vector<Pt> pts(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pts[i].p = glm::dvec3(glm::vec3(glm::normalize(glm::dvec3(u(rng), u(rng), u(rng))) * std::exp(r(rng))));
-    pts[i].n = glm::dvec3(glm::vec3(glm::normalize(glm::dvec3(u(rng), u(rng), u(rng)))));
-    time(i, pts[i]);
-  }
-  return pts;
 }
 
 // Checks every output point and normal against the oracle; returns the largest fraction of the bound.
@@ -216,7 +113,7 @@ TEST(RotateSplineCli, BinaryPlyUint32NanosecondsOnEveryBackend) {
     p.value = i == 0 ? 0.0 : double(ns(rng));
     p.time = Real(p.value) * Real(1e-9);
   });
-  writeFile(dir / "in.ply", binaryPly(pts, true, "t"));
+  writeFile(dir / "in.ply", binaryPly(pts, "uint", "t"));
   const std::string flags = " --trajectory " + quoted(dir / "odom.tum") +
                             " --time-property t --time-unit ns --time-base first-pose " + quoted(dir / "in.ply");
   for (const char* backend : kBackends) {
@@ -254,7 +151,7 @@ TEST(RotateSplineCli, ChunksSpanningSecondsInRandomTimeOrder) {
     p.value = t0 + u(rng);
     p.time = Real(p.value) - Real(t0);
   });
-  writeFile(dir / "in.ply", binaryPly(pts, false, "timestamp"));
+  writeFile(dir / "in.ply", binaryPly(pts, "double", "timestamp"));
   for (const char* backend : kBackends) {
     const Result r = run(dir, std::string("rotate --backend ") + backend + " --chunk-points 1500 --spline --trajectory " +
                                   quoted(dir / "odom.tum") + " --time-property timestamp " + quoted(dir / "in.ply") +
@@ -271,7 +168,7 @@ TEST(RotateSplineCli, CheckUsesTheSplineBound) {
   writeFile(dir / "odom.tum", tr.tum());
   std::uniform_int_distribution<std::uint32_t> ns(0, 99'000'000);
   const std::vector<Pt> pts = floatPoints(rng, 2000, [&](std::size_t, Pt& p) { p.value = double(ns(rng)); });
-  writeFile(dir / "in.ply", binaryPly(pts, true, "t"));
+  writeFile(dir / "in.ply", binaryPly(pts, "uint", "t"));
   for (const char* backend : kBackends) {
     const Result r = run(dir, std::string("rotate --backend ") + backend + " --check --stats --spline --trajectory " +
                                   quoted(dir / "odom.tum") + " --time-property t --time-unit ns --time-base first-pose " +
@@ -308,7 +205,7 @@ TEST(RotateSplineCli, APointOutsideTheTrajectoryIsExit3) {
     pts[i].n = glm::dvec3(0, 0, 1);
     pts[i].value = i == 4 ? 150'000'000 : 50'000'000;
   }
-  writeFile(dir / "in.ply", binaryPly(pts, true, "t"));
+  writeFile(dir / "in.ply", binaryPly(pts, "uint", "t"));
   const Result r = run(dir, "rotate --backend cpu --spline --trajectory " + quoted(dir / "k.tum") +
                                 " --time-property t --time-unit ns --time-base first-pose " + quoted(dir / "in.ply") +
                                 " -o " + quoted(dir / "out.ply"));
