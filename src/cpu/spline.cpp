@@ -2,6 +2,8 @@
 // host-side solve and tables in double, and the float formulas of shaders/quat_spline.glsl.
 #include "vkrot/reference_spline.hpp"
 
+#include "pose_table.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -282,24 +284,7 @@ KeyframeTable makeSplineTable(std::span<const double> times, const RotationSplin
 
 KeyframeTable makeSplinePoseTable(std::span<const double> times, const RotationSplineSolution& solution,
                                   std::span<const glm::dvec3> translations, double origin, bool clamp) {
-  const KeyframeTable spline = makeSplineTable(times, solution, origin, clamp);
-  KeyframeTable table;
-  table.keyCount = spline.keyCount;
-  table.segmentFloats = KeyframeTable::kPoseSegmentFloats;
-  const std::size_t head = KeyframeTable::timesFloats(table.keyCount);
-  table.data.assign(head + KeyframeTable::kPoseSegmentFloats * (table.keyCount - 1), 0.0f);
-  std::copy(spline.data.begin(), spline.data.begin() + static_cast<std::ptrdiff_t>(head), table.data.begin());
-  for (std::uint32_t i = 0; i + 1 < table.keyCount; ++i) {
-    const float* from = spline.data.data() + head + KeyframeTable::kSegmentFloats * i;
-    float* s = table.data.data() + head + KeyframeTable::kPoseSegmentFloats * i;
-    std::copy(from, from + KeyframeTable::kSegmentFloats, s);
-    const dvec3 d = translations[i + 1] - translations[i];
-    for (int k = 0; k < 3; ++k) {
-      s[16 + k] = static_cast<float>(translations[i][k]);
-      s[20 + k] = static_cast<float>(d[k]);
-    }
-  }
-  return table;
+  return detail::withTranslations(makeSplineTable(times, solution, origin, clamp), translations);
 }
 
 glm::vec3 deskewSpline(const float* table, std::uint32_t keyCount, float t, const glm::vec3& p, bool rotateOnly) {

@@ -1,6 +1,8 @@
 // The scalar reference of interpolation along a trajectory (vkrot/reference_trajectory.hpp).
 #include "vkrot/reference_trajectory.hpp"
 
+#include "pose_table.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -38,17 +40,15 @@ KeyframeTable makeKeyframeTable(std::span<const double> times, std::span<const g
   return table;
 }
 
-KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::dquat> rotations,
-                            std::span<const glm::dvec3> translations, double origin, bool clamp) {
-  const KeyframeTable slerps = makeKeyframeTable(times, rotations, origin, clamp);
+KeyframeTable detail::withTranslations(const KeyframeTable& rotations, std::span<const glm::dvec3> translations) {
   KeyframeTable table;
-  table.keyCount = slerps.keyCount;
+  table.keyCount = rotations.keyCount;
   table.segmentFloats = KeyframeTable::kPoseSegmentFloats;
   const std::size_t head = KeyframeTable::timesFloats(table.keyCount);
   table.data.assign(head + KeyframeTable::kPoseSegmentFloats * (table.keyCount - 1), 0.0f);
-  std::copy(slerps.data.begin(), slerps.data.begin() + static_cast<std::ptrdiff_t>(head), table.data.begin());
+  std::copy(rotations.data.begin(), rotations.data.begin() + static_cast<std::ptrdiff_t>(head), table.data.begin());
   for (std::uint32_t i = 0; i + 1 < table.keyCount; ++i) {
-    const float* from = slerps.data.data() + head + KeyframeTable::kSegmentFloats * i;
+    const float* from = rotations.data.data() + head + KeyframeTable::kSegmentFloats * i;
     float* s = table.data.data() + head + KeyframeTable::kPoseSegmentFloats * i;
     std::copy(from, from + KeyframeTable::kSegmentFloats, s);
     const glm::dvec3 d = translations[i + 1] - translations[i];
@@ -58,6 +58,11 @@ KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::
     }
   }
   return table;
+}
+
+KeyframeTable makePoseTable(std::span<const double> times, std::span<const glm::dquat> rotations,
+                            std::span<const glm::dvec3> translations, double origin, bool clamp) {
+  return detail::withTranslations(makeKeyframeTable(times, rotations, origin, clamp), translations);
 }
 
 std::uint32_t keyframeSegment(const float* times, std::uint32_t keyCount, float t) {
