@@ -50,6 +50,14 @@ endif()
 add_library(vkrot_warnings INTERFACE)
 target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${VKROT_WERROR}>:-Werror>)
+# CMAKE_UNITY_BUILD=ON (scripts/test.sh's sanitizer builds and the add_subdirectory consumer test:
+# each library's sources compiled as a few batches, the Vulkan-Hpp and gRPC headers parsed once
+# per batch instead of once per file). GCC then sees a source's own types in an anonymous
+# namespace as if from a header and warns (-Wsubobject-linkage) where a class of the same file
+# holds them; within one batch that warning has no meaning.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(vkrot_warnings INTERFACE -Wno-subobject-linkage)
+endif()
 if(VKROT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

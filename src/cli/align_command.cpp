@@ -29,14 +29,6 @@ std::vector<glm::dvec3> readPositions(const std::string& path) {
   return points;
 }
 
-Backend parseBackend(const std::string& name) {
-  if (name == "vulkan") return Backend::Vulkan;
-  if (name == "cpu") return Backend::Cpu;
-  if (name == "cpu-fast") return Backend::CpuFast;
-  if (name == "auto") return Backend::Auto;
-  throw UsageError("--backend: " + quoteToken(name) + " is not a backend; use vulkan, cpu, cpu-fast or auto");
-}
-
 glm::dvec3 applyMatrix(const std::array<double, 16>& m, const glm::dvec3& p) {
   return {m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3], m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
           m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]};

@@ -31,18 +31,6 @@ namespace {
 
 // ---- shared pieces of the commands
 
-Backend backendOf(const CommonOptions& common) {
-  std::string name = common.backend;
-  std::transform(name.begin(), name.end(), name.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (name == "vulkan") return Backend::Vulkan;
-  if (name == "cpu") return Backend::Cpu;
-  if (name == "cpu-fast") return Backend::CpuFast;
-  if (name == "auto") return Backend::Auto;
-  throw UsageError("--backend: " + quoteToken(common.backend) +
-                   " is not a backend; use vulkan, cpu, cpu-fast or auto");
-}
-
 Engine makeEngine(Backend backend, const CommonOptions& common) {
   EngineOptions options;
   options.backend = backend;
@@ -268,7 +256,7 @@ class ProgressLine {
 
 int runRotate(const RotateOptions& o) {
   Stopwatch clock;
-  const Backend backend = backendOf(o.common);
+  const Backend backend = parseBackend(o.common.backend);
 
   pointcloud::JobOptions job;
   job.input = o.input;
@@ -560,7 +548,7 @@ void reportSlerp(const SlerpOptions& o, const SlerpInputs& in, const std::string
 
 int runSlerp(const SlerpOptions& o) {
   Stopwatch clock;
-  const Backend backend = backendOf(o.common);
+  const Backend backend = parseBackend(o.common.backend);
   const auto path = o.direct ? SlerpPath::Direct : SlerpPath::Shortest;
   const FlagValue* from = oneOf(o.from, "start");
   const FlagValue* to = oneOf(o.to, "end");
@@ -614,7 +602,7 @@ int runSlerp(const SlerpOptions& o) {
 // ---- devices
 
 int runDevices(const DevicesOptions& o) {
-  const Backend backend = backendOf(o.common);
+  const Backend backend = parseBackend(o.common.backend);
   if (backend == Backend::Cpu || backend == Backend::CpuFast) {
     const Engine engine = makeEngine(backend, o.common);
     std::printf("backend %s: %s; no Vulkan device is used\n", toString(backend),

@@ -40,16 +40,6 @@ const char* columnNames(const RotationLayout& l) {
   return "";
 }
 
-Backend backendFlag(const std::string& value) {
-  std::string name = value;
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (name == "vulkan") return Backend::Vulkan;
-  if (name == "cpu") return Backend::Cpu;
-  if (name == "cpu-fast") return Backend::CpuFast;
-  if (name == "auto") return Backend::Auto;
-  throw UsageError("--backend: " + quoteToken(value) + " is not a backend; use vulkan, cpu, cpu-fast or auto");
-}
-
 // What makes an input row no rotation: a zero quaternion, axis or matrix. Empty when it is one.
 std::string notARotation(const RotationLayout& l, const float* v) {
   const std::size_t n = floatsPerRotation(l.format);
@@ -88,7 +78,7 @@ int runConvert(const ConvertCommand& c) {
   const RotationLayout from = layoutFlag("--from", c.from);
   const RotationLayout to = layoutFlag("--to", c.to);
   if (c.gimbalFlag && to.format != RotationFormat::Euler) throw UsageError("--gimbal-flag: needs an Euler --to");
-  const Backend backend = backendFlag(c.common.backend);
+  const Backend backend = parseBackend(c.common.backend);
 
   Input input(c.input);
   const std::size_t fi = floatsPerRotation(from.format), fo = floatsPerRotation(to.format);

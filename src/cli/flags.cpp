@@ -1,9 +1,12 @@
 #include "flags.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <numbers>
 
 #include "text_format.hpp"
+#include "vkrot/engine.hpp"
 
 namespace vkrot::cli {
 namespace {
@@ -98,6 +101,17 @@ AxisAngleValue parseAxisAngle(std::string_view flag, std::string_view value, Ang
   // Reducing degrees first is exact, and keeps large angles (720.5) accurate in radians.
   out.radians = degrees ? std::fmod(v[3], 360.0) * (std::numbers::pi / 180.0) : v[3];
   return out;
+}
+
+Backend parseBackend(const std::string& value) {
+  std::string name = value;
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (name == "vulkan") return Backend::Vulkan;
+  if (name == "cpu") return Backend::Cpu;
+  if (name == "cpu-fast") return Backend::CpuFast;
+  if (name == "auto") return Backend::Auto;
+  throw UsageError("--backend: " + quoteToken(value) + " is not a backend; use vulkan, cpu, cpu-fast or auto");
 }
 
 }  // namespace vkrot::cli

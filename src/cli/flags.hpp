@@ -9,6 +9,10 @@
 #include <string_view>
 #include <vector>
 
+namespace vkrot {
+enum class Backend;  // vkrot/engine.hpp
+}
+
 namespace vkrot::cli {
 
 // A bad command line: an unknown flag, a missing or malformed flag value. Exit code 2.
@@ -16,6 +20,9 @@ class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// --backend's value, any case: vulkan, cpu, cpu-fast or auto.
+Backend parseBackend(const std::string& value);
 
 // Exactly `count` comma-separated numbers (blanks around each allowed), parsed as double;
 // `names` spells them for messages, e.g. "w,x,y,z".

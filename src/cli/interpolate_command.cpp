@@ -10,6 +10,7 @@
 #include "flags.hpp"
 #include "io.hpp"
 #include "text_format.hpp"
+#include "tum.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/trajectory.hpp"
 
@@ -41,47 +42,6 @@ double number(const Token& t, const std::string& where, const char* what) {
     inputError(where + ":" + std::to_string(t.column) + ": " + what + " " + quoteToken(t.text) + " is not a finite number");
   }
   return v;
-}
-
-struct Trajectory {
-  std::vector<double> times;
-  std::vector<glm::dquat> rotations;
-  std::vector<glm::dvec3> translations;
-};
-
-// TUM: "timestamp tx ty tz qx qy qz qw" per line; '#' comments and blank lines skipped.
-Trajectory readTum(const std::string& path) {
-  const Input input(path);
-  Trajectory tr;
-  std::string_view text = input.text();
-  std::size_t line = 0;
-  while (!text.empty()) {
-    const std::size_t nl = text.find('\n');
-    std::string_view l = text.substr(0, nl);
-    text = nl == std::string_view::npos ? std::string_view() : text.substr(nl + 1);
-    ++line;
-    const std::string where = input.name() + ":" + std::to_string(line);
-    const auto tok = tokens(l);
-    if (tok.empty() || tok[0].text.starts_with("#")) continue;
-    if (tok.size() != 8) {
-      inputError(where + ": expected 8 numbers (timestamp tx ty tz qx qy qz qw), found " + std::to_string(tok.size()));
-    }
-    double v[8];
-    static const char* kNames[8] = {"timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
-    for (int i = 0; i < 8; ++i) v[i] = number(tok[i], where, kNames[i]);
-    if (!tr.times.empty() && !(v[0] > tr.times.back())) {
-      inputError(where + ":" + std::to_string(tok[0].column) + ": timestamp " + quoteToken(tok[0].text) +
-                 " is not after the previous pose's; TUM poses must be in strictly increasing time");
-    }
-    if (v[4] == 0 && v[5] == 0 && v[6] == 0 && v[7] == 0) {
-      inputError(where + ":" + std::to_string(tok[4].column) + ": the quaternion is zero");
-    }
-    tr.times.push_back(v[0]);
-    tr.translations.emplace_back(v[1], v[2], v[3]);
-    tr.rotations.push_back(ref::quatFromXyzw(v[4], v[5], v[6], v[7]));
-  }
-  if (tr.times.size() < 2) inputError(input.name() + ": at least 2 poses are needed, found " + std::to_string(tr.times.size()));
-  return tr;
 }
 
 struct Query {
@@ -120,15 +80,6 @@ std::vector<Query> readTimes(const InterpolateCommand& c) {
   return q;
 }
 
-Backend backendNamed(std::string name) {
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  if (name == "vulkan") return Backend::Vulkan;
-  if (name == "cpu") return Backend::Cpu;
-  if (name == "cpu-fast") return Backend::CpuFast;
-  if (name == "auto") return Backend::Auto;
-  throw UsageError("--backend: " + quoteToken(name) + " is not a backend; use vulkan, cpu, cpu-fast or auto");
-}
-
 }  // namespace
 
 void addInterpolate(CLI::App& app, InterpolateCommand& c) {
@@ -156,7 +107,7 @@ void addInterpolate(CLI::App& app, InterpolateCommand& c) {
 
 int runInterpolate(const InterpolateCommand& c) {
   if (c.times.empty() && c.timesFile.empty()) throw UsageError("interpolate needs --times T1,T2,... or --times-file FILE");
-  const Trajectory tr = readTum(c.keyframes);
+  const TumTrajectory tr = readTum(c.keyframes);
   const std::vector<Query> queries = readTimes(c);
   const double origin = tr.times.front();
   std::vector<float> offsets(queries.size());
@@ -171,7 +122,7 @@ int runInterpolate(const InterpolateCommand& c) {
     offsets[i] = static_cast<float>(std::clamp(t, tr.times.front(), tr.times.back()) - origin);
   }
   EngineOptions options;
-  options.backend = backendNamed(c.backend);
+  options.backend = parseBackend(c.backend);
   Engine engine(options);
   std::vector<glm::quat> out(queries.size());
   const KeyframeOptions clamped{OutOfRange::Clamp, origin};

@@ -290,14 +290,13 @@ class Worker {
   double rpcSeconds_ = 0;
 };
 
-double percentile(std::vector<double>& v, double p) {
+}  // namespace
+
+double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())));
-  return v[i];
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
 }
-
-}  // namespace
 
 int runLoadgen(const LoadgenOptions& o) {
   // As the server does (src/service/server.cpp): freed frame-sized buffers stay in the process

@@ -35,6 +35,10 @@ struct LoadgenOptions {
   bool frameShared = false;       // --frame-shared: the frames in shared-memory regions
 };
 
+// The p-quantile of v (0 <= p <= 1; 0 for no values): the value at index min(n - 1, p n) of v
+// sorted.
+double percentile(std::vector<double> v, double p);
+
 // Runs the load; returns the exit code: 0, or 1 on any error or mismatch.
 int runLoadgen(const LoadgenOptions& options);
 // The benchmark (--bench).

@@ -40,10 +40,6 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
 }
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[std::min(v.size() - 1, static_cast<std::size_t>(p * double(v.size())))];
-}
 
 // Calls of `call` from `clients` threads (a Client each) for `duration`: calls/s and latencies.
 struct Rate {
@@ -259,9 +255,7 @@ int runServiceBench(const LoadgenOptions& o) {
   std::vector<glm::vec3> out(kFramePoints);
   // The in-process Engine on the same frame: part 3's baseline, and what part 2's compute costs.
   EngineOptions eo;
-  const std::string b = o.backend;
-  eo.backend = b == "vulkan" ? Backend::Vulkan : b == "cpu" ? Backend::Cpu
-               : b == "cpu-fast" ? Backend::CpuFast : Backend::Auto;
+  eo.backend = parseBackend(o.backend);
   Engine engine(eo);
   const double local = repeatMedian(d, [&] {
     std::copy(frame.points.begin(), frame.points.end(), out.begin());

@@ -141,12 +141,6 @@ struct StreamResult {
   std::string message;
 };
 
-double percentileOf(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
-}
-
 // One stream: a frame every 100 ms from `first` until `end`, frame k scheduled at first + k
 // periods whatever the previous ones took (a late frame's latency counts from its schedule).
 // Frames 0, 50, 100, ... are checked against the reference.
@@ -229,7 +223,7 @@ int runFrameStreams(const LoadgenOptions& o) {
     std::vector<double> every;
     std::uint64_t errors = 0, mismatches = 0;
     for (const StreamResult& r : results) {
-      const double p99 = percentileOf(r.latency, 0.99);
+      const double p99 = percentile(r.latency, 0.99);
       worst = std::max(worst, p99);
       bestP99 = std::min(bestP99, p99);
       every.insert(every.end(), r.latency.begin(), r.latency.end());
@@ -241,7 +235,7 @@ int runFrameStreams(const LoadgenOptions& o) {
     std::printf("  %2u stream(s): %zu frames (%s points/s), frame latency p50 %s, per-stream p99 %s .. %s; "
                 "%llu errors, %llu mismatches: %s\n",
                 n, every.size(), count(static_cast<std::uint64_t>(double(every.size() * kOs1Points) / seconds)).c_str(),
-                duration(percentileOf(every, 0.5)).c_str(), duration(bestP99).c_str(), duration(worst).c_str(),
+                duration(percentile(every, 0.5)).c_str(), duration(bestP99).c_str(), duration(worst).c_str(),
                 static_cast<unsigned long long>(errors), static_cast<unsigned long long>(mismatches),
                 met ? "kept up" : "p99 over 100 ms or failed");
     failed = failed || errors > 0 || mismatches > 0;

@@ -36,14 +36,6 @@ std::size_t columnsOfFirstRow(std::string_view text) {
   return 4;
 }
 
-Backend parseBackend(const std::string& name) {
-  if (name == "vulkan") return Backend::Vulkan;
-  if (name == "cpu") return Backend::Cpu;
-  if (name == "cpu-fast") return Backend::CpuFast;
-  if (name == "auto") return Backend::Auto;
-  throw UsageError("--backend: " + quoteToken(name) + " is not a backend; use vulkan, cpu, cpu-fast or auto");
-}
-
 }  // namespace
 
 void addMean(CLI::App& app, MeanCommand& c) {

@@ -42,16 +42,6 @@ std::chrono::milliseconds parseDuration(const std::string& flag, const std::stri
   return std::chrono::milliseconds(static_cast<long long>(std::llround(value * scale)));
 }
 
-Backend backendNamed(std::string name) {
-  std::transform(name.begin(), name.end(), name.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (name == "vulkan") return Backend::Vulkan;
-  if (name == "cpu") return Backend::Cpu;
-  if (name == "cpu-fast") return Backend::CpuFast;
-  if (name == "auto") return Backend::Auto;
-  throw UsageError("--backend: '" + name + "' is not a backend; use vulkan, cpu, cpu-fast or auto");
-}
-
 }  // namespace
 
 void addServe(CLI::App& app, ServeCommand& c) {
@@ -103,7 +93,7 @@ void addServe(CLI::App& app, ServeCommand& c) {
 }
 
 int runServe(ServeCommand& c) {
-  c.options.backend = backendNamed(c.backend);
+  c.options.backend = parseBackend(c.backend);
   c.options.drainTimeout = parseDuration("--drain-timeout", c.drainTimeout);
   c.options.testCallDelay = std::chrono::milliseconds(c.testDelayMs);
   return service::runServer(c.options);

@@ -14,7 +14,7 @@ namespace {
 using gpu::Dispatch;
 using gpu::KernelId;
 
-[[noreturn]] void reject(const std::string& message) { throw Error(Error::Kind::InvalidArgument, message); }
+using engine::reject;
 
 // Two arrays are the very same memory or disjoint (sameAllowed), or disjoint only.
 void requireApart(const char* call, const char* a, const void* pa, std::size_t bytesA, const char* b,

@@ -28,9 +28,7 @@ using engine::composeEachOp, engine::composeRightOp, engine::deskewOp, engine::r
     engine::rodriguesOp, engine::rotateEachOp, engine::rotateOp, engine::slerpArcOp,
     engine::slerpEachOp, engine::transformOp;
 
-[[noreturn]] void reject(const std::string& message) {
-  throw Error(Error::Kind::InvalidArgument, message);
-}
+using engine::reject;
 
 // The devices Backend::Auto chooses among: those of a live shared device's instance, else of a
 // new instance, which `keep` (when given) receives for the Engine to open its device on.
@@ -102,6 +100,8 @@ std::unique_ptr<gpu::Runtime> makeRuntime(const EngineOptions& options,
 constexpr unsigned kMaxThreads = 1024;
 
 }  // namespace
+
+void engine::reject(const std::string& message) { throw Error(Error::Kind::InvalidArgument, message); }
 
 const char* toString(Backend backend) {
   switch (backend) {

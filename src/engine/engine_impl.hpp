@@ -19,6 +19,7 @@
 
 #include "engine/backend.hpp"
 #include "engine/future_state.hpp"
+#include "engine/reject.hpp"
 #include "gpu/runtime.hpp"
 #include "vkrot/engine.hpp"
 

@@ -8,8 +8,6 @@
 
 namespace vkrot::engine {
 
-void reject(const std::string& message) { throw Error(Error::Kind::InvalidArgument, message); }
-
 std::string number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", v);

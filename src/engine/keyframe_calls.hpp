@@ -14,8 +14,6 @@
 
 namespace vkrot::engine {
 
-// Error(InvalidArgument) with `message`.
-[[noreturn]] void reject(const std::string& message);
 // v with 17 significant digits.
 std::string number(double v);
 

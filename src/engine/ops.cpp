@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "engine/reject.hpp"
 #include "engine/uniforms.hpp"
 
 namespace vkrot::engine {
@@ -12,9 +13,7 @@ namespace {
 using gpu::Dispatch;
 using gpu::KernelId;
 
-[[noreturn]] void reject(const std::string& message) {
-  throw Error(Error::Kind::InvalidArgument, message);
-}
+using engine::reject;
 
 void requireSameSize(const char* call, const char* a, std::size_t na, const char* b,
                      std::size_t nb) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/reject.hpp"
 #include "engine/engine_access.hpp"
 #include "engine/ops.hpp"
 #include "gpu/descriptors.hpp"
@@ -30,7 +31,7 @@ namespace {
 static_assert(sizeof(std::uintptr_t) == 8, "the synthetic address space needs 64-bit pointers");
 constexpr std::uint64_t kRegion = std::uint64_t(1) << 40;  // bytes per buffer (1 TiB)
 
-[[noreturn]] void reject(const std::string& message) { throw Error(Error::Kind::InvalidArgument, message); }
+using engine::reject;
 
 std::uint64_t ceilDiv(std::uint64_t a, std::uint64_t b) { return (a + b - 1) / b; }
 

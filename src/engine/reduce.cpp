@@ -18,7 +18,7 @@ namespace {
 using gpu::Dispatch;
 using gpu::KernelId;
 
-[[noreturn]] void reject(const std::string& message) { throw Error(Error::Kind::InvalidArgument, message); }
+using engine::reject;
 
 // Records per block: small on the device and the reference (the Kahan sums in float stay short,
 // the partials many enough to spread over the device), large on CpuFast (double sums).

@@ -40,6 +40,10 @@ struct UninitializedAllocator : std::allocator<T> {
   }
 };
 
+// The most text one chunk holds: ascii chunks (PLY and XYZ) end early when their text nears the
+// range of the 32-bit offsets into it (tokenEnds, spans).
+constexpr std::size_t kMaxChunkText = std::size_t{3} << 30;
+
 // Internal: what the readers fill in and the writers read. Not for the pipeline: use Chunk's
 // members and accessors.
 struct ChunkStore {

@@ -36,9 +36,6 @@ bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' ||
 // An ascii value longer than this is rejected instead of buffered.
 constexpr std::size_t kMaxToken = 4096;
 
-// Ascii chunks end early when their text nears the 32-bit offsets' range.
-constexpr std::size_t kMaxChunkText = std::size_t{3} << 30;
-
 template <class T>
 void extract3(const std::byte* base, std::size_t stride, std::size_t n,
               const std::array<std::size_t, 3>& off, glm::dvec3* out) {
@@ -334,7 +331,7 @@ struct PlyReader::Impl {
     const std::optional<std::uint64_t> total = input->totalSize();
     if (!l.fixed) s.offsets.push_back(0);
     std::size_t i = 0;
-    for (; i < n && s.text.size() < kMaxChunkText; ++i) {
+    for (; i < n && s.text.size() < detail::kMaxChunkText; ++i) {
       for (std::size_t j = 0; j < l.properties.size(); ++j) {
         const PlyProperty& p = l.properties[j];
         const bool coordinate = l.vertex && (j == l.xyz[0] || j == l.xyz[1] || j == l.xyz[2]);

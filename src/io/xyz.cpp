@@ -20,8 +20,6 @@ using detail::ChunkStore;
 namespace {
 
 constexpr std::size_t kMaxLine = std::size_t{16} << 20;
-// Chunks end early when their text nears the 32-bit offsets' range.
-constexpr std::size_t kMaxChunkText = std::size_t{3} << 30;
 
 bool isBlank(char c) { return c == ' ' || c == '\t'; }
 bool isSeparator(char c) { return c == ' ' || c == '\t' || c == ','; }
@@ -217,7 +215,7 @@ struct XyzReader::Impl {
     std::size_t ending = 0;
     while (s.size < maxRecords && peekLine(0, line, length, ending)) {
       const std::size_t full = length + ending;
-      if (s.size > 0 && s.text.size() + full > kMaxChunkText) break;
+      if (s.size > 0 && s.text.size() + full > detail::kMaxChunkText) break;
       // A byte-order mark stays in the text (so it is written back) but is not parsed.
       const std::size_t skip = bom;
       bom = 0;

@@ -82,6 +82,11 @@ struct Q {
   LD x, y, z, w;
 };
 inline Q widen(const glm::vec4& v) { return {v.x, v.y, v.z, v.w}; }
+inline Q widen(const glm::quat& q) { return {q.x, q.y, q.z, q.w}; }
+inline Q widen(const glm::dquat& q) { return {q.x, q.y, q.z, q.w}; }
+inline std::array<LD, 3> widen3(const glm::vec4& v) { return {v.x, v.y, v.z}; }
+// The first of v's four floats, for absError.
+inline const float* floats(const glm::vec4& v) { return &v.x; }
 inline LD dot(const Q& a, const Q& b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
 inline LD norm(const Q& q) { return std::sqrt(dot(q, q)); }
 inline Q scale(const Q& q, LD s) { return {q.x * s, q.y * s, q.z * s, q.w * s}; }

@@ -12,7 +12,6 @@ using namespace selftest::iface;
 using ref::LD;
 using ref::Q;
 
-const float* f(const glm::vec4& v) { return &v.x; }
 
 Q unitFromDouble(const glm::dquat& q) { return {q.x, q.y, q.z, q.w}; }
 
@@ -89,7 +88,7 @@ std::vector<GlslTest> conversions() {
          const LD r[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
                              {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
                              {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
-         for (int row = 0; row < 3; ++row) e.add(ref::absError(f(out[row]), r[row], 3, 1));
+         for (int row = 0; row < 3; ++row) e.add(ref::absError(ref::floats(out[row]), r[row], 3, 1));
        }},
       {"qc_quat_from_matrix", kStQcQuatFromMatrix, "rad", 1.2e-6, "", 0, false, makeMatrix,
        [](const Case& in, const glm::vec4* out, Errors& e) {
@@ -101,7 +100,7 @@ std::vector<GlslTest> conversions() {
          const LD s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z), angle = 2 * std::atan2(s, q.w);
          const LD k = s > 0 ? angle / s : 2 / q.w;
          const LD r[3] = {q.x * k, q.y * k, q.z * k};
-         e.add(ref::absError(f(out[0]), r, 3, std::max<LD>(1, angle)));
+         e.add(ref::absError(ref::floats(out[0]), r, 3, std::max<LD>(1, angle)));
        }},
       {"qc_quat_from_rotvec", kStQcQuatFromRotvec, "rad", 1.2e-6, "", 0, false,
        [](Gen& g, std::vector<Case>& c) {
@@ -121,7 +120,7 @@ std::vector<GlslTest> conversions() {
          e.add(ref::absError(&out[0].w, &ra, 1, 1) * ref::kEps);
          if (s > 0) {
            const LD axis[3] = {q.x / s, q.y / s, q.z / s};
-           e.add2(ref::absError(f(out[0]), axis, 3, 1) * static_cast<double>(s));
+           e.add2(ref::absError(ref::floats(out[0]), axis, 3, 1) * static_cast<double>(s));
          }
        }},
       {"qc_elementary", kStQcElementary, "eps", 2, "", 0, false,
@@ -131,7 +130,7 @@ std::vector<GlslTest> conversions() {
        [](const Case& in, const glm::vec4* out, Errors& e) {
          LD r[4] = {0, 0, 0, std::cos(static_cast<LD>(in[0].y) / 2)};
          r[static_cast<int>(in[0].x)] = std::sin(static_cast<LD>(in[0].y) / 2);
-         e.add(ref::absError(f(out[0]), r, 4, 1));
+         e.add(ref::absError(ref::floats(out[0]), r, 4, 1));
        }},
       {"qc_quat_from_euler", kStQcQuatFromEuler, "rad", 6e-7, "", 0, false,
        [](Gen& g, std::vector<Case>& c) {

@@ -12,8 +12,7 @@ using ref::LD;
 using ref::Q;
 
 glm::vec4 v4(glm::vec3 v, float w = 0) { return glm::vec4(v, w); }
-std::array<LD, 3> widen3(const glm::vec4& v) { return {v.x, v.y, v.z}; }
-const float* f(const glm::vec4& v) { return &v.x; }
+using ref::widen3;
 
 // Quaternions of the suite's edge cases: identity, 180° turns, tiny angles, huge and tiny norms.
 std::vector<glm::vec4> edgeQuats() {
@@ -57,12 +56,12 @@ void makeUnitQuatPoint(Gen& g, std::vector<Case>& cases) {
 void checkRotate(const Case& in, const glm::vec4* out, Errors& e) {
   const std::array<LD, 3> r = ref::rotate(ref::unit(ref::widen(in[0])), widen3(in[1]));
   const std::array<LD, 3> p = widen3(in[1]);
-  e.add(ref::absError(f(out[0]), r.data(), 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
+  e.add(ref::absError(ref::floats(out[0]), r.data(), 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
 }
 
 void checkExact(const glm::vec4& got, const glm::vec4& want, Errors& e) {
   for (int k = 0; k < 4; ++k) {
-    if (!(f(got)[k] == f(want)[k])) e.e1 += 1;
+    if (!(ref::floats(got)[k] == ref::floats(want)[k])) e.e1 += 1;
   }
 }
 
@@ -131,7 +130,7 @@ std::vector<GlslTest> algebra() {
        [](const Case& in, const glm::vec4* out, Errors& e) {
          const Q r = ref::mul(ref::widen(in[0]), ref::widen(in[1]));
          const LD rr[4] = {r.x, r.y, r.z, r.w};
-         e.add(ref::absError(f(out[0]), rr, 4, ref::norm(ref::widen(in[0])) * ref::norm(ref::widen(in[1]))));
+         e.add(ref::absError(ref::floats(out[0]), rr, 4, ref::norm(ref::widen(in[0])) * ref::norm(ref::widen(in[1]))));
        }},
       {"quat_conjugate", kStQuatConjugate, "mismatches", 0, "", 0, false, makeOneQuat,
        [](const Case& in, const glm::vec4* out, Errors& e) {
@@ -150,13 +149,13 @@ std::vector<GlslTest> algebra() {
          const Q q = ref::widen(in[0]);
          const LD n2 = ref::dot(q, q);
          const LD r[4] = {-q.x / n2, -q.y / n2, -q.z / n2, q.w / n2};
-         e.add(ref::absError(f(out[0]), r, 4, 1 / std::sqrt(n2)));
+         e.add(ref::absError(ref::floats(out[0]), r, 4, 1 / std::sqrt(n2)));
        }},
       {"quat_normalize", kStQuatNormalize, "eps", 3, "", 0, false, makeOneQuat,
        [](const Case& in, const glm::vec4* out, Errors& e) {
          const Q u = ref::unit(ref::widen(in[0]));
          const LD r[4] = {u.x, u.y, u.z, u.w};
-         e.add(ref::absError(f(out[0]), r, 4, 1));
+         e.add(ref::absError(ref::floats(out[0]), r, 4, 1));
        }},
       {"quat_rotate_unit", kStQuatRotateUnit, "eps|p|", 8, "", 0, false, makeUnitQuatPoint, checkRotate},
       {"quat_rotate", kStQuatRotate, "eps|p|", 8, "", 0, false, makeQuatPoint, checkRotate},
@@ -181,7 +180,7 @@ std::vector<GlslTest> rodriguesAndTrig() {
          const LD x[3] = {k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]};
          LD r[3];
          for (int j = 0; j < 3; ++j) r[j] = p[j] * c + x[j] * s + k[j] * kp * omc;
-         e.add(ref::absError(f(out[0]), r, 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
+         e.add(ref::absError(ref::floats(out[0]), r, 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
        }},
       {"rodrigues_rotate_axis_angle", kStRodriguesRotateAxisAngle, "eps|p|", 8, "", 0, false,
        [](Gen& g, std::vector<Case>& c) {
@@ -195,7 +194,7 @@ std::vector<GlslTest> rodriguesAndTrig() {
          const LD n = ref::norm(axis), h = static_cast<LD>(in[0].w) / 2;
          const Q q{axis.x / n * std::sin(h), axis.y / n * std::sin(h), axis.z / n * std::sin(h), std::cos(h)};
          const std::array<LD, 3> r = ref::rotate(q, widen3(in[1])), p = widen3(in[1]);
-         e.add(ref::absError(f(out[0]), r.data(), 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
+         e.add(ref::absError(ref::floats(out[0]), r.data(), 3, std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])));
        }},
       {"quat_from_axis_angle", kStQuatFromAxisAngle, "rad", 4e-7, "", 0, false,
        [](Gen& g, std::vector<Case>& c) {
@@ -259,7 +258,7 @@ std::vector<GlslTest> interpolation() {
          const Q u = ref::unit(sum);
          const LD r[4] = {u.x, u.y, u.z, u.w};
          // cond = (|1-t||q0| + |t||q1|) / |(1-t) q0 + t q1|: the cancellation in the sum
-         e.add(ref::absError(f(out[0]), r, 4, (std::abs(1 - t) * ref::norm(a) + std::abs(t) * ref::norm(b)) / ref::norm(sum)));
+         e.add(ref::absError(ref::floats(out[0]), r, 4, (std::abs(1 - t) * ref::norm(a) + std::abs(t) * ref::norm(b)) / ref::norm(sum)));
        }},
       {"quat_keyframe_slerp", kStKeyframeSlerp, "rad", 8e-7, "eps", 4, false, makeSlerpArc, checkSlerpArc},
   };

@@ -15,7 +15,6 @@ namespace {
 
 using ref::LD;
 using ref::Q;
-constexpr double kEps = bounds::kEps;
 
 struct Data {
   Gen gen;
@@ -25,8 +24,6 @@ struct Data {
 };
 
 glm::quat toQuat(const glm::vec4& v) { return vkrot::ref::quatFromXyzw(v.x, v.y, v.z, v.w); }
-Q widenQ(const glm::quat& q) { return {q.x, q.y, q.z, q.w}; }
-Q widenD(const glm::dquat& q) { return {q.x, q.y, q.z, q.w}; }
 std::array<LD, 3> widenP(const glm::vec3& p) { return {p.x, p.y, p.z}; }
 LD len(const std::array<LD, 3>& p) { return std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]); }
 LD dist(const glm::vec3& g, const std::array<LD, 3>& r) {
@@ -63,9 +60,9 @@ void note(Row& row, LD e) {
 // A slerp result: sphere angle to the exact slerp, and | |q| - 1 | in eps.
 void noteSlerp(Row& row, const glm::quat& g, const Q& a, Q b, LD t, bool shortest) {
   if (shortest && ref::dot(a, b) < 0) b = ref::scale(b, -1);
-  const Q gq = widenQ(g);
+  const Q gq = ref::widen(g);
   note(row, ref::sphereAngle(gq, ref::slerp(a, b, t)));
-  row.maxError2 = std::max(row.maxError2, static_cast<double>(std::abs(ref::norm(gq) - 1) / kEps));
+  row.maxError2 = std::max(row.maxError2, static_cast<double>(std::abs(ref::norm(gq) - 1) / ref::kEps));
 }
 
 std::vector<Row> pointRows(Engine& engine, Data& d) {
@@ -74,12 +71,12 @@ std::vector<Row> pointRows(Engine& engine, Data& d) {
   std::vector<glm::vec3> out(n);
   const glm::quat q = toQuat(d.gen.quat(-1, 1));
   Row r = timed("rotate_quat", "eps|p|", bounds::kRotateEps, n, [&] { engine.rotate(q, d.points, out); });
-  const Q qd = ref::unit(widenQ(q));
-  for (std::size_t i = 0; i < n; ++i) note(r, dist(out[i], ref::rotate(qd, widenP(d.points[i]))) / (kEps * len(widenP(d.points[i])) + 1e-300L));
+  const Q qd = ref::unit(ref::widen(q));
+  for (std::size_t i = 0; i < n; ++i) note(r, dist(out[i], ref::rotate(qd, widenP(d.points[i]))) / (ref::kEps * len(widenP(d.points[i])) + 1e-300L));
   rows.push_back(r);
 
   r = timed("rotate_quat_each", "eps|p|", bounds::kRotateEps, n, [&] { engine.rotate(d.qa, d.points, out); });
-  for (std::size_t i = 0; i < n; ++i) note(r, dist(out[i], ref::rotate(ref::unit(widenQ(d.qa[i])), widenP(d.points[i]))) / (kEps * len(widenP(d.points[i])) + 1e-300L));
+  for (std::size_t i = 0; i < n; ++i) note(r, dist(out[i], ref::rotate(ref::unit(ref::widen(d.qa[i])), widenP(d.points[i]))) / (ref::kEps * len(widenP(d.points[i])) + 1e-300L));
   rows.push_back(r);
 
   const glm::dvec3 axis(0.3, -0.5, 0.8);
@@ -87,7 +84,7 @@ std::vector<Row> pointRows(Engine& engine, Data& d) {
   r = timed("rotate_axis_angle", "eps|p|", bounds::kRotateEps, n, [&] { engine.rotateAxisAngle(axis, angle, d.points, out); });
   const LD an = std::sqrt(0.3L * 0.3L + 0.25L + 0.64L);
   const Q qa{0.3L / an * std::sin(1.05L), -0.5L / an * std::sin(1.05L), 0.8L / an * std::sin(1.05L), std::cos(1.05L)};
-  for (std::size_t i = 0; i < n; ++i) note(r, dist(out[i], ref::rotate(qa, widenP(d.points[i]))) / (kEps * len(widenP(d.points[i])) + 1e-300L));
+  for (std::size_t i = 0; i < n; ++i) note(r, dist(out[i], ref::rotate(qa, widenP(d.points[i]))) / (ref::kEps * len(widenP(d.points[i])) + 1e-300L));
   rows.push_back(r);
 
   std::vector<glm::vec4> aa(n);
@@ -97,18 +94,18 @@ std::vector<Row> pointRows(Engine& engine, Data& d) {
     const Q ax{aa[i].x, aa[i].y, aa[i].z, 0};
     const LD m = ref::norm(ax), h = static_cast<LD>(aa[i].w) / 2;
     const Q qi{ax.x / m * std::sin(h), ax.y / m * std::sin(h), ax.z / m * std::sin(h), std::cos(h)};
-    note(r, dist(out[i], ref::rotate(qi, widenP(d.points[i]))) / (kEps * len(widenP(d.points[i])) + 1e-300L));
+    note(r, dist(out[i], ref::rotate(qi, widenP(d.points[i]))) / (ref::kEps * len(widenP(d.points[i])) + 1e-300L));
   }
   rows.push_back(r);
 
   const Pose pose = Pose::fromRotation(glm::dquat(0.9, 0.1, -0.3, 0.2), glm::dvec3(12.5, -3.25, 1e3));
   r = timed("transform_rigid", "x bound", 1, n, [&] { engine.transform(pose, d.points, out); });
-  const Q pq = widenD(pose.rotation);
+  const Q pq = ref::widen(pose.rotation);
   const std::array<LD, 3> tt{pose.translation.x, pose.translation.y, pose.translation.z};
   for (std::size_t i = 0; i < n; ++i) {
     std::array<LD, 3> e = ref::rotate(pq, widenP(d.points[i]));
     for (int k = 0; k < 3; ++k) e[k] += tt[k];
-    note(r, dist(out[i], e) / (kEps * (bounds::kRotateEps * len(widenP(d.points[i])) + bounds::kRigidTranslationEps * len(tt))));
+    note(r, dist(out[i], e) / (ref::kEps * (bounds::kRotateEps * len(widenP(d.points[i])) + bounds::kRigidTranslationEps * len(tt))));
   }
   rows.push_back(r);
 
@@ -116,12 +113,12 @@ std::vector<Row> pointRows(Engine& engine, Data& d) {
   r = timed("deskew", "x bound", 1, n, [&] { engine.transformInterpolated(pose, end, d.t, d.points, out); });
   for (std::size_t i = 0; i < n; ++i) {
     const LD tau = d.t[i];
-    const Q rq = ref::slerp(pq, [&] { Q b = widenD(end.rotation); return ref::dot(pq, b) < 0 ? ref::scale(b, -1) : b; }(), tau);
+    const Q rq = ref::slerp(pq, [&] { Q b = ref::widen(end.rotation); return ref::dot(pq, b) < 0 ? ref::scale(b, -1) : b; }(), tau);
     std::array<LD, 3> e = ref::rotate(ref::unit(rq), widenP(d.points[i]));
     const std::array<LD, 3> dt{end.translation.x - tt[0], end.translation.y - tt[1], end.translation.z - tt[2]};
     for (int k = 0; k < 3; ++k) e[k] += tt[k] + tau * dt[k];
-    const LD b = (bounds::kDeskewRotation + (bounds::kRotateEps + 0.5) * kEps) * len(widenP(d.points[i])) +
-                 1.5 * kEps * len(tt) + 2 * kEps * std::abs(tau) * len(dt);
+    const LD b = (bounds::kDeskewRotation + (bounds::kRotateEps + 0.5) * ref::kEps) * len(widenP(d.points[i])) +
+                 1.5 * ref::kEps * len(tt) + 2 * ref::kEps * std::abs(tau) * len(dt);
     note(r, dist(out[i], e) / b);
   }
   rows.push_back(r);
@@ -135,30 +132,30 @@ std::vector<Row> quatRows(Engine& engine, Data& d) {
   Row r = timed("slerp_each", "rad", bounds::kSlerpAngle, n, [&] { engine.slerp(d.qa, d.qb, d.t, out); });
   r.unit2 = "eps";
   r.bound2 = bounds::kSlerpNormEps;
-  for (std::size_t i = 0; i < n; ++i) noteSlerp(r, out[i], ref::unit(widenQ(d.qa[i])), ref::unit(widenQ(d.qb[i])), d.t[i], true);
+  for (std::size_t i = 0; i < n; ++i) noteSlerp(r, out[i], ref::unit(ref::widen(d.qa[i])), ref::unit(ref::widen(d.qb[i])), d.t[i], true);
   rows.push_back(r);
 
   const glm::quat q0 = d.qa[1], q1 = d.qb[1];
   r = timed("slerp_arc", "rad", bounds::kSlerpAngle, n, [&] { engine.slerp(q0, q1, d.t, out); });
   r.unit2 = "eps";
   r.bound2 = bounds::kSlerpNormEps;
-  for (std::size_t i = 0; i < n; ++i) noteSlerp(r, out[i], ref::unit(widenQ(q0)), ref::unit(widenQ(q1)), d.t[i], true);
+  for (std::size_t i = 0; i < n; ++i) noteSlerp(r, out[i], ref::unit(ref::widen(q0)), ref::unit(ref::widen(q1)), d.t[i], true);
   rows.push_back(r);
 
   r = timed("compose_each", "eps|a||b|", 4, n, [&] { engine.compose(d.qa, d.qb, out); });
   for (std::size_t i = 0; i < n; ++i) {
-    const Q e = ref::mul(widenQ(d.qa[i]), widenQ(d.qb[i]));
+    const Q e = ref::mul(ref::widen(d.qa[i]), ref::widen(d.qb[i]));
     const LD want[4] = {e.x, e.y, e.z, e.w};
-    note(r, ref::absError(&out[i].x, want, 4, ref::norm(widenQ(d.qa[i])) * ref::norm(widenQ(d.qb[i]))));
+    note(r, ref::absError(&out[i].x, want, 4, ref::norm(ref::widen(d.qa[i])) * ref::norm(ref::widen(d.qb[i]))));
   }
   rows.push_back(r);
 
   const glm::quat b = d.qb[2];
   r = timed("compose_right", "eps|a||b|", 4, n, [&] { engine.compose(d.qa, b, out); });
   for (std::size_t i = 0; i < n; ++i) {
-    const Q e = ref::mul(widenQ(d.qa[i]), widenQ(b));
+    const Q e = ref::mul(ref::widen(d.qa[i]), ref::widen(b));
     const LD want[4] = {e.x, e.y, e.z, e.w};
-    note(r, ref::absError(&out[i].x, want, 4, ref::norm(widenQ(d.qa[i])) * ref::norm(widenQ(b))));
+    note(r, ref::absError(&out[i].x, want, 4, ref::norm(ref::widen(d.qa[i])) * ref::norm(ref::widen(b))));
   }
   rows.push_back(r);
   return rows;

@@ -15,7 +15,6 @@ namespace {
 
 using ref::LD;
 using ref::Q;
-constexpr double kEps = bounds::kEps;
 
 Row row(const char* name, const char* unit, double bound, std::size_t n, const std::function<void()>& call) {
   return timedRow(name, unit, bound, n, call);
@@ -30,8 +29,6 @@ void note(Row& r, double e) {
   }
 }
 
-Q widenQ(const glm::quat& q) { return {q.x, q.y, q.z, q.w}; }
-Q widenD(const glm::dquat& q) { return {q.x, q.y, q.z, q.w}; }
 
 void conversions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   const std::size_t n = g.count;
@@ -50,7 +47,7 @@ void conversions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   // error (up to 5.3 eps measured on the CPU reference, 5.6 on lavapipe, beyond the 5 eps stated).
   Row r = row("convert_rotation.to_matrix", "eps", 5, n, [&] { engine.convert(quat, uf, matrix, m); });
   for (std::size_t i = 0; i < n; ++i) {
-    const Q u = ref::unit(widenQ(unit[i]));
+    const Q u = ref::unit(ref::widen(unit[i]));
     const LD x = u.x, y = u.y, z = u.z, w = u.w;
     const LD e[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
                      2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
@@ -60,13 +57,13 @@ void conversions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   rows.push_back(r);
   r = row("convert_rotation.from_matrix", "rad", 1.2e-6, n, [&] { engine.convert(matrix, m, quat, back); });
   for (std::size_t i = 0; i < n; ++i) {
-    note(r, static_cast<double>(ref::rotationAngle(Q{back[4 * i], back[4 * i + 1], back[4 * i + 2], back[4 * i + 3]}, widenQ(unit[i]))));
+    note(r, static_cast<double>(ref::rotationAngle(Q{back[4 * i], back[4 * i + 1], back[4 * i + 2], back[4 * i + 3]}, ref::widen(unit[i]))));
   }
   rows.push_back(r);
   r = row("convert_rotation.to_euler", "rad", 1.5e-6, n, [&] { engine.convert(quat, qf, eul, euler); });
   for (std::size_t i = 0; i < n; ++i) {
     const glm::dquat e = vkrot::ref::fromEuler<double>(eul.sequence, glm::dvec3(euler[3 * i], euler[3 * i + 1], euler[3 * i + 2]));
-    note(r, static_cast<double>(ref::rotationAngle(widenD(e), widenQ(q[i]))));
+    note(r, static_cast<double>(ref::rotationAngle(ref::widen(e), ref::widen(q[i]))));
   }
   rows.push_back(r);
 
@@ -77,14 +74,14 @@ void conversions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   }
   r = row("quat_pair.normalize", "eps", 2, n, [&] { engine.normalize(q, out); });
   for (std::size_t i = 0; i < n; ++i) {
-    const Q u = ref::unit(widenQ(q[i]));
+    const Q u = ref::unit(ref::widen(q[i]));
     const LD e[4] = {u.x, u.y, u.z, u.w};
     note(r, ref::absError(&out[i].x, e, 4, 1));
   }
   rows.push_back(r);
   r = row("quat_pair.inverse", "eps/|q|", 3, n, [&] { engine.inverse(q, out); });
   for (std::size_t i = 0; i < n; ++i) {
-    const Q a = widenQ(q[i]);
+    const Q a = ref::widen(q[i]);
     const LD n2 = ref::dot(a, a), e[4] = {-a.x / n2, -a.y / n2, -a.z / n2, a.w / n2};
     note(r, ref::absError(&out[i].x, e, 4, 1 / std::sqrt(n2)));
   }
@@ -92,7 +89,7 @@ void conversions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   std::vector<float> angles(n);
   r = row("quat_pair.angle_between", "eps", 8, n, [&] { engine.angleBetween(q, other, angles); });
   for (std::size_t i = 0; i < n; ++i) {
-    const LD e = ref::rotationAngle(widenQ(q[i]), widenQ(other[i]));
+    const LD e = ref::rotationAngle(ref::widen(q[i]), ref::widen(other[i]));
     note(r, ref::absError(&angles[i], &e, 1, 1));
   }
   rows.push_back(r);
@@ -105,7 +102,7 @@ void conversions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   for (std::size_t i = 0; i < n; ++i) {
     const LD nu = std::sqrt(LD(u[i].x) * u[i].x + LD(u[i].y) * u[i].y + LD(u[i].z) * u[i].z);
     const LD nv = std::sqrt(LD(v[i].x) * v[i].x + LD(v[i].y) * v[i].y + LD(v[i].z) * v[i].z);
-    const std::array<LD, 3> ru = ref::rotate(ref::unit(widenQ(out[i])), {u[i].x / nu, u[i].y / nu, u[i].z / nu});
+    const std::array<LD, 3> ru = ref::rotate(ref::unit(ref::widen(out[i])), {u[i].x / nu, u[i].y / nu, u[i].z / nu});
     const LD d[3] = {ru[0] - v[i].x / nv, ru[1] - v[i].y / nv, ru[2] - v[i].z / nv};
     note(r, static_cast<double>(std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])));
   }
@@ -117,8 +114,8 @@ Q keyframeAt(const std::vector<double>& times, const std::vector<glm::dquat>& ke
   std::size_t s = 0;
   while (s + 2 < times.size() && times[s + 1] < t) ++s;
   segment = s;
-  const Q a = ref::unit(widenD(keys[s]));
-  Q b = ref::unit(widenD(keys[s + 1]));
+  const Q a = ref::unit(ref::widen(keys[s]));
+  Q b = ref::unit(ref::widen(keys[s + 1]));
   if (ref::dot(a, b) < 0) b = ref::scale(b, -1);
   return ref::slerp(a, b, (t - times[s]) / (times[s + 1] - times[s]));
 }
@@ -143,8 +140,8 @@ void trajectories(Engine& engine, Gen& g, std::vector<Row>& rows) {
   for (std::size_t i = 0; i < n; ++i) {
     std::size_t s = 0;
     const Q e = keyframeAt(times, keys, t[i], s);
-    note(r, static_cast<double>(ref::sphereAngle(widenQ(out[i]), e)));
-    r.maxError2 = std::max(r.maxError2, static_cast<double>(std::abs(ref::norm(widenQ(out[i])) - 1) / kEps));
+    note(r, static_cast<double>(ref::sphereAngle(ref::widen(out[i]), e)));
+    r.maxError2 = std::max(r.maxError2, static_cast<double>(std::abs(ref::norm(ref::widen(out[i])) - 1) / ref::kEps));
   }
   rows.push_back(r);
 
@@ -159,8 +156,8 @@ void trajectories(Engine& engine, Gen& g, std::vector<Row>& rows) {
     const glm::dvec3 t0 = poses[s].translation, dt = poses[s + 1].translation - t0;
     for (int k = 0; k < 3; ++k) want[k] += t0[k] + u * dt[k];
     const LD d[3] = {moved[i].x - want[0], moved[i].y - want[1], moved[i].z - want[2]};
-    const double bound = (1.6e-6 + 8.5 * kEps) * glm::length(glm::dvec3(p[i])) + 1.5 * kEps * glm::length(t0) +
-                         2 * kEps * glm::length(dt);
+    const double bound = (1.6e-6 + 8.5 * ref::kEps) * glm::length(glm::dvec3(p[i])) + 1.5 * ref::kEps * glm::length(t0) +
+                         2 * ref::kEps * glm::length(dt);
     note(r, static_cast<double>(std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) / bound);
   }
   rows.push_back(r);
@@ -179,7 +176,7 @@ void reductions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   Row r = row("reduce_mean", "rad", 3e-6, n, [&] { mean = engine.meanRotation(q); });
   std::array<double, vkrot::ref::kMeanSums> sums{};
   vkrot::ref::meanSumsDouble(&q[0].x, nullptr, n, sums.data());
-  note(r, static_cast<double>(ref::rotationAngle(widenD(mean.rotation), widenD(vkrot::ref::meanFromSums(sums).rotation))));
+  note(r, static_cast<double>(ref::rotationAngle(ref::widen(mean.rotation), ref::widen(vkrot::ref::meanFromSums(sums).rotation))));
   rows.push_back(r);
 
   // Unit vectors spread over the sphere and their rotations (singular values ~ n/3 each): the
@@ -195,7 +192,7 @@ void reductions(Engine& engine, Gen& g, std::vector<Row>& rows) {
   std::array<double, vkrot::ref::kPairSums> pairSums{};
   const float zero[3] = {0, 0, 0};
   vkrot::ref::pairsSumsDouble(&a[0].x, &b[0].x, 3, nullptr, n, zero, zero, pairSums.data());
-  note(r, static_cast<double>(ref::rotationAngle(widenD(align.rotation), widenD(vkrot::ref::kabschFromSums(pairSums, n).rotation))));
+  note(r, static_cast<double>(ref::rotationAngle(ref::widen(align.rotation), ref::widen(vkrot::ref::kabschFromSums(pairSums, n).rotation))));
   rows.push_back(r);
 }
 
