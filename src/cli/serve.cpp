@@ -69,9 +69,9 @@ void addServe(CLI::App& app, ServeCommand& c) {
                  "bytes of requests queued or running at once; beyond: RESOURCE_EXHAUSTED at once")
       ->type_name("BYTES")->capture_default_str();
   cmd.add_option("--max-pending-bytes", o.maxPendingBytes,
-                 "hard cap on the bytes held by unary messages not yet admitted (being received; "
-                 "each charged twice gRPC's limit, 4 x --max-message-bytes + 1 MiB, while read): "
-                 "calls beyond get RESOURCE_EXHAUSTED at once (0: none)")
+                 "hard cap on the bytes held by unary messages and stream chunks not yet admitted "
+                 "(being received; each charged twice gRPC's limit, 4 x --max-message-bytes + 1 MiB, "
+                 "while read): calls and streams beyond get RESOURCE_EXHAUSTED at once (0: none)")
       ->type_name("BYTES")->capture_default_str();
   cmd.add_option("--max-batch-delay-us", o.maxBatchDelayUs,
                  "how long a call waits for others to batch with it (microseconds)")

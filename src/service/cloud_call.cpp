@@ -5,7 +5,8 @@
 // 64 KiB, one write in flight: memory stays at the pipes' buffers and the job's few chunks
 // whatever the file's size. Bad input ends the call with INVALID_ARGUMENT naming the client's
 // file (CloudOptions.input_name) and the line or byte offset (the output already sent is to be
-// discarded).
+// discarded). Under --max-pending-bytes each request is read once the PendingGate gives room
+// (StreamReads), and its read charge is held until the feeder has written its bytes.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -62,6 +63,7 @@ bool writeAll(int fd, const char* data, std::size_t n) {
 }
 
 struct CloudState {
+  explicit CloudState(PendingGate* gate) : reads(gate, this) {}
   std::mutex mutex;
   std::condition_variable wake;
   grpc::ServerBidiReactor<v1::CloudChunk, v1::CloudOutput>* reactor = nullptr;
@@ -76,24 +78,46 @@ struct CloudState {
   int inWrite = -1, inRead = -1, outWrite = -1, outRead = -1;
   std::uint64_t bytesIn = 0, bytesOut = 0;
 
+  bool jobStarted = false;   // the job's threads run (they end the call)
+  StreamReads reads;         // its reads through the PendingGate (not under `mutex`)
+
   void finish(const grpc::Status& status) {
     std::lock_guard lock(mutex);
     if (finished) return;
     finished = true;
     reactor->Finish(status);
   }
+  // Reads the next request, now or once the gate gives room (`mutex` not held). False if the
+  // call is being ended instead.
+  bool readNext(ServiceCore& core) {
+    switch (reads.next([this] { startRead(); })) {
+      case StreamReads::Next::Read: startRead(); return true;
+      case StreamReads::Next::Waiting: return true;
+      case StreamReads::Next::Refused:
+        core.refusedPending++;
+        finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, core.pendingGate->refusalMessage()));
+        return false;
+      case StreamReads::Next::Stopped: return false;
+    }
+    return false;
+  }
+  void startRead() {
+    std::lock_guard lock(mutex);
+    if (!finished) reactor->StartRead(&request);
+  }
 };
 
 class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::CloudOutput> {
  public:
-  CloudCall(ServiceCore& core, grpc::CallbackServerContext* ctx) : core_(core), state_(std::make_shared<CloudState>()) {
+  CloudCall(ServiceCore& core, grpc::CallbackServerContext* ctx)
+      : core_(core), state_(std::make_shared<CloudState>(core.pendingGate)) {
     state_->reactor = this;
     if (core_.refuseForDrain(ctx)) {
       core_.refusedDraining++;
       state_->finish(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the server is shutting down"));
       return;
     }
-    StartRead(&state_->request);
+    state_->readNext(core_);
   }
 
   void OnReadDone(bool ok) override {
@@ -111,6 +135,7 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
         return;
       }
     }
+    if (!ok) s->reads.close();  // the input ended: nothing more is read
     std::lock_guard lock(s->mutex);
     if (!ok) s->inputDone = true;
     else s->chunkReady = true;
@@ -125,12 +150,22 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
   }
 
   void OnCancel() override {
-    std::lock_guard lock(state_->mutex);
-    state_->cancelled = true;
-    state_->wake.notify_all();
+    const bool waiting = state_->reads.cancel();
+    bool jobStarted = false;
+    {
+      std::lock_guard lock(state_->mutex);
+      state_->cancelled = true;
+      jobStarted = state_->jobStarted;
+      state_->wake.notify_all();
+    }
+    // Waiting for the gate before its first request: no job ends the call.
+    if (waiting && !jobStarted) state_->finish(grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled"));
   }
 
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    state_->reads.close();
+    delete this;
+  }
 
  private:
   void start(const v1::CloudOptions& options) {
@@ -174,6 +209,10 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
     std::shared_ptr<Engine> engine = core_.engine();
     ServiceCore* core = &core_;
     core_.inFlight++;
+    {
+      std::lock_guard lock(s->mutex);
+      s->jobStarted = true;
+    }
     // The job and the output pump.
     const std::string clientName = sanitisedInputName(options.input_name());
     std::thread([s, job, engine, core, inName, outName, clientName] {
@@ -234,20 +273,29 @@ class CloudCall final : public grpc::ServerBidiReactor<v1::CloudChunk, v1::Cloud
       s->finish(status);
     }).detach();
     // The feeder: each request's bytes into the job's input, then the next request.
-    std::thread([s] {
+    std::thread([s, core] {
       std::unique_lock lock(s->mutex);
       for (;;) {
         s->wake.wait(lock, [&] { return s->chunkReady || s->inputDone || s->cancelled; });
         if (s->cancelled || (!s->chunkReady && s->inputDone)) break;
-        const std::string data = std::move(*s->request.mutable_data());
+        std::string data = std::move(*s->request.mutable_data());
+        s->request = v1::CloudChunk();  // no buffers kept while the next one waits
         s->chunkReady = false;
         s->bytesIn += data.size();
         lock.unlock();
         const bool ok = writeAll(s->inWrite, data.data(), data.size());
+        data = std::string();
+        s->reads.handedOn();
+        if (!ok) {
+          lock.lock();
+          break;
+        }
         lock.lock();
-        if (!ok || s->finished) break;
-        s->request.Clear();
-        s->reactor->StartRead(&s->request);
+        if (s->finished) break;
+        lock.unlock();
+        const bool reading = s->readNext(*core);
+        lock.lock();
+        if (!reading) break;
       }
       lock.unlock();
       ::close(s->inWrite);

@@ -302,10 +302,7 @@ class GatedCall final : public grpc::ServerGenericBidiReactor {
     switch (entry) {
       case PendingGate::Entry::Refused:
         core_.refusedPending++;
-        control_->finish(grpc::Status(
-            grpc::StatusCode::RESOURCE_EXHAUSTED,
-            "messages being received would pass --max-pending-bytes (" + std::to_string(gate_.capBytes()) +
-                "): retry later, or raise --max-pending-bytes"));
+        control_->finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, gate_.refusalMessage()));
         return;
       case PendingGate::Entry::Read: read(); return;
       case PendingGate::Entry::Queued: return;

@@ -64,6 +64,9 @@ class ServiceCore {
   std::function<void(bool)> setServing;
   // A failure the process cannot continue after (the exit code); set by the server.
   std::function<void(int)> onFatal;
+  // The cap on messages being received (--max-pending-bytes), set by the server before it
+  // starts; null without the flag. The streams read each chunk through it (StreamReads).
+  PendingGate* pendingGate = nullptr;
 
   // Drain: calls begun from now on get UNAVAILABLE.
   void beginDrain();

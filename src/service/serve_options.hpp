@@ -18,8 +18,9 @@ struct ServeOptions {
   // its times and overhead). Larger unary requests get RESOURCE_EXHAUSTED naming the flag.
   std::uint64_t maxMessageBytes = std::uint64_t(16) << 20;
   std::uint64_t maxQueueBytes = std::uint64_t(256) << 20;  // bytes queued or running at once
-  // A hard cap on the bytes held by unary messages not yet admitted (PendingGate; server.cpp):
-  // calls that would pass it get RESOURCE_EXHAUSTED naming the flag. At least twice gRPC's
+  // A hard cap on the bytes held by unary messages and stream chunks not yet admitted
+  // (PendingGate; server.cpp): calls and streams that would pass it get RESOURCE_EXHAUSTED
+  // naming the flag. At least twice gRPC's
   // receive limit (grpcMessageLimit). 0 (the default): none.
   std::uint64_t maxPendingBytes = 0;
   std::uint64_t maxBatchDelayUs = 0;                       // EngineOptions::maxBatchDelay

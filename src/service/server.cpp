@@ -137,8 +137,12 @@ int runServer(const ServeOptions& options) {
   // the gate holds at most its flow-control window: the server announces a fixed one
   // (kGateWindowBytes; no BDP probing, which would raise it) and charges kGateWaitBytes for it
   // with the call's metadata and arena. A call being read is charged the most a message takes,
-  // raw and parsed: twice gRPC's receive limit. (gRPC's own ResourceQuota is soft in 1.51:
-  // allocation never fails, and under pressure it closes connections.)
+  // raw and parsed: twice gRPC's receive limit. The streams read each chunk through the same
+  // gate (StreamReads) at the same charge: a chunk, like a unary message, is bounded only by
+  // gRPC's receive limit until it is parsed (the service compares it with --max-message-bytes
+  // after that; TransformCloud's chunks not at all). Between chunks a stream keeps the charge
+  // of its window. (gRPC's own ResourceQuota is soft in 1.51: allocation never fails, and under
+  // pressure it closes connections.)
   std::unique_ptr<PendingGate> gate;
   std::unique_ptr<GatedUnaryService> gated;
   if (options.maxPendingBytes != 0) {
@@ -150,6 +154,7 @@ int runServer(const ServeOptions& options) {
                 " + 1 MiB) = " + std::to_string(readCharge) + "); raise it or lower --max-message-bytes");
     }
     gate = std::make_unique<PendingGate>(options.maxPendingBytes, kGateWaitBytes, readCharge);
+    core.pendingGate = gate.get();
     service.markPointMethodsGeneric();
     gated = std::make_unique<GatedUnaryService>(core, *gate);
     builder.RegisterCallbackGenericService(gated.get());
@@ -295,6 +300,8 @@ int runServer(const ServeOptions& options) {
                 .add("refused_at_drain_timeout", static_cast<long long>(refusedQueued))
                 .add("refused_queue_full", static_cast<long long>(core.refusedFull.load()))
                 .add("refused_pending_full", static_cast<long long>(core.refusedPending.load()))
+                .add("pending_bytes", static_cast<long long>(gate ? gate->bytesInUse() : 0))
+                .add("pending_peak_bytes", static_cast<long long>(gate ? gate->peakBytes() : 0))
                 .add("expired_in_queue", static_cast<long long>(core.expiredInQueue.load()))
                 .add("cancelled_in_queue", static_cast<long long>(core.cancelledInQueue.load()))
                 .add("device_losses", static_cast<long long>(core.deviceLosses.load()))

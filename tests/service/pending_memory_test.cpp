@@ -21,43 +21,15 @@
 #include <gtest/gtest.h>
 
 #include "service/memory_check.hpp"
+#include "service/pending_support.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
-#include "vkrot/reference.hpp"
 
 namespace vkrot::test {
 namespace {
 
 using namespace std::chrono_literals;
 namespace v1 = vkrot::v1;
-
-constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
-// The gate's charges (server.cpp): twice gRPC's limit (4 F + 1 MiB) per message being read,
-// 128 KiB per call waiting.
-std::uint64_t readCharge(std::uint64_t maxMessageBytes) { return 2 * (4 * maxMessageBytes + kMiB); }
-constexpr std::uint64_t kWaitCharge = 128 * 1024;
-
-v1::RotateRequest rotateRequest(const std::vector<glm::vec3>& p) {
-  v1::RotateRequest req;
-  req.mutable_points()->set_layout(v1::POINT_LAYOUT_XYZ_F32);
-  req.mutable_points()->set_data(bytesOf(p));
-  for (double a : {0.0, 1.0, 0.0}) req.mutable_axis_angle()->add_axis(a);
-  req.mutable_axis_angle()->set_angle(0.25);
-  return req;
-}
-
-// Whether `resp` holds `p` rotated by rotateRequest's axis-angle (every 997th point checked
-// against the scalar reference, 1e-5 relative to the cloud's scale).
-bool rotatedCorrectly(const std::vector<glm::vec3>& p, const v1::PointsResponse& resp) {
-  if (resp.points().data().size() != p.size() * 12) return false;
-  const auto out = arrayOf<glm::vec3>(resp.points().data());
-  const glm::quat q = glm::angleAxis(0.25f, glm::vec3(0, 1, 0));
-  for (std::size_t i = 0; i < p.size(); i += 997) {
-    const glm::vec3 want = ref::rotate(q, p[i]);
-    if (glm::length(out[i] - want) > 1e-4f) return false;
-  }
-  return true;
-}
 
 TEST(ServicePendingMemory, ManyConcurrentLargeMessagesStayWithinTheCap) {
   // 4 MiB messages, room for two admitted calls (2 x 2 x 4 MB), a cap of two messages read at

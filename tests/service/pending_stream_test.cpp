@@ -1,0 +1,350 @@
+// The streaming RPCs under --max-pending-bytes (PendingGate, StreamReads): each chunk a stream
+// reads is admitted by the same gate as the unary calls, charged twice gRPC's receive limit while
+// it is read and handed on and the stream's window between chunks; a stream waiting for room has
+// no read outstanding; a stream whose first read would pass the cap gets RESOURCE_EXHAUSTED
+// naming the flag, one already in never does.
+//  - Many concurrent streams of chunks just under --max-message-bytes, and unary calls beside
+//    them: every stream and call ends OK with its points checked against the reference, or
+//    RESOURCE_EXHAUSTED naming --max-pending-bytes, nothing else; the peak RSS (VmHWM) is within
+//    the documented bound, whose pending term is the cap (the same load without the cap holds
+//    each stream's chunk raw and parsed at once); the gate's charge is 0 at the stop.
+//  - Refusal and release: a stream holding the only read slot, two queued behind it, then a
+//    stream, a TransformCloud call and a unary call refused naming the flag; a queued stream
+//    whose deadline passes frees its place (a later stream queues and completes); the holder's
+//    second chunk re-enters the full gate and is not refused; a TransformCloud call in 4 KiB
+//    chunks completes through the gate with its points checked.
+#include <atomic>
+#include <cfloat>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "service/memory_check.hpp"
+#include "service/pending_support.hpp"
+#include "service/server_process.hpp"
+#include "service/service_client.hpp"
+
+namespace vkrot::test {
+namespace {
+
+using namespace std::chrono_literals;
+namespace v1 = vkrot::v1;
+
+// The pose of the TransformStream chunks: the identity rotation and this translation.
+const glm::dvec3 kShift(3.0, -2.0, 0.5);
+
+v1::TransformRequest shiftRequest(const std::vector<glm::vec3>& p) {
+  v1::TransformRequest r;
+  r.mutable_points()->set_layout(v1::POINT_LAYOUT_XYZ_F32);
+  r.mutable_points()->set_data(bytesOf(p));
+  auto* q = r.mutable_pose()->mutable_quaternion();
+  q->set_order(v1::QUAT_ORDER_WXYZ);
+  for (double c : {1.0, 0.0, 0.0, 0.0}) q->add_components(c);
+  for (int i = 0; i < 3; ++i) r.mutable_pose()->add_translation(kShift[i]);
+  return r;
+}
+
+// Whether `resp` holds `p` shifted by kShift (every 997th point; float32 rounding of the sum).
+bool shiftedCorrectly(const std::vector<glm::vec3>& p, const v1::PointsResponse& resp) {
+  if (resp.points().data().size() != p.size() * 12) return false;
+  const auto out = arrayOf<glm::vec3>(resp.points().data());
+  for (std::size_t i = 0; i < p.size(); i += 997) {
+    const glm::dvec3 want = glm::dvec3(p[i]) + kShift;
+    const glm::dvec3 d = glm::dvec3(out[i]) - want;
+    if (std::sqrt(glm::dot(d, d)) > 4 * FLT_EPSILON * (std::sqrt(glm::dot(want, want)) + 10)) return false;
+  }
+  return true;
+}
+
+bool refusedByTheCap(const grpc::Status& s) {
+  return s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+         s.error_message().find("--max-pending-bytes") != std::string::npos;
+}
+
+// A stop line's integer field, or -1.
+long long stopField(const std::string& err, const std::string& key) {
+  const std::size_t stop = err.find("{\"event\":\"stop\"");
+  if (stop == std::string::npos) return -1;
+  const std::size_t at = err.find("\"" + key + "\":", stop);
+  if (at == std::string::npos) return -1;
+  return std::atoll(err.c_str() + at + key.size() + 3);
+}
+
+// One stream's outcome, and what the test saw in all of them.
+struct Tally {
+  std::atomic<int> ok{0}, refused{0}, other{0};
+  std::mutex mutex;
+  std::string otherExample;
+  void add(const grpc::Status& s, bool correct) {
+    if (s.ok() && correct) {
+      ok++;
+    } else if (refusedByTheCap(s)) {
+      refused++;
+    } else {
+      other++;
+      std::lock_guard lock(mutex);
+      otherExample = std::to_string(s.error_code()) + " " + s.error_message() + (s.ok() ? " (wrong points)" : "");
+    }
+  }
+};
+
+TEST(ServicePendingStreams, ManyStreamsOfLargeChunksAndUnaryCallsStayWithinTheCap) {
+  // 4 MiB messages; a cap of two messages read at once (2 x 34 MiB) and 32 windows; a queue
+  // with room for every stream's chunk and response, so that only the cap may refuse.
+  const std::uint64_t cap = 2 * readCharge(4194304) + 32 * kWaitCharge;
+  constexpr int kStreams = 40, kChunks = 2, kUnaryCallers = 4, kUnaryCalls = 2;
+  const std::vector<std::string> flags = {"--backend", "cpu-fast", "--workers", "4",
+                                          "--max-queue-bytes", std::to_string(std::uint64_t(64) << 20),
+                                          "--max-message-bytes", "4194304", "--max-pending-bytes",
+                                          std::to_string(cap)};
+  ServerOptions so;
+  so.flags = flags;
+  so.tcp = false;
+  ServerProcess server(so);
+  ASSERT_TRUE(server.started()) << server.outcome().err;
+  MemoryWatch watch(server.pid());
+
+  const auto p = randomPoints(349000, 23);  // 4,188,000 B of points, just under the limit
+  const std::vector<v1::RotateRequest> rotations = {rotateRequest(p, 0.25), rotateRequest(p, -0.5)};
+  const v1::TransformRequest shift = shiftRequest(p);
+  ASSERT_LT(rotations[0].ByteSizeLong(), 4194304u);
+  ASSERT_LT(shift.ByteSizeLong(), 4194304u);
+  Tally streams, unary;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kStreams; ++t) {
+    threads.emplace_back([&, t] {
+      auto stub = v1::RotationService::NewStub(channelTo(server.unixAddress()));
+      grpc::ClientContext ctx;
+      ctx.set_deadline(in(90s));
+      bool correct = true;
+      grpc::Status status;
+      if (t % 4 == 3) {  // every fourth a TransformStream
+        auto stream = stub->TransformStream(&ctx);
+        for (int c = 0; c < kChunks && correct; ++c) {
+          v1::PointsResponse resp;
+          correct = stream->Write(shift) && stream->Read(&resp) && shiftedCorrectly(p, resp);
+        }
+        stream->WritesDone();
+        status = stream->Finish();
+      } else {
+        auto stream = stub->RotateStream(&ctx);
+        for (int c = 0; c < kChunks && correct; ++c) {
+          v1::PointsResponse resp;
+          const double angle = rotations[c % 2].axis_angle().angle();
+          correct = stream->Write(rotations[c % 2]) && stream->Read(&resp) && rotatedCorrectly(p, resp, angle);
+        }
+        stream->WritesDone();
+        status = stream->Finish();
+      }
+      streams.add(status, correct);
+    });
+  }
+  for (int t = 0; t < kUnaryCallers; ++t) {
+    threads.emplace_back([&] {
+      auto stub = v1::RotationService::NewStub(channelTo(server.unixAddress()));
+      for (int i = 0; i < kUnaryCalls; ++i) {
+        grpc::ClientContext ctx;
+        ctx.set_deadline(in(90s));
+        v1::PointsResponse resp;
+        const grpc::Status s = stub->Rotate(&ctx, rotations[0], &resp);
+        unary.add(s, s.ok() && rotatedCorrectly(p, resp));
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  const std::uint64_t peak = watch.finish();
+  std::printf("[ pending ] streams: %d OK, %d refused by --max-pending-bytes, %d other; unary: %d OK, %d refused, "
+              "%d other; peak RSS %llu MiB\n",
+              streams.ok.load(), streams.refused.load(), streams.other.load(), unary.ok.load(),
+              unary.refused.load(), unary.other.load(), static_cast<unsigned long long>(peak >> 20));
+  EXPECT_EQ(streams.other.load(), 0) << streams.otherExample;
+  EXPECT_EQ(unary.other.load(), 0) << unary.otherExample;
+  EXPECT_EQ(streams.ok + streams.refused, kStreams);
+  EXPECT_EQ(unary.ok + unary.refused, kUnaryCallers * kUnaryCalls);
+  EXPECT_GT(streams.ok.load(), 0);
+  EXPECT_GT(unary.ok.load(), 0);
+  const MemoryBound bound = MemoryBound::forFlags(flags, kStreams + kUnaryCallers, rotations[0].ByteSizeLong() + 64);
+  expectPeakWithinBound(peak, bound);
+  expectServingWithinBound(server, server.unixAddress(), bound);
+  const Outcome& o = server.stop();
+  EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
+  EXPECT_EQ(stopField(o.err, "refused_pending_full"), streams.refused + unary.refused) << o.err;
+  EXPECT_EQ(stopField(o.err, "pending_bytes"), 0) << o.err;
+  const long long gatePeak = stopField(o.err, "pending_peak_bytes");
+  EXPECT_GE(gatePeak, static_cast<long long>(readCharge(4194304))) << o.err;
+  EXPECT_LE(gatePeak, static_cast<long long>(cap)) << o.err;
+}
+
+// An XYZ file of `n` points, one "x y z" line each.
+std::string xyzFile(int n) {
+  std::ostringstream s;
+  s.precision(9);
+  for (int i = 0; i < n; ++i) s << i * 0.5 << " " << -i * 0.25 << " " << (i % 7) << "\n";
+  return s.str();
+}
+
+// TransformCloud of `file` shifted by kShift (identity rotation), in `chunk`-byte messages.
+grpc::Status shiftCloud(v1::RotationService::Stub& stub, const std::string& file, std::size_t chunk,
+                        std::string* out, std::chrono::milliseconds deadline = 30s) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(in(deadline));
+  auto stream = stub.TransformCloud(&ctx);
+  v1::CloudChunk first;
+  auto* q = first.mutable_options()->mutable_pose()->mutable_quaternion();
+  q->set_order(v1::QUAT_ORDER_WXYZ);
+  for (double c : {1.0, 0.0, 0.0, 0.0}) q->add_components(c);
+  for (int i = 0; i < 3; ++i) first.mutable_options()->mutable_pose()->add_translation(kShift[i]);
+  std::thread writer([&] {
+    bool ok = stream->Write(first);
+    for (std::size_t at = 0; ok && at < file.size(); at += chunk) {
+      v1::CloudChunk c;
+      c.set_data(file.substr(at, chunk));
+      ok = stream->Write(c);
+    }
+    stream->WritesDone();
+  });
+  v1::CloudOutput o;
+  while (stream->Read(&o)) *out += o.data();
+  writer.join();
+  return stream->Finish();
+}
+
+// Whether `out` holds xyzFile(n)'s points shifted by kShift, in order.
+bool cloudShiftedCorrectly(const std::string& out, int n) {
+  std::istringstream in(out);
+  std::string line;
+  int i = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    double x = 0, y = 0, z = 0;
+    if (!(fields >> x >> y >> z) || i >= n) return false;
+    const glm::dvec3 want = glm::dvec3(i * 0.5, -i * 0.25, i % 7) + kShift;
+    if (std::abs(x - want.x) + std::abs(y - want.y) + std::abs(z - want.z) > 1e-4 * (1 + std::abs(want.x) + std::abs(want.y))) {
+      return false;
+    }
+    ++i;
+  }
+  return i == n;
+}
+
+TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace) {
+  // Room for one message being read and two calls waiting, not three.
+  const std::uint64_t cap = readCharge(1048576) + 2 * kWaitCharge + kWaitCharge / 2;
+  ServerOptions so;
+  so.flags = {"--backend", "cpu", "--workers", "2", "--max-message-bytes", "1048576",
+              "--max-pending-bytes", std::to_string(cap)};
+  so.tcp = false;
+  ServerProcess server(so);
+  ASSERT_TRUE(server.started()) << server.outcome().err;
+  auto channel = channelTo(server.unixAddress());
+  auto stub = v1::RotationService::NewStub(channel);
+  const auto p = randomPoints(2000, 7);  // 24 KB chunks: a queued one fits its window
+  const v1::RotateRequest req = rotateRequest(p);
+
+  // The holder takes the read slot and sends nothing yet.
+  grpc::ClientContext holdCtx;
+  holdCtx.set_deadline(in(60s));
+  auto holder = stub->RotateStream(&holdCtx);
+  std::this_thread::sleep_for(300ms);
+  // Two streams queue behind it; the first sends its chunk at once (it fits the window).
+  grpc::ClientContext queuedCtx;
+  queuedCtx.set_deadline(in(60s));
+  auto queued = stub->RotateStream(&queuedCtx);
+  ASSERT_TRUE(queued->Write(req));
+  std::atomic<bool> queuedAnswered{false};
+  bool queuedCorrect = false;
+  std::thread queuedReader([&] {
+    v1::PointsResponse resp;
+    queuedCorrect = queued->Read(&resp) && rotatedCorrectly(p, resp);
+    queuedAnswered = true;
+  });
+  std::this_thread::sleep_for(300ms);
+  grpc::ClientContext expiringCtx;
+  expiringCtx.set_deadline(in(1500ms));
+  auto expiring = stub->RotateStream(&expiringCtx);
+  std::this_thread::sleep_for(300ms);
+
+  // The gate is full: a new stream, a TransformCloud call and a unary call are refused at once.
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(in(10s));
+    auto refused = stub->RotateStream(&ctx);
+    refused->Write(req);
+    v1::PointsResponse resp;
+    EXPECT_FALSE(refused->Read(&resp));
+    const grpc::Status s = refused->Finish();
+    EXPECT_TRUE(refusedByTheCap(s)) << s.error_code() << " " << s.error_message();
+    EXPECT_NE(s.error_message().find("request 0: "), std::string::npos) << s.error_message();
+  }
+  {
+    std::string out;
+    const grpc::Status s = shiftCloud(*stub, xyzFile(10), 4096, &out, 10s);
+    EXPECT_TRUE(refusedByTheCap(s)) << s.error_code() << " " << s.error_message();
+  }
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(in(10s));
+    v1::PointsResponse resp;
+    const grpc::Status s = stub->Rotate(&ctx, req, &resp);
+    EXPECT_TRUE(refusedByTheCap(s)) << s.error_code() << " " << s.error_message();
+  }
+  EXPECT_FALSE(queuedAnswered.load()) << "a queued stream was read while the read slot was held";
+
+  // The expiring stream's deadline passes while it is queued: its place is freed, so a new
+  // stream queues (rather than being refused) and completes later.
+  const grpc::Status expired = expiring->Finish();
+  EXPECT_EQ(expired.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << expired.error_message();
+  std::this_thread::sleep_for(200ms);
+  grpc::ClientContext laterCtx;
+  laterCtx.set_deadline(in(60s));
+  auto later = stub->RotateStream(&laterCtx);
+  ASSERT_TRUE(later->Write(req));
+
+  // The holder sends two chunks: the second re-enters the full gate and is not refused.
+  for (double angle : {0.25, -1.0}) {
+    ASSERT_TRUE(holder->Write(rotateRequest(p, angle)));
+    v1::PointsResponse resp;
+    ASSERT_TRUE(holder->Read(&resp));
+    EXPECT_TRUE(rotatedCorrectly(p, resp, angle)) << angle;
+  }
+  holder->WritesDone();
+  const grpc::Status held = holder->Finish();
+  EXPECT_TRUE(held.ok()) << held.error_code() << " " << held.error_message();
+  queuedReader.join();
+  EXPECT_TRUE(queuedCorrect);
+  queued->WritesDone();
+  const grpc::Status queuedStatus = queued->Finish();
+  EXPECT_TRUE(queuedStatus.ok()) << queuedStatus.error_code() << " " << queuedStatus.error_message();
+  {
+    v1::PointsResponse resp;
+    ASSERT_TRUE(later->Read(&resp));
+    EXPECT_TRUE(rotatedCorrectly(p, resp));
+    later->WritesDone();
+    const grpc::Status s = later->Finish();
+    EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
+  }
+
+  // A TransformCloud call through the gate, one read at a time in 4 KiB chunks.
+  {
+    constexpr int kPoints = 3000;
+    const std::string file = xyzFile(kPoints);
+    std::string out;
+    const grpc::Status s = shiftCloud(*stub, file, 4096, &out);
+    EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
+    EXPECT_TRUE(cloudShiftedCorrectly(out, kPoints)) << out.substr(0, 200);
+  }
+
+  const Outcome& o = server.stop();
+  EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
+  EXPECT_EQ(stopField(o.err, "refused_pending_full"), 3) << o.err;
+  EXPECT_EQ(stopField(o.err, "pending_bytes"), 0) << o.err;
+  EXPECT_LE(stopField(o.err, "pending_peak_bytes"), static_cast<long long>(cap)) << o.err;
+}
+
+}  // namespace
+}  // namespace vkrot::test
