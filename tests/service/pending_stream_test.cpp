@@ -93,9 +93,10 @@ struct Tally {
 };
 
 TEST(ServicePendingStreams, ManyStreamsOfLargeChunksAndUnaryCallsStayWithinTheCap) {
-  // 4 MiB messages; a cap of two messages read at once (2 x 34 MiB) and 32 windows; a queue
-  // with room for every stream's chunk and response, so that only the cap may refuse.
-  const std::uint64_t cap = 2 * readCharge(4194304) + 32 * kWaitCharge;
+  // 4 MiB messages; a cap of two messages read at once (2 x 34 MiB) and 48 windows (44 callers
+  // here); a queue with room for every stream's chunk and response, so that only the cap may
+  // refuse.
+  const std::uint64_t cap = 2 * readCharge(4194304) + 48 * kWaitCharge;
   constexpr int kStreams = 40, kChunks = 2, kUnaryCallers = 4, kUnaryCalls = 2;
   const std::vector<std::string> flags = {"--backend", "cpu-fast", "--workers", "4",
                                           "--max-queue-bytes", std::to_string(std::uint64_t(64) << 20),
@@ -246,27 +247,41 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
   const auto p = randomPoints(2000, 7);  // 24 KB chunks: a queued one fits its window
   const v1::RotateRequest req = rotateRequest(p);
 
-  // The holder takes the read slot and sends nothing yet.
-  grpc::ClientContext holdCtx;
-  holdCtx.set_deadline(in(60s));
-  auto holder = stub->RotateStream(&holdCtx);
+  // Each client below sends its chunks and half-closes on its own, as streaming clients do: a
+  // stream whose read was admitted holds the read slot until its client sends.
+  struct StreamClient {
+    grpc::ClientContext ctx;
+    std::unique_ptr<grpc::ClientReaderWriter<v1::RotateRequest, v1::PointsResponse>> stream;
+    std::atomic<bool> answered{false};
+    bool correct = false;
+    grpc::Status status;
+    std::thread thread;
+    // Opens the stream (the server enters it in the gate).
+    void open(v1::RotationService::Stub& stub, std::chrono::milliseconds deadline) {
+      ctx.set_deadline(in(deadline));
+      stream = stub.RotateStream(&ctx);
+    }
+    // Sends one chunk, checks its answer, half-closes and ends, on its own thread.
+    void run(const v1::RotateRequest& req, const std::vector<glm::vec3>& p) {
+      thread = std::thread([this, &req, &p] {
+        v1::PointsResponse resp;
+        correct = stream->Write(req) && stream->Read(&resp) && rotatedCorrectly(p, resp);
+        answered = true;
+        stream->WritesDone();
+        status = stream->Finish();
+      });
+    }
+  };
+
+  // The holder takes the read slot and sends nothing yet; two streams queue behind it, the
+  // first with its chunk sent at once (it fits the window).
+  StreamClient holder, queued, expiring, later;
+  holder.open(*stub, 60s);
   std::this_thread::sleep_for(300ms);
-  // Two streams queue behind it; the first sends its chunk at once (it fits the window).
-  grpc::ClientContext queuedCtx;
-  queuedCtx.set_deadline(in(60s));
-  auto queued = stub->RotateStream(&queuedCtx);
-  ASSERT_TRUE(queued->Write(req));
-  std::atomic<bool> queuedAnswered{false};
-  bool queuedCorrect = false;
-  std::thread queuedReader([&] {
-    v1::PointsResponse resp;
-    queuedCorrect = queued->Read(&resp) && rotatedCorrectly(p, resp);
-    queuedAnswered = true;
-  });
+  queued.open(*stub, 60s);
+  queued.run(req, p);
   std::this_thread::sleep_for(300ms);
-  grpc::ClientContext expiringCtx;
-  expiringCtx.set_deadline(in(1500ms));
-  auto expiring = stub->RotateStream(&expiringCtx);
+  expiring.open(*stub, 1500ms);
   std::this_thread::sleep_for(300ms);
 
   // The gate is full: a new stream, a TransformCloud call and a unary call are refused at once.
@@ -293,40 +308,31 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
     const grpc::Status s = stub->Rotate(&ctx, req, &resp);
     EXPECT_TRUE(refusedByTheCap(s)) << s.error_code() << " " << s.error_message();
   }
-  EXPECT_FALSE(queuedAnswered.load()) << "a queued stream was read while the read slot was held";
+  EXPECT_FALSE(queued.answered.load()) << "a queued stream was read while the read slot was held";
 
   // The expiring stream's deadline passes while it is queued: its place is freed, so a new
   // stream queues (rather than being refused) and completes later.
-  const grpc::Status expired = expiring->Finish();
+  const grpc::Status expired = expiring.stream->Finish();
   EXPECT_EQ(expired.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << expired.error_message();
   std::this_thread::sleep_for(200ms);
-  grpc::ClientContext laterCtx;
-  laterCtx.set_deadline(in(60s));
-  auto later = stub->RotateStream(&laterCtx);
-  ASSERT_TRUE(later->Write(req));
+  later.open(*stub, 60s);
+  later.run(req, p);
 
   // The holder sends two chunks: the second re-enters the full gate and is not refused.
   for (double angle : {0.25, -1.0}) {
-    ASSERT_TRUE(holder->Write(rotateRequest(p, angle)));
     v1::PointsResponse resp;
-    ASSERT_TRUE(holder->Read(&resp));
+    const bool answered = holder.stream->Write(rotateRequest(p, angle)) && holder.stream->Read(&resp);
+    EXPECT_TRUE(answered) << angle;
+    if (!answered) break;
     EXPECT_TRUE(rotatedCorrectly(p, resp, angle)) << angle;
   }
-  holder->WritesDone();
-  const grpc::Status held = holder->Finish();
+  holder.stream->WritesDone();
+  const grpc::Status held = holder.stream->Finish();
   EXPECT_TRUE(held.ok()) << held.error_code() << " " << held.error_message();
-  queuedReader.join();
-  EXPECT_TRUE(queuedCorrect);
-  queued->WritesDone();
-  const grpc::Status queuedStatus = queued->Finish();
-  EXPECT_TRUE(queuedStatus.ok()) << queuedStatus.error_code() << " " << queuedStatus.error_message();
-  {
-    v1::PointsResponse resp;
-    ASSERT_TRUE(later->Read(&resp));
-    EXPECT_TRUE(rotatedCorrectly(p, resp));
-    later->WritesDone();
-    const grpc::Status s = later->Finish();
-    EXPECT_TRUE(s.ok()) << s.error_code() << " " << s.error_message();
+  for (StreamClient* c : {&queued, &later}) {
+    c->thread.join();
+    EXPECT_TRUE(c->correct);
+    EXPECT_TRUE(c->status.ok()) << c->status.error_code() << " " << c->status.error_message();
   }
 
   // A TransformCloud call through the gate, one read at a time in 4 KiB chunks.
