@@ -1,7 +1,8 @@
 # The service tests: `vkrot serve` run as a child (server_process.hpp) and called over gRPC.
 find_package(gRPC CONFIG REQUIRED)
 add_executable(service_test service_test.cpp lifecycle_test.cpp stream_test.cpp tls_test.cpp device_lost_test.cpp shared_memory_test.cpp cloud_test.cpp decode_test.cpp
-  fault_memory_test.cpp batch_metrics_test.cpp pending_memory_test.cpp pending_stream_test.cpp)
+  fault_memory_test.cpp batch_metrics_test.cpp pending_memory_test.cpp pending_stream_test.cpp
+  pending_cancel_test.cpp)
 target_include_directories(service_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_link_libraries(service_test PRIVATE vkrot vkrot_service vkrot_proto gRPC::grpc++ vkrot_warnings
   GTest::gtest GTest::gtest_main)

@@ -60,20 +60,6 @@ bool shiftedCorrectly(const std::vector<glm::vec3>& p, const v1::PointsResponse&
   return true;
 }
 
-bool refusedByTheCap(const grpc::Status& s) {
-  return s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
-         s.error_message().find("--max-pending-bytes") != std::string::npos;
-}
-
-// A stop line's integer field, or -1.
-long long stopField(const std::string& err, const std::string& key) {
-  const std::size_t stop = err.find("{\"event\":\"stop\"");
-  if (stop == std::string::npos) return -1;
-  const std::size_t at = err.find("\"" + key + "\":", stop);
-  if (at == std::string::npos) return -1;
-  return std::atoll(err.c_str() + at + key.size() + 3);
-}
-
 // One stream's outcome, and what the test saw in all of them.
 struct Tally {
   std::atomic<int> ok{0}, refused{0}, other{0};

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "service/service_client.hpp"
@@ -38,6 +40,21 @@ inline bool rotatedCorrectly(const std::vector<glm::vec3>& p, const vkrot::v1::P
     if (glm::length(out[i] - want) > 1e-4f) return false;
   }
   return true;
+}
+
+// Whether `s` is the gate's refusal: RESOURCE_EXHAUSTED naming the flag.
+inline bool refusedByTheCap(const grpc::Status& s) {
+  return s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+         s.error_message().find("--max-pending-bytes") != std::string::npos;
+}
+
+// The server's stop log line's integer field `key` (in its stderr `err`), or -1.
+inline long long stopField(const std::string& err, const std::string& key) {
+  const std::size_t stop = err.find("{\"event\":\"stop\"");
+  if (stop == std::string::npos) return -1;
+  const std::size_t at = err.find("\"" + key + "\":", stop);
+  if (at == std::string::npos) return -1;
+  return std::atoll(err.c_str() + at + key.size() + 3);
 }
 
 }  // namespace vkrot::test
