@@ -8,9 +8,10 @@
 //    RESOURCE_EXHAUSTED naming --max-pending-bytes, nothing else; the peak RSS (VmHWM) is within
 //    the documented bound, whose pending term is the cap (the same load without the cap holds
 //    each stream's chunk raw and parsed at once); the gate's charge is 0 at the stop.
-//  - Refusal and release: a stream holding the only read slot, two queued behind it, then a
-//    stream, a TransformCloud call and a unary call refused naming the flag; a queued stream
-//    whose deadline passes frees its place (a later stream queues and completes); the holder's
+//  - Refusal and release: a stream holding the only read slot, a stream and a TransformCloud
+//    call queued behind it, then a stream, a TransformCloud call and a unary call refused naming
+//    the flag; the queued TransformCloud call whose deadline passes before its first read frees
+//    its place (a later stream queues and completes); the holder's
 //    second chunk re-enters the full gate and is not refused; a TransformCloud call in 4 KiB
 //    chunks completes through the gate with its points checked.
 #include <atomic>
@@ -261,13 +262,16 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
 
   // The holder takes the read slot and sends nothing yet; two streams queue behind it, the
   // first with its chunk sent at once (it fits the window).
-  StreamClient holder, queued, expiring, later;
+  StreamClient holder, queued, later;
   holder.open(*stub, 60s);
   std::this_thread::sleep_for(300ms);
   queued.open(*stub, 60s);
   queued.run(req, p);
   std::this_thread::sleep_for(300ms);
-  expiring.open(*stub, 1500ms);
+  // The second a TransformCloud call, queued before its first request was read.
+  grpc::ClientContext expiringCtx;
+  expiringCtx.set_deadline(in(1500ms));
+  auto expiring = stub->TransformCloud(&expiringCtx);
   std::this_thread::sleep_for(300ms);
 
   // The gate is full: a new stream, a TransformCloud call and a unary call are refused at once.
@@ -296,9 +300,9 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
   }
   EXPECT_FALSE(queued.answered.load()) << "a queued stream was read while the read slot was held";
 
-  // The expiring stream's deadline passes while it is queued: its place is freed, so a new
+  // The TransformCloud call's deadline passes while it is queued: its place is freed, so a new
   // stream queues (rather than being refused) and completes later.
-  const grpc::Status expired = expiring.stream->Finish();
+  const grpc::Status expired = expiring->Finish();
   EXPECT_EQ(expired.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << expired.error_message();
   std::this_thread::sleep_for(200ms);
   later.open(*stub, 60s);
