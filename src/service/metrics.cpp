@@ -153,6 +153,16 @@ struct Metrics::State {
                                       .Help("Bytes of requests queued or running now")
                                       .Register(*registry)
                                       .Add({});
+  prometheus::Gauge& pendingNow = prometheus::BuildGauge()
+                                     .Name("vkrot_pending_bytes")
+                                     .Help("Bytes --max-pending-bytes charges now for messages being received")
+                                     .Register(*registry)
+                                     .Add({});
+  prometheus::Gauge& pendingPeak = prometheus::BuildGauge()
+                                      .Name("vkrot_pending_peak_bytes")
+                                      .Help("Most bytes --max-pending-bytes charged at once")
+                                      .Register(*registry)
+                                      .Add({});
   prometheus::Histogram& batch = prometheus::BuildHistogram()
                                      .Name("vkrot_batch_size")
                                      .Help("Small calls the engine ran together in one batch (one submit; Vulkan backend)")
@@ -283,6 +293,11 @@ void Metrics::batchSize(std::size_t calls) {
 void Metrics::queueDepth(std::int64_t requests, std::int64_t bytes) {
   state_->depthRequests.Set(static_cast<double>(requests));
   state_->depthBytes.Set(static_cast<double>(bytes));
+}
+
+void Metrics::pendingBytes(std::uint64_t now, std::uint64_t peak) {
+  state_->pendingNow.Set(static_cast<double>(now));
+  state_->pendingPeak.Set(static_cast<double>(peak));
 }
 
 void Metrics::setEngineStats(std::function<vkrot::EngineStats()> source) {

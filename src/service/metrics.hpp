@@ -11,6 +11,9 @@
 //   vkrot_device_submits_total, vkrot_engine_calls_total, vkrot_engine_queue_waits_total,
 //   vkrot_engine_bytes_in_total, vkrot_engine_bytes_out_total   counters (EngineStats)
 //   vkrot_staging_bytes, vkrot_staging_peak_bytes   gauges (EngineStats)
+//   vkrot_pending_bytes, vkrot_pending_peak_bytes   gauges: what --max-pending-bytes charges now
+//                                                   for messages being received, and its most
+//                                                   (PendingGate; 0 without the flag)
 #pragma once
 
 #include <cstddef>
@@ -49,6 +52,8 @@ class Metrics {
   void batchSize(std::size_t calls);
   // The admission queue now: requests and bytes queued or running.
   void queueDepth(std::int64_t requests, std::int64_t bytes);
+  // The PendingGate's charge now and the most it has been.
+  void pendingBytes(std::uint64_t now, std::uint64_t peak);
   // The engine's counters, read at each scrape (called on the HTTP thread; it must not block
   // for long). Replaces any earlier source; an empty function removes it.
   void setEngineStats(std::function<vkrot::EngineStats()> source);

@@ -14,7 +14,7 @@ PendingGate::Entry PendingGate::enter(const void* call, std::function<void()> on
     // A stream's next message: its window's charge becomes a read's or a queued call's.
     if (queue_.empty() && used_ - waitCharge_ + readCharge_ <= cap_) {
       used_ = used_ - waitCharge_ + readCharge_;
-      peak_ = std::max(peak_, used_);
+      charged();
       it->second = State::Reading;
       return Entry::Read;
     }
@@ -27,13 +27,13 @@ PendingGate::Entry PendingGate::enter(const void* call, std::function<void()> on
   if (calls_.size() * waitCharge_ + readCharge_ > cap_) return Entry::Refused;
   if (queue_.empty() && used_ + readCharge_ <= cap_) {
     used_ += readCharge_;
-    peak_ = std::max(peak_, used_);
+    charged();
     calls_[call] = State::Reading;
     return Entry::Read;
   }
   if (used_ + waitCharge_ > cap_) return Entry::Refused;
   used_ += waitCharge_;
-  peak_ = std::max(peak_, used_);
+  charged();
   calls_[call] = State::Queued;
   queue_.emplace_back(call, std::move(onReadable));
   return Entry::Queued;
@@ -42,7 +42,7 @@ PendingGate::Entry PendingGate::enter(const void* call, std::function<void()> on
 void PendingGate::admitQueued(std::vector<std::function<void()>>& readable) {
   while (!queue_.empty() && used_ - waitCharge_ + readCharge_ <= cap_) {
     used_ = used_ - waitCharge_ + readCharge_;
-    peak_ = std::max(peak_, used_);
+    charged();
     calls_[queue_.front().first] = State::Reading;
     readable.push_back(std::move(queue_.front().second));
     queue_.pop_front();
@@ -58,6 +58,7 @@ void PendingGate::hold(const void* call) {
     used_ = used_ - readCharge_ + waitCharge_;
     it->second = State::Holding;
     admitQueued(readable);
+    charged();
   }
   for (auto& f : readable) f();
 }
@@ -78,8 +79,14 @@ void PendingGate::leave(const void* call) {
     }
     calls_.erase(it);
     admitQueued(readable);
+    charged();
   }
   for (auto& f : readable) f();
+}
+
+void PendingGate::charged() {
+  peak_ = std::max(peak_, used_);
+  if (observer_) observer_(used_, peak_);
 }
 
 std::string PendingGate::refusalMessage() const {

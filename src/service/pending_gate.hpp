@@ -43,6 +43,10 @@ class PendingGate {
   // queued calls are let read in arrival order. Idempotent.
   void leave(const void* call);
 
+  // `observer(bytesInUse, peakBytes)` runs with each change, under the gate's lock (it must
+  // not call the gate). Set before the gate is used.
+  void observe(std::function<void(std::uint64_t, std::uint64_t)> observer) { observer_ = std::move(observer); }
+
   std::uint64_t capBytes() const { return cap_; }
   std::uint64_t readCharge() const { return readCharge_; }
   // The status message for a refused call (it names --max-pending-bytes and the cap).
@@ -56,11 +60,14 @@ class PendingGate {
   enum class State { Queued, Reading, Holding };
   // Lets queued calls read while they fit (the lock held): their callbacks, to run unlocked.
   void admitQueued(std::vector<std::function<void()>>& readable);
+  // The charge changed (the lock held): the peak and the observer follow.
+  void charged();
   const std::uint64_t cap_, waitCharge_, readCharge_;
   mutable std::mutex mutex_;
   std::uint64_t used_ = 0, peak_ = 0;
   std::unordered_map<const void*, State> calls_;
   std::deque<std::pair<const void*, std::function<void()>>> queue_;
+  std::function<void(std::uint64_t, std::uint64_t)> observer_;
 };
 
 // One stream's reads through a PendingGate (the streaming RPCs and TransformCloud). Before each

@@ -154,6 +154,7 @@ int runServer(const ServeOptions& options) {
                 " + 1 MiB) = " + std::to_string(readCharge) + "); raise it or lower --max-message-bytes");
     }
     gate = std::make_unique<PendingGate>(options.maxPendingBytes, kGateWaitBytes, readCharge);
+    gate->observe([&core](std::uint64_t now, std::uint64_t peak) { core.metrics().pendingBytes(now, peak); });
     core.pendingGate = gate.get();
     service.markPointMethodsGeneric();
     gated = std::make_unique<GatedUnaryService>(core, *gate);

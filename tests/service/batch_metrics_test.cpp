@@ -1,11 +1,6 @@
 // vkrot_batch_size against a real server (lavapipe): concurrent small Rotate calls are packed by
 // the engine into batches, each observed once in the histogram, so after N such calls its
 // _count is at least one and its _sum is N (every small call runs in exactly one batch).
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -14,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/metrics_scrape.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
 
@@ -22,39 +18,6 @@ namespace {
 
 using namespace std::chrono_literals;
 namespace v1 = vkrot::v1;
-
-// GET /metrics on 127.0.0.1:`port`: the body (with the HTTP header in front).
-std::string scrape(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return "";
-  }
-  const std::string get = "GET /metrics HTTP/1.0\r\nHost: localhost\r\n\r\n";
-  std::string body;
-  if (::write(fd, get.data(), get.size()) == static_cast<ssize_t>(get.size())) {
-    timeval tv{5, 0};
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    char buffer[4096];
-    for (ssize_t k; (k = ::read(fd, buffer, sizeof buffer)) > 0;) body.append(buffer, std::size_t(k));
-  }
-  ::close(fd);
-  return body;
-}
-
-// The value of the sample `name` (no labels), NaN when absent.
-double sample(const std::string& text, const std::string& name) {
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
-  }
-  return std::numeric_limits<double>::quiet_NaN();
-}
 
 TEST(ServiceBatchMetrics, ConcurrentSmallCallsAreCountedInBatches) {
   ServerOptions o;

@@ -25,6 +25,7 @@
 #include <gtest/gtest.h>
 
 #include "service/memory_check.hpp"
+#include "service/metrics_scrape.hpp"
 #include "service/pending_support.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
@@ -225,10 +226,12 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
   const std::uint64_t cap = readCharge(1048576) + 2 * kWaitCharge + kWaitCharge / 2;
   ServerOptions so;
   so.flags = {"--backend", "cpu", "--workers", "2", "--max-message-bytes", "1048576",
-              "--max-pending-bytes", std::to_string(cap)};
+              "--max-pending-bytes", std::to_string(cap), "--metrics-listen", "127.0.0.1:0"};
   so.tcp = false;
   ServerProcess server(so);
   ASSERT_TRUE(server.started()) << server.outcome().err;
+  const int metrics = metricsPort(server.startLine());
+  ASSERT_NE(metrics, 0) << server.startLine();
   auto channel = channelTo(server.unixAddress());
   auto stub = v1::RotationService::NewStub(channel);
   const auto p = randomPoints(2000, 7);  // 24 KB chunks: a queued one fits its window
@@ -299,6 +302,8 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
     EXPECT_TRUE(refusedByTheCap(s)) << s.error_code() << " " << s.error_message();
   }
   EXPECT_FALSE(queued.answered.load()) << "a queued stream was read while the read slot was held";
+  // Charged now: the holder's read and the two windows waiting.
+  EXPECT_EQ(sample(scrape(metrics), "vkrot_pending_bytes"), double(readCharge(1048576) + 2 * kWaitCharge));
 
   // The TransformCloud call's deadline passes while it is queued: its place is freed, so a new
   // stream queues (rather than being refused) and completes later.
@@ -335,6 +340,12 @@ TEST(ServicePendingStreams, AStreamPastTheCapIsRefusedAndAQueuedOneFreesItsPlace
     EXPECT_TRUE(cloudShiftedCorrectly(out, kPoints)) << out.substr(0, 200);
   }
 
+  {
+    const std::string text = scrape(metrics);
+    EXPECT_EQ(sample(text, "vkrot_pending_bytes"), 0) << text;
+    EXPECT_GE(sample(text, "vkrot_pending_peak_bytes"), double(readCharge(1048576) + 2 * kWaitCharge)) << text;
+    EXPECT_LE(sample(text, "vkrot_pending_peak_bytes"), double(cap)) << text;
+  }
   const Outcome& o = server.stop();
   EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
   EXPECT_EQ(stopField(o.err, "refused_pending_full"), 3) << o.err;

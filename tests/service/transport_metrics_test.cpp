@@ -107,6 +107,7 @@ TEST(Metrics, ScrapedOverHttpWithCountersMoving) {
   metrics.batchSize(3);
   metrics.batchSize(64);
   metrics.queueDepth(5, 1234567);
+  metrics.pendingBytes(131072, 35782656);
 
   std::string response = httpGet(bound, "/metrics");
   ASSERT_TRUE(response.starts_with("HTTP/1.1 200") || response.starts_with("HTTP/1.0 200"))
@@ -134,6 +135,8 @@ TEST(Metrics, ScrapedOverHttpWithCountersMoving) {
   EXPECT_EQ(sample(body, "vkrot_batch_size_bucket", {"le=\"64\""}), 2);
   EXPECT_EQ(sample(body, "vkrot_queue_depth_requests"), 5);
   EXPECT_EQ(sample(body, "vkrot_queue_depth_bytes"), 1234567);
+  EXPECT_EQ(sample(body, "vkrot_pending_bytes"), 131072);
+  EXPECT_EQ(sample(body, "vkrot_pending_peak_bytes"), 35782656);
   EXPECT_EQ(sample(body, "vkrot_device_submits_total"), 7);
   EXPECT_EQ(sample(body, "vkrot_engine_calls_total"), 40);
   EXPECT_EQ(sample(body, "vkrot_engine_queue_waits_total"), 3);
