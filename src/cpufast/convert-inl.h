@@ -15,6 +15,12 @@
 #include "cpufast/math-inl.h"
 #include "hwy/highway.h"
 
+// Loops over the 3 or 9 vectors of a matrix unrolled completely: GCC keeps arrays of vectors
+// indexed by a loop counter on the stack, a store and a load per entry and step.
+#ifndef VKROT_UNROLL
+#define VKROT_UNROLL _Pragma("GCC unroll 16")
+#endif
+
 HWY_BEFORE_NAMESPACE();
 namespace vkrot::cpufast::HWY_NAMESPACE {
 namespace conv {
@@ -24,11 +30,60 @@ namespace conv {
 // A row-major 3x3 matrix per element, m[k] holding entry k of every lane's element. Stored as
 // a 3-way interleave of 3-way interleaves: B_c = interleave(m[c], m[c+3], m[c+6]) (3 vectors),
 // then interleave(B_0[j], B_1[j], B_2[j]) is floats 3Nj .. 3N(j+1) of the output, which is
-// element-major 9 floats each (lane l's m0 .. m8). Loading is the same backwards.
+// element-major 9 floats each (lane l's m0 .. m8). Loading is the same backwards. On AVX-512
+// both rounds stay in registers (math-inl.h's two-source permutes, 36 per 16 matrices each
+// way); elsewhere the middle round goes through an aligned buffer on the stack.
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+
+// x, y, z of the 16 triples in a, b, c (48 consecutive floats), and back.
+HWY_INLINE void Deinterleave3(VF a, VF b, VF c, VF& x, VF& y, VF& z) {
+  using detail::Permute2;
+  x = Permute2(Permute2(a, detail::kDe3X1, b), detail::kDe3X2, c);
+  y = Permute2(Permute2(a, detail::kDe3Y1, b), detail::kDe3Y2, c);
+  z = Permute2(Permute2(a, detail::kDe3Z1, b), detail::kDe3Z2, c);
+}
+HWY_INLINE void Interleave3(VF x, VF y, VF z, VF& a, VF& b, VF& c) {
+  using detail::Permute2;
+  a = Permute2(Permute2(x, detail::kIn3A1, y), detail::kIn3A2, z);
+  b = Permute2(Permute2(x, detail::kIn3B1, y), detail::kIn3B2, z);
+  c = Permute2(Permute2(x, detail::kIn3C1, y), detail::kIn3C2, z);
+}
+
+// The 9 vectors of output floats 16 v .. 16 v + 15 (v = 0 .. 8) of the matrices m.
+HWY_INLINE void Interleave9(const VF (&m)[9], VF (&o)[9]) {
+  VF b[3][3];
+  VKROT_UNROLL
+  for (int c = 0; c < 3; ++c) Interleave3(m[c], m[c + 3], m[c + 6], b[c][0], b[c][1], b[c][2]);
+  VKROT_UNROLL
+  for (int j = 0; j < 3; ++j) Interleave3(b[0][j], b[1][j], b[2][j], o[3 * j], o[3 * j + 1], o[3 * j + 2]);
+}
+
+HWY_INLINE void Store9(DF d, const VF (&m)[9], float* HWY_RESTRICT p) {
+  VF o[9];
+  Interleave9(m, o);
+  VKROT_UNROLL
+  for (int v = 0; v < 9; ++v) hn::StoreU(o[v], d, p + 16 * v);
+}
+
+HWY_INLINE void Load9(DF d, const float* HWY_RESTRICT p, VF (&m)[9]) {
+  VF b[3][3];
+  VKROT_UNROLL
+  for (int j = 0; j < 3; ++j) {
+    Deinterleave3(hn::LoadU(d, p + 48 * j), hn::LoadU(d, p + 48 * j + 16), hn::LoadU(d, p + 48 * j + 32),
+                  b[0][j], b[1][j], b[2][j]);
+  }
+  VKROT_UNROLL
+  for (int c = 0; c < 3; ++c) Deinterleave3(b[c][0], b[c][1], b[c][2], m[c], m[c + 3], m[c + 6]);
+}
+
+#else
+
 HWY_INLINE void Store9(DF d, const VF (&m)[9], float* HWY_RESTRICT p) {
   const std::size_t n = hn::Lanes(d);
   alignas(64) float b[3][3 * kMaxLanes];
+  VKROT_UNROLL
   for (int c = 0; c < 3; ++c) StoreXyz(d, m[c], m[c + 3], m[c + 6], b[c]);
+  VKROT_UNROLL
   for (std::size_t j = 0; j < 3; ++j) {
     StoreXyz(d, hn::Load(d, b[0] + n * j), hn::Load(d, b[1] + n * j), hn::Load(d, b[2] + n * j),
              p + 3 * n * j);
@@ -38,6 +93,7 @@ HWY_INLINE void Store9(DF d, const VF (&m)[9], float* HWY_RESTRICT p) {
 HWY_INLINE void Load9(DF d, const float* HWY_RESTRICT p, VF (&m)[9]) {
   const std::size_t n = hn::Lanes(d);
   alignas(64) float b[3][3 * kMaxLanes];
+  VKROT_UNROLL
   for (std::size_t j = 0; j < 3; ++j) {
     VF x, y, z;
     LoadXyz(d, p + 3 * n * j, x, y, z);
@@ -45,8 +101,11 @@ HWY_INLINE void Load9(DF d, const float* HWY_RESTRICT p, VF (&m)[9]) {
     hn::Store(y, d, b[1] + n * j);
     hn::Store(z, d, b[2] + n * j);
   }
+  VKROT_UNROLL
   for (int c = 0; c < 3; ++c) LoadXyz(d, b[c], m[c], m[c + 3], m[c + 6]);
 }
+
+#endif
 
 // ---------------------------------------------------------------- the reference's expressions
 

@@ -76,6 +76,7 @@ HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std:
     for (; i + n <= end; i += n) {
       block(a.in + kIn * i, dst);
       float* HWY_RESTRICT o = a.out + kOut * i;
+      VKROT_UNROLL
       for (std::size_t v = 0; v < kOut; ++v) hn::Stream(hn::Load(d, dst + n * v), d, o + n * v);
     }
   }
@@ -122,32 +123,44 @@ namespace {
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   VF x[3][3];
   VF big = hn::Zero(d);
+  VKROT_UNROLL
   for (int r = 0; r < 3; ++r) {
     big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
   }
   const VF invBig = hn::Set(d, 1.0f) / big;
   VF sum = hn::Zero(d);
+  VKROT_UNROLL
   for (int r = 0; r < 3; ++r)
+    VKROT_UNROLL
     for (int c = 0; c < 3; ++c) {
       x[r][c] = m[3 * r + c] * invBig;
       sum = sum + x[r][c] * x[r][c];
     }
   const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum / hn::Set(d, 3.0f));
+  VKROT_UNROLL
   for (auto& row : x)
+    VKROT_UNROLL
     for (VF& e : row) e = e * inv;
   const VF half = hn::Set(d, 0.5f), threeHalves = hn::Set(d, 1.5f), zero = hn::Zero(d);
+  VKROT_UNROLL
   for (int step = 0; step < 3; ++step) {
     VF g[3][3];  // 1.5 I - 0.5 X^T X (symmetric: the products commute, so g[c][r] == g[r][c])
+    VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
       for (int c = r; c < 3; ++c) {
         const VF p = (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
         g[r][c] = (r == c ? threeHalves : zero) - half * p;
         g[c][r] = g[r][c];
       }
     VF y[3][3];
+    VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
       for (int c = 0; c < 3; ++c) y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+    VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
       for (int c = 0; c < 3; ++c) x[r][c] = y[r][c];
   }
   const VF one = hn::Set(d, 1.0f);
@@ -269,6 +282,7 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     VF e[3];
     LoadXyz(d, in, e[0], e[1], e[2]);
     Quat4 el[3];
+    VKROT_UNROLL
     for (int t = 0; t < 3; ++t) {
       VF s, c;
       conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c);
