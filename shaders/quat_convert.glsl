@@ -52,7 +52,9 @@ void qc_matrix_from_quat(vec4 q, out float m[9]) {
 // (pivot on the largest of the trace and the diagonal: accurate for every angle) and
 // normalised. Rot. err <= 1.2e-6 rad for orthonormal input (float-rounded rotation matrices)
 // and input within ||M^T M - I|| <= 0.1 of one. A matrix with det < 0 or far from orthogonal
-// gives a unit quaternion of no particular meaning; a zero or non-finite one gives NaN.
+// gives a unit quaternion of no particular meaning; a zero or non-finite one gives NaN. (The
+// C++ reference and CpuFast skip the steps for a matrix whose X^T X - I is within 4 eps per
+// entry; the same bound holds for them.)
 // Bound: rot. err <= 1.2e-6 rad. Builtins: sqrt, abs, max, transpose.
 vec4 qc_quat_from_matrix(float m[9]) {
   mat3 x = mat3(m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]);  // columns

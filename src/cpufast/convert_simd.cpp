@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "cpufast/convert_simd.hpp"
+#include "vkrot/reference_convert.hpp"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "cpufast/convert_simd.cpp"
@@ -118,7 +119,7 @@ void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t 
 namespace {
 
 // ref::quatFromMatrixProjected on one vector of matrices: scaled by the largest entry and the RMS
-// column length, three Newton–Schulz steps, Shepperd's case of the largest component chosen by
+// column length, three Newton–Schulz steps (for the lanes not already orthonormal), Shepperd's case of the largest component chosen by
 // masks (one square root, the cases' numerators selected), w >= 0, normalised.
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   VF x[3][3];
@@ -142,26 +143,55 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
     VKROT_UNROLL
     for (VF& e : row) e = e * inv;
   const VF half = hn::Set(d, 0.5f), threeHalves = hn::Set(d, 1.5f), zero = hn::Zero(d);
-  VKROT_UNROLL
-  for (int step = 0; step < 3; ++step) {
-    VF g[3][3];  // 1.5 I - 0.5 X^T X (symmetric: the products commute, so g[c][r] == g[r][c])
+  // X^T X (symmetric: the products commute, so p[c][r] == p[r][c]), and the lanes already
+  // orthonormal (ref::kOrthonormalEps): they keep X, and a vector of them skips the steps.
+  VF p[3][3];
+  MF orthonormal = hn::Ne(zero, zero);
+  {
+    const VF tol = hn::Set(d, float(ref::kOrthonormalEps) * 1.1920928955078125e-7f);
+    MF off = orthonormal;
     VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
       VKROT_UNROLL
       for (int c = r; c < 3; ++c) {
-        const VF p = (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
-        g[r][c] = (r == c ? threeHalves : zero) - half * p;
-        g[c][r] = g[r][c];
+        p[r][c] = (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
+        p[c][r] = p[r][c];
+        const VF dev = hn::Abs(r == c ? p[r][c] - hn::Set(d, 1.0f) : p[r][c] - zero);
+        off = hn::Or(off, hn::Not(dev <= tol));
       }
-    VF y[3][3];
+    orthonormal = hn::Not(off);
+  }
+  if (!hn::AllTrue(d, orthonormal)) {
+    VF x0[3][3];
     VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
       VKROT_UNROLL
-      for (int c = 0; c < 3; ++c) y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+      for (int c = 0; c < 3; ++c) x0[r][c] = x[r][c];
+    VKROT_UNROLL
+    for (int step = 0; step < 3; ++step) {
+      VF g[3][3];  // 1.5 I - 0.5 X^T X
+      VKROT_UNROLL
+      for (int r = 0; r < 3; ++r)
+        VKROT_UNROLL
+        for (int c = r; c < 3; ++c) {
+          const VF pp = step == 0 ? p[r][c] : (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
+          g[r][c] = (r == c ? threeHalves : zero) - half * pp;
+          g[c][r] = g[r][c];
+        }
+      VF y[3][3];
+      VKROT_UNROLL
+      for (int r = 0; r < 3; ++r)
+        VKROT_UNROLL
+        for (int c = 0; c < 3; ++c) y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+      VKROT_UNROLL
+      for (int r = 0; r < 3; ++r)
+        VKROT_UNROLL
+        for (int c = 0; c < 3; ++c) x[r][c] = y[r][c];
+    }
     VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
       VKROT_UNROLL
-      for (int c = 0; c < 3; ++c) x[r][c] = y[r][c];
+      for (int c = 0; c < 3; ++c) x[r][c] = hn::IfThenElse(orthonormal, x0[r][c], x[r][c]);
   }
   const VF one = hn::Set(d, 1.0f);
   const VF t = (x[0][0] + x[1][1]) + x[2][2];

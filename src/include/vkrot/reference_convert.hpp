@@ -54,7 +54,12 @@ template <class T> std::array<T, 9> matrixRowMajor(const Quat<T>& quat) {
 // Unit quaternion (w >= 0) of the rotation nearest to a row-major matrix of any uniform positive
 // scale (qc_quat_from_matrix): scaled by its largest entry and RMS column length, projected by
 // three Newton–Schulz steps X <- X (3 I - X^T X) / 2 onto the orthogonal polar factor (while
-// ||X^T X - I|| < 1), then Shepperd's method and a normalisation.
+// ||X^T X - I|| < 1), then Shepperd's method and a normalisation. A matrix already orthonormal
+// to T's precision (every entry of X^T X - I within kOrthonormalEps eps, as rounded rotation
+// matrices are) skips the steps: they would move X by at most ||X^T X - I||_2 / 2 <= 6 eps,
+// and Shepperd's reading of a symmetric stretch is exact to first order (the measured maxima
+// against the oracle did not grow; the GLSL function always projects).
+inline constexpr int kOrthonormalEps = 4;
 template <class T> Quat<T> quatFromMatrixProjected(const T* m) {
   using convert_detail::maxAbs;
   T x[3][3];  // x[row][col]
@@ -69,7 +74,14 @@ template <class T> Quat<T> quatFromMatrixProjected(const T* m) {
   const T inv = T(1) / std::sqrt(sum / T(3));
   for (auto& row : x)
     for (T& e : row) e *= inv;
-  for (int step = 0; step < 3; ++step) {
+  bool orthonormal = true;  // |(X^T X)(r, c) - I(r, c)| <= 4 eps (NaN: false)
+  for (int r = 0; r < 3; ++r)
+    for (int c = r; c < 3; ++c) {
+      const T p = x[0][r] * x[0][c] + x[1][r] * x[1][c] + x[2][r] * x[2][c];
+      orthonormal = orthonormal && std::abs(p - (r == c ? T(1) : T(0))) <=
+                                       T(kOrthonormalEps) * std::numeric_limits<T>::epsilon();
+    }
+  for (int step = 0; step < (orthonormal ? 0 : 3); ++step) {
     T g[3][3];  // 1.5 I - 0.5 X^T X
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) {
