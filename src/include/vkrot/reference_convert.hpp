@@ -56,9 +56,9 @@ template <class T> std::array<T, 9> matrixRowMajor(const Quat<T>& quat) {
 // three Newton–Schulz steps X <- X (3 I - X^T X) / 2 onto the orthogonal polar factor (while
 // ||X^T X - I|| < 1), then Shepperd's method and a normalisation. A matrix already orthonormal
 // to T's precision (every entry of X^T X - I within kOrthonormalEps eps, as rounded rotation
-// matrices are) skips the steps: they would move X by at most ||X^T X - I||_2 / 2 <= 6 eps,
-// and Shepperd's reading of a symmetric stretch is exact to first order (the measured maxima
-// against the oracle did not grow; the GLSL function always projects).
+// matrices are) skips the steps: they would move X by at most ||X^T X - I||_2 / 2 <= 6 eps
+// (7e-7), inside the bound with the rest of the error (3e-7 measured; the measured maxima against
+// the oracle did not grow). The GLSL function always projects.
 inline constexpr int kOrthonormalEps = 4;
 template <class T> Quat<T> quatFromMatrixProjected(const T* m) {
   using convert_detail::maxAbs;
