@@ -47,6 +47,8 @@ using conv::Quat4;
 // [begin, end). Partial vectors (the tail, and with streaming the elements before the output's
 // first 64-byte boundary) run the same code on a copy padded with zeros, so every element gets
 // the same bits wherever it sits and whatever the stores.
+// Input read this far ahead of the loop (software prefetch, one per input vector): 4 KiB.
+inline constexpr std::size_t kPrefetchFloats = 1024;
 template <std::size_t kIn, std::size_t kOut, class Block>
 HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std::size_t end,
                          const Block& block) {
@@ -66,7 +68,11 @@ HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std:
     stream = peel < n;
   }
   if (!stream) {
-    for (; i + n <= end; i += n) block(a.in + kIn * i, a.out + kOut * i);
+    for (; i + n <= end; i += n) {
+      VKROT_UNROLL
+      for (std::size_t v = 0; v < kIn; ++v) hwy::Prefetch(a.in + kIn * i + kPrefetchFloats + n * v);
+      block(a.in + kIn * i, a.out + kOut * i);
+    }
   } else {
     if (peel > 0) {
       const std::size_t count = peel < end - begin ? peel : end - begin;
@@ -75,6 +81,8 @@ HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std:
     }
     alignas(64) float dst[kOut * kMaxLanes];
     for (; i + n <= end; i += n) {
+      VKROT_UNROLL
+      for (std::size_t v = 0; v < kIn; ++v) hwy::Prefetch(a.in + kIn * i + kPrefetchFloats + n * v);
       block(a.in + kIn * i, dst);
       float* HWY_RESTRICT o = a.out + kOut * i;
       VKROT_UNROLL
