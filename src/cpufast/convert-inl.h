@@ -119,17 +119,6 @@ HWY_INLINE void NormalizeDivide(VF& x, VF& y, VF& z, VF& w) {
   w = w / n;
 }
 
-// q/|q| by one reciprocal, 1/sqrt(x x + y y + z z + w w), and four products: within 1 ULP of
-// NormalizeDivide per component, for the outputs not promised the reference's bits (Euler ->
-// quaternion).
-HWY_INLINE void NormalizeReciprocal(DF d, VF& x, VF& y, VF& z, VF& w) {
-  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(((x * x + y * y) + z * z) + w * w);
-  x = x * inv;
-  y = y * inv;
-  z = z * inv;
-  w = w * inv;
-}
-
 // atanCore (src/cpu/reference.cpp): z + z z^2 p(z^2), Cephes' atanf polynomial.
 HWY_INLINE VF AtanCoreRef(DF d, VF z) {
   const VF z2 = z * z;

@@ -313,8 +313,7 @@ void QuatToEulerRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
   });
 }
 
-// quatFromEuler (ref::fromEuler, normalised), then the quaternion output's normalisation (not the
-// reference's bits: vkrot's sines and cosines, and reciprocals for the divisions).
+// quatFromEuler (ref::fromEuler, normalised), then the quaternion output's normalisation.
 void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   RunRange<3, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
@@ -330,9 +329,8 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     }
     Quat4 q = a.intrinsic ? conv::MultiplyRef(conv::MultiplyRef(el[0], el[1]), el[2])
                           : conv::MultiplyRef(conv::MultiplyRef(el[2], el[1]), el[0]);
-    // the reference's two normalisations (quatFromEuler's and the output's), by reciprocals
-    conv::NormalizeReciprocal(d, q.x, q.y, q.z, q.w);
-    conv::NormalizeReciprocal(d, q.x, q.y, q.z, q.w);
+    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
     StoreQuat(d, a.wxyzOut, q, out);
   });
 }
