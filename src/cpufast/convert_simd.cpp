@@ -329,7 +329,8 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     }
     Quat4 q = a.intrinsic ? conv::MultiplyRef(conv::MultiplyRef(el[0], el[1]), el[2])
                           : conv::MultiplyRef(conv::MultiplyRef(el[2], el[1]), el[0]);
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    // one normalisation where the reference has two (quatFromEuler's and the output's): the
+    // second moves a unit quaternion by rounding only, and these bits are not the reference's
     conv::NormalizeDivide(q.x, q.y, q.z, q.w);
     StoreQuat(d, a.wxyzOut, q, out);
   });
