@@ -55,7 +55,9 @@ HWY_INLINE void Interleave9(const VF (&m)[9], VF (&o)[9]) {
   VKROT_UNROLL
   for (int c = 0; c < 3; ++c) Interleave3(m[c], m[c + 3], m[c + 6], b[c][0], b[c][1], b[c][2]);
   VKROT_UNROLL
-  for (int j = 0; j < 3; ++j) Interleave3(b[0][j], b[1][j], b[2][j], o[3 * j], o[3 * j + 1], o[3 * j + 2]);
+  for (int j = 0; j < 3; ++j) {
+    Interleave3(b[0][j], b[1][j], b[2][j], o[3 * j], o[3 * j + 1], o[3 * j + 2]);
+  }
 }
 
 HWY_INLINE void Store9(DF d, const VF (&m)[9], float* HWY_RESTRICT p) {
@@ -69,8 +71,9 @@ HWY_INLINE void Load9(DF d, const float* HWY_RESTRICT p, VF (&m)[9]) {
   VF b[3][3];
   VKROT_UNROLL
   for (int j = 0; j < 3; ++j) {
-    Deinterleave3(hn::LoadU(d, p + 48 * j), hn::LoadU(d, p + 48 * j + 16), hn::LoadU(d, p + 48 * j + 32),
-                  b[0][j], b[1][j], b[2][j]);
+    const float* HWY_RESTRICT q = p + 48 * j;
+    Deinterleave3(hn::LoadU(d, q), hn::LoadU(d, q + 16), hn::LoadU(d, q + 32), b[0][j], b[1][j],
+                  b[2][j]);
   }
   VKROT_UNROLL
   for (int c = 0; c < 3; ++c) Deinterleave3(b[c][0], b[c][1], b[c][2], m[c], m[c + 3], m[c + 6]);

@@ -43,12 +43,14 @@ namespace {
 
 using conv::Quat4;
 
+// How far ahead RunRange prefetches the input: 4 KiB.
+inline constexpr std::size_t kPrefetchFloats = 1024;
+
 // Runs block(in, out) (one vector of elements, kIn floats each in, kOut out, unaligned) over
 // [begin, end). Partial vectors (the tail, and with streaming the elements before the output's
 // first 64-byte boundary) run the same code on a copy padded with zeros, so every element gets
-// the same bits wherever it sits and whatever the stores.
-// Input read this far ahead of the loop (software prefetch, one per input vector): 4 KiB.
-inline constexpr std::size_t kPrefetchFloats = 1024;
+// the same bits wherever it sits and whatever the stores. The input is prefetched
+// kPrefetchFloats ahead (one per input vector; matrix -> quat's 36-byte elements were read-bound).
 template <std::size_t kIn, std::size_t kOut, class Block>
 HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std::size_t end,
                          const Block& block) {
@@ -127,8 +129,9 @@ void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t 
 namespace {
 
 // ref::quatFromMatrixProjected on one vector of matrices: scaled by the largest entry and the RMS
-// column length, three Newton–Schulz steps (for the lanes not already orthonormal), Shepperd's case of the largest component chosen by
-// masks (one square root, the cases' numerators selected), w >= 0, normalised.
+// column length, three Newton–Schulz steps (for the lanes not already orthonormal), Shepperd's
+// case of the largest component chosen by masks (one square root, the cases' numerators
+// selected), w >= 0, normalised.
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   VF x[3][3];
   VF big = hn::Zero(d);
@@ -182,7 +185,8 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
       for (int r = 0; r < 3; ++r)
         VKROT_UNROLL
         for (int c = r; c < 3; ++c) {
-          const VF pp = step == 0 ? p[r][c] : (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
+          const VF pp =
+              step == 0 ? p[r][c] : (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
           g[r][c] = (r == c ? threeHalves : zero) - half * pp;
           g[c][r] = g[r][c];
         }
@@ -190,7 +194,9 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
       VKROT_UNROLL
       for (int r = 0; r < 3; ++r)
         VKROT_UNROLL
-        for (int c = 0; c < 3; ++c) y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+        for (int c = 0; c < 3; ++c) {
+          y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+        }
       VKROT_UNROLL
       for (int r = 0; r < 3; ++r)
         VKROT_UNROLL
