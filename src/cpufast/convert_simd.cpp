@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "cpufast/convert_simd.hpp"
+#include "vkrot/reference_convert.hpp"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "cpufast/convert_simd.cpp"
@@ -42,10 +43,14 @@ namespace {
 
 using conv::Quat4;
 
+// How far ahead RunRange prefetches the input: 4 KiB.
+inline constexpr std::size_t kPrefetchFloats = 1024;
+
 // Runs block(in, out) (one vector of elements, kIn floats each in, kOut out, unaligned) over
 // [begin, end). Partial vectors (the tail, and with streaming the elements before the output's
 // first 64-byte boundary) run the same code on a copy padded with zeros, so every element gets
-// the same bits wherever it sits and whatever the stores.
+// the same bits wherever it sits and whatever the stores. The input is prefetched
+// kPrefetchFloats ahead (one per input vector; matrix -> quat's 36-byte elements were read-bound).
 template <std::size_t kIn, std::size_t kOut, class Block>
 HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std::size_t end,
                          const Block& block) {
@@ -65,7 +70,11 @@ HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std:
     stream = peel < n;
   }
   if (!stream) {
-    for (; i + n <= end; i += n) block(a.in + kIn * i, a.out + kOut * i);
+    for (; i + n <= end; i += n) {
+      VKROT_UNROLL
+      for (std::size_t v = 0; v < kIn; ++v) hwy::Prefetch(a.in + kIn * i + kPrefetchFloats + n * v);
+      block(a.in + kIn * i, a.out + kOut * i);
+    }
   } else {
     if (peel > 0) {
       const std::size_t count = peel < end - begin ? peel : end - begin;
@@ -74,8 +83,11 @@ HWY_INLINE void RunRange(DF d, const ConvertSimdArgs& a, std::size_t begin, std:
     }
     alignas(64) float dst[kOut * kMaxLanes];
     for (; i + n <= end; i += n) {
+      VKROT_UNROLL
+      for (std::size_t v = 0; v < kIn; ++v) hwy::Prefetch(a.in + kIn * i + kPrefetchFloats + n * v);
       block(a.in + kIn * i, dst);
       float* HWY_RESTRICT o = a.out + kOut * i;
+      VKROT_UNROLL
       for (std::size_t v = 0; v < kOut; ++v) hn::Stream(hn::Load(d, dst + n * v), d, o + n * v);
     }
   }
@@ -117,38 +129,83 @@ void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t 
 namespace {
 
 // ref::quatFromMatrixProjected on one vector of matrices: scaled by the largest entry and the RMS
-// column length, three Newton–Schulz steps, Shepperd's case of the largest component chosen by
-// masks (one square root, the cases' numerators selected), w >= 0, normalised.
+// column length, three Newton–Schulz steps (for the lanes not already orthonormal), Shepperd's
+// case of the largest component chosen by masks (one square root, the cases' numerators
+// selected), w >= 0, normalised.
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   VF x[3][3];
   VF big = hn::Zero(d);
+  VKROT_UNROLL
   for (int r = 0; r < 3; ++r) {
     big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
   }
   const VF invBig = hn::Set(d, 1.0f) / big;
   VF sum = hn::Zero(d);
+  VKROT_UNROLL
   for (int r = 0; r < 3; ++r)
+    VKROT_UNROLL
     for (int c = 0; c < 3; ++c) {
       x[r][c] = m[3 * r + c] * invBig;
       sum = sum + x[r][c] * x[r][c];
     }
   const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum / hn::Set(d, 3.0f));
+  VKROT_UNROLL
   for (auto& row : x)
+    VKROT_UNROLL
     for (VF& e : row) e = e * inv;
   const VF half = hn::Set(d, 0.5f), threeHalves = hn::Set(d, 1.5f), zero = hn::Zero(d);
-  for (int step = 0; step < 3; ++step) {
-    VF g[3][3];  // 1.5 I - 0.5 X^T X (symmetric: the products commute, so g[c][r] == g[r][c])
+  // X^T X (symmetric: the products commute, so p[c][r] == p[r][c]), and the lanes already
+  // orthonormal (ref::kOrthonormalEps): they keep X, and a vector of them skips the steps.
+  VF p[3][3];
+  MF orthonormal = hn::Ne(zero, zero);
+  {
+    const VF tol = hn::Set(d, float(ref::kOrthonormalEps) * 1.1920928955078125e-7f);
+    MF off = orthonormal;
+    VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
       for (int c = r; c < 3; ++c) {
-        const VF p = (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
-        g[r][c] = (r == c ? threeHalves : zero) - half * p;
-        g[c][r] = g[r][c];
+        p[r][c] = (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
+        p[c][r] = p[r][c];
+        const VF dev = hn::Abs(r == c ? p[r][c] - hn::Set(d, 1.0f) : p[r][c] - zero);
+        off = hn::Or(off, hn::Not(dev <= tol));
       }
-    VF y[3][3];
+    orthonormal = hn::Not(off);
+  }
+  if (!hn::AllTrue(d, orthonormal)) {
+    VF x0[3][3];
+    VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+      VKROT_UNROLL
+      for (int c = 0; c < 3; ++c) x0[r][c] = x[r][c];
+    VKROT_UNROLL
+    for (int step = 0; step < 3; ++step) {
+      VF g[3][3];  // 1.5 I - 0.5 X^T X
+      VKROT_UNROLL
+      for (int r = 0; r < 3; ++r)
+        VKROT_UNROLL
+        for (int c = r; c < 3; ++c) {
+          const VF pp =
+              step == 0 ? p[r][c] : (x[0][r] * x[0][c] + x[1][r] * x[1][c]) + x[2][r] * x[2][c];
+          g[r][c] = (r == c ? threeHalves : zero) - half * pp;
+          g[c][r] = g[r][c];
+        }
+      VF y[3][3];
+      VKROT_UNROLL
+      for (int r = 0; r < 3; ++r)
+        VKROT_UNROLL
+        for (int c = 0; c < 3; ++c) {
+          y[r][c] = (x[r][0] * g[0][c] + x[r][1] * g[1][c]) + x[r][2] * g[2][c];
+        }
+      VKROT_UNROLL
+      for (int r = 0; r < 3; ++r)
+        VKROT_UNROLL
+        for (int c = 0; c < 3; ++c) x[r][c] = y[r][c];
+    }
+    VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) x[r][c] = y[r][c];
+      VKROT_UNROLL
+      for (int c = 0; c < 3; ++c) x[r][c] = hn::IfThenElse(orthonormal, x0[r][c], x[r][c]);
   }
   const VF one = hn::Set(d, 1.0f);
   const VF t = (x[0][0] + x[1][1]) + x[2][2];
@@ -269,6 +326,7 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     VF e[3];
     LoadXyz(d, in, e[0], e[1], e[2]);
     Quat4 el[3];
+    VKROT_UNROLL
     for (int t = 0; t < 3; ++t) {
       VF s, c;
       conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c);
@@ -277,7 +335,8 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     }
     Quat4 q = a.intrinsic ? conv::MultiplyRef(conv::MultiplyRef(el[0], el[1]), el[2])
                           : conv::MultiplyRef(conv::MultiplyRef(el[2], el[1]), el[0]);
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    // one normalisation where the reference has two (quatFromEuler's and the output's): the
+    // second moves a unit quaternion by rounding only, and these bits are not the reference's
     conv::NormalizeDivide(q.x, q.y, q.z, q.w);
     StoreQuat(d, a.wxyzOut, q, out);
   });
