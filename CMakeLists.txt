@@ -56,7 +56,7 @@ target_compile_options(vkrot_warnings INTERFACE -Wall -Wextra -Wpedantic
 # namespace as if from a header and warns (-Wsubobject-linkage) where a class of the same file
 # holds them; within one batch that warning has no meaning.
 if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(vkrot_warnings INTERFACE -Wno-subobject-linkage)
+  target_compile_options(vkrot_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Wno-subobject-linkage>)
 endif()
 if(VKROT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

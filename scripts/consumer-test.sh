@@ -83,10 +83,12 @@ EOF
     [[ -f "$glsl/vkrot/quat.glsl" ]] || fail "pkg-config's glsldir ($glsl) has no vkrot/quat.glsl"
     ;;
   subdirectory)
-    # -O1: this compiles the library from its sources again; half the time of -O2, and the
-    # consumer's checks need no speed.
+    # -O1 and a unity build (CMAKE_UNITY_BUILD): this compiles the library from its sources
+    # again, and the consumer's checks need no speed; the batches parse the Vulkan-Hpp headers a
+    # few times instead of once per source. What is checked (SONAME, the exported symbols, the
+    # consumer's results) does not depend on either.
     configure_and_run "$work/consumer" -DVKROT_CONSUMER_MODE=subdirectory -DVKROT_SOURCE_DIR="$src" \
-      -DBUILD_SHARED_LIBS=ON -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1
+      -DBUILD_SHARED_LIBS=ON -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_UNITY_BUILD=ON
     lib=$(find "$work/consumer" -name 'libvkrot.so.*.*.*' | head -n 1)
     [[ -n "$lib" ]] || fail "no versioned libvkrot.so.X.Y.Z was built"
     soname=$(objdump -p "$lib" | awk '/SONAME/ {print $2}')

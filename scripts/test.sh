@@ -34,6 +34,11 @@ fi
 # Every build here: -g1 (line tables: backtraces and sanitizer reports keep files and lines) is
 # a third faster to compile than -g, and nothing here runs a debugger.
 flags_o2="-O2 -g1 -DNDEBUG"
+# The TSan and ASan builds are unity builds (CMAKE_UNITY_BUILD: each library's sources compiled
+# in a few batches, so the Vulkan-Hpp, gRPC and GoogleTest headers are parsed once per batch):
+# minutes less on 2 cores. The first suite builds every source on its own, as a developer's
+# build does, so a source that leans on another's includes still fails there.
+unity="-DCMAKE_UNITY_BUILD=ON"
 
 # Builds and runs the suite in build dir $1 with extra CMake flags $2...; $CTEST_ARGS, if set,
 # goes to ctest too.
@@ -72,7 +77,7 @@ if [[ "$mode" == all || "$mode" == --tsan ]]; then
   # keep their lines.
   cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVKROT_WERROR=ON \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_CXX_FLAGS="-fsanitize=thread" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
-    -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF >/dev/null
+    -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF "$unity" >/dev/null
   cmake --build build-tsan --target concurrency_test cache_writer small_calls_test
   export TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$PWD/scripts/tsan.supp"
   VKROT_STRESS_CALLS=200 VK_LAYER_ENABLES=VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT \
@@ -90,11 +95,12 @@ if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   # the time of -O2 -g with ASan, and reports keep function names and lines. The "plain."
   # copies of the Vulkan kernel tests are left out: they differ from the others in the shader
   # (the untuned kernel) only, which the first suite checked; the host code they run is the same.
-  # The tests share one precompiled header here (VKROT_TEST_PCH, cmake/TestPch.cmake), and their
+  # The tests share one precompiled header here (VKROT_TEST_PCH, cmake/TestPch.cmake), the
+  # libraries are unity builds ($unity above), and the tests'
   # own sources and the SIMD kernels are built without UBSan (tests/ and src/cpufast/
   # CMakeLists.txt say why).
   CTEST_ARGS="-E ^plain\\." ASAN_OPTIONS=detect_leaks=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
     suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF \
-    -DVKROT_TEST_PCH=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
+    -DVKROT_TEST_PCH=ON "$unity" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 fi

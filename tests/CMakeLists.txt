@@ -9,6 +9,11 @@ if(VKROT_SANITIZE)
   add_compile_options(-fno-sanitize=undefined)
 endif()
 
+# The tests are never unity builds (CMAKE_UNITY_BUILD, scripts/test.sh): the sources of one
+# test program each keep their own helpers of the same names; the sanitizer build shares one
+# precompiled header among them instead (VKROT_TEST_PCH).
+set(CMAKE_UNITY_BUILD OFF)
+
 # vkrot_add_test(<name> [PREFIX <p>] LIBS <libs...> SOURCES <files...>)
 # One GoogleTest binary, each of its test cases registered with ctest (names prefixed by <p>).
 function(vkrot_add_test name)

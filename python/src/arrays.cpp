@@ -29,6 +29,8 @@ glm::dquat fromOrder(const double* c, Order order) {
 
 }  // namespace
 
+void badArgument(const std::string& message) { throw Error(Error::Kind::InvalidArgument, message); }
+
 void invalidArgument(const std::string& name, const std::string& what) {
   throw Error(Error::Kind::InvalidArgument, name + ": " + what);
 }

@@ -23,6 +23,8 @@ namespace vkrot::python {
 
 namespace py = pybind11;
 
+// Error(InvalidArgument) with `message`, a whole message (vkrot.InvalidArgumentError in Python).
+[[noreturn]] void badArgument(const std::string& message);
 // Error(InvalidArgument) "<name>: <what>" (vkrot.InvalidArgumentError in Python).
 [[noreturn]] void invalidArgument(const std::string& name, const std::string& what);
 // TypeError "<name>: <what>".

@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "points_file_bindings.hpp"
 #include "pointcloud/job.hpp"
@@ -25,10 +26,6 @@ namespace py = pybind11;
 
 namespace vkrot::python {
 namespace {
-
-[[noreturn]] void badArgument(const std::string& message) {
-  throw Error(Error::Kind::InvalidArgument, message);
-}
 
 // A pose as files.py passes it: ("quat", [x, y, z, w], [tx, ty, tz]) or
 // ("matrix", 9 or 16 row-major values, [tx, ty, tz]) — the translation added to the matrix's.

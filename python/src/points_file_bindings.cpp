@@ -16,6 +16,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
 #include "io/byte_stream.hpp"
 #include "io/number_text.hpp"
 #include "io/output_file.hpp"
@@ -33,10 +34,6 @@ using io::ScalarType;
 
 static_assert(std::endian::native == std::endian::little,
               "write_points packs binary_little_endian records in host byte order");
-
-[[noreturn]] void badArgument(const std::string& message) {
-  throw Error(Error::Kind::InvalidArgument, message);
-}
 
 const char* dtypeName(ScalarType t) {
   switch (t) {
