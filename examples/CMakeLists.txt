@@ -15,9 +15,12 @@ if(VKROT_BUILD_TESTS AND VKROT_INSTALL AND VKROT_BUILD_CLI AND NOT VKROT_SANITIZ
   set_tests_properties(consumer.install consumer.fetchcontent PROPERTIES TIMEOUT 300 LABELS consumer)
   # Compiles the library from the sources again (shared): minutes on 2 cores.
   set_tests_properties(consumer.subdirectory PROPERTIES TIMEOUT 1200 LABELS consumer)
+  # The longest tests of the suite (consumer.subdirectory about 2 minutes on 2 cores, the .deb
+  # one 1): a high COST makes ctest start them first, beside the others, instead of last, alone.
+  set_tests_properties(consumer.install consumer.subdirectory PROPERTIES COST 1000)
   if(VKROT_TEST_DEB)
     add_test(NAME consumer.deb COMMAND "${consumer_test}" deb "${PROJECT_BINARY_DIR}"
       "${CMAKE_CURRENT_BINARY_DIR}/consumer-deb")
-    set_tests_properties(consumer.deb PROPERTIES TIMEOUT 600 LABELS consumer RESOURCE_LOCK dpkg)
+    set_tests_properties(consumer.deb PROPERTIES TIMEOUT 600 LABELS consumer RESOURCE_LOCK dpkg COST 1000)
   endif()
 endif()
