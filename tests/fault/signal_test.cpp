@@ -219,7 +219,8 @@ TEST_F(SignalCleanup, SigkillLeavesNothingWithOTmpfile) {
 }
 
 // A run over a file, signalled after fixed delays: either it ended by the signal and left
-// nothing, or it had finished, with the complete output.
+// nothing but the old target, or the signal came after the output was in place (or it had
+// finished), and the target is the complete output.
 TEST_F(SignalCleanup, SignalsAfterDelaysOverAFile) {
   const fs::path input = aside_ / "in.ply";
   vkrot::test::writeWholeFile(input, plyInput());
@@ -242,7 +243,14 @@ TEST_F(SignalCleanup, SignalsAfterDelaysOverAFile) {
           EXPECT_EQ(vkrot::test::listing(dir_).size(), 2u);
         } else {
           EXPECT_TRUE(!r.exited && r.signal == sig) << r.describe() << ": " << r.err;
-          expectNothingLeft(true);
+          // A signal after the output was renamed into place (the run's last step) ends the
+          // tool with the complete output there: the target is always whole, old or new.
+          if (vkrot::test::readWholeFile(dir_ / "out.ply") == expected) {
+            EXPECT_EQ(vkrot::test::listing(dir_).size(), 2u);
+            EXPECT_TRUE(vkrot::test::listing(dir_ / "spool").empty());
+          } else {
+            expectNothingLeft(true);
+          }
           ++signalled;
         }
       }
