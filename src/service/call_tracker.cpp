@@ -55,14 +55,14 @@ std::int64_t CallTracker::active() const {
   return active_;
 }
 
-std::chrono::steady_clock::time_point CallTracker::lastBegan() const {
+std::chrono::steady_clock::time_point CallTracker::lastActivity() const {
   std::lock_guard lock(mutex_);
-  return lastBegan_;
+  return lastActivity_;
 }
 
 bool CallTracker::callBegan(const void* context) {
   std::lock_guard lock(mutex_);
-  lastBegan_ = std::chrono::steady_clock::now();
+  lastActivity_ = std::chrono::steady_clock::now();
   Entry& e = calls_[context];
   e.beforeDrain = !draining_;
   ++e.calls;
@@ -73,6 +73,7 @@ bool CallTracker::callBegan(const void* context) {
 
 void CallTracker::callEnded(const void* context, bool beforeDrain) {
   std::lock_guard lock(mutex_);
+  lastActivity_ = std::chrono::steady_clock::now();
   --active_;
   if (beforeDrain) --beforeDrainActive_;
   const auto it = calls_.find(context);

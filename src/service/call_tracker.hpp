@@ -28,8 +28,9 @@ class CallTracker {
   std::int64_t beforeDrainActive() const;
   // Every call that has begun and not ended.
   std::int64_t active() const;
-  // When the latest call began (steady clock).
-  std::chrono::steady_clock::time_point lastBegan() const;
+  // When a call last began or ended (steady clock): a client just answered is likely to send
+  // its next call soon.
+  std::chrono::steady_clock::time_point lastActivity() const;
 
   // Returns whether it began before the drain (to give callEnded).
   bool callBegan(const void* context);
@@ -47,7 +48,7 @@ class CallTracker {
   std::unordered_map<const void*, Entry> calls_;
   std::int64_t beforeDrainActive_ = 0;
   std::int64_t active_ = 0;
-  std::chrono::steady_clock::time_point lastBegan_{};
+  std::chrono::steady_clock::time_point lastActivity_{};
 };
 
 }  // namespace vkrot::service

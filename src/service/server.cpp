@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
@@ -84,6 +85,12 @@ int runServer(const ServeOptions& options) {
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // gRPC's own reference, held for the life of the process (taken after the mask, so that its
+  // threads inherit it). Without it the last gRPC object destroyed after the stop line runs
+  // grpc_shutdown, which joins an executor thread that may sit in a poll of up to 10 s while a
+  // client connection is still open: the process then exited up to 10 s after its stop line.
+  static const bool grpcHeld = (grpc_init(), true);
+  (void)grpcHeld;
   ::signal(SIGPIPE, SIG_IGN);  // a client gone mid-stream is an error return, not the end
   const int signalFd = ::signalfd(-1, &signals, SFD_CLOEXEC);
   const int fatalFd = ::eventfd(0, EFD_CLOEXEC);
@@ -274,10 +281,13 @@ int runServer(const ServeOptions& options) {
   // Calls begun during the drain are being refused (UNAVAILABLE): let those in progress get
   // their answer rather than be cancelled by the shutdown.
   const auto grace = std::max(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
-  // ... and wait for a quiet moment (no call begun for 50 ms), so that clients told UNAVAILABLE
-  // are not sent CANCELLED by the shutdown for a call they had just started.
-  const auto quiet = std::chrono::milliseconds(50);
-  while ((core.tracker().active() > 0 || std::chrono::steady_clock::now() - core.tracker().lastBegan() < quiet) &&
+  // ... and wait for a quiet moment (no call begun or answered for 200 ms), so that clients
+  // are not sent CANCELLED by the shutdown for a call they had just started: gRPC 1.51 cancels
+  // a call that arrives after Shutdown begins and before the client has seen its GOAWAY
+  // (grpc/grpc#41785). A client just answered, on a loaded machine, may take tens of ms to
+  // send its next call (50 ms measured from calls begun only still let 13 of 16 through).
+  const auto quiet = std::chrono::milliseconds(200);
+  while ((core.tracker().active() > 0 || std::chrono::steady_clock::now() - core.tracker().lastActivity() < quiet) &&
          std::chrono::steady_clock::now() < grace) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }

@@ -53,15 +53,9 @@ class ClientTest : public ::testing::Test {
   static void SetUpTestSuite() {
     ServerOptions o;
     o.flags = {"--backend", "vulkan"};
-    server_ = new ServerProcess(o);
-    ASSERT_TRUE(server_->started()) << server_->outcome().err;
+    startSuiteServer(server_, o);
   }
-  static void TearDownTestSuite() {
-    const Outcome& o = server_->stop();
-    EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
-    delete server_;
-    server_ = nullptr;
-  }
+  static void TearDownTestSuite() { stopSuiteServer(server_); }
   static ClientOptions options(const std::string& address) {
     ClientOptions o;
     o.address = address;

@@ -9,6 +9,7 @@
 
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
+#include "service/suite_server.hpp"
 
 namespace vkrot::test {
 namespace {
@@ -92,25 +93,7 @@ std::string withoutComments(const std::string& ply) {
   return out + ply.substr(at);
 }
 
-class CloudTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    ServerOptions o;
-    o.flags = {"--backend", "vulkan"};
-    o.tcp = false;
-    server_ = new ServerProcess(o);
-    ASSERT_TRUE(server_->started()) << server_->outcome().err;
-  }
-  static void TearDownTestSuite() {
-    const Outcome& o = server_->stop();
-    EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
-    delete server_;
-  }
-  void SetUp() override { stub_ = v1::RotationService::NewStub(channelTo(server_->unixAddress())); }
-  static ServerProcess* server_;
-  std::unique_ptr<v1::RotationService::Stub> stub_;
-};
-ServerProcess* CloudTest::server_ = nullptr;
+class CloudTest : public UnixServerSuite<CloudTest> {};
 
 TEST_F(CloudTest, XyzMatchesTheCli) {
   const std::string file = xyzFile(3000);

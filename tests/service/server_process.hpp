@@ -17,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "fault/child_process.hpp"
 #include "support/temp_dir.hpp"
 
@@ -226,5 +228,18 @@ class ServerProcess {
   std::string startLine_, unix_, tcp_;
   Outcome outcome_;
 };
+
+// One server for a whole test suite: the fixture's SetUpTestSuite starts it, its
+// TearDownTestSuite stops it, expecting exit 0 (the drain's promise), and deletes it.
+inline void startSuiteServer(ServerProcess*& server, const ServerOptions& o) {
+  server = new ServerProcess(o);
+  ASSERT_TRUE(server->started()) << server->outcome().err;
+}
+inline void stopSuiteServer(ServerProcess*& server) {
+  const Outcome& o = server->stop();
+  EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
+  delete server;
+  server = nullptr;
+}
 
 }  // namespace vkrot::test

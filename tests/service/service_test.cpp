@@ -12,6 +12,7 @@
 
 #include "service/memory_check.hpp"
 #include "service/server_process.hpp"
+#include "service/suite_server.hpp"
 #include "service/service_client.hpp"
 #include "support/double_reference.hpp"
 #include "vkrot/bounds.hpp"
@@ -38,15 +39,9 @@ double len(const glm::dvec3& v) { return std::sqrt(glm::dot(v, v)); }
 class ServiceTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    server_ = new ServerProcess(serverWith({"--backend", "vulkan"}));
-    ASSERT_TRUE(server_->started()) << server_->outcome().err;
+    startSuiteServer(server_, serverWith({"--backend", "vulkan"}));
   }
-  static void TearDownTestSuite() {
-    const Outcome& o = server_->stop();
-    EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
-    delete server_;
-    server_ = nullptr;
-  }
+  static void TearDownTestSuite() { stopSuiteServer(server_); }
   void SetUp() override {
     channel_ = channelTo(server_->unixAddress());
     stub_ = v1::RotationService::NewStub(channel_);

@@ -9,6 +9,7 @@
 #include "service/memory_check.hpp"
 #include "service/server_process.hpp"
 #include "service/service_client.hpp"
+#include "service/suite_server.hpp"
 #include "support/double_reference.hpp"
 #include "vkrot/bounds.hpp"
 #include "vkrot/reference.hpp"
@@ -19,25 +20,7 @@ namespace {
 using namespace std::chrono_literals;
 namespace v1 = vkrot::v1;
 
-class StreamTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    ServerOptions o;
-    o.flags = {"--backend", "vulkan"};
-    o.tcp = false;
-    server_ = new ServerProcess(o);
-    ASSERT_TRUE(server_->started()) << server_->outcome().err;
-  }
-  static void TearDownTestSuite() {
-    const Outcome& o = server_->stop();
-    EXPECT_TRUE(o.exited && o.code == 0) << o.describe() << "\n" << o.err;
-    delete server_;
-  }
-  void SetUp() override { stub_ = v1::RotationService::NewStub(channelTo(server_->unixAddress())); }
-  static ServerProcess* server_;
-  std::unique_ptr<v1::RotationService::Stub> stub_;
-};
-ServerProcess* StreamTest::server_ = nullptr;
+class StreamTest : public UnixServerSuite<StreamTest> {};
 
 double len(const glm::dvec3& v) { return std::sqrt(glm::dot(v, v)); }
 
