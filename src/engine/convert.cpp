@@ -178,13 +178,16 @@ bool parseRotationLayout(std::string_view text, RotationLayout& out, std::string
       seq.remove_prefix(2);
     }
     if (!ref::parseEulerSequence(seq, intrinsic, l.sequence)) {
-      error = "'" + std::string(seq) + "' is not an Euler sequence (xyz, zyx, zxz, ...; prefix e: for extrinsic)";
+      // Built by append, not `"'" + std::string(seq) + ...`: GCC 12 at -O3 sees a false
+      // -Wrestrict there.
+      error = std::string(1, '\'').append(seq).append(
+          "' is not an Euler sequence (xyz, zyx, zxz, ...; prefix e: for extrinsic)");
       return false;
     }
   } else {
-    error = "'" + std::string(text) +
-            "' is not a rotation format (quat-wxyz, quat-xyzw, matrix, rotvec, euler-deg:SEQ, euler-rad:SEQ, "
-            "axis-angle-deg, axis-angle-rad)";
+    error = std::string(1, '\'').append(text).append(
+        "' is not a rotation format (quat-wxyz, quat-xyzw, matrix, rotvec, euler-deg:SEQ, euler-rad:SEQ, "
+        "axis-angle-deg, axis-angle-rad)");
     return false;
   }
   out = l;
