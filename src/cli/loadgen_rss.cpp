@@ -8,8 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <random>
+#include <span>
 
 #include "commands.hpp"
 #include "flags.hpp"
@@ -92,6 +94,11 @@ namespace {
 constexpr std::size_t kOs1Points = 262144;
 constexpr double kFramePeriod = 0.1;    // 10 Hz
 constexpr double kLatencyTarget = 0.1;  // p99 frame latency target (issue 9, section 4)
+// Frames each stream sends on its schedule before the timed ones. The first frames on a new
+// connection, and the first after an idle gap, take several times the steady state's time
+// (100-225 ms against 10-25 ms measured over a Unix socket: HTTP/2's flow-control window and
+// the buffers still growing), which a sensor's long-lived stream pays once.
+constexpr unsigned kWarmupFrames = 10;
 
 // One OS1-128 frame: 262,144 points xyz float32 with float32 times over 100 ms, de-skewed
 // between two poses.
@@ -139,54 +146,66 @@ struct StreamResult {
   std::vector<double> latency;  // seconds, from each frame's scheduled time to its result
   std::uint64_t errors = 0, mismatches = 0;
   std::string message;
+  void fail(const std::string& what) {
+    errors++;
+    if (message.empty()) message = what;
+  }
+};
+
+// One sensor's connection: its client, its region (--frame-shared) and its result buffer.
+class FrameSender {
+ public:
+  FrameSender(const LoadgenOptions& o, const Os1Frame& f) : f_(f), c_(o.remote), out_(kOs1Points) {
+    if (o.frameShared) {
+      region_.emplace(c_.createRegion(kOs1Points * sizeof(glm::vec3)));
+      rp_ = region_->points(PointLayout::XyzF32, kOs1Points);
+    }
+  }
+  // Sends the frame and returns the result.
+  std::span<const glm::vec3> send() {
+    if (!region_) {
+      c_.deskew(f_.spec, f_.points, out_);
+      return out_;
+    }
+    // The sensor's frame lands in the region (copied here: part of the frame's latency).
+    auto dst = region_->as<glm::vec3>(kOs1Points);
+    std::copy(f_.points.begin(), f_.points.end(), dst.begin());
+    c_.deskew(f_.spec, rp_);
+    return dst;
+  }
+
+ private:
+  const Os1Frame& f_;
+  Client c_;
+  std::vector<glm::vec3> out_;
+  std::optional<Client::SharedRegion> region_;
+  RegionPoints rp_;
 };
 
 // One stream: a frame every 100 ms from `first` until `end`, frame k scheduled at first + k
 // periods whatever the previous ones took (a late frame's latency counts from its schedule).
-// Frames 0, 50, 100, ... are checked against the reference.
-void runStream(const LoadgenOptions& o, const Os1Frame& f, Clock::time_point first, Clock::time_point end,
+// The first kWarmupFrames are not timed; of the others, frames 0, 50, 100, ... are checked
+// against the reference.
+void runStream(FrameSender& sender, const Os1Frame& f, Clock::time_point first, Clock::time_point end,
                StreamResult& r) {
-  try {
-    Client c(o.remote);
-    std::vector<glm::vec3> out(kOs1Points);
-    std::optional<Client::SharedRegion> region;
-    RegionPoints rp;
-    if (o.frameShared) {
-      region.emplace(c.createRegion(kOs1Points * sizeof(glm::vec3)));
-      rp = region->points(PointLayout::XyzF32, kOs1Points);
-    }
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kFramePeriod));
-    std::uint64_t k = 0;
-    for (auto tick = first; tick < end; tick += period, ++k) {
-      std::this_thread::sleep_until(tick);
-      try {
-        std::span<const glm::vec3> result;
-        if (region) {
-          // The sensor's frame lands in the region (copied here: part of the frame's latency).
-          auto dst = region->as<glm::vec3>(kOs1Points);
-          std::copy(f.points.begin(), f.points.end(), dst.begin());
-          c.deskew(f.spec, rp);
-          result = dst;
-        } else {
-          c.deskew(f.spec, f.points, out);
-          result = out;
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kFramePeriod));
+  std::int64_t k = -std::int64_t(kWarmupFrames);
+  for (auto tick = first; tick < end; tick += period, ++k) {
+    std::this_thread::sleep_until(tick);
+    try {
+      const std::span<const glm::vec3> result = sender.send();
+      if (k < 0) continue;
+      r.latency.push_back(std::chrono::duration<double>(Clock::now() - tick).count());
+      if (k % 50 == 0) {
+        const std::string bad = checkFrame(f, result);
+        if (!bad.empty()) {
+          r.mismatches++;
+          if (r.message.empty()) r.message = "frame " + std::to_string(k) + ": " + bad;
         }
-        r.latency.push_back(std::chrono::duration<double>(Clock::now() - tick).count());
-        if (k % 50 == 0) {
-          const std::string bad = checkFrame(f, result);
-          if (!bad.empty()) {
-            r.mismatches++;
-            if (r.message.empty()) r.message = "frame " + std::to_string(k) + ": " + bad;
-          }
-        }
-      } catch (const std::exception& e) {
-        r.errors++;
-        if (r.message.empty()) r.message = "frame " + std::to_string(k) + ": " + e.what();
       }
+    } catch (const std::exception& e) {
+      r.fail("frame " + std::to_string(k) + ": " + e.what());
     }
-  } catch (const std::exception& e) {
-    r.errors++;
-    if (r.message.empty()) r.message = e.what();
   }
 }
 
@@ -203,20 +222,37 @@ int runFrameStreams(const LoadgenOptions& o) {
   if (o.serverPid > 0) rss.emplace(static_cast<pid_t>(o.serverPid), o.rssWarmup >= 0 ? o.rssWarmup : 0);
   const char* path = o.frameShared ? "shared memory" : (o.remote.starts_with("unix:") ? "Unix socket" : "TCP");
   std::printf("OS1-128 frame streams over %s (%s): one 262,144-point Deskew (4,194,304 B) per stream "
-              "every 100 ms, %s per count, p99 target %s\n",
-              path, o.remote.c_str(), duration(seconds).c_str(), duration(kLatencyTarget).c_str());
+              "every 100 ms, %s per count after %u untimed frames, p99 target %s\n",
+              path, o.remote.c_str(), duration(seconds).c_str(), kWarmupFrames, duration(kLatencyTarget).c_str());
   unsigned best = 0;
   bool failed = false;
   for (unsigned n = 1; n <= o.frameStreams; ++n) {
     std::vector<StreamResult> results(n);
+    // Each stream first connects and sends one frame, then kWarmupFrames on its schedule, all
+    // untimed, as a sensor's long-lived connection would have long before.
+    std::vector<std::unique_ptr<FrameSender>> senders(n);
     std::vector<std::thread> threads;
+    for (unsigned i = 0; i < n; ++i) {
+      threads.emplace_back([&, i] {
+        try {
+          auto sender = std::make_unique<FrameSender>(o, frame);
+          sender->send();
+          senders[i] = std::move(sender);
+        } catch (const std::exception& e) {
+          results[i].fail(std::string("connecting, or the untimed first frame: ") + e.what());
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    threads.clear();
     const auto start = Clock::now() + std::chrono::milliseconds(200);
-    const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    const auto end = start + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(seconds + kWarmupFrames * kFramePeriod));
     for (unsigned i = 0; i < n; ++i) {
       // The streams' frames spread evenly over the period, as independent sensors' would be.
       const auto first = start + std::chrono::duration_cast<Clock::duration>(
                                      std::chrono::duration<double>(kFramePeriod * i / n));
-      threads.emplace_back([&, i, first] { runStream(o, frame, first, end, results[i]); });
+      if (senders[i]) threads.emplace_back([&, i, first] { runStream(*senders[i], frame, first, end, results[i]); });
     }
     for (auto& t : threads) t.join();
     double worst = 0, bestP99 = 1e30;

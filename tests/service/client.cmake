@@ -1,6 +1,6 @@
 # vkrot::Client and the CLI's --remote / loadgen against a `vkrot serve` child
-# (tests/service/client_test.cpp). Included from tests/service/CMakeLists.txt.
-add_executable(client_test client_test.cpp)
+# (tests/service/client_test.cpp, loadgen_frames_test.cpp). Included from tests/service/CMakeLists.txt.
+add_executable(client_test client_test.cpp loadgen_frames_test.cpp)
 target_include_directories(client_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_link_libraries(client_test PRIVATE vkrot_client vkrot_reference vkrot_warnings GTest::gtest GTest::gtest_main)
 target_compile_definitions(client_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")

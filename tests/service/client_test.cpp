@@ -14,6 +14,7 @@
 #include <random>
 #include <sstream>
 
+#include "service/cli_child.hpp"
 #include "service/server_process.hpp"
 #include "support/double_reference.hpp"
 #include "vkrot/bounds.hpp"
@@ -348,17 +349,6 @@ TEST_F(ClientTest, ServerErrorsCarryTheServersMessage) {
 }
 
 // ---- the CLI: --remote gives the bytes of a local run on the same backend.
-
-Outcome runCli(const std::vector<std::string>& args, const std::filesystem::path& dir,
-               const std::filesystem::path& stdinFile = {}) {
-  ChildOptions c;
-  c.argv = {VKROT_CLI_PATH};
-  c.argv.insert(c.argv.end(), args.begin(), args.end());
-  c.captureDir = dir;
-  c.setEnv["VKROT_CACHE_DIR"] = (dir / "cache").string();
-  if (!stdinFile.empty()) c.stdinFile = stdinFile;
-  return runChild(c, 60s);
-}
 
 std::string fileText(const std::filesystem::path& p) {
   std::ifstream f(p, std::ios::binary);
