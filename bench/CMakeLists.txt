@@ -17,6 +17,7 @@ add_executable(vkrot_bench
   isa.cpp
   peers.cpp
   report.cpp
+  spline_rows.cpp
   vkrot_bench.cpp)
 target_include_directories(vkrot_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 # vkrot_gpu (private headers under src/gpu) for the fixed costs measured below the Engine: an

@@ -34,6 +34,7 @@
 #include "concurrency.hpp"
 #include "convert_rows.hpp"
 #include "maths_rows.hpp"
+#include "spline_rows.hpp"
 #include "gpu/commands.hpp"
 #include "gpu/context.hpp"
 #include "harness.hpp"
@@ -765,6 +766,8 @@ int main(int argc, char** argv) {
     if (std::find(args.begin(), args.end(), "--convert") != args.end()) return bench::runConvertRows(args);
     // Mean, Kabsch and keyframe slerp (bench/maths_rows.cpp): `vkrot_bench --maths [--quick] [--sizes N]`.
     if (std::find(args.begin(), args.end(), "--maths") != args.end()) return bench::runMathsRows(args);
+    // The rotation spline (bench/spline_rows.cpp): `vkrot_bench --spline [--quick] [--sizes N]`.
+    if (std::find(args.begin(), args.end(), "--spline") != args.end()) return bench::runSplineRows(args);
     return run(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "vkrot_bench: " << e.what() << "\n";
