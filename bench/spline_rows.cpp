@@ -111,8 +111,10 @@ int runSplineRows(const std::vector<std::string>& args) {
   }
   std::size_t bad = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double dot = std::abs(double(glm::dot(glm::dquat(rot[i]), glm::dquat(rotRef[i]))));
-    const bool ok = std::acos(std::min(1.0, dot)) <= 8e-6 && glm::length(vel[i] - velRef[i]) <= 8e-6 * wScale &&
+    // The sphere angle between them, 2 atan2(|a - b|, |a + b|) on the same hemisphere.
+    const glm::dquat x(rot[i]), y0(rotRef[i]);
+    const glm::dquat y = glm::dot(x, y0) < 0 ? -y0 : y0;
+    const bool ok = 2.0 * std::atan2(glm::length(x - y), glm::length(x + y)) <= 8e-6 && glm::length(vel[i] - velRef[i]) <= 8e-6 * wScale &&
                     glm::length(acc[i] - accRef[i]) <= 8e-6 * (aScale + wScale * wScale);
     if (!ok && bad++ < 3) std::printf("MISMATCH: query %zu (t = %g) differs from the reference\n", i, double(t[i]));
   }
