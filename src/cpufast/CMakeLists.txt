@@ -23,11 +23,12 @@ add_library(vkrot_cpufast STATIC
   reduce_kernels.cpp
   trajectory_kernels.cpp
   spline_kernels.cpp
+  spline_simd.cpp
   thread_pool.cpp)
 # Highway's foreach_target sources include themselves once per target: never batched into a
 # unity source (CMAKE_UNITY_BUILD).
 set_source_files_properties(bandwidth.cpp point_kernels.cpp convert_simd.cpp quat_kernels.cpp
-  reduce_kernels.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  reduce_kernels.cpp spline_simd.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(vkrot_cpufast PUBLIC
   "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src;${PROJECT_SOURCE_DIR}/src/include>")
 target_link_libraries(vkrot_cpufast PUBLIC vkrot_reference glm::glm hwy::hwy Threads::Threads

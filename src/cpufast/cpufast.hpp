@@ -89,13 +89,15 @@ struct DispatchedTargets {
   std::int64_t point;   // point_kernels.cpp (rotate, Rodrigues, transform, de-skew)
   std::int64_t quat;    // quat_kernels.cpp (slerp, compose)
   std::int64_t stream;  // bandwidth.cpp (the in-place stream)
+  std::int64_t spline;  // spline_simd.cpp (the rotation spline)
 };
 DispatchedTargets dispatchedTargets();
 
 namespace detail {
-// The dispatch tables of quat_kernels.cpp and bandwidth.cpp (for dispatchedTargets()).
+// The dispatch tables of quat_kernels.cpp, bandwidth.cpp and spline_simd.cpp (for dispatchedTargets()).
 std::int64_t quatKernelsTarget();
 std::int64_t streamTarget();
+std::int64_t splineKernelsTarget();
 }  // namespace detail
 
 }  // namespace vkrot::cpufast

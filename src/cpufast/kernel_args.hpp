@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "cpufast/spline.hpp"
+
 namespace vkrot::cpufast {
 
 // Points: `stride` floats each (3: packed xyz, 4: xyzw).
@@ -69,6 +71,18 @@ struct ComposeArgs {
   const float* a;
   const float* b;  // composeEach: one per element; composeRight: one quaternion
   float* out;
+};
+
+// One rotation-spline call on a ref::makeSplineTable table: its head (K times, K low parts,
+// the clamp range) and its segments (16 floats each); 4 output floats a query for rotations,
+// 3 for the angular velocity or acceleration.
+struct SplineArgs {
+  const float* times;
+  const float* segments;
+  std::uint32_t keyCount;
+  const float* t;
+  float* out;
+  SplineOutput what;
 };
 
 }  // namespace vkrot::cpufast

@@ -335,7 +335,7 @@ std::int64_t compiledTargets() { return HWY_TARGETS; }
 
 DispatchedTargets dispatchedTargets() {
   return {HWY_DYNAMIC_DISPATCH(DispatchedTarget)(), detail::quatKernelsTarget(),
-          detail::streamTarget()};
+          detail::streamTarget(), detail::splineKernelsTarget()};
 }
 
 const char* instructionSet() {

@@ -18,10 +18,15 @@ enum class SplineOutput {
   Acceleration,  // glm::vec3 per query
 };
 
-// out[i] = the spline on a ref::makeSplineTable table at t[i]: ref::rotationSpline per query
-// (the reference's bits; the per-query work is a binary search, a cubic and a few crosses, and
-// the output is 12-16 bytes, so the pool over scalar code is what the call costs), each element
-// on its own. t must not contain NaN (the engine rejects it).
+// out[i] = the spline on a ref::makeSplineTable table at t[i] (spline_simd.cpp): a SIMD kernel
+// doing per vector of queries the clamp, splineSegment's binary search with gathers, the
+// fraction and the cubic v(u) with the reference's bits, then only the output asked for (the
+// rotation q_s exp(v) normalised, the angular velocity J(v) v' or the acceleration), with
+// math-inl.h's sin/cos (<= 0.51 ULP) for the C library's and a reciprocal in the
+// normalisation: not the reference's bits, within its bounds (engine.hpp's rotationSpline:
+// sphere angle <= 2e-6 rad, velocity <= 2e-6 W, acceleration <= 2e-6 (W^2 + G); the measured
+// maxima in tests/cpufast_spline_test.cpp). Each element on its own (no dependence on threads,
+// split or SIMD position). t must not contain NaN (the engine rejects it).
 void rotationSpline(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t, void* out,
                     SplineOutput what, std::size_t n);
 

@@ -1,4 +1,4 @@
-// The CPU fast path of smooth interpolation along a trajectory (cpufast/spline.hpp).
+// The CPU fast path of squad (cpufast/spline.hpp; the rotation spline is spline_simd.cpp).
 #include "cpufast/spline.hpp"
 
 #include <algorithm>
@@ -7,20 +7,6 @@
 #include "vkrot/reference_spline.hpp"
 
 namespace vkrot::cpufast {
-
-void rotationSpline(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t, void* out,
-                    SplineOutput what, std::size_t n) {
-  forRange(pool, n, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const ref::SplineSample r = ref::rotationSpline(table, keyCount, t[i]);
-      if (what == SplineOutput::Rotation) {
-        static_cast<glm::quat*>(out)[i] = r.rotation;
-      } else {
-        static_cast<glm::vec3*>(out)[i] = what == SplineOutput::Velocity ? r.angularVelocity : r.angularAcceleration;
-      }
-    }
-  });
-}
 
 void squadKeyframes(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t, glm::quat* out,
                     std::size_t n) {
