@@ -87,6 +87,9 @@ vkrot_add_test(cpufast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES c
 # SSSE3, the x86-64 baseline), forced one at a time: every kernel against the reference and the
 # oracle, and the same bits for 1, 2 and 3 threads (no Vulkan device needed; a few seconds).
 vkrot_add_test(cpufast_isa_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_isa_test.cpp)
+# The CPU fast path's rotation spline on every SIMD target, forced one at a time: against the
+# long-double spline oracle and the reference, and the same bits for any thread count (no Vulkan).
+vkrot_add_test(cpufast_spline_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES cpufast_spline_test.cpp)
 
 # The vkrot tool's text formats, flag values, whole-file input and row output (no Vulkan).
 vkrot_add_test(text_format_test LIBS vkrot_cli_text GTest::gtest_main
