@@ -192,6 +192,8 @@ vkrot_add_test(traj_keyframe_test LIBS vkrot_gpu_test_support SOURCES traj_keyfr
 vkrot_add_test(traj_deskew_test LIBS vkrot_gpu_test_support SOURCES traj_deskew_test.cpp)
 # The cubic rotation spline and squad on every backend against the long-double oracle and known answers.
 vkrot_add_test(traj_spline_test LIBS vkrot_gpu_test_support SOURCES traj_spline_test.cpp)
+# KeyframeOptions::solvedSpline: the spline solved once for many calls gives the same bits.
+vkrot_add_test(traj_solved_spline_test LIBS vkrot_gpu_test_support SOURCES traj_solved_spline_test.cpp)
 # `vkrot interpolate --spline / --squad` run as a program.
 vkrot_add_test(traj_spline_cli_test LIBS vkrot_reference glm::glm GTest::gtest_main SOURCES traj_spline_cli_test.cpp)
 target_compile_definitions(traj_spline_cli_test PRIVATE VKROT_CLI_PATH="$<TARGET_FILE:vkrot_cli>")

@@ -188,6 +188,7 @@ std::vector<glm::dquat> chainHemispheres(std::span<const glm::dquat> rotations) 
 
 RotationSplineSolution solveRotationSpline(std::span<const double> times, std::span<const glm::dquat> rotations) {
   RotationSplineSolution s;
+  s.times.assign(times.begin(), times.end());
   s.rotations = chainHemispheres(rotations);
   const std::size_t k = times.size();
   std::vector<double> dt(k - 1);

@@ -14,6 +14,38 @@ std::string number(double v) {
   return buf;
 }
 
+const ref::RotationSplineSolution& splineFor(const char* call, std::span<const double> keyTimes,
+                                             std::span<const glm::dquat> keyRotations, const KeyframeOptions& options,
+                                             ref::RotationSplineSolution& storage) {
+  const std::string c(call);
+  const ref::RotationSplineSolution* s = options.solvedSpline;
+  if (s == nullptr) {
+    storage = ref::solveRotationSpline(keyTimes, keyRotations);
+    s = &storage;
+  } else {
+    const std::size_t k = keyTimes.size();
+    const bool sized = s->times.size() == k && s->rotations.size() == k && s->rates.size() == k &&
+                       s->rotvecs.size() == k - 1 && s->rotvecDots.size() == k - 1;
+    if (!sized || !std::equal(keyTimes.begin(), keyTimes.end(), s->times.begin())) {
+      reject(c + ": options.solvedSpline was not solved for these keyframe times");
+    }
+    // The solve's own unit keyframes (ref::normalize, hemisphere-chained), compared exactly up
+    // to sign (the same rotations; the outputs then take the solution's signs).
+    const std::vector<glm::dquat> chained = ref::chainHemispheres(keyRotations);
+    for (std::size_t i = 0; i < k; ++i) {
+      if (!(s->rotations[i] == chained[i] || s->rotations[i] == -chained[i])) {
+        reject(c + ": options.solvedSpline was not solved for these keyframe rotations (keyframe " +
+               std::to_string(i) + " differs)");
+      }
+    }
+  }
+  if (!s->converged) {
+    reject(c + ": the rotation spline's angular rates did not converge after " + std::to_string(s->iterations) +
+           " sweeps of SciPy's fixed-point iteration (keyframes turning fast between very uneven gaps)");
+  }
+  return *s;
+}
+
 void checkKeyframes(const char* call, std::span<const double> keyTimes, std::span<const glm::dquat> keyRotations,
                     const KeyframeOptions& options) {
   const std::string c(call);

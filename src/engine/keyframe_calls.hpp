@@ -10,6 +10,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "engine/engine_impl.hpp"
+#include "vkrot/reference_spline.hpp"
 #include "vkrot/reference_trajectory.hpp"
 
 namespace vkrot::engine {
@@ -28,6 +29,14 @@ void checkKeyframes(const char* call, std::span<const double> keyTimes, std::spa
 // [keyTimes[0], keyTimes[K-1]] (checked in double), the first outside named by its index.
 void checkTableAndQueries(const char* call, const ref::KeyframeTable& table, std::span<const double> keyTimes,
                           std::span<const float> times, const KeyframeOptions& options);
+
+// The spline of the keyframes for `call`: options.solvedSpline after checking that it was
+// solved for these keyframes (its times equal keyTimes, its rotations the normalised
+// keyRotations up to sign, its arrays of the right sizes, converged), or else the solve, kept in
+// `storage`; either way Error(InvalidArgument) when the solve did not converge.
+const ref::RotationSplineSolution& splineFor(const char* call, std::span<const double> keyTimes,
+                                             std::span<const glm::dquat> keyRotations, const KeyframeOptions& options,
+                                             ref::RotationSplineSolution& storage);
 
 // Runs a Dispatch whose binding `tableBinding` is a keyframe table (the other inputs and the
 // output per element). The CPU backends read the table through its pointer. The Vulkan runtime

@@ -51,11 +51,8 @@ std::shared_ptr<SplineCall> prepare(const char* call, std::span<const double> ke
   if (squad) {
     p->table = ref::makeSquadTable(keyTimes, keyRotations, options.timeOrigin, clamp);
   } else {
-    const ref::RotationSplineSolution solution = ref::solveRotationSpline(keyTimes, keyRotations);
-    if (!solution.converged) {
-      reject(c + ": the spline's angular rates did not converge after " + std::to_string(solution.iterations) +
-             " sweeps of SciPy's fixed-point iteration (keyframes turning fast between very uneven gaps)");
-    }
+    ref::RotationSplineSolution solved;
+    const ref::RotationSplineSolution& solution = engine::splineFor(call, keyTimes, keyRotations, options, solved);
     p->table = ref::makeSplineTable(keyTimes, solution, options.timeOrigin, clamp);
   }
   engine::checkTableAndQueries(call, p->table, keyTimes, times, options);

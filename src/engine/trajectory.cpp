@@ -105,12 +105,8 @@ std::shared_ptr<PoseCall> preparePoses(std::span<const double> keyTimes, std::sp
   const bool clamp = options.outside == OutOfRange::Clamp;
   const bool spline = options.rotation == KeyframeRotation::Spline;
   if (spline) {
-    const ref::RotationSplineSolution solution = ref::solveRotationSpline(keyTimes, rotations);
-    if (!solution.converged) {
-      reject(std::string(kCall) + ": the rotation spline's angular rates did not converge after " +
-             std::to_string(solution.iterations) +
-             " sweeps of SciPy's fixed-point iteration (keyframes turning fast between very uneven gaps)");
-    }
+    ref::RotationSplineSolution solved;
+    const ref::RotationSplineSolution& solution = engine::splineFor(kCall, keyTimes, rotations, options, solved);
     c->table = ref::makeSplinePoseTable(keyTimes, solution, translations, options.timeOrigin, clamp);
     const std::size_t head = ref::KeyframeTable::timesFloats(c->table.keyCount);
     for (std::size_t i = head; i < c->table.data.size(); ++i) {

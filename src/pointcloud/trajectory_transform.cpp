@@ -99,7 +99,7 @@ void ChunkTransform::alongTrajectory(io::Chunk& chunk, bool& finite) {
       whi = relTimes[order[end - 1]];
     }
     // The poses around the window's times; all of them for the spline, which depends on every
-    // pose (the engine solves it again per call: O(K)).
+    // pose: solved once per job (`spline`), handed to every call so that none solves it again.
     const bool withSpline = spline.has_value();
     const std::uint32_t first = withSpline ? 0 : track->locate(wlo).segment;
     const std::uint32_t last =
@@ -109,7 +109,8 @@ void ChunkTransform::alongTrajectory(io::Chunk& chunk, bool& finite) {
     // Offsets within +-(whi - wlo) / 2: a 0.1 s sweep resolves 2e-9 s.
     const double origin = 0.5 * (wlo + whi);
     const KeyframeOptions options{OutOfRange::Clamp, origin,
-                                  withSpline ? KeyframeRotation::Spline : KeyframeRotation::Slerp};
+                                  withSpline ? KeyframeRotation::Spline : KeyframeRotation::Slerp,
+                                  withSpline ? &*spline : nullptr};
     const std::size_t m = end - begin;
     windowPoints.resize(m);
     windowTimes.resize(m);

@@ -32,6 +32,7 @@ namespace vkrot::ref {
 // diagonally dominant) inside SciPy's fixed-point iteration, here run to convergence (relative
 // change < 1e-13, at most 100 sweeps; SciPy stops at 1e-9 or 10 sweeps).
 struct RotationSplineSolution {
+  std::vector<double> times;          // the K keyframe times it was solved for
   std::vector<glm::dquat> rotations;  // K unit keyframes, hemisphere-chained
   std::vector<glm::dvec3> rotvecs;    // K - 1
   std::vector<glm::dvec3> rates;      // K angular rates at the knots (rad per time unit)

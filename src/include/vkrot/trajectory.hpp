@@ -13,6 +13,10 @@
 VKROT_API_BEGIN
 namespace vkrot {
 
+namespace ref {
+struct RotationSplineSolution;  // vkrot/reference_spline.hpp
+}
+
 // What a query time outside [first keyframe time, last keyframe time] does.
 enum class OutOfRange {
   Error,  // Error(InvalidArgument) naming the first such query (its index and time)
@@ -37,6 +41,14 @@ struct KeyframeOptions {
   // transformInterpolatedDoublePoints); the rotation calls name their interpolation themselves.
   // The translation is linear in time either way.
   KeyframeRotation rotation = KeyframeRotation::Slerp;
+  // The spline already solved for these keyframes (ref::solveRotationSpline(keyTimes,
+  // keyRotations), converged), for callers that make many calls on the same keyframes (the
+  // point-cloud job's chunks and time windows): the engine then skips its own solve, which is
+  // the same deterministic computation, so results are unchanged. Read by rotationSpline and the
+  // spline de-skew; checked in O(K): its times must equal keyTimes and its unit keyframes those of
+  // keyRotations (ref::chainHemispheres) up to sign, exactly (else Error(InvalidArgument)). Read while the
+  // call is made (the async forms too, before they return), not kept.
+  const ref::RotationSplineSolution* solvedSpline = nullptr;
 };
 
 }  // namespace vkrot
