@@ -102,6 +102,23 @@ int runSplineRows(const std::vector<std::string>& args) {
   print("rot+vel+acc", "scalar reference loop, 1 thread",
         best(1, [&] { scalarLoop(table, t, rotRef.data(), velRef.data(), accRef.data(), 1); }));
 
+  // The host's solve (double, O(K) per fixed-point sweep), which every call made before
+  // KeyframeOptions::solvedSpline let a caller (the point-cloud job) solve once for many calls.
+  for (const std::size_t k : {kKeys, std::size_t(6000)}) {
+    std::vector<double> kt(k);
+    std::vector<glm::dquat> kq(k);
+    glm::dquat r = keys[0];
+    for (std::size_t i = 0; i < k; ++i) {
+      kt[i] = 0.01 * double(i);
+      kq[i] = r;
+      r = glm::normalize(glm::angleAxis(0.02 * step(rng), glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)))) * r);
+    }
+    int sweeps = 0;
+    const double s = best(reps, [&] { sweeps = vkrot::ref::solveRotationSpline(kt, kq).iterations; });
+    std::printf("%-14s %-62s %9.3f   (%d sweeps)\n", "host solve", ("ref::solveRotationSpline, K = " + std::to_string(k) +
+                ", 100 Hz poses").c_str(), s * 1e3, sweeps);
+  }
+
   // The results against the reference's: the spline's bounds (engine.hpp), loosely (2x) scaled
   // by the largest output magnitude seen, so that a wrong kernel fails the run.
   double wScale = 0, aScale = 0;
