@@ -53,6 +53,8 @@ if(VKROT_BUILD_TESTS)
   set_tests_properties(vkrot_bench_concurrency_quick PROPERTIES TIMEOUT 300 LABELS bench)
   add_test(NAME vkrot_bench_maths_quick COMMAND vkrot_bench --maths --quick)
   set_tests_properties(vkrot_bench_maths_quick PROPERTIES TIMEOUT 300 LABELS bench)
+  add_test(NAME vkrot_bench_spline_quick COMMAND vkrot_bench --spline --quick)
+  set_tests_properties(vkrot_bench_spline_quick PROPERTIES TIMEOUT 300 LABELS bench)
 endif()
 
 # Quick throughput probes; not built by default and not run by ctest:
