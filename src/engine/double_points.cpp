@@ -148,16 +148,21 @@ void transformInterpolatedDoublePoints(Engine& engine, std::span<const double> k
   std::optional<ref::PoseTrack> track;  // made once the engine has checked the keyframes
   std::optional<ref::RotationSplineSolution> spline;
   const bool withSpline = options.rotation == KeyframeRotation::Spline;
+  // The spline solved once, for the device call (solvedSpline) and the host part. Only when the
+  // counts allow a solve; the engine's checks of the keyframes come first either way, so a bad
+  // call gets their message.
+  KeyframeOptions deviceOptions = options;
+  if (withSpline && keyTimes.size() == keyPoses.size() && keyTimes.size() >= 2) {
+    std::vector<glm::dquat> rotations;
+    for (const Pose& p : keyPoses) rotations.push_back(p.rotation);
+    spline.emplace(ref::solveRotationSpline(keyTimes, rotations));
+    deviceOptions.solvedSpline = &*spline;
+  }
   runOnResiduals(
       in, out,
       [&](std::vector<glm::vec3>& r) {
-        engine.transformInterpolated(keyTimes, keyPoses, times, r, options, /*rotateOnly=*/true);
+        engine.transformInterpolated(keyTimes, keyPoses, times, r, deviceOptions, /*rotateOnly=*/true);
         track.emplace(keyTimes, keyPoses);
-        if (withSpline) {
-          std::vector<glm::dquat> rotations;
-          for (const Pose& p : keyPoses) rotations.push_back(p.rotation);
-          spline.emplace(ref::solveRotationSpline(keyTimes, rotations));
-        }
       },
       [&](const Run& run, std::size_t, std::vector<glm::vec3>& r, std::span<glm::dvec3> o) {
         if (withSpline) {
