@@ -24,7 +24,9 @@
 #include "support/engines.hpp"
 #include "support/random_data.hpp"
 #include "support/spline_oracle.hpp"
+#include "vkrot/bounds.hpp"
 #include "vkrot/engine.hpp"
+#include "vkrot/pose.hpp"
 #include "vkrot/reference_spline.hpp"
 
 namespace vkrot::test {
@@ -201,6 +203,55 @@ TEST_P(SplineIsa, SameBitsForEveryThreadCountAndAlone) {
     EXPECT_EQ(0, std::memcmp(&one.q[0], &base.q[i], sizeof(glm::quat))) << label("query ") << i;
     EXPECT_EQ(0, std::memcmp(&one.w[0], &base.w[i], sizeof(glm::vec3))) << label("query ") << i;
     EXPECT_EQ(0, std::memcmp(&one.a[0], &base.a[i], sizeof(glm::vec3))) << label("query ") << i;
+  }
+}
+
+// The spline de-skew (deskew_keyframes with KeyframeRotation::Spline) against the reference's:
+// each is within engine.hpp's bound of the exact de-skew ((4e-6 + 8.5 eps) |p| + 1.5 eps |T_s| +
+// 2 eps |dT_s|; traj_deskew_spline_test checks that against the oracle), so the two within twice
+// it; packed xyz and xyzw (w copied), with and without the translation, in place.
+TEST_P(SplineIsa, DeskewMatchesTheReference) {
+  RandomData rng(44);
+  const Track tr = randomTrack(rng, 24, 0.0, 0.05, 1.0, 2.0);
+  std::vector<Pose> poses;
+  double tMax = 0;
+  for (const glm::dquat& q : tr.rotations) {
+    poses.push_back(Pose::fromRotation(q, rng.direction() * rng.uniform(0, 100)));
+    tMax = std::max(tMax, glm::length(poses.back().translation));
+  }
+  const std::vector<float> times = randomTimes(rng, tr, kCheckN, 0.0, 0.0);
+  const KeyframeOptions options{OutOfRange::Clamp, 0.0, KeyframeRotation::Spline};
+  for (bool rotateOnly : {false, true}) {
+    std::vector<glm::vec3> p3(kCheckN), f3(kCheckN), c3(kCheckN);
+    std::vector<glm::vec4> p4(kCheckN), f4(kCheckN), c4(kCheckN);
+    for (std::size_t i = 0; i < kCheckN; ++i) {
+      p3[i] = rng.point();
+      p4[i] = glm::vec4(p3[i], float(i));
+    }
+    cpuFastEngine().transformInterpolated(tr.times, poses, times, p3, f3, options, rotateOnly);
+    cpuEngine().transformInterpolated(tr.times, poses, times, p3, c3, options, rotateOnly);
+    cpuFastEngine().transformInterpolated(tr.times, poses, times, p4, f4, options, rotateOnly);
+    cpuEngine().transformInterpolated(tr.times, poses, times, p4, c4, options, rotateOnly);
+    std::vector<glm::vec3> inPlace = p3;
+    cpuFastEngine().transformInterpolated(tr.times, poses, times, inPlace, options, rotateOnly);
+    EXPECT_EQ(0, std::memcmp(inPlace.data(), f3.data(), kCheckN * sizeof(glm::vec3))) << label("in place");
+    double worst = 0;
+    std::size_t failures = 0;
+    for (std::size_t i = 0; i < kCheckN; ++i) {
+      const double bound = 2 * ((bounds::kDeskewSplineRotation + 8.5 * kEps) * glm::length(glm::dvec3(p3[i])) +
+                                (rotateOnly ? 0.0 : 7 * kEps * tMax));
+      const double e3 = glm::length(glm::dvec3(f3[i]) - glm::dvec3(c3[i]));
+      const double e4 = glm::length(glm::dvec3(glm::vec3(f4[i])) - glm::dvec3(glm::vec3(c4[i])));
+      worst = std::max(worst, std::max(e3, e4) / bound);
+      EXPECT_EQ(0, std::memcmp(&f4[i], &f3[i], sizeof(glm::vec3))) << label("xyzw vs xyz, point ") << i;
+      EXPECT_EQ(f4[i].w, p4[i].w) << label("w, point ") << i;
+      if (!(e3 <= bound && e4 <= bound) && failures++ < 5) {
+        ADD_FAILURE() << label("de-skew point ") << i << ": " << e3 << " / " << e4 << " from the reference, bound "
+                      << bound;
+      }
+    }
+    std::printf("[ measured ] %s spline de-skew%s vs the reference: max %.3g of twice the bound\n",
+                label("").c_str(), rotateOnly ? " (rotate only)" : "", worst);
   }
 }
 

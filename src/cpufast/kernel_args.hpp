@@ -85,4 +85,17 @@ struct SplineArgs {
   SplineOutput what;
 };
 
+// A spline de-skew on a ref::makeSplinePoseTable table (24 floats a segment): `stride` floats a
+// point (3 or 4), in == out allowed.
+struct DeskewSplineArgs {
+  const float* times;
+  const float* segments;
+  std::uint32_t keyCount;
+  const float* t;
+  const float* in;
+  float* out;
+  std::uint32_t stride;
+  bool rotateOnly;
+};
+
 }  // namespace vkrot::cpufast

@@ -30,6 +30,14 @@ enum class SplineOutput {
 void rotationSpline(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t, void* out,
                     SplineOutput what, std::size_t n);
 
+// De-skew with the spline (deskew_keyframes with iface::kFlagDeskewSpline, ref::deskewSpline's
+// formulas) on a ref::makeSplinePoseTable table: per vector of points the rotation of
+// rotationSpline above (the same kernel code) applied by rotateUnit's formula, then
+// T_s + u dT_s unless rotateOnly; `stride` 3 (packed xyz) or 4 (xyzw, w copied); in == out
+// allowed. Not the reference's bits (the rotation's), within its bounds. t must not contain NaN.
+void deskewSpline(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t, const float* in,
+                  float* out, std::size_t n, std::uint32_t stride, bool rotateOnly);
+
 // out[i] = squad on a ref::makeSquadTable table at t[i]: per block of queries the clamp, segment
 // search and fraction in scalar code, then the block's three slerps (the two fixed arcs and the
 // final direct one) with slerpEach's vectorised formula. Bounds of ref::squadKeyframes.

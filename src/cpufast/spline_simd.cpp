@@ -84,28 +84,54 @@ HWY_INLINE VF SincFrom(DF d, VF x, VF s) {
   return hn::IfThenElse(x < hn::Set(d, 0.25f), series, s / x);
 }
 
-// One vector of queries (`kWhat`: the SplineOutput) from tp into out (4 or 3 floats a query).
-template <SplineOutput kWhat>
-HWY_INLINE void SplineVector(DF d, const SplineArgs& a, const float* HWY_RESTRICT tp, float* HWY_RESTRICT out) {
+// The clamped time and the index of its segment's first float (segment stride 16 for
+// makeSplineTable, 24 for makeSplinePoseTable).
+template <int kSegmentFloats>
+HWY_INLINE VI SegmentBase(DF d, const float* HWY_RESTRICT times, std::uint32_t k, const float* HWY_RESTRICT tp,
+                          VF& t) {
   const DI di;
-  const std::uint32_t k = a.keyCount;
   // The clamp (the range is +-inf without OutOfRange::Clamp), then splineSegment: the largest i
   // in [0, K - 2] with times[i] < t, or == t with a non-positive low part. Lanes whose interval
   // is down to one segment keep it while the others go on.
-  const VF t = hn::Min(hn::Max(hn::LoadU(d, tp), hn::Set(d, a.times[2 * k])), hn::Set(d, a.times[2 * k + 1]));
+  t = hn::Min(hn::Max(hn::LoadU(d, tp), hn::Set(d, times[2 * k])), hn::Set(d, times[2 * k + 1]));
   VI lo = hn::Zero(di), hi = hn::Set(di, static_cast<std::int32_t>(k - 1));
   const VI one = hn::Set(di, 1);
   for (;;) {
     const auto active = (hi - lo) > one;
     if (hn::AllFalse(di, active)) break;
     const VI mid = hn::ShiftRight<1>(lo + hi);
-    const VF h = hn::GatherIndex(d, a.times, mid);
-    const VF hLo = hn::GatherIndex(d, a.times + k, mid);
+    const VF h = hn::GatherIndex(d, times, mid);
+    const VF hLo = hn::GatherIndex(d, times + k, mid);
     const auto left = hn::RebindMask(di, hn::Or(h < t, hn::And(h == t, hLo <= hn::Zero(d))));
     lo = hn::IfThenElse(hn::And(active, left), mid, lo);
     hi = hn::IfThenElse(hn::AndNot(left, active), mid, hi);
   }
-  const VI base = hn::ShiftLeft<4>(lo);  // 16 floats a segment (K <= 2^24: no overflow)
+  // K <= 2^24: no overflow.
+  static_assert(kSegmentFloats == 16 || kSegmentFloats == 24);
+  if constexpr (kSegmentFloats == 16) return hn::ShiftLeft<4>(lo);
+  return hn::Add(hn::ShiftLeft<4>(lo), hn::ShiftLeft<3>(lo));
+}
+
+// normalize(q_s exp(v)), exp(v) = ((1/2) sinc(theta/2) v, cos(theta/2)), theta = |v|; multiply(a,
+// b) as the reference: (a.w b.xyz + b.w a.xyz + a.xyz x b.xyz, a.w b.w - a.xyz . b.xyz).
+HWY_INLINE void RotationOf(DF d, VF qx, VF qy, VF qz, VF qw, const V3& v, VF sincHalf, VF cosHalf, VF& rx, VF& ry,
+                           VF& rz, VF& rw) {
+  const VF hs = hn::Set(d, 0.5f) * sincHalf;
+  const VF ex = hs * v.x, ey = hs * v.y, ez = hs * v.z, ew = cosHalf;
+  VF cx, cy, cz;
+  Cross(qx, qy, qz, ex, ey, ez, cx, cy, cz);
+  rx = (qw * ex + ew * qx) + cx;
+  ry = (qw * ey + ew * qy) + cy;
+  rz = (qw * ez + ew * qz) + cz;
+  rw = qw * ew - Dot3(qx, qy, qz, ex, ey, ez);
+  Normalize4(d, rx, ry, rz, rw);
+}
+
+// One vector of queries (`kWhat`: the SplineOutput) from tp into out (4 or 3 floats a query).
+template <SplineOutput kWhat>
+HWY_INLINE void SplineVector(DF d, const SplineArgs& a, const float* HWY_RESTRICT tp, float* HWY_RESTRICT out) {
+  VF t;
+  const VI base = SegmentBase<16>(d, a.times, a.keyCount, tp, t);
   const auto at = [&](int j) VKROT_LAMBDA_INLINE { return hn::GatherIndex(d, a.segments + j, base); };
   const VF invDt = at(11);
   const VF u = (t - at(7)) * invDt + at(15);
@@ -119,16 +145,8 @@ HWY_INLINE void SplineVector(DF d, const SplineArgs& a, const float* HWY_RESTRIC
   SinCosOmc(d, half, sh, ch, omch);
   const VF sincHalf = SincFrom(d, half, sh);
   if constexpr (kWhat == SplineOutput::Rotation) {
-    // normalize(q_s exp(v)), exp(v) = ((1/2) sinc(theta/2) v, cos(theta/2)); multiply(a, b) as
-    // the reference: (a.w b.xyz + b.w a.xyz + a.xyz x b.xyz, a.w b.w - a.xyz . b.xyz).
-    const VF hs = hn::Set(d, 0.5f) * sincHalf;
-    const VF ex = hs * v.x, ey = hs * v.y, ez = hs * v.z, ew = ch;
-    const VF qx = at(0), qy = at(1), qz = at(2), qw = at(3);
-    VF cx, cy, cz;
-    Cross(qx, qy, qz, ex, ey, ez, cx, cy, cz);
-    VF rx = (qw * ex + ew * qx) + cx, ry = (qw * ey + ew * qy) + cy, rz = (qw * ez + ew * qz) + cz;
-    VF rw = qw * ew - Dot3(qx, qy, qz, ex, ey, ez);
-    Normalize4(d, rx, ry, rz, rw);
+    VF rx, ry, rz, rw;
+    RotationOf(d, at(0), at(1), at(2), at(3), v, sincHalf, ch, rx, ry, rz, rw);
     StoreXyzw(d, rx, ry, rz, rw, out);
   } else {
     // The coefficients: k1 = sinc(theta/2)^2 / 2; below theta = 2 the series, above the closed
@@ -189,7 +207,72 @@ HWY_INLINE void SplineRangeOf(const SplineArgs& a, std::size_t begin, std::size_
       });
 }
 
+// De-skew with the spline, one vector of points (ref::deskewSpline): the rotation as above on
+// the pose table (24 floats a segment), applied by rotateUnit's formula p + w t + v x t with
+// t = 2 (v x p), then T_s + u dT_s unless rotateOnly. xyzw points keep their w.
+template <std::size_t kStride>
+HWY_INLINE void DeskewSplineVector(DF d, const DeskewSplineArgs& a, const float* HWY_RESTRICT tp,
+                                   const float* HWY_RESTRICT in, float* HWY_RESTRICT out) {
+  VF t;
+  const VI base = SegmentBase<24>(d, a.times, a.keyCount, tp, t);
+  const auto at = [&](int j) VKROT_LAMBDA_INLINE { return hn::GatherIndex(d, a.segments + j, base); };
+  const VF u = (t - at(7)) * at(11) + at(15);
+  const V3 ca{at(4), at(5), at(6)}, cb{at(8), at(9), at(10)}, cc{at(12), at(13), at(14)};
+  const V3 v{((cc.x * u + cb.x) * u + ca.x) * u, ((cc.y * u + cb.y) * u + ca.y) * u,
+             ((cc.z * u + cb.z) * u + ca.z) * u};
+  const VF half = hn::Set(d, 0.5f) * hn::Sqrt(Dot3(v.x, v.y, v.z, v.x, v.y, v.z));
+  VF sh, ch, omch;
+  SinCosOmc(d, half, sh, ch, omch);
+  VF qx, qy, qz, qw;
+  RotationOf(d, at(0), at(1), at(2), at(3), v, SincFrom(d, half, sh), ch, qx, qy, qz, qw);
+  VF px, py, pz, pw;
+  if constexpr (kStride == 4) {
+    LoadXyzw(d, in, px, py, pz, pw);
+  } else {
+    LoadXyz(d, in, px, py, pz);
+  }
+  VF cx, cy, cz;
+  Cross(qx, qy, qz, px, py, pz, cx, cy, cz);
+  const VF two = hn::Set(d, 2.0f);
+  const VF tx = cx * two, ty = cy * two, tz = cz * two;
+  VF ux, uy, uz;
+  Cross(qx, qy, qz, tx, ty, tz, ux, uy, uz);
+  VF rx = (px + tx * qw) + ux, ry = (py + ty * qw) + uy, rz = (pz + tz * qw) + uz;
+  if (!a.rotateOnly) {
+    rx = rx + (at(16) + u * at(20));
+    ry = ry + (at(17) + u * at(21));
+    rz = rz + (at(18) + u * at(22));
+  }
+  if constexpr (kStride == 4) {
+    StoreXyzw(d, rx, ry, rz, pw, out);
+  } else {
+    StoreXyz(d, rx, ry, rz, out);
+  }
+}
+
+template <std::size_t kStride>
+HWY_INLINE void DeskewSplineOf(const DeskewSplineArgs& a, std::size_t begin, std::size_t end) {
+  const DF d;
+  ForEachVector(
+      d, begin, end,
+      [&](std::size_t i) VKROT_LAMBDA_INLINE {
+        DeskewSplineVector<kStride>(d, a, a.t + i, a.in + kStride * i, a.out + kStride * i);
+      },
+      [&](std::size_t i, std::size_t count) VKROT_LAMBDA_INLINE {
+        alignas(64) float t[kMaxLanes], in[4 * kMaxLanes] = {}, out[4 * kMaxLanes];
+        for (std::size_t j = 0; j < kMaxLanes; ++j) t[j] = a.t[i];
+        std::memcpy(t, a.t + i, count * sizeof(float));
+        std::memcpy(in, a.in + kStride * i, kStride * count * sizeof(float));
+        DeskewSplineVector<kStride>(d, a, t, in, out);
+        std::memcpy(a.out + kStride * i, out, kStride * count * sizeof(float));
+      });
+}
+
 }  // namespace
+
+void DeskewSplineRange(const DeskewSplineArgs& a, std::size_t begin, std::size_t end) {
+  a.stride == 4 ? DeskewSplineOf<4>(a, begin, end) : DeskewSplineOf<3>(a, begin, end);
+}
 
 void RotationSplineRange(const SplineArgs& a, std::size_t begin, std::size_t end) {
   switch (a.what) {
@@ -208,6 +291,7 @@ HWY_AFTER_NAMESPACE();
 namespace vkrot::cpufast {
 
 HWY_EXPORT(RotationSplineRange);
+HWY_EXPORT(DeskewSplineRange);
 HWY_EXPORT(SplineDispatchedTarget);
 
 std::int64_t detail::splineKernelsTarget() { return HWY_DYNAMIC_DISPATCH(SplineDispatchedTarget)(); }
@@ -217,6 +301,13 @@ void rotationSpline(ThreadPool& pool, const float* table, std::uint32_t keyCount
   const SplineArgs a{table, table + ref::KeyframeTable::timesFloats(keyCount), keyCount, t,
                      static_cast<float*>(out), what};
   forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(RotationSplineRange)(a, b, e); });
+}
+
+void deskewSpline(ThreadPool& pool, const float* table, std::uint32_t keyCount, const float* t, const float* in,
+                  float* out, std::size_t n, std::uint32_t stride, bool rotateOnly) {
+  const DeskewSplineArgs a{table, table + ref::KeyframeTable::timesFloats(keyCount), keyCount, t, in, out, stride,
+                           rotateOnly};
+  forRange(pool, n, [&](std::size_t b, std::size_t e) { HWY_DYNAMIC_DISPATCH(DeskewSplineRange)(a, b, e); });
 }
 
 }  // namespace vkrot::cpufast

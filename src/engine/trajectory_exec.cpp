@@ -1,6 +1,7 @@
 // The rotation maths' interpolation along a trajectory on the CPU reference and the CPU fast path.
 #include <span>
 
+#include "cpufast/spline.hpp"
 #include "cpufast/trajectory.hpp"
 #include "engine/maths_exec.hpp"
 #include "engine/spline_exec.hpp"
@@ -70,7 +71,18 @@ bool runTrajectoryFast(cpufast::ThreadPool& pool, const gpu::Dispatch& d) {
       return true;
     }
     case KernelId::DeskewKeyframes:
-      // A plain loop over the pool (the scalar reference per point, the very bits of Backend::Cpu).
+      if ((d.push.head.flags & iface::kFlagDeskewSpline) != 0) {
+        // The SIMD spline de-skew (cpufast/spline.hpp).
+        cpufast::deskewSpline(pool, static_cast<const float*>(d.arrays[iface::kBindingIn2].read),
+                              gpu::params<KernelId::DeskewKeyframes>(d.push).keyCount,
+                              static_cast<const float*>(d.arrays[iface::kBindingIn1].read),
+                              static_cast<const float*>(d.arrays[iface::kBindingIn0].read),
+                              static_cast<float*>(d.arrays[iface::kBindingOut].write), d.count, d.pointStride,
+                              (d.push.head.flags & iface::kFlagRotateOnly) != 0);
+        return true;
+      }
+      // The slerp form: a plain loop over the pool (the scalar reference per point, the very bits
+      // of Backend::Cpu).
       cpufast::forRange(pool, d.count, [&](std::size_t b, std::size_t e) { deskewKeyframesRange(d, b, e); });
       return true;
     default: return runSplineFast(pool, d);  // spline_exec.cpp
