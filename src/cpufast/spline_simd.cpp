@@ -3,7 +3,8 @@
 // clamp, the segment search (splineSegment's binary search, all lanes at once with gathers from
 // the table), the fraction u and the cubic as the reference computes them (the same bits), then
 // only the output asked for: q_s exp(v) normalised, or J(v) v', or J(v) v'' + the non-linear
-// term, with vkrot's own sin/cos (math-inl.h) in place of the C library's.
+// term, with vkrot's own sin/cos (math-inl.h) in place of the C library's. The spline de-skew
+// runs the same rotation code on the pose table, then rotateUnit's formula and the translation.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -159,7 +160,6 @@ HWY_INLINE void SplineVector(DF d, const SplineArgs& a, const float* HWY_RESTRIC
     if (anyClosed) SinCosOmc(d, theta, sn, cs, omc);
     VF k2 = Horner(d, x, kSeries.k2);
     if (anyClosed) k2 = hn::IfThenElse(closed, (theta - sn) / (x * theta), k2);
-    const VF invDt2 = invDt * invDt;
     if constexpr (kWhat == SplineOutput::Velocity) {
       // v' = ((3 C u + 2 B) u + A) inv_dt.
       const VF three = hn::Set(d, 3.0f), two = hn::Set(d, 2.0f);
@@ -168,13 +168,13 @@ HWY_INLINE void SplineVector(DF d, const SplineArgs& a, const float* HWY_RESTRIC
                   ((three * cc.z * u + two * cb.z) * u + ca.z) * invDt};
       const V3 w = Rate(v, vd, k1, k2);
       StoreXyz(d, w.x, w.y, w.z, out);
-      (void)invDt2;
     } else {
       const VF three = hn::Set(d, 3.0f), two = hn::Set(d, 2.0f), six = hn::Set(d, 6.0f);
       const V3 vd{((three * cc.x * u + two * cb.x) * u + ca.x) * invDt,
                   ((three * cc.y * u + two * cb.y) * u + ca.y) * invDt,
                   ((three * cc.z * u + two * cb.z) * u + ca.z) * invDt};
       // v'' = (6 C u + 2 B) inv_dt^2.
+      const VF invDt2 = invDt * invDt;
       const V3 vdd{(six * cc.x * u + two * cb.x) * invDt2, (six * cc.y * u + two * cb.y) * invDt2,
                    (six * cc.z * u + two * cb.z) * invDt2};
       VF k1n = Horner(d, x, kSeries.k1n), k2n = Horner(d, x, kSeries.k2n);
