@@ -17,6 +17,7 @@ add_executable(vkrot_bench
   isa.cpp
   peers.cpp
   report.cpp
+  spline_rows.cpp
   vkrot_bench.cpp)
 target_include_directories(vkrot_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 # vkrot_gpu (private headers under src/gpu) for the fixed costs measured below the Engine: an
@@ -52,6 +53,8 @@ if(VKROT_BUILD_TESTS)
   set_tests_properties(vkrot_bench_concurrency_quick PROPERTIES TIMEOUT 300 LABELS bench)
   add_test(NAME vkrot_bench_maths_quick COMMAND vkrot_bench --maths --quick)
   set_tests_properties(vkrot_bench_maths_quick PROPERTIES TIMEOUT 300 LABELS bench)
+  add_test(NAME vkrot_bench_spline_quick COMMAND vkrot_bench --spline --quick)
+  set_tests_properties(vkrot_bench_spline_quick PROPERTIES TIMEOUT 300 LABELS bench)
 endif()
 
 # Quick throughput probes; not built by default and not run by ctest:
