@@ -18,101 +18,165 @@ namespace vkrot::cpufast::HWY_NAMESPACE {
 namespace {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// Double lanes, and floats with as many lanes: each float term is widened and added exactly.
-using DD = hn::ScalableTag<double>;
+// Whole float vectors for the terms; double lanes (half as many) for the sums.
+using DF = hn::ScalableTag<float>;
+using VF = hn::Vec<DF>;
+using MF = hn::Mask<DF>;
+#if HWY_TARGET == HWY_SCALAR
+using DD = hn::Rebind<double, DF>;
+#else
+using DD = hn::Rebind<double, hn::Half<DF>>;
+#endif
 using VD = hn::Vec<DD>;
-using DH = hn::Rebind<float, DD>;
-using VH = hn::Vec<DH>;
-using MH = hn::Mask<DH>;
+
+// Float vectors of terms added in float before they are widened to double: 2, so each lane of
+// the float sum is one rounding of two terms (<= eps (|t1| + |t2|)), and the widening and the
+// double additions, the costly part, are done once per two vectors.
+constexpr std::size_t kFloatRun = 2;
+
+// acc + every lane of t, widened exactly (the two halves' sum rounds once in double).
+HWY_INLINE VD AddWidened(VD acc, VF t) {
+  const DD dd;
+#if HWY_TARGET == HWY_SCALAR
+  return hn::Add(acc, hn::PromoteTo(dd, t));
+#else
+  const hn::Half<DF> dh;
+  return hn::Add(acc, hn::Add(hn::PromoteTo(dd, hn::LowerHalf(dh, t)), hn::PromoteTo(dd, hn::UpperHalf(dh, t))));
+#endif
+}
 
 template <std::size_t N>
 struct Sums {
   std::array<VD, N> v;
-  explicit Sums(DD dd) { v.fill(hn::Zero(dd)); }
-  // Adds term (zero where !valid) to sum k.
-  HWY_INLINE void add(DD dd, std::size_t k, MH valid, VH term) {
-    v[k] = hn::Add(v[k], hn::PromoteTo(dd, hn::IfThenElseZero(valid, term)));
+  Sums() { v.fill(hn::Zero(DD())); }
+  // Adds kFloatRun vectors of terms (run[k]: their float sum for sum k) in double.
+  HWY_INLINE void add(const std::array<VF, N>& run) {
+#pragma GCC unroll 32
+    for (std::size_t k = 0; k < N; ++k) v[k] = AddWidened(v[k], run[k]);
   }
-  void store(DD dd, double* out) const {
+  void store(double* out) const {
+    const DD dd;
     for (std::size_t k = 0; k < N; ++k) out[k] += hn::GetLane(hn::SumOfLanes(dd, v[k]));
   }
 };
 
-HWY_INLINE MH Finite(DH dh, VH x) { return hn::Le(hn::Abs(x), hn::Set(dh, std::numeric_limits<float>::max())); }
+HWY_INLINE MF Finite(DF d, VF x) { return hn::Le(hn::Abs(x), hn::Set(d, std::numeric_limits<float>::max())); }
 
-// ref::meanSumsDouble over [0, n) of one block: n2, f = w / n2 and the ten products as the
-// reference computes them; a record it leaves out counts in slot 11.
-void MeanBlock(const float* HWY_RESTRICT q, const float* HWY_RESTRICT w, std::size_t n, double* out) {
-  const DD dd;
-  const DH dh;
-  const std::size_t lanes = hn::Lanes(dd);
-  Sums<ref::kMeanSums> s(dd);
-  const VH zero = hn::Zero(dh), one = hn::Set(dh, 1.0f);
-  std::size_t i = 0;
-  for (; i + lanes <= n; i += lanes) {
-    VH x, y, z, qw;
-    hn::LoadInterleaved4(dh, q + 4 * i, x, y, z, qw);
-    const VH wt = w ? hn::LoadU(dh, w + i) : one;
-    const VH n2 = x * x + y * y + z * z + qw * qw;
-    const VH f = wt / n2;
-    const MH valid = hn::And(hn::And(hn::Gt(n2, zero), Finite(dh, n2)),
-                             hn::And(hn::And(hn::Ge(wt, zero), Finite(dh, wt)), Finite(dh, f)));
-    const VH fx = f * x, fy = f * y, fz = f * z, fw = f * qw;
-    s.add(dd, 0, valid, fx * x);
-    s.add(dd, 1, valid, fx * y);
-    s.add(dd, 2, valid, fx * z);
-    s.add(dd, 3, valid, fx * qw);
-    s.add(dd, 4, valid, fy * y);
-    s.add(dd, 5, valid, fy * z);
-    s.add(dd, 6, valid, fy * qw);
-    s.add(dd, 7, valid, fz * z);
-    s.add(dd, 8, valid, fz * qw);
-    s.add(dd, 9, valid, fw * qw);
-    s.add(dd, 10, valid, wt);
-    s.add(dd, 11, hn::Not(valid), one);
-  }
-  s.store(dd, out);
-  ref::meanSumsDouble(q + 4 * i, w ? w + i : nullptr, n - i, out);
+// Accumulates (first: assigns) the terms of one vector of records into the float run.
+template <std::size_t N>
+HWY_INLINE void Accumulate(bool first, const std::array<VF, N>& t, std::array<VF, N>& run) {
+#pragma GCC unroll 32
+  for (std::size_t k = 0; k < N; ++k) run[k] = first ? t[k] : hn::Add(run[k], t[k]);
 }
 
-// ref::pairsSumsDouble over [0, n) of one block (stride 3 or 4 floats per point).
-void PairsBlock(const float* HWY_RESTRICT a, const float* HWY_RESTRICT b, unsigned stride,
-                const float* HWY_RESTRICT w, std::size_t n, const float* oa, const float* ob,
-                double* out) {
-  const DD dd;
-  const DH dh;
-  const std::size_t lanes = hn::Lanes(dd);
-  Sums<ref::kPairSums> s(dd);
-  const VH zero = hn::Zero(dh), one = hn::Set(dh, 1.0f);
-  const VH oax = hn::Set(dh, oa[0]), oay = hn::Set(dh, oa[1]), oaz = hn::Set(dh, oa[2]);
-  const VH obx = hn::Set(dh, ob[0]), oby = hn::Set(dh, ob[1]), obz = hn::Set(dh, ob[2]);
+// The 11 float terms of ref::meanSumsDouble for one vector of quaternions at q (weights at w):
+// f = w / n2 and the ten products as the reference computes them, zero for a record it leaves out
+// (counted in bad).
+template <bool kWeighted>
+HWY_INLINE void MeanTerms(DF d, const float* HWY_RESTRICT q, const float* HWY_RESTRICT w,
+                          std::array<VF, 11>& t, std::size_t& bad) {
+  VF x, y, z, qw;
+  hn::LoadInterleaved4(d, q, x, y, z, qw);
+  VF wt = kWeighted ? hn::LoadU(d, w) : hn::Set(d, 1.0f);
+  const VF n2 = x * x + y * y + z * z + qw * qw;
+  VF f = wt / n2;
+  const MF valid = hn::And(hn::And(hn::Gt(n2, hn::Zero(d)), Finite(d, n2)),
+                           hn::And(hn::And(hn::Ge(wt, hn::Zero(d)), Finite(d, wt)), Finite(d, f)));
+  bad += hn::CountTrue(d, hn::Not(valid));
+  // Zero inputs (not only f) where left out: 0 * inf would be NaN.
+  f = hn::IfThenElseZero(valid, f);
+  x = hn::IfThenElseZero(valid, x), y = hn::IfThenElseZero(valid, y);
+  z = hn::IfThenElseZero(valid, z), qw = hn::IfThenElseZero(valid, qw);
+  wt = hn::IfThenElseZero(valid, wt);
+  const VF fx = f * x, fy = f * y, fz = f * z, fw = f * qw;
+  t = {fx * x, fx * y, fx * z, fx * qw, fy * y, fy * z, fy * qw, fz * z, fz * qw, fw * qw, wt};
+}
+
+// ref::meanSumsDouble over [0, n) of one block: the terms of kFloatRun vectors of records added
+// in float, then in double lanes; the records past the last whole run by the reference.
+template <bool kWeighted>
+void MeanBlock(const float* HWY_RESTRICT q, const float* HWY_RESTRICT w, std::size_t n, double* out) {
+  const DF d;
+  const std::size_t lanes = hn::Lanes(d);
+  Sums<11> s;
+  std::size_t bad = 0;
   std::size_t i = 0;
-  for (; i + lanes <= n; i += lanes) {
-    VH ax, ay, az, bx, by, bz, unused;
-    if (stride == 4) {
-      hn::LoadInterleaved4(dh, a + 4 * i, ax, ay, az, unused);
-      hn::LoadInterleaved4(dh, b + 4 * i, bx, by, bz, unused);
-    } else {
-      hn::LoadInterleaved3(dh, a + 3 * i, ax, ay, az);
-      hn::LoadInterleaved3(dh, b + 3 * i, bx, by, bz);
+  for (; i + kFloatRun * lanes <= n; i += kFloatRun * lanes) {
+    std::array<VF, 11> run, t;
+#pragma GCC unroll 4
+    for (std::size_t r = 0; r < kFloatRun; ++r) {
+      const std::size_t e = i + r * lanes;
+      MeanTerms<kWeighted>(d, q + 4 * e, kWeighted ? w + e : nullptr, t, bad);
+      Accumulate(r == 0, t, run);
     }
-    ax = ax - oax, ay = ay - oay, az = az - oaz;
-    bx = bx - obx, by = by - oby, bz = bz - obz;
-    const VH wt = w ? hn::LoadU(dh, w + i) : one;
-    const VH wax = wt * ax, way = wt * ay, waz = wt * az;
-    const VH aa = wax * ax + way * ay + waz * az;
-    const VH bb = wt * (bx * bx + by * by + bz * bz);
-    const VH ab = wax * bx + way * by + waz * bz;
-    const MH valid = hn::And(hn::And(hn::Ge(wt, zero), Finite(dh, wt)),
-                             hn::And(hn::And(Finite(dh, aa), Finite(dh, bb)), Finite(dh, ab)));
-    const VH terms[18] = {wt,        wax,       way,       waz,       wt * bx,   wt * by,
-                          wt * bz,   aa,        wax * bx,  wax * by,  wax * bz,  way * bx,
-                          way * by,  way * bz,  waz * bx,  waz * by,  waz * bz,  bb};
-    for (std::size_t k = 0; k < 18; ++k) s.add(dd, k, valid, terms[k]);
-    s.add(dd, 18, hn::Not(valid), one);
+    s.add(run);
   }
-  s.store(dd, out);
-  ref::pairsSumsDouble(a + stride * i, b + stride * i, stride, w ? w + i : nullptr, n - i, oa, ob, out);
+  s.store(out);
+  out[11] += static_cast<double>(bad);
+  ref::meanSumsDouble(q + 4 * i, kWeighted ? w + i : nullptr, n - i, out);
+}
+
+// The 18 float terms of ref::pairsSumsDouble for one vector of pairs (stride 3 or 4 floats per
+// point), zero for a pair it leaves out (counted in bad).
+template <unsigned kStride, bool kWeighted>
+HWY_INLINE void PairTerms(DF d, const float* HWY_RESTRICT a, const float* HWY_RESTRICT b,
+                          const float* HWY_RESTRICT w, const VF (&oa)[3], const VF (&ob)[3],
+                          std::array<VF, 18>& t, std::size_t& bad) {
+  VF ax, ay, az, bx, by, bz;
+  if constexpr (kStride == 4) {
+    VF unused;
+    hn::LoadInterleaved4(d, a, ax, ay, az, unused);
+    hn::LoadInterleaved4(d, b, bx, by, bz, unused);
+  } else {
+    hn::LoadInterleaved3(d, a, ax, ay, az);
+    hn::LoadInterleaved3(d, b, bx, by, bz);
+  }
+  ax = ax - oa[0], ay = ay - oa[1], az = az - oa[2];
+  bx = bx - ob[0], by = by - ob[1], bz = bz - ob[2];
+  VF wt = kWeighted ? hn::LoadU(d, w) : hn::Set(d, 1.0f);
+  const VF wax0 = wt * ax, way0 = wt * ay, waz0 = wt * az;
+  const VF aa = wax0 * ax + way0 * ay + waz0 * az;
+  const VF bb = wt * (bx * bx + by * by + bz * bz);
+  const VF ab = wax0 * bx + way0 * by + waz0 * bz;
+  const MF valid = hn::And(hn::And(hn::Ge(wt, hn::Zero(d)), Finite(d, wt)),
+                           hn::And(hn::And(Finite(d, aa), Finite(d, bb)), Finite(d, ab)));
+  bad += hn::CountTrue(d, hn::Not(valid));
+  wt = hn::IfThenElseZero(valid, wt);
+  ax = hn::IfThenElseZero(valid, ax), ay = hn::IfThenElseZero(valid, ay), az = hn::IfThenElseZero(valid, az);
+  bx = hn::IfThenElseZero(valid, bx), by = hn::IfThenElseZero(valid, by), bz = hn::IfThenElseZero(valid, bz);
+  // Recomputed from the zeroed inputs: the same bits where valid.
+  const VF wax = wt * ax, way = wt * ay, waz = wt * az;
+  t = {wt,       wax,      way,      waz,      wt * bx,  wt * by,  wt * bz,  wax * ax + way * ay + waz * az,
+       wax * bx, wax * by, wax * bz, way * bx, way * by, way * bz, waz * bx, waz * by, waz * bz,
+       wt * (bx * bx + by * by + bz * bz)};
+}
+
+// ref::pairsSumsDouble over [0, n) of one block, as MeanBlock.
+template <unsigned kStride, bool kWeighted>
+void PairsBlock(const float* HWY_RESTRICT a, const float* HWY_RESTRICT b, const float* HWY_RESTRICT w,
+                std::size_t n, const float* offA, const float* offB, double* out) {
+  const DF d;
+  const std::size_t lanes = hn::Lanes(d);
+  const VF oa[3] = {hn::Set(d, offA[0]), hn::Set(d, offA[1]), hn::Set(d, offA[2])};
+  const VF ob[3] = {hn::Set(d, offB[0]), hn::Set(d, offB[1]), hn::Set(d, offB[2])};
+  Sums<18> s;
+  std::size_t bad = 0;
+  std::size_t i = 0;
+  for (; i + kFloatRun * lanes <= n; i += kFloatRun * lanes) {
+    std::array<VF, 18> run, t;
+#pragma GCC unroll 4
+    for (std::size_t r = 0; r < kFloatRun; ++r) {
+      const std::size_t e = i + r * lanes;
+      PairTerms<kStride, kWeighted>(d, a + kStride * e, b + kStride * e, kWeighted ? w + e : nullptr, oa, ob, t,
+                                    bad);
+      Accumulate(r == 0, t, run);
+    }
+    s.add(run);
+  }
+  s.store(out);
+  out[18] += static_cast<double>(bad);
+  ref::pairsSumsDouble(a + kStride * i, b + kStride * i, kStride, kWeighted ? w + i : nullptr, n - i, offA, offB,
+                       out);
 }
 
 }  // namespace
@@ -121,7 +185,12 @@ void MeanPartialsRange(const float* q, const float* w, std::size_t blockSize, st
                        std::size_t end, float* partials) {
   for (std::size_t i = begin; i < end; ++i) {
     std::array<double, ref::kMeanSums> s{};
-    MeanBlock(q + 4 * i * blockSize, w ? w + i * blockSize : nullptr, blockSize, s.data());
+    const std::size_t first = i * blockSize;
+    if (w) {
+      MeanBlock<true>(q + 4 * first, w + first, blockSize, s.data());
+    } else {
+      MeanBlock<false>(q + 4 * first, nullptr, blockSize, s.data());
+    }
     for (std::size_t j = 0; j < ref::kMeanSums; ++j) partials[i * ref::kMeanSums + j] = static_cast<float>(s[j]);
   }
 }
@@ -132,8 +201,14 @@ void PairPartialsRange(const float* a, const float* b, unsigned stride, const fl
   for (std::size_t i = begin; i < end; ++i) {
     std::array<double, ref::kPairSums> s{};
     const std::size_t first = i * blockSize;
-    PairsBlock(a + stride * first, b + stride * first, stride, w ? w + first : nullptr, blockSize,
-               offsetA, offsetB, s.data());
+    const float* pa = a + stride * first;
+    const float* pb = b + stride * first;
+    const float* pw = w ? w + first : nullptr;
+    if (stride == 4) {
+      (w ? PairsBlock<4, true> : PairsBlock<4, false>)(pa, pb, pw, blockSize, offsetA, offsetB, s.data());
+    } else {
+      (w ? PairsBlock<3, true> : PairsBlock<3, false>)(pa, pb, pw, blockSize, offsetA, offsetB, s.data());
+    }
     for (std::size_t j = 0; j < ref::kPairSums; ++j) partials[i * ref::kPairSums + j] = static_cast<float>(s[j]);
   }
 }
