@@ -182,6 +182,10 @@ add_dependencies(convert_cli_test vkrot_cli)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 vkrot_add_test(reduce_test LIBS vkrot_gpu_test_support Eigen3::Eigen
   SOURCES reduce_mean_test.cpp reduce_align_test.cpp)
+# The CPU fast path's reduction partials on every SIMD target against the same terms summed in
+# double, at the accumulation bound (large dynamic range, an adversarial order), and the same bits
+# for 1, 2 and 3 threads (no Vulkan device needed).
+vkrot_add_test(reduce_fast_test LIBS vkrot vkrot_cpufast GTest::gtest_main SOURCES reduce_fast_test.cpp)
 
 # Interpolation along a trajectory (keyframe slerp) on every backend against the long-double oracle.
 vkrot_add_test(traj_keyframe_test LIBS vkrot_gpu_test_support SOURCES traj_keyframe_test.cpp)

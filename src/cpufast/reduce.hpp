@@ -1,6 +1,14 @@
 // The CPU fast path's reductions (mean rotation, alignment): the partial records of
-// reduce_mean.comp / reduce_pairs.comp, each block's float terms added in double, blocks spread
-// over the pool.
+// reduce_mean.comp / reduce_pairs.comp, blocks spread over the pool (one block per task, so the
+// partials are the same bits for any thread count).
+//
+// Accumulation bound (eps = 2^-24): each partial entry is within (2 eps + 2^-36) sum |t| of the
+// exact sum of the block's float terms t (the reference's terms, bit for bit). In each SIMD lane
+// the terms of two consecutive vectors are added in float (one rounding: <= eps (|t1| + |t2|));
+// that sum is widened exactly and added in double (a block of B <= 2^14 records is at most B + 1
+// double additions per lane and the lanes' sum: <= (B + 5) 2^-53 <= 2^-38 of sum |t|); the
+// entry is rounded once to float for the record (<= eps). The previous scheme (every term
+// widened) was eps + 2^-38; Kahan in float (the device, the reference) is 2 eps + O(64 eps^2).
 #pragma once
 
 #include <cstddef>

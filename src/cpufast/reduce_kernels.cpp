@@ -1,6 +1,12 @@
 // The CPU fast path's reductions (cpufast/reduce.hpp), compiled once per SIMD target by
 // Highway's foreach_target: each record's terms in float with the reference's operations
-// (ref::meanSumsDouble, ref::pairsSumsDouble), added in double lanes, one block per task.
+// (ref::meanSumsDouble, ref::pairsSumsDouble) on whole float vectors; the terms of two vectors
+// (kFloatRun) added in float, that sum widened to double and added into double lanes; one block
+// per task. Widening every term (the previous scheme) made the widening and the double additions
+// the bottleneck; the accumulation bound is in reduce.hpp.
+//
+// The loops over the 11 / 18 sums are unrolled by pragma: without it GCC kept the arrays of
+// vectors on the stack (a load and a store per sum and vector).
 #include <array>
 #include <cstddef>
 #include <limits>
@@ -30,8 +36,9 @@ using DD = hn::Rebind<double, hn::Half<DF>>;
 using VD = hn::Vec<DD>;
 
 // Float vectors of terms added in float before they are widened to double: 2, so each lane of
-// the float sum is one rounding of two terms (<= eps (|t1| + |t2|)), and the widening and the
-// double additions, the costly part, are done once per two vectors.
+// that sum is one rounding of two terms (<= eps (|t1| + |t2|)) and the widening and the double
+// additions, the costly part, are done once per two vectors. (4 was measured ~35% faster for
+// the mean and ~20% for the pairs on one thread in cache, but adds a rounding: 3 eps.)
 constexpr std::size_t kFloatRun = 2;
 
 // acc + every lane of t, widened exactly (the two halves' sum rounds once in double).

@@ -21,7 +21,8 @@ using gpu::KernelId;
 using engine::reject;
 
 // Records per block: small on the device and the reference (the Kahan sums in float stay short,
-// the partials many enough to spread over the device), large on CpuFast (double sums).
+// the partials many enough to spread over the device), large on CpuFast (float sums of two
+// terms, then double lanes: cpufast/reduce.hpp states the bound for blocks of up to 2^14).
 std::size_t blockSizeFor(Backend backend) { return backend == Backend::CpuFast ? 16384 : 64; }
 
 void checkWeights(const char* call, std::span<const float> w, std::size_t n) {
