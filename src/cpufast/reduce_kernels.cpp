@@ -89,12 +89,14 @@ HWY_INLINE void MeanTerms(DF d, const float* HWY_RESTRICT q, const float* HWY_RE
   VF f = wt / n2;
   const MF valid = hn::And(hn::And(hn::Gt(n2, hn::Zero(d)), Finite(d, n2)),
                            hn::And(hn::And(hn::Ge(wt, hn::Zero(d)), Finite(d, wt)), Finite(d, f)));
-  bad += hn::CountTrue(d, hn::Not(valid));
-  // Zero inputs (not only f) where left out: 0 * inf would be NaN.
-  f = hn::IfThenElseZero(valid, f);
-  x = hn::IfThenElseZero(valid, x), y = hn::IfThenElseZero(valid, y);
-  z = hn::IfThenElseZero(valid, z), qw = hn::IfThenElseZero(valid, qw);
-  wt = hn::IfThenElseZero(valid, wt);
+  if (HWY_UNLIKELY(!hn::AllTrue(d, valid))) {
+    bad += hn::CountTrue(d, hn::Not(valid));
+    // Zero inputs (not only f) where left out: 0 * inf would be NaN.
+    f = hn::IfThenElseZero(valid, f);
+    x = hn::IfThenElseZero(valid, x), y = hn::IfThenElseZero(valid, y);
+    z = hn::IfThenElseZero(valid, z), qw = hn::IfThenElseZero(valid, qw);
+    wt = hn::IfThenElseZero(valid, wt);
+  }
   const VF fx = f * x, fy = f * y, fz = f * z, fw = f * qw;
   t = {fx * x, fx * y, fx * z, fx * qw, fy * y, fy * z, fy * qw, fz * z, fz * qw, fw * qw, wt};
 }
@@ -141,21 +143,24 @@ HWY_INLINE void PairTerms(DF d, const float* HWY_RESTRICT a, const float* HWY_RE
   ax = ax - oa[0], ay = ay - oa[1], az = az - oa[2];
   bx = bx - ob[0], by = by - ob[1], bz = bz - ob[2];
   VF wt = kWeighted ? hn::LoadU(d, w) : hn::Set(d, 1.0f);
-  const VF wax0 = wt * ax, way0 = wt * ay, waz0 = wt * az;
-  const VF aa = wax0 * ax + way0 * ay + waz0 * az;
-  const VF bb = wt * (bx * bx + by * by + bz * bz);
-  const VF ab = wax0 * bx + way0 * by + waz0 * bz;
+  VF wax = wt * ax, way = wt * ay, waz = wt * az;
+  VF aa = wax * ax + way * ay + waz * az;
+  VF bb = wt * (bx * bx + by * by + bz * bz);
+  const VF ab = wax * bx + way * by + waz * bz;
   const MF valid = hn::And(hn::And(hn::Ge(wt, hn::Zero(d)), Finite(d, wt)),
                            hn::And(hn::And(Finite(d, aa), Finite(d, bb)), Finite(d, ab)));
-  bad += hn::CountTrue(d, hn::Not(valid));
-  wt = hn::IfThenElseZero(valid, wt);
-  ax = hn::IfThenElseZero(valid, ax), ay = hn::IfThenElseZero(valid, ay), az = hn::IfThenElseZero(valid, az);
-  bx = hn::IfThenElseZero(valid, bx), by = hn::IfThenElseZero(valid, by), bz = hn::IfThenElseZero(valid, bz);
-  // Recomputed from the zeroed inputs: the same bits where valid.
-  const VF wax = wt * ax, way = wt * ay, waz = wt * az;
-  t = {wt,       wax,      way,      waz,      wt * bx,  wt * by,  wt * bz,  wax * ax + way * ay + waz * az,
-       wax * bx, wax * by, wax * bz, way * bx, way * by, way * bz, waz * bx, waz * by, waz * bz,
-       wt * (bx * bx + by * by + bz * bz)};
+  if (HWY_UNLIKELY(!hn::AllTrue(d, valid))) {
+    bad += hn::CountTrue(d, hn::Not(valid));
+    wt = hn::IfThenElseZero(valid, wt);
+    ax = hn::IfThenElseZero(valid, ax), ay = hn::IfThenElseZero(valid, ay), az = hn::IfThenElseZero(valid, az);
+    bx = hn::IfThenElseZero(valid, bx), by = hn::IfThenElseZero(valid, by), bz = hn::IfThenElseZero(valid, bz);
+    // Recomputed from the zeroed inputs: the same bits where valid.
+    wax = wt * ax, way = wt * ay, waz = wt * az;
+    aa = wax * ax + way * ay + waz * az;
+    bb = wt * (bx * bx + by * by + bz * bz);
+  }
+  t = {wt,       wax,      way,      waz,      wt * bx,  wt * by,  wt * bz,  aa,       wax * bx,
+       wax * by, wax * bz, way * bx, way * by, way * bz, waz * bx, waz * by, waz * bz, bb};
 }
 
 // ref::pairsSumsDouble over [0, n) of one block, as MeanBlock.
