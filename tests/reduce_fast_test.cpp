@@ -4,7 +4,8 @@
 // cpufast/reduce.hpp: |partial - exact| <= (2 eps + 2^-36) sum |term| per entry, eps = 2^-24.
 // The inputs have a large dynamic range, and one case is ordered against float accumulation
 // (in each 64 records, 16 large terms first, then 48 that are each half an ulp of a large one):
-// runs summed longer in float, or the block summed in float, lose up to 3x the bound there.
+// a float run of 4 vectors (tried: on AVX-512) or a block summed in float loses every small
+// term there, 1.5x the bound.
 // Also: the engine's results are the same bits for 1, 2 and 3 threads (engine.hpp).
 #include <cmath>
 #include <cstdint>
