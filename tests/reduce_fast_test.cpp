@@ -4,8 +4,9 @@
 // cpufast/reduce.hpp: |partial - exact| <= (2 eps + 2^-36) sum |term| per entry, eps = 2^-24.
 // The inputs have a large dynamic range, and one case is ordered against float accumulation
 // (in each 64 records, 16 large terms first, then 48 that are each half an ulp of a large one):
-// a float run of 4 vectors (tried: on AVX-512) or a block summed in float loses every small
-// term there, 1.5x the bound.
+// the kernel's pairwise runs of 4 vectors lose one small term of three there (0.5 of the bound on
+// AVX-512); the same runs summed one after another in float (tried), or a block summed in float,
+// lose every one: 1.5x the bound.
 // Also: the engine's results are the same bits for 1, 2 and 3 threads (engine.hpp).
 #include <cmath>
 #include <cstdint>
@@ -65,8 +66,8 @@ struct Worst {
   double ratio = 0.0;  // max |partial - exact| / bound
   std::size_t over = 0;
   std::string first;  // the first entry over the bound
-  void check(float got, double exact, double magnitude, const std::string& what) {
-    const double err = std::fabs(static_cast<double>(got) - exact);
+  void check(double got, double exact, double magnitude, const std::string& what) {
+    const double err = std::fabs(got - exact);
     const double bound = accumulationBound(magnitude);
     if (bound > 0.0) ratio = std::max(ratio, err / bound);
     if (err <= bound) return;
@@ -78,7 +79,7 @@ struct Worst {
 void checkMean(cpufast::ThreadPool& pool, const std::vector<float>& q, const std::vector<float>* w,
                const char* label) {
   const std::size_t n = q.size() / 4, blocks = n / kBlock;
-  std::vector<float> partials(blocks * ref::kMeanSums);
+  std::vector<double> partials(blocks * ref::kMeanSums);
   cpufast::meanPartials(pool, q.data(), w ? w->data() : nullptr, blocks, kBlock, partials.data());
   std::vector<float> absQ(q.size());
   for (std::size_t i = 0; i < q.size(); ++i) absQ[i] = std::fabs(q[i]);
@@ -102,7 +103,7 @@ void checkPairs(cpufast::ThreadPool& pool, const std::vector<float>& a, const st
                 unsigned stride, const std::vector<float>* w, const char* label) {
   const std::size_t n = a.size() / stride, blocks = n / kBlock;
   const float zero[3] = {0.0f, 0.0f, 0.0f};
-  std::vector<float> partials(blocks * ref::kPairSums);
+  std::vector<double> partials(blocks * ref::kPairSums);
   cpufast::pairPartials(pool, a.data(), b.data(), stride, w ? w->data() : nullptr, blocks, kBlock, zero, zero,
                         partials.data());
   std::vector<float> absA(a.size()), absB(b.size());

@@ -4,11 +4,13 @@
 //
 // Accumulation bound (eps = 2^-24): each partial entry is within (2 eps + 2^-36) sum |t| of the
 // exact sum of the block's float terms t (the reference's terms, bit for bit). In each SIMD lane
-// the terms of two consecutive vectors are added in float (one rounding: <= eps (|t1| + |t2|));
-// that sum is widened exactly and added in double (a block of B <= 2^14 records is at most B + 1
-// double additions per lane and the lanes' sum: <= (B + 5) 2^-53 <= 2^-38 of sum |t|); the
-// entry is rounded once to float for the record (<= eps). The previous scheme (every term
-// widened) was eps + 2^-38; Kahan in float (the device, the reference) is 2 eps + O(64 eps^2).
+// the terms of four consecutive vectors are added pairwise in float, (t0 + t1) + (t2 + t3): each
+// term goes through two roundings, <= (2 eps + eps^2) sum |t|; that sum is widened exactly and
+// added in double (a block of B <= 2^14 records is at most B + 1 double additions per lane and
+// the lanes' sum: <= (B + 5) 2^-53 <= 2^-38 of sum |t|); the partial record is in double (no
+// rounding to float, unlike the device's). The previous scheme (every term widened, the record
+// rounded to float) was eps + 2^-38; Kahan in float (the device, the reference) is
+// 2 eps + O(64 eps^2) and the record's float is the Kahan sum itself.
 #pragma once
 
 #include <cstddef>
@@ -18,13 +20,13 @@
 namespace vkrot::cpufast {
 
 // blocks records of blockSize quaternions (xyzw) and weights (nullptr: all 1) -> partials
-// (ref::kMeanSums floats per block).
+// (ref::kMeanSums doubles per block: the device records in double, so no rounding to float).
 void meanPartials(ThreadPool& pool, const float* q, const float* w, std::size_t blocks,
-                  std::size_t blockSize, float* partials);
+                  std::size_t blockSize, double* partials);
 
-// The same for point pairs (stride 3 or 4) shifted by the offsets (ref::kPairSums floats per block).
+// The same for point pairs (stride 3 or 4) shifted by the offsets (ref::kPairSums doubles per block).
 void pairPartials(ThreadPool& pool, const float* a, const float* b, unsigned stride, const float* w,
                   std::size_t blocks, std::size_t blockSize, const float* offsetA,
-                  const float* offsetB, float* partials);
+                  const float* offsetB, double* partials);
 
 }  // namespace vkrot::cpufast

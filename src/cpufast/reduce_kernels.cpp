@@ -1,9 +1,10 @@
 // The CPU fast path's reductions (cpufast/reduce.hpp), compiled once per SIMD target by
 // Highway's foreach_target: each record's terms in float with the reference's operations
-// (ref::meanSumsDouble, ref::pairsSumsDouble) on whole float vectors; the terms of two vectors
-// (kFloatRun) added in float, that sum widened to double and added into double lanes; one block
-// per task. Widening every term (the previous scheme) made the widening and the double additions
-// the bottleneck; the accumulation bound is in reduce.hpp.
+// (ref::meanSumsDouble, ref::pairsSumsDouble) on whole float vectors; in each lane the terms of
+// four consecutive vectors (kFloatRun) added pairwise in float, that sum widened to double and
+// added into double lanes; one block per task, its partial record written in double. Widening
+// every term (the previous scheme) made the widening and the double additions the bottleneck;
+// the accumulation bound is in reduce.hpp.
 //
 // The loops over the 11 / 18 sums are unrolled by pragma: without it GCC kept the arrays of
 // vectors on the stack (a load and a store per sum and vector).
@@ -35,11 +36,12 @@ using DD = hn::Rebind<double, hn::Half<DF>>;
 #endif
 using VD = hn::Vec<DD>;
 
-// Float vectors of terms added in float before they are widened to double: 2, so each lane of
-// that sum is one rounding of two terms (<= eps (|t1| + |t2|)) and the widening and the double
-// additions, the costly part, are done once per two vectors. (4 was measured ~35% faster for
-// the mean and ~20% for the pairs on one thread in cache, but adds a rounding: 3 eps.)
-constexpr std::size_t kFloatRun = 2;
+// Float vectors of terms added in float before they are widened to double: 4, pairwise
+// ((t0 + t1) + (t2 + t3)), so each term is in at most two float roundings (<= 2 eps + eps^2 of
+// sum |t|) and the widening and the double additions, the costly part, are done once per four
+// vectors. (Two vectors, one rounding, measured 23-30% slower for the mean and 13-15% for the
+// pairs on one thread in cache; four summed one after another would be three roundings.)
+constexpr std::size_t kFloatRun = 4;
 
 // acc + every lane of t, widened exactly (the two halves' sum rounds once in double).
 HWY_INLINE VD AddWidened(VD acc, VF t) {
@@ -69,11 +71,18 @@ struct Sums {
 
 HWY_INLINE MF Finite(DF d, VF x) { return hn::Le(hn::Abs(x), hn::Set(d, std::numeric_limits<float>::max())); }
 
-// Accumulates (first: assigns) the terms of one vector of records into the float run.
+// Accumulates the terms of vector r of a run into the float run pairwise: run = t0 + t1, then
+// pair = t2 + t3 and run += pair (each term is in at most two float roundings).
 template <std::size_t N>
-HWY_INLINE void Accumulate(bool first, const std::array<VF, N>& t, std::array<VF, N>& run) {
+HWY_INLINE void Accumulate(std::size_t r, const std::array<VF, N>& t, std::array<VF, N>& run,
+                           std::array<VF, N>& pair) {
 #pragma GCC unroll 32
-  for (std::size_t k = 0; k < N; ++k) run[k] = first ? t[k] : hn::Add(run[k], t[k]);
+  for (std::size_t k = 0; k < N; ++k) {
+    if (r == 0) run[k] = t[k];
+    if (r == 1) run[k] = hn::Add(run[k], t[k]);
+    if (r == 2) pair[k] = t[k];
+    if (r == 3) run[k] = hn::Add(run[k], hn::Add(pair[k], t[k]));
+  }
 }
 
 // The 11 float terms of ref::meanSumsDouble for one vector of quaternions at q (weights at w):
@@ -111,12 +120,12 @@ void MeanBlock(const float* HWY_RESTRICT q, const float* HWY_RESTRICT w, std::si
   std::size_t bad = 0;
   std::size_t i = 0;
   for (; i + kFloatRun * lanes <= n; i += kFloatRun * lanes) {
-    std::array<VF, 11> run, t;
+    std::array<VF, 11> run, pair, t;
 #pragma GCC unroll 4
     for (std::size_t r = 0; r < kFloatRun; ++r) {
       const std::size_t e = i + r * lanes;
       MeanTerms<kWeighted>(d, q + 4 * e, kWeighted ? w + e : nullptr, t, bad);
-      Accumulate(r == 0, t, run);
+      Accumulate(r, t, run, pair);
     }
     s.add(run);
   }
@@ -175,13 +184,13 @@ void PairsBlock(const float* HWY_RESTRICT a, const float* HWY_RESTRICT b, const 
   std::size_t bad = 0;
   std::size_t i = 0;
   for (; i + kFloatRun * lanes <= n; i += kFloatRun * lanes) {
-    std::array<VF, 18> run, t;
+    std::array<VF, 18> run, pair, t;
 #pragma GCC unroll 4
     for (std::size_t r = 0; r < kFloatRun; ++r) {
       const std::size_t e = i + r * lanes;
       PairTerms<kStride, kWeighted>(d, a + kStride * e, b + kStride * e, kWeighted ? w + e : nullptr, oa, ob, t,
                                     bad);
-      Accumulate(r == 0, t, run);
+      Accumulate(r, t, run, pair);
     }
     s.add(run);
   }
@@ -194,7 +203,7 @@ void PairsBlock(const float* HWY_RESTRICT a, const float* HWY_RESTRICT b, const 
 }  // namespace
 
 void MeanPartialsRange(const float* q, const float* w, std::size_t blockSize, std::size_t begin,
-                       std::size_t end, float* partials) {
+                       std::size_t end, double* partials) {
   for (std::size_t i = begin; i < end; ++i) {
     std::array<double, ref::kMeanSums> s{};
     const std::size_t first = i * blockSize;
@@ -203,13 +212,13 @@ void MeanPartialsRange(const float* q, const float* w, std::size_t blockSize, st
     } else {
       MeanBlock<false>(q + 4 * first, nullptr, blockSize, s.data());
     }
-    for (std::size_t j = 0; j < ref::kMeanSums; ++j) partials[i * ref::kMeanSums + j] = static_cast<float>(s[j]);
+    for (std::size_t j = 0; j < ref::kMeanSums; ++j) partials[i * ref::kMeanSums + j] = s[j];
   }
 }
 
 void PairPartialsRange(const float* a, const float* b, unsigned stride, const float* w,
                        std::size_t blockSize, const float* offsetA, const float* offsetB,
-                       std::size_t begin, std::size_t end, float* partials) {
+                       std::size_t begin, std::size_t end, double* partials) {
   for (std::size_t i = begin; i < end; ++i) {
     std::array<double, ref::kPairSums> s{};
     const std::size_t first = i * blockSize;
@@ -221,7 +230,7 @@ void PairPartialsRange(const float* a, const float* b, unsigned stride, const fl
     } else {
       (w ? PairsBlock<3, true> : PairsBlock<3, false>)(pa, pb, pw, blockSize, offsetA, offsetB, s.data());
     }
-    for (std::size_t j = 0; j < ref::kPairSums; ++j) partials[i * ref::kPairSums + j] = static_cast<float>(s[j]);
+    for (std::size_t j = 0; j < ref::kPairSums; ++j) partials[i * ref::kPairSums + j] = s[j];
   }
 }
 
@@ -235,7 +244,7 @@ HWY_EXPORT(MeanPartialsRange);
 HWY_EXPORT(PairPartialsRange);
 
 void meanPartials(ThreadPool& pool, const float* q, const float* w, std::size_t blocks,
-                  std::size_t blockSize, float* partials) {
+                  std::size_t blockSize, double* partials) {
   pool.parallelFor(blocks, 1, [&](std::size_t begin, std::size_t end) {
     HWY_DYNAMIC_DISPATCH(MeanPartialsRange)(q, w, blockSize, begin, end, partials);
   });
@@ -243,7 +252,7 @@ void meanPartials(ThreadPool& pool, const float* q, const float* w, std::size_t 
 
 void pairPartials(ThreadPool& pool, const float* a, const float* b, unsigned stride, const float* w,
                   std::size_t blocks, std::size_t blockSize, const float* offsetA,
-                  const float* offsetB, float* partials) {
+                  const float* offsetB, double* partials) {
   pool.parallelFor(blocks, 1, [&](std::size_t begin, std::size_t end) {
     HWY_DYNAMIC_DISPATCH(PairPartialsRange)(a, b, stride, w, blockSize, offsetA, offsetB, begin, end, partials);
   });

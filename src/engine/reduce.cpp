@@ -21,9 +21,32 @@ using gpu::KernelId;
 using engine::reject;
 
 // Records per block: small on the device and the reference (the Kahan sums in float stay short,
-// the partials many enough to spread over the device), large on CpuFast (float sums of two
+// the partials many enough to spread over the device), large on CpuFast (float sums of four
 // terms, then double lanes: cpufast/reduce.hpp states the bound for blocks of up to 2^14).
 std::size_t blockSizeFor(Backend backend) { return backend == Backend::CpuFast ? 16384 : 64; }
+
+// The partial records: floats (interface.h) on the device and the reference; doubles on CpuFast,
+// whose block sums are in double already (no rounding to float: cpufast/reduce.hpp).
+class Partials {
+ public:
+  Partials(Backend backend, std::size_t n) : fast_(backend == Backend::CpuFast) {
+    if (fast_) {
+      d_.resize(n);
+    } else {
+      f_.resize(n);
+    }
+  }
+  gpu::HostArray binding(std::size_t perRecord) {
+    if (fast_) return {nullptr, d_.data(), static_cast<std::uint32_t>(perRecord * sizeof(double))};
+    return {nullptr, f_.data(), static_cast<std::uint32_t>(perRecord * sizeof(float))};
+  }
+  double operator[](std::size_t i) const { return fast_ ? d_[i] : static_cast<double>(f_[i]); }
+
+ private:
+  bool fast_;
+  std::vector<float> f_;
+  std::vector<double> d_;
+};
 
 void checkWeights(const char* call, std::span<const float> w, std::size_t n) {
   if (!w.empty() && w.size() != n) {
@@ -50,14 +73,14 @@ MeanRotation runMean(Engine::Impl& impl, const MeanArgs& args) {
   const float* w = args.w.empty() ? nullptr : args.w.data();
   std::array<double, ref::kMeanSums> sums{};
   if (blocks > 0) {
-    std::vector<float> partials(blocks * ref::kMeanSums);
+    Partials partials(impl.backend, blocks * ref::kMeanSums);
     Dispatch d;
     d.kernel = KernelId::ReduceMean;
     d.count = blocks;
     d.push.head.flags = w ? iface::kFlagReduceWeighted : 0u;
     gpu::setParams<KernelId::ReduceMean>(d.push, {static_cast<std::uint32_t>(block), 0u, 0u, 0u});
     const auto bytes = static_cast<std::uint32_t>(block * 4 * sizeof(float));
-    d.arrays[iface::kBindingOut] = {nullptr, partials.data(), ref::kMeanSums * sizeof(float)};
+    d.arrays[iface::kBindingOut] = partials.binding(ref::kMeanSums);
     d.arrays[iface::kBindingIn0] = {args.q.data(), nullptr, bytes};
     // Unweighted: the binding is unused; the quaternions' own range stands in.
     d.arrays[iface::kBindingIn1] = {w ? w : args.q.data(), nullptr, static_cast<std::uint32_t>(block * sizeof(float))};
@@ -108,7 +131,7 @@ std::array<double, ref::kPairSums> runPairs(Engine::Impl& impl, const PairArgs& 
   const float* w = p.w.empty() ? nullptr : p.w.data();
   std::array<double, ref::kPairSums> sums{};
   if (blocks > 0) {
-    std::vector<float> partials(blocks * ref::kPairSums);
+    Partials partials(impl.backend, blocks * ref::kPairSums);
     Dispatch d;
     d.kernel = KernelId::ReducePairs;
     d.pointStride = stride;
@@ -117,7 +140,7 @@ std::array<double, ref::kPairSums> runPairs(Engine::Impl& impl, const PairArgs& 
     gpu::setParams<KernelId::ReducePairs>(
         d.push, {{offA[0], offA[1], offA[2]}, static_cast<std::uint32_t>(block), {offB[0], offB[1], offB[2]}, 0.0f});
     const auto bytes = static_cast<std::uint32_t>(block * stride * sizeof(float));
-    d.arrays[iface::kBindingOut] = {nullptr, partials.data(), ref::kPairSums * sizeof(float)};
+    d.arrays[iface::kBindingOut] = partials.binding(ref::kPairSums);
     d.arrays[iface::kBindingIn0] = {p.a.data(), nullptr, bytes};
     d.arrays[iface::kBindingIn1] = {p.b.data(), nullptr, bytes};
     d.arrays[iface::kBindingIn2] = {w ? w : p.a.data(), nullptr, static_cast<std::uint32_t>(block * sizeof(float))};

@@ -45,8 +45,9 @@ bool runReduceReference(const gpu::Dispatch& d) {
   return false;
 }
 
+// CpuFast's partial records are doubles (engine/reduce.cpp allocates them so).
 bool runReduceFast(cpufast::ThreadPool& pool, const gpu::Dispatch& d) {
-  auto* out = static_cast<float*>(d.arrays[iface::kBindingOut].write);
+  auto* out = static_cast<double*>(d.arrays[iface::kBindingOut].write);
   if (d.kernel == KernelId::ReduceMean) {
     const auto p = gpu::params<KernelId::ReduceMean>(d.push);
     cpufast::meanPartials(pool, static_cast<const float*>(d.arrays[iface::kBindingIn0].read),

@@ -3,15 +3,16 @@
 //
 // How they run, on every backend: the sums are reduced on the device in blocks (each block's
 // terms formed in float and added with Kahan compensation on Vulkan and the CPU reference; on
-// CpuFast two terms at a time in float, then in double), the block partials and the tail are
-// added in double on the host, and the small eigenproblem / SVD is solved on the host in double
-// (Eigen). Each input is read once.
+// CpuFast four terms at a time pairwise in float, then in double), the block partials and the
+// tail are added in double on the host, and the small eigenproblem / SVD is solved on the host
+// in double (Eigen). Each input is read once.
 //
 // Error bounds (eps = 2^-24, float inputs taken as exact):
 //   - every accumulated entry is within 6 eps of the sum of its terms' magnitudes
 //     (mean: |M_ij - exact| <= 6 eps sum w; alignment: <= 6 eps sum |w a_r b_c| etc.): the
 //     terms' own rounding, and the accumulation's 2 eps + O(eps^2) of sum |term| on every backend
-//     (Kahan in float blocks of 64 on Vulkan and Cpu; pairs in float, then double, on CpuFast);
+//     (Kahan in float blocks of 64 on Vulkan and Cpu; four terms pairwise in float, then double,
+//     on CpuFast);
 //   - mean: the rotation's angle error is <= 2 * 6 eps * 4 sum w / (lambda1 - lambda2), the
 //     eigengap of M (Davis-Kahan); for well-clustered inputs (gap ~ sum w) that is ~ 3e-6 rad
 //     at worst and measured ~1e-7;

@@ -1,7 +1,7 @@
 // vkrot's scalar reference for the reductions (mean rotation, alignment): the block sums the
 // kernels reduce_mean.comp / reduce_pairs.comp compute (float terms, Kahan), the same sums in
-// double (the host's tail; the CPU fast path forms these very terms and adds them two at a time
-// in float, then in double), and the host solves in double.
+// double (the host's tail; the CPU fast path forms these very terms and adds them four at a time
+// pairwise in float, then in double), and the host solves in double.
 #pragma once
 
 #include <array>
