@@ -214,4 +214,11 @@ std::size_t parseSize(const std::string& text) {
   return static_cast<std::size_t>(value) * scale;
 }
 
+std::size_t sizeArgument(const std::vector<std::string>& args, std::size_t fallback) {
+  for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+    if (args[i] == "--sizes") fallback = parseSize(args[i + 1]);
+  }
+  return fallback;
+}
+
 }  // namespace bench

@@ -72,5 +72,7 @@ std::vector<std::string> relevantEnvironment();
 std::string sizeLabel(std::size_t n);
 // Parses "1K", "64k", "1M", "1000", "2G" (binary multiples). Throws std::invalid_argument.
 std::size_t parseSize(const std::string& text);
+// The value of the last `--sizes N` in `args` (one size, as parseSize reads it), else `fallback`.
+std::size_t sizeArgument(const std::vector<std::string>& args, std::size_t fallback);
 
 }  // namespace bench

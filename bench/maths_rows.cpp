@@ -17,6 +17,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "best_of.hpp"
+#include "harness.hpp"
 #include "vkrot/alignment.hpp"
 #include "vkrot/engine.hpp"
 
@@ -42,21 +43,11 @@ double readStream(const float* p, std::size_t n, unsigned threads) {
   return sink;
 }
 
-std::size_t parseSize(const std::vector<std::string>& args, std::size_t n) {
-  for (std::size_t i = 0; i + 1 < args.size(); ++i) {
-    if (args[i] != "--sizes") continue;
-    const std::string& s = args[i + 1];
-    const char unit = s.empty() ? ' ' : s.back();
-    n = std::stoull(s) * (unit == 'M' ? std::size_t(1) << 20 : unit == 'K' ? std::size_t(1) << 10 : 1);
-  }
-  return n;
-}
-
 }  // namespace
 
 int runMathsRows(const std::vector<std::string>& args) {
   const bool quick = std::find(args.begin(), args.end(), "--quick") != args.end();
-  const std::size_t n = parseSize(args, quick ? std::size_t(1) << 16 : std::size_t(32) << 20);
+  const std::size_t n = sizeArgument(args, quick ? std::size_t(1) << 16 : std::size_t(32) << 20);
   const int reps = quick ? 1 : 3;
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
 

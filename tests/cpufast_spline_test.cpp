@@ -23,6 +23,7 @@
 #include "support/double_reference.hpp"
 #include "support/engines.hpp"
 #include "support/random_data.hpp"
+#include "support/random_track.hpp"
 #include "support/spline_oracle.hpp"
 #include "vkrot/bounds.hpp"
 #include "vkrot/engine.hpp"
@@ -44,27 +45,6 @@ std::vector<std::int64_t> runnableTargets() {
   for (std::int64_t t = hwy::SupportedTargets() & cpufast::compiledTargets(); t != 0; t &= t - 1)
     out.push_back(t & -t);
   return out;
-}
-
-struct Track {
-  std::vector<double> times;
-  std::vector<glm::dquat> rotations;
-};
-
-// K keyframes from `start`, gaps log-uniform in [minGap, maxGap], rotations a random walk of
-// steps up to maxStep rad, each keyframe with a random sign and length.
-Track randomTrack(RandomData& rng, std::size_t k, double start, double minGap, double maxGap, double maxStep) {
-  Track tr;
-  double t = start;
-  glm::dquat q = toDouble(rng.unitQuat());
-  for (std::size_t i = 0; i < k; ++i) {
-    tr.times.push_back(t);
-    const double s = rng.uniform(0.5, 2.0) * (rng.uniform(0, 1) < 0.5 ? -1.0 : 1.0);
-    tr.rotations.push_back(ref::quatFromXyzw<double>(q.x * s, q.y * s, q.z * s, q.w * s));
-    t += rng.logUniform(minGap, maxGap);
-    q = glm::normalize(ref::fromAxisAngle<double>(rng.direction(), rng.uniform(0, maxStep)) * q);
-  }
-  return tr;
 }
 
 struct Outputs {

@@ -19,6 +19,7 @@
 #include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/random_data.hpp"
+#include "support/random_track.hpp"
 #include "support/trajectory_oracle.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference_trajectory.hpp"
@@ -27,29 +28,6 @@ namespace vkrot::test {
 namespace {
 
 constexpr double kKeyframeAngleBound = 8e-7;  // rad on the unit 3-sphere
-
-struct Track {
-  std::vector<double> times;
-  std::vector<glm::dquat> rotations;
-};
-
-glm::dquat dq(const glm::quat& q) { return ref::quatFromXyzw<double>(q.x, q.y, q.z, q.w); }
-
-// K keyframes from `start`, gaps log-uniform in [minGap, maxGap], rotations random walks of steps
-// up to maxStep rad with random signs (so the shortest-path flip is exercised), non-unit.
-Track randomTrack(RandomData& rng, std::size_t k, double start, double minGap, double maxGap, double maxStep) {
-  Track tr;
-  double t = start;
-  glm::dquat q = dq(rng.unitQuat());
-  for (std::size_t i = 0; i < k; ++i) {
-    tr.times.push_back(t);
-    const double s = rng.uniform(0.5, 2.0) * (rng.uniform(0, 1) < 0.5 ? -1.0 : 1.0);
-    tr.rotations.push_back(ref::quatFromXyzw<double>(q.x * s, q.y * s, q.z * s, q.w * s));
-    t += rng.logUniform(minGap, maxGap);
-    q = glm::normalize(ref::fromAxisAngle<double>(rng.direction(), rng.uniform(0, maxStep)) * q);
-  }
-  return tr;
-}
 
 class KeyframeSlerp : public BackendTest {
  protected:

@@ -23,6 +23,7 @@
 #include "support/engines.hpp"
 #include "support/gpu_environment.hpp"
 #include "support/random_data.hpp"
+#include "support/random_track.hpp"
 #include "support/spline_oracle.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference_spline.hpp"
@@ -36,29 +37,7 @@ constexpr double kVelocityBound = 2e-6;      // times W, the largest rate at the
 constexpr double kAccelerationBound = 2e-6;  // times W^2 + G, G the largest |v''| at the knots
 constexpr double kSquadBound = 8e-7;         // rad on the unit 3-sphere, against glm::squad (double)
 
-struct Track {
-  std::vector<double> times;
-  std::vector<glm::dquat> rotations;
-};
-
-glm::dquat dq(const glm::quat& q) { return ref::quatFromXyzw<double>(q.x, q.y, q.z, q.w); }
 glm::dvec3 dv(const glm::vec3& v) { return glm::dvec3(v); }
-
-// K keyframes from `start`, gaps log-uniform in [minGap, maxGap], rotations random walks of steps
-// up to maxStep rad with random signs and lengths.
-Track randomTrack(RandomData& rng, std::size_t k, double start, double minGap, double maxGap, double maxStep) {
-  Track tr;
-  double t = start;
-  glm::dquat q = dq(rng.unitQuat());
-  for (std::size_t i = 0; i < k; ++i) {
-    tr.times.push_back(t);
-    const double s = rng.uniform(0.5, 2.0) * (rng.uniform(0, 1) < 0.5 ? -1.0 : 1.0);
-    tr.rotations.push_back(ref::quatFromXyzw<double>(q.x * s, q.y * s, q.z * s, q.w * s));
-    t += rng.logUniform(minGap, maxGap);
-    q = glm::normalize(ref::fromAxisAngle<double>(rng.direction(), rng.uniform(0, maxStep)) * q);
-  }
-  return tr;
-}
 
 std::vector<float> randomTimes(RandomData& rng, const Track& tr, std::size_t n, double origin = 0.0) {
   std::vector<float> times(n);
