@@ -2,10 +2,12 @@
 // Mean rotation, device part: one partial of M = sum w q q^T / |q|^2 per block of
 // pc.params.blockSize quaternions (interface.h: kReduceMeanPartialFloats). Binding in0: q (xyzw);
 // in1: weights (read when kFlagReduceWeighted); out: the partials.
-// Each term is formed in float (relative error <= 3 eps: w / |q|^2, then two products) and the
-// block's terms are added with Kahan compensation (`precise`: no reassociation, no contraction),
-// so each partial entry is within (2 eps + O(B eps^2)) sum |term| of the float terms' exact sum.
-// The host adds the partials in double: an entry of M is off by <= 6 eps sum w (eps = 2^-24).
+// Each term is formed in float (relative error <= 11 eps: |q|^2 a sum of four squares, 4 eps;
+// w / |q|^2, Vulkan's division within 2.5 ULP <= 5 eps; then two products) and the block's terms
+// are added with Kahan compensation (`precise`: no reassociation, no contraction), so each
+// partial entry is within (2 eps + O(B eps^2)) sum |term| of the float terms' exact sum. The host
+// adds the partials in double: an entry of M is off by <= 13 eps sum w (eps = 2^-24; 9 eps on
+// the CPU paths, whose division is correctly rounded).
 #extension GL_GOOGLE_include_directive : require
 #define KERNEL_PARAMS ReduceMeanParams
 #include "kernel_common.glsl"

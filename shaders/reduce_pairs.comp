@@ -3,10 +3,13 @@
 // of pc.params.blockSize pairs (interface.h: kReducePairsPartialFloats). Binding in0: points a;
 // in1: points b (POINT_STRIDE floats each); in2: weights (read when kFlagReduceWeighted); out:
 // the partials. a' = a - offsetA and b' = b - offsetB are rounded once (exact when within a
-// factor 2 of the offset), each term is formed in float (<= 3 eps relative) and the block's terms
-// are added with Kahan compensation (`precise`), so a partial entry is within
+// factor 2 of the offset), each term is formed in float (relative to the exact term of the
+// inputs: <= 4 eps for w a'_r b'_c, the two roundings of a' and b', w a' and the product; <= 6 eps
+// for w |a'|^2, w |b'|^2 and w a'.b', three products and two additions more) and the block's
+// terms are added with Kahan compensation (`precise`), so a partial entry is within
 // (2 eps + O(B eps^2)) sum |term| of the float terms' exact sum; the host adds them in double:
-// an entry is off by <= 6 eps sum |term| (eps = 2^-24).
+// an entry is off by <= 6 eps sum |term| (cross-covariance; 8 eps for the three dot products;
+// eps = 2^-24).
 #extension GL_GOOGLE_include_directive : require
 #define KERNEL_PARAMS ReducePairsParams
 #include "kernel_common.glsl"

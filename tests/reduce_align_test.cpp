@@ -59,9 +59,10 @@ TEST_P(AlignTest, AlignVectorsMatchesTheOracle) {
   const long double err = matrixAngle(rowMajor(v.matrix), o.r);
   const long double bound = kabschBound(o);
   const long double rssdErr = std::fabs(static_cast<long double>(v.rssd) * v.rssd - o.rssd * o.rssd);
-  // |rssd^2 - exact| <= 6 eps (sum w (|a|^2 + |b|^2) + 2 * 3 sum w |a||b|).
+  // |rssd^2 - exact| <= 8 eps sum w (|a|^2 + |b|^2) (those sums' entry bound) + 2 * 3 x 6 eps
+  // sum w |a||b| (the trace of R^T B, B's entries within 6 eps; vkrot/alignment.hpp).
   const long double sq = o.rssd * o.rssd + 2 * o.s.sum();
-  const long double rssdBound = 6 * kEps * (sq + 6 * o.magnitude);
+  const long double rssdBound = kEps * (8 * sq + 36 * o.magnitude);
   long double sensErr = 0, sensMax = 0;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {

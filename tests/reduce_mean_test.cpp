@@ -42,7 +42,8 @@ glm::quat perturbed(std::mt19937& rng, const glm::dquat& r, double maxAngle, boo
 }
 
 // Davis-Kahan with every entry of M within 6 eps sum w: the rotation angle error.
-long double meanBound(const MeanOracle& o) { return 96 * kEps * o.weightSum / (o.lambda(3) - o.lambda(2)); }
+// 2 ||dM|| / gap (Davis-Kahan), ||dM|| <= 4 x the entry bound 13 eps sum w (vkrot/alignment.hpp).
+long double meanBound(const MeanOracle& o) { return 104 * kEps * o.weightSum / (o.lambda(3) - o.lambda(2)); }
 
 TEST_P(MeanRotationTest, WeightedClusterMatchesTheOracle) {
   std::mt19937 rng(11);

@@ -8,13 +8,18 @@
 // in double (Eigen). Each input is read once.
 //
 // Error bounds (eps = 2^-24, float inputs taken as exact):
-//   - every accumulated entry is within 6 eps of the sum of its terms' magnitudes
-//     (mean: |M_ij - exact| <= 6 eps sum w; alignment: <= 6 eps sum |w a_r b_c| etc.): the
-//     terms' own rounding, and the accumulation's 2 eps + O(eps^2) of sum |term| on every backend
-//     (Kahan in float blocks of 64 on Vulkan and Cpu; four terms pairwise in float, then double,
-//     on CpuFast);
-//   - mean: the rotation's angle error is <= 2 * 6 eps * 4 sum w / (lambda1 - lambda2), the
-//     eigengap of M (Davis-Kahan); for well-clustered inputs (gap ~ sum w) that is ~ 3e-6 rad
+//   - every accumulated entry is within a few eps of the sum of its terms' magnitudes: the
+//     terms' own rounding in float, plus the accumulation's 2 eps + O(eps^2) of sum |term| on
+//     every backend (Kahan in float blocks of 64 on Vulkan and Cpu; four terms pairwise in
+//     float, then double, on CpuFast):
+//       mean, |M_ij - exact| <= 13 eps sum w (the term w q_i q_j / |q|^2: |q|^2 4 eps, the
+//         division 1 eps on the CPU paths and within Vulkan's 2.5 ULP <= 5 eps on a device,
+//         two products; so 9 eps on Cpu and CpuFast);
+//       alignment, <= 6 eps sum |w a_r b_c| for the cross-covariance (the centring of a and b,
+//         w a and the product: 4 eps) and <= 8 eps of the sum of the terms for w |a|^2,
+//         w |b|^2 and w a.b;
+//   - mean: the rotation's angle error is <= 2 * 13 eps * 4 sum w / (lambda1 - lambda2), the
+//     eigengap of M (Davis-Kahan); for well-clustered inputs (gap ~ sum w) that is ~ 6e-6 rad
 //     at worst and measured ~1e-7;
 //   - alignment: the rotation's angle error is <= 2 * ||dB|| / (s2 + s3) (the two smaller
 //     singular values, after the reflection fix), with ||dB|| <= 6 eps * 3 sum w |a||b|.
