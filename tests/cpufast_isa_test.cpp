@@ -24,6 +24,7 @@
 #include "support/engines.hpp"
 #include "support/kernel_cases.hpp"
 #include "support/random_data.hpp"
+#include "support/simd_targets.hpp"
 #include "support/trajectory_oracle.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/pose.hpp"
@@ -40,14 +41,6 @@ constexpr std::size_t kCheckN = 4099;
 // chunks, odd so that the split leaves partial vectors.
 constexpr std::size_t kThreadsN = 150007;
 
-// The targets the library was compiled for that this CPU runs, best first.
-std::vector<std::int64_t> runnableTargets() {
-  std::vector<std::int64_t> out;
-  for (std::int64_t t = hwy::SupportedTargets() & cpufast::compiledTargets(); t != 0; t &= t - 1)
-    out.push_back(t & -t);
-  return out;
-}
-
 class Isa : public ::testing::TestWithParam<std::int64_t> {
  protected:
   void SetUp() override {
@@ -62,8 +55,7 @@ class Isa : public ::testing::TestWithParam<std::int64_t> {
   std::string label() const { return hwy::TargetName(GetParam()); }
 };
 
-INSTANTIATE_TEST_SUITE_P(Targets, Isa, ::testing::ValuesIn(runnableTargets()),
-                         [](const auto& info) { return std::string(hwy::TargetName(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Targets, Isa, ::testing::ValuesIn(runnableTargets()), targetTestName);
 
 // ---------------------------------------------------------------- what is compiled and run
 

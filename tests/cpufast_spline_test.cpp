@@ -24,6 +24,7 @@
 #include "support/engines.hpp"
 #include "support/random_data.hpp"
 #include "support/random_track.hpp"
+#include "support/simd_targets.hpp"
 #include "support/spline_oracle.hpp"
 #include "vkrot/bounds.hpp"
 #include "vkrot/engine.hpp"
@@ -39,13 +40,6 @@ constexpr double kVelocityBound = 2e-6;      // times W, the largest rate at the
 constexpr double kAccelerationBound = 2e-6;  // times W^2 + G, G the largest |v''| at the knots
 // Queries per accuracy batch: whole vectors of every width and a partial one.
 constexpr std::size_t kCheckN = 4099;
-
-std::vector<std::int64_t> runnableTargets() {
-  std::vector<std::int64_t> out;
-  for (std::int64_t t = hwy::SupportedTargets() & cpufast::compiledTargets(); t != 0; t &= t - 1)
-    out.push_back(t & -t);
-  return out;
-}
 
 struct Outputs {
   std::vector<glm::quat> q;
@@ -118,8 +112,7 @@ class SplineIsa : public ::testing::TestWithParam<std::int64_t> {
   }
 };
 
-INSTANTIATE_TEST_SUITE_P(Targets, SplineIsa, ::testing::ValuesIn(runnableTargets()),
-                         [](const auto& info) { return std::string(hwy::TargetName(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Targets, SplineIsa, ::testing::ValuesIn(runnableTargets()), targetTestName);
 
 std::vector<float> randomTimes(RandomData& rng, const Track& tr, std::size_t n, double lo, double hi,
                                double origin = 0.0) {

@@ -22,6 +22,7 @@
 #include "cpufast/cpufast.hpp"
 #include "cpufast/reduce.hpp"
 #include "support/engines.hpp"
+#include "support/simd_targets.hpp"
 #include "vkrot/engine.hpp"
 #include "vkrot/reference_reduce.hpp"
 
@@ -33,13 +34,6 @@ constexpr std::size_t kBlock = 16384;  // CpuFast's records per block (engine/re
 
 double accumulationBound(double magnitude) { return (2.0 * kEps + 0x1p-36) * magnitude; }
 
-std::vector<std::int64_t> runnableTargets() {
-  std::vector<std::int64_t> out;
-  for (std::int64_t t = hwy::SupportedTargets() & cpufast::compiledTargets(); t != 0; t &= t - 1)
-    out.push_back(t & -t);
-  return out;
-}
-
 class ReduceFastIsa : public ::testing::TestWithParam<std::int64_t> {
  protected:
   void SetUp() override {
@@ -50,8 +44,7 @@ class ReduceFastIsa : public ::testing::TestWithParam<std::int64_t> {
   cpufast::ThreadPool pool_{2};
 };
 
-INSTANTIATE_TEST_SUITE_P(Targets, ReduceFastIsa, ::testing::ValuesIn(runnableTargets()),
-                         [](const auto& info) { return std::string(hwy::TargetName(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Targets, ReduceFastIsa, ::testing::ValuesIn(runnableTargets()), targetTestName);
 
 // Weights 2^k, k uniform in [-40, 40]; with adversarial = true, in each 64 records 2^24 for
 // the first 16 and 1 (half an ulp of 2^24: lost when added to it in float) for the other 48.
