@@ -2,6 +2,8 @@
 // (CLI11), runs one command, and maps every failure to a one-line message and an exit code.
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <cstdio>
@@ -522,6 +524,19 @@ void addSlerp(CLI::App& app, SlerpCommand& c) {
 }
 
 #ifdef VKROT_HAVE_SERVICE
+// A number of seconds given on the command line: finite and above 0 (0, negative and NaN durations
+// would otherwise read as "not given").
+const CLI::Validator kPositiveSeconds(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0)) {
+        return "expected a number of seconds above 0, got '" + text + "'";
+      }
+      return {};
+    },
+    "");
+
 // The loadgen command (loadgen.hpp).
 CLI::App* addLoadgen(CLI::App& app, LoadgenOptions& o) {
   CLI::App* c = app.add_subcommand(
@@ -534,7 +549,9 @@ CLI::App* addLoadgen(CLI::App& app, LoadgenOptions& o) {
   c->add_option("--clients", o.clients, "concurrent clients, one connection each")
       ->capture_default_str();
   c->add_option("--calls", o.calls, "calls in all (default 1000 when no --duration)");
-  c->add_option("--duration", o.duration, "stop after SECONDS")->type_name("SECONDS");
+  c->add_option("--duration", o.duration, "stop after SECONDS")
+      ->type_name("SECONDS")
+      ->check(kPositiveSeconds);
   c->add_option("--ops", o.ops,
                 "operations, comma-separated: rotate, axis-angle, euler, per-point, slerp, "
                 "slerp-arc, compose, transform, deskew, shared")
@@ -553,6 +570,7 @@ CLI::App* addLoadgen(CLI::App& app, LoadgenOptions& o) {
               "Engine");
   c->add_option("--tcp", o.tcp, "--bench: the server's TCP address")->type_name("HOST:PORT");
   c->add_option("--bench-seconds", o.benchSeconds, "--bench: seconds per measurement")
+      ->check(kPositiveSeconds)
       ->capture_default_str();
   c->add_option("--backend", o.backend, "--bench: the in-process Engine's backend")
       ->capture_default_str();

@@ -56,5 +56,18 @@ TEST_F(LoadgenFrames, SharedMemoryNeedsAUnixAddress) {
   EXPECT_NE(r.err.find("--frame-shared: shared memory needs a unix: --remote address"), std::string::npos) << r.err;
 }
 
+TEST_F(LoadgenFrames, ADurationThatIsNotAboveZeroIsRefused) {
+  TempDir dir("vkrot-loadgen-frames");
+  for (const char* bad : {"0", "-1", "nan", "inf", "5x"}) {
+    const Outcome r =
+        runCli({"loadgen", "--remote", server_->unixAddress(), "--frame-streams", "1", "--duration", bad}, dir.dir());
+    EXPECT_TRUE(r.exited && r.code == 2) << bad << ": " << r.describe();
+    EXPECT_NE(r.err.find(std::string("--duration: expected a number of seconds above 0, got '") + bad + "'"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.out, "") << bad;
+  }
+}
+
 }  // namespace
 }  // namespace vkrot::test
