@@ -95,6 +95,8 @@ if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   # the time of -O2 -g with ASan, and reports keep function names and lines. The "plain."
   # copies of the Vulkan kernel tests are left out: they differ from the others in the shader
   # (the untuned kernel) only, which the first suite checked; the host code they run is the same.
+  # The SIMD kernels are compiled for AVX3, AVX2 and the baseline only here (VKROT_SIMD_SKIP:
+  # SSSE3 and SSE4 left out; the first suite tested them): a minute less on 2 cores.
   # The tests share one precompiled header here (VKROT_TEST_PCH, cmake/TestPch.cmake), the
   # libraries are unity builds ($unity above), and the tests'
   # own sources and the SIMD kernels are built without UBSan (tests/ and src/cpufast/
@@ -102,5 +104,5 @@ if [[ "$mode" == all || "$mode" == --sanitize ]]; then
   CTEST_ARGS="-E ^plain\\." ASAN_OPTIONS=detect_leaks=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 VKROT_STRESS_CALLS=500 \
     suite build-asan -DVKROT_SANITIZE=ON -DVKROT_BUILD_BENCH=OFF -DVKROT_BUILD_PROBE=OFF \
-    -DVKROT_TEST_PCH=ON "$unity" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
+    -DVKROT_TEST_PCH=ON -DVKROT_SIMD_SKIP="HWY_SSSE3|HWY_SSE4" "$unity" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 fi

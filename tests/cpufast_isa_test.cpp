@@ -67,8 +67,14 @@ TEST(IsaBuild, EveryX86LevelIsCompiledAndTheBaselineRuns) {
   for (auto t : runnableTargets()) std::printf(" %s", hwy::TargetName(t));
   std::printf("; best: %s (%s)\n", cpufast::targetName(), cpufast::instructionSet());
 #if HWY_ARCH_X86
-  for (std::int64_t t : {HWY_AVX3, HWY_AVX2, HWY_SSE4, HWY_SSSE3})
-    EXPECT_NE(compiled & t, 0) << hwy::TargetName(t) << " is not compiled in";
+  // Every x86 level, less those a build leaves out on purpose (VKROT_SIMD_SKIP, which sets
+  // HWY_DISABLED_TARGETS: the sanitizer build).
+  for (std::int64_t t : {HWY_AVX3, HWY_AVX2, HWY_SSE4, HWY_SSSE3}) {
+    if ((HWY_DISABLED_TARGETS) & t)
+      EXPECT_EQ(compiled & t, 0) << hwy::TargetName(t) << " is compiled in, though disabled";
+    else
+      EXPECT_NE(compiled & t, 0) << hwy::TargetName(t) << " is not compiled in";
+  }
   EXPECT_NE(compiled & (HWY_SCALAR | HWY_EMU128), 0) << "no x86-64 baseline target compiled in";
   // Every x86-64 CPU runs the baseline, and the suite above must have run on it and on one
   // SIMD target at least (every x86-64 CPU of the last 15 years has SSSE3 or better).

@@ -33,6 +33,14 @@ target_include_directories(vkrot_cpufast PUBLIC
   "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src;${PROJECT_SOURCE_DIR}/src/include>")
 target_link_libraries(vkrot_cpufast PUBLIC vkrot_reference glm::glm hwy::hwy Threads::Threads
   PRIVATE $<BUILD_INTERFACE:vkrot_warnings>)
+# VKROT_SIMD_SKIP: Highway targets left out of the build (HWY_DISABLED_TARGETS), e.g.
+# "HWY_SSSE3|HWY_SSE4". scripts/test.sh sets it for the ASan + UBSan build only, where each target
+# of each kernel costs most of a minute to compile: its first suite has tested every target
+# already. PUBLIC, so the tests that check which targets are compiled see the same set.
+set(VKROT_SIMD_SKIP "" CACHE STRING "Highway targets not compiled (HWY_DISABLED_TARGETS bits)")
+if(VKROT_SIMD_SKIP)
+  target_compile_definitions(vkrot_cpufast PUBLIC "HWY_DISABLED_TARGETS=(${VKROT_SIMD_SKIP})")
+endif()
 # Same formulas, same bits on every target and as the scalar reference (built the same way): no
 # a*b+c contracted into FMA, which only some targets have.
 target_compile_options(vkrot_cpufast PRIVATE -ffp-contract=off)
