@@ -191,26 +191,35 @@ class Client:
         vkrot.Pose, at start_time seconds) and `end` (at end_time): rotation by slerp,
         translation linearly; outside [start_time, end_time] extrapolates. times: float32 or
         float64 seconds, or uint32 nanoseconds after base_time (seconds), shape (N,).
-        rotate_only applies the rotation only (for normals)."""
+        rotate_only applies the rotation only (for normals). Times on a shared region (a
+        little-endian array made with Client.shared_region().array) travel by reference, as
+        points there do: no time bytes are sent."""
         p = enc.PointArray(points)
         t = np.asarray(times)
         if t.shape != (p.count,):
             raise ValueError(f"times must have shape ({p.count},) (one per point), not {t.shape}")
         if t.dtype.kind == "f" and t.dtype.itemsize in (4, 8):
             field = "times_f32" if t.dtype.itemsize == 4 else "times_f64"
-            t = np.ascontiguousarray(t, dtype=f"<f{t.dtype.itemsize}")
+            encoding = pb.TIME_F32_SECONDS if t.dtype.itemsize == 4 else pb.TIME_F64_SECONDS
         elif t.dtype.kind == "u" and t.dtype.itemsize == 4:
-            field, t = "times_u32_ns", np.ascontiguousarray(t, dtype="<u4")
+            field, encoding = "times_u32_ns", pb.TIME_U32_NANOSECONDS
         else:
             raise TypeError(f"times must be float32 or float64 seconds, or uint32 nanoseconds, "
                             f"not {t.dtype}")
+        region, offset = self._shared_input(t) if t.dtype.byteorder != ">" else (None, None)
+        if region is not None:
+            itemsize, region_id = t.itemsize, region.id
+            extra, times_of = 0, lambda lo, hi: {"shared_times": pb.SharedTimes(
+                region_id=region_id, offset=offset + lo * itemsize, encoding=encoding)}
+        else:
+            t = np.ascontiguousarray(t, dtype=f"<{t.dtype.kind}{t.dtype.itemsize}")
+            extra, times_of = t.itemsize, lambda lo, hi: {field: t[lo:hi].tobytes()}
         fixed = dict(start=self._pose(start, "start"), end=self._pose(end, "end"),
                      start_time=enc.scalar(start_time, "start_time"),
                      end_time=enc.scalar(end_time, "end_time"),
                      base_time=enc.scalar(base_time, "base_time"), rotate_only=bool(rotate_only))
-        return self._points("Deskew", "DeskewStream", p, t.itemsize,
-                            lambda inp, lo, hi: pb.DeskewRequest(
-                                **inp, **fixed, **{field: t[lo:hi].tobytes()}))
+        return self._points("Deskew", "DeskewStream", p, extra,
+                            lambda inp, lo, hi: pb.DeskewRequest(**inp, **fixed, **times_of(lo, hi)))
 
     # -- quaternions ------------------------------------------------------------------------
 
@@ -308,9 +317,10 @@ class Client:
     def _chunk(self, bytes_per_element):
         return max(1, self.chunk_bytes // max(1, bytes_per_element))
 
-    def _shared_input(self, p):
+    def _shared_input(self, array):
+        """The region `array` lies wholly on, and its offset there; (None, None) if none."""
         for region in self._regions:
-            offset = region.offset_of(p.array)
+            offset = region.offset_of(array)
             if offset is not None:
                 return region, offset
         return None, None
@@ -318,7 +328,7 @@ class Client:
     def _points(self, method, stream_method, p, extra_bytes, make):
         """One points call: unary when it fits a chunk, else streamed; in place when on a region.
         make(input_kwargs, lo, hi) builds the request for points [lo, hi)."""
-        region, offset = self._shared_input(p)
+        region, offset = self._shared_input(p.array)
         if region is not None:
             if p.array.dtype.byteorder == ">":
                 raise TypeError("points on a shared region must be little-endian")

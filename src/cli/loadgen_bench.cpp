@@ -309,12 +309,19 @@ int runServiceBench(const LoadgenOptions& o) {
   // 3. The frame in a shared-memory region vs the in-process Engine.
   if (o.remote.starts_with("unix:")) guarded("3.", [&] {
     Client c(o.remote);
-    auto region = c.createRegion(kFramePoints * sizeof(glm::vec3));
+    // The points and their times in the region, as a sensor driver would leave them: no
+    // bytes on the socket. Both are copied in inside the timed call.
+    const std::uint64_t timesAt = kFramePoints * sizeof(glm::vec3);
+    auto region = c.createRegion(timesAt + kFramePoints * sizeof(float));
     auto p = region.as<glm::vec3>(kFramePoints);
+    auto t = region.as<float>(kFramePoints, timesAt);
     const RegionPoints rp = region.points(PointLayout::XyzF32, kFramePoints);
+    DeskewSpec spec = frame.spec;
+    spec.times.values = region.times(TimeEncoding::F32Seconds, kFramePoints, timesAt);
     const double shm = repeatMedian(d, [&] {
       std::copy(frame.points.begin(), frame.points.end(), p.begin());
-      c.deskew(frame.spec, rp);
+      std::copy(frame.times.begin(), frame.times.end(), t.begin());
+      c.deskew(spec, rp);
     });
     const double r3 = local / shm;
     std::printf("3. the frame in shared memory: Deskew %s, in-process Engine %s: %.0f%% of "

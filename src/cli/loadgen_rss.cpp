@@ -157,8 +157,10 @@ class FrameSender {
  public:
   FrameSender(const LoadgenOptions& o, const Os1Frame& f) : f_(f), c_(o.remote), out_(kOs1Points) {
     if (o.frameShared) {
-      region_.emplace(c_.createRegion(kOs1Points * sizeof(glm::vec3)));
+      // The points, then their times: both by reference, no bytes on the socket.
+      region_.emplace(c_.createRegion(kTimesAt + kOs1Points * sizeof(float)));
       rp_ = region_->points(PointLayout::XyzF32, kOs1Points);
+      spec_.times.values = region_->times(TimeEncoding::F32Seconds, kOs1Points, kTimesAt);
     }
   }
   // Sends the frame and returns the result.
@@ -169,13 +171,17 @@ class FrameSender {
     }
     // The sensor's frame lands in the region (copied here: part of the frame's latency).
     auto dst = region_->as<glm::vec3>(kOs1Points);
+    auto times = region_->as<float>(kOs1Points, kTimesAt);
     std::copy(f_.points.begin(), f_.points.end(), dst.begin());
-    c_.deskew(f_.spec, rp_);
+    std::copy(f_.times.begin(), f_.times.end(), times.begin());
+    c_.deskew(spec_, rp_);
     return dst;
   }
 
  private:
+  static constexpr std::uint64_t kTimesAt = kOs1Points * sizeof(glm::vec3);
   const Os1Frame& f_;
+  DeskewSpec spec_ = f_.spec;
   Client c_;
   std::vector<glm::vec3> out_;
   std::optional<Client::SharedRegion> region_;

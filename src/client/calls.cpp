@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstring>
 #include <thread>
+#include <type_traits>
 
 #include "client_impl.hpp"
 
@@ -228,8 +229,18 @@ void deskewCall(Client::Impl& impl, const DeskewSpec& spec, const PointIo& io) {
   req.set_end_time(spec.endTime);
   req.set_base_time(spec.times.baseTime);
   req.set_rotate_only(spec.rotateOnly);
+  // Inline times add their bytes to each chunk; times in a region add none.
   std::size_t timeBytes = 0, times = 0;
-  std::visit([&](const auto& s) { timeBytes = sizeof(s[0]); times = s.size(); }, spec.times.values);
+  std::visit(
+      [&](const auto& s) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, RegionTimes>) {
+          times = s.count;
+        } else {
+          timeBytes = sizeof(s[0]);
+          times = s.size();
+        }
+      },
+      spec.times.values);
   if (times != io.count()) {
     invalid("deskew: " + std::to_string(times) + " times for " + std::to_string(io.count()) +
             " points");
@@ -237,15 +248,24 @@ void deskewCall(Client::Impl& impl, const DeskewSpec& spec, const PointIo& io) {
   const auto extra = [&](v1::DeskewRequest& r, std::size_t begin, std::size_t end) {
     std::visit(
         [&](const auto& s) {
-          const char* p = reinterpret_cast<const char*>(s.data() + begin);
-          const std::size_t bytes = (end - begin) * sizeof(s[0]);
-          using T = std::decay_t<decltype(s[0])>;
-          if constexpr (std::is_same_v<T, float>) {
-            r.set_times_f32(p, bytes);
-          } else if constexpr (std::is_same_v<T, double>) {
-            r.set_times_f64(p, bytes);
+          using S = std::decay_t<decltype(s)>;
+          if constexpr (std::is_same_v<S, RegionTimes>) {
+            static constexpr std::uint64_t kBytes[] = {4, 8, 4};
+            v1::SharedTimes* t = r.mutable_shared_times();
+            t->set_region_id(s.regionId);
+            t->set_offset(s.offset + begin * kBytes[static_cast<int>(s.encoding)]);
+            t->set_encoding(client::toProto(s.encoding));
           } else {
-            r.set_times_u32_ns(p, bytes);
+            const char* p = reinterpret_cast<const char*>(s.data() + begin);
+            const std::size_t bytes = (end - begin) * sizeof(s[0]);
+            using T = std::decay_t<decltype(s[0])>;
+            if constexpr (std::is_same_v<T, float>) {
+              r.set_times_f32(p, bytes);
+            } else if constexpr (std::is_same_v<T, double>) {
+              r.set_times_f64(p, bytes);
+            } else {
+              r.set_times_u32_ns(p, bytes);
+            }
           }
         },
         spec.times.values);

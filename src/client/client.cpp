@@ -80,6 +80,15 @@ void toProto(const Pose& pose, v1::Pose* out) {
   }
 }
 
+v1::TimeEncoding toProto(TimeEncoding encoding) {
+  switch (encoding) {
+    case TimeEncoding::F32Seconds: return v1::TIME_F32_SECONDS;
+    case TimeEncoding::F64Seconds: return v1::TIME_F64_SECONDS;
+    case TimeEncoding::U32Nanoseconds: return v1::TIME_U32_NANOSECONDS;
+  }
+  return v1::TIME_ENCODING_UNSPECIFIED;
+}
+
 v1::PointLayout toProto(PointLayout layout) {
   switch (layout) {
     case PointLayout::XyzF32: return v1::POINT_LAYOUT_XYZ_F32;

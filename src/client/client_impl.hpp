@@ -40,6 +40,7 @@ void setRotation(const Client::Rotation& r, v1::Quaternion* quaternion, v1::Axis
 void toProto(const Client::RigidPose& pose, v1::Pose* out);
 void toProto(const Pose& pose, v1::Pose* out);
 v1::PointLayout toProto(PointLayout layout);
+v1::TimeEncoding toProto(TimeEncoding encoding);
 
 }  // namespace client
 }  // namespace vkrot

@@ -47,6 +47,11 @@ RegionPoints Client::SharedRegion::points(PointLayout layout, std::uint64_t coun
   return RegionPoints{state_->id, offsetBytes, count, layout};
 }
 
+RegionTimes Client::SharedRegion::times(TimeEncoding encoding, std::uint64_t count,
+                                        std::uint64_t offsetBytes) const {
+  return RegionTimes{state_->id, offsetBytes, count, encoding};
+}
+
 Client::SharedRegion Client::createRegion(std::uint64_t bytes) {
   if (bytes == 0) client::invalid("createRegion: a region needs at least 1 byte");
   auto state = std::make_unique<SharedRegion::State>();

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "vkrot/error.hpp"
 #include "vkrot/reference.hpp"
@@ -332,49 +333,69 @@ RotateSpec decodeRotation(const v1::RotateRequest& request, std::size_t count) {
   }
 }
 
-std::vector<float> decodeDeskewTimes(const v1::DeskewRequest& request, std::size_t count) {
+std::size_t timeBytes(v1::TimeEncoding encoding) {
+  switch (encoding) {
+    case v1::TIME_F32_SECONDS: return 4;
+    case v1::TIME_F64_SECONDS: return 8;
+    case v1::TIME_U32_NANOSECONDS: return 4;
+    default: return 0;
+  }
+}
+
+TimeBytes inlineDeskewTimes(const v1::DeskewRequest& request) {
+  switch (request.times_case()) {
+    case v1::DeskewRequest::kTimesF32: return {request.times_f32(), v1::TIME_F32_SECONDS, "times_f32"};
+    case v1::DeskewRequest::kTimesF64: return {request.times_f64(), v1::TIME_F64_SECONDS, "times_f64"};
+    case v1::DeskewRequest::kTimesU32Ns:
+      return {request.times_u32_ns(), v1::TIME_U32_NANOSECONDS, "times_u32_ns"};
+    default: invalid("times", "none set (times_f32, times_f64, times_u32_ns or shared_times)");
+  }
+}
+
+namespace {
+
+// tau[i] = (s_i - t0) / span for times of type T read unaligned from `bytes`; s_i = base +
+// ns * 1e-9 for nanoseconds (`base` is then base_time - t0, and t0 is 0).
+template <class T>
+void tauOf(std::string_view bytes, double t0, double span, double base, std::vector<float>& tau) {
+  const char* p = bytes.data();
+  for (std::size_t i = 0; i < tau.size(); ++i) {
+    T s;
+    std::memcpy(&s, p + i * sizeof(T), sizeof(T));
+    if constexpr (std::is_same_v<T, std::uint32_t>) {
+      tau[i] = static_cast<float>((base + double(s) * 1e-9) / span);
+    } else {
+      tau[i] = static_cast<float>((double(s) - t0) / span);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<float> deskewTau(const v1::DeskewRequest& request, const TimeBytes& times, std::size_t count) {
   const double t0 = request.start_time(), t1 = request.end_time();
   if (!std::isfinite(t0)) invalid("start_time", "not finite");
   if (!std::isfinite(t1)) invalid("end_time", "not finite");
   if (t0 == t1) invalid("end_time", "must differ from start_time");
   if (!std::isfinite(request.base_time())) invalid("base_time", "not finite");
   const double span = t1 - t0;
-  std::vector<float> tau;
-  auto check = [&](std::size_t n, const char* field) {
-    if (n != count) {
-      invalid(field, std::to_string(n) + " times for " + std::to_string(count) + " points");
-    }
-    tau.resize(n);
-  };
-  switch (request.times_case()) {
-    case v1::DeskewRequest::kTimesF32: {
-      const std::vector<float> s = decodeFloatArray(request.times_f32(), "times_f32");
-      check(s.size(), "times_f32");
-      for (std::size_t i = 0; i < s.size(); ++i) tau[i] = static_cast<float>((double(s[i]) - t0) / span);
-      break;
-    }
-    case v1::DeskewRequest::kTimesF64: {
-      const std::string& b = request.times_f64();
-      const std::size_t n = elementCount(b.size(), 8, "times_f64", "float64 seconds per point");
-      check(n, "times_f64");
-      std::vector<double> s(n);
-      if (n) std::memcpy(s.data(), b.data(), b.size());
-      for (std::size_t i = 0; i < n; ++i) tau[i] = static_cast<float>((s[i] - t0) / span);
-      break;
-    }
-    case v1::DeskewRequest::kTimesU32Ns: {
-      const std::string& b = request.times_u32_ns();
-      const std::size_t n = elementCount(b.size(), 4, "times_u32_ns", "uint32 nanoseconds per point");
-      check(n, "times_u32_ns");
-      std::vector<std::uint32_t> s(n);
-      if (n) std::memcpy(s.data(), b.data(), b.size());
-      const double base = request.base_time() - t0;
-      for (std::size_t i = 0; i < n; ++i) tau[i] = static_cast<float>((base + double(s[i]) * 1e-9) / span);
-      break;
-    }
-    default: invalid("times", "none set (times_f32, times_f64 or times_u32_ns)");
+  static constexpr const char* kWhat[] = {"", "float32 seconds per point", "float64 seconds per point",
+                                          "uint32 nanoseconds per point"};
+  const std::size_t size = timeBytes(times.encoding);
+  if (size == 0) invalid(times.field, "unknown time encoding " + std::to_string(int(times.encoding)));
+  const std::size_t n = elementCount(times.bytes.size(), size, times.field, kWhat[times.encoding]);
+  if (n != count) invalid(times.field, std::to_string(n) + " times for " + std::to_string(count) + " points");
+  std::vector<float> tau(n);
+  switch (times.encoding) {
+    case v1::TIME_F32_SECONDS: tauOf<float>(times.bytes, t0, span, 0, tau); break;
+    case v1::TIME_F64_SECONDS: tauOf<double>(times.bytes, t0, span, 0, tau); break;
+    default: tauOf<std::uint32_t>(times.bytes, 0, span, request.base_time() - t0, tau); break;
   }
   return tau;
+}
+
+std::vector<float> decodeDeskewTimes(const v1::DeskewRequest& request, std::size_t count) {
+  return deskewTau(request, inlineDeskewTimes(request), count);
 }
 
 }  // namespace vkrot::service

@@ -122,7 +122,22 @@ std::vector<float> decodeFloatArray(std::string_view bytes, std::string_view fie
 // A named quaternion order (unset or unknown: rejected naming `field`).
 void checkOrder(v1::QuatOrder order, std::string_view field);
 
-// Deskew's tau per point: (s_i - start_time) / (end_time - start_time), in double, as float.
+// A Deskew's per-point times as little-endian bytes, inline in the request or in a shared
+// region; `field` names them in messages.
+struct TimeBytes {
+  std::string_view bytes;
+  v1::TimeEncoding encoding = v1::TIME_ENCODING_UNSPECIFIED;
+  std::string field;
+};
+// Bytes per time of `encoding`; 0 for unset or unknown.
+std::size_t timeBytes(v1::TimeEncoding encoding);
+// The inline times of `request` (times_f32, times_f64 or times_u32_ns); InvalidArgument when
+// none is set (shared_times is resolved by the caller, which holds the regions).
+TimeBytes inlineDeskewTimes(const v1::DeskewRequest& request);
+// Deskew's tau per point: (s_i - start_time) / (end_time - start_time), in double, as float,
+// each time read once. Checks the times, and that there is one per point of `count`.
+std::vector<float> deskewTau(const v1::DeskewRequest& request, const TimeBytes& times, std::size_t count);
+// deskewTau of the inline times.
 std::vector<float> decodeDeskewTimes(const v1::DeskewRequest& request, std::size_t count);
 
 }  // namespace vkrot::service

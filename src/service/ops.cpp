@@ -41,6 +41,33 @@ PointBuffer inputOf(const Request& request, const SharedAccess& access) {
   }
 }
 
+// Deskew's tau from its times: inline, or read once from a shared region (the same access
+// rules as shared points: the Unix socket, the registering uid, within the region's bounds).
+std::vector<float> deskewTauOf(const v1::DeskewRequest& request, std::size_t count, const SharedAccess& access) {
+  if (request.times_case() != v1::DeskewRequest::kSharedTimes) return decodeDeskewTimes(request, count);
+  const v1::SharedTimes& s = request.shared_times();
+  if (!access.regions || !access.peer) {
+    throw StatusError{grpc::StatusCode::PERMISSION_DENIED,
+                      "shared_times: shared memory is only for clients on the server's Unix socket"};
+  }
+  const std::size_t element = timeBytes(s.encoding());
+  if (element == 0) {
+    invalid(s.encoding() == v1::TIME_ENCODING_UNSPECIFIED
+                ? "shared_times.encoding: unset (TIME_ENCODING_UNSPECIFIED): name TIME_F32_SECONDS, "
+                  "TIME_F64_SECONDS or TIME_U32_NANOSECONDS"
+                : "shared_times.encoding: unknown value " + std::to_string(static_cast<int>(s.encoding())));
+  }
+  RegionRegistry::View view;
+  try {
+    view = access.regions->view(s.region_id(), s.offset(), std::uint64_t(count) * element, *access.peer);
+  } catch (const RegionError& e) {
+    throw StatusError{regionStatusCode(e), std::string("shared_times: ") + e.what()};
+  }
+  const TimeBytes times{std::string_view(reinterpret_cast<const char*>(view.data), count * element),
+                        s.encoding(), "shared_times"};
+  return deskewTau(request, times, count);
+}
+
 glm::quat toFloat(const glm::dquat& q) { return glm::quat(q); }
 
 }  // namespace
@@ -105,7 +132,7 @@ void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsRespo
   if (!request.has_end()) invalid("end: not set");
   const Pose start = decodePose(request.start(), "start");
   const Pose end = decodePose(request.end(), "end");
-  const std::vector<float> tau = decodeDeskewTimes(request, in.count);
+  const std::vector<float> tau = deskewTauOf(request, in.count, shared);
   PointOutput out(in, response);
   if (in.isDouble()) {
     // The device rotates r = p - o by R(tau); the host adds R(tau) o + t(tau) in double.

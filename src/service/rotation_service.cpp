@@ -139,7 +139,9 @@ constexpr std::uint64_t kInlineRequestBytes = 64 * 1024;
 // Whether `request` names a shared-memory region (its peer's credentials are needed then).
 template <class Request>
 bool usesSharedMemory(const Request& request) {
-  if constexpr (requires { request.has_shared(); }) {
+  if constexpr (requires { request.has_shared_times(); }) {
+    return request.has_shared() || request.has_shared_times();
+  } else if constexpr (requires { request.has_shared(); }) {
     return request.has_shared();
   } else {
     return false;

@@ -99,10 +99,23 @@ struct RegionPoints {
   PointLayout layout = PointLayout::XyzF32;
 };
 
+// How per-point times are stored: float32 or float64 seconds, or uint32 nanoseconds.
+enum class TimeEncoding { F32Seconds, F64Seconds, U32Nanoseconds };
+
+// `count` times of `encoding` at byte `offset` of the registered region `regionId`
+// (SharedRegion::times): a de-skew's times that travel by reference, like RegionPoints.
+struct RegionTimes {
+  std::uint64_t regionId = 0;
+  std::uint64_t offset = 0;
+  std::uint64_t count = 0;
+  TimeEncoding encoding = TimeEncoding::F32Seconds;
+};
+
 // Per-point times of a de-skew (Client::deskew): float32 or float64 seconds, or uint32
-// nanoseconds after `baseTime` seconds.
+// nanoseconds after `baseTime` seconds; inline, or in a shared region (the Unix socket only).
 struct DeskewTimes {
-  std::variant<std::span<const float>, std::span<const double>, std::span<const std::uint32_t>>
+  std::variant<std::span<const float>, std::span<const double>, std::span<const std::uint32_t>,
+               RegionTimes>
       values;
   double baseTime = 0;  // for nanoseconds
 };
@@ -160,6 +173,8 @@ class Client {
     }
     // `count` points of `layout` at `offsetBytes`, to name in a call.
     RegionPoints points(PointLayout layout, std::uint64_t count, std::uint64_t offsetBytes = 0) const;
+    // `count` times of `encoding` at `offsetBytes`, to name in a de-skew.
+    RegionTimes times(TimeEncoding encoding, std::uint64_t count, std::uint64_t offsetBytes = 0) const;
 
     struct State;
 

@@ -1,5 +1,6 @@
 """The shared-memory path: arrays on a Client.shared_region() are sent by region, offset and
-count, rotated in place by the server, with no point bytes on the socket; over TCP the server
+count, rotated in place by the server, with no point bytes on the socket (a Deskew's times
+there travel by reference too); over TCP the server
 refuses to register a region; the server checks bounds against the region's size."""
 
 import grpc
@@ -66,6 +67,64 @@ def test_layouts_and_calls_in_place(unix_client):
         unix_client.deskew(pts, times, start, end, 0.0, 0.1)
         assert_points(pts, deskew_reference(source, times, DESKEW_START, DESKEW_END, 0.0, 0.1), source,
                       **DESKEW_TOL)
+
+
+class RequestSpy:
+    """Wraps a client's stub and keeps the last request of each unary RPC."""
+
+    def __init__(self, stub):
+        self._stub = stub
+        self.last = {}
+
+    def __getattr__(self, name):
+        method = getattr(self._stub, name)
+
+        def call(request, **kwargs):
+            self.last[name] = request
+            return method(request, **kwargs)
+        return call
+
+
+@pytest.mark.parametrize("encoding", ["f32", "f64", "u32ns"])
+def test_deskew_times_by_reference(unix_client, encoding):
+    """Times on a region travel by reference too (DeskewRequest.shared_times): no time bytes
+    are sent, and the result has the bits of the same times sent inline."""
+    n = 6000
+    rng = np.random.default_rng(27)
+    source = cloud(n, 28, scale=40.0)
+    start, end = deskew_poses()
+    with unix_client.shared_region(64 + n * 8) as region:
+        if encoding == "u32ns":
+            base, t0, t1 = 1.7e9, 1.7e9 + 0.01, 1.7e9 + 0.11
+            times = region.array(n, np.uint32, offset=64)
+            times[:] = rng.integers(0, 120_000_000, n, dtype=np.uint32)
+            s, kwargs, expected = base + times.astype(np.float64) * 1e-9, dict(base_time=base), \
+                pb.TIME_U32_NANOSECONDS
+        else:
+            t0, t1 = 0.25, 0.35
+            dtype = np.float32 if encoding == "f32" else np.float64
+            times = region.array(n, dtype, offset=64)
+            times[:] = rng.uniform(0.24, 0.36, n)
+            s, kwargs = times.astype(np.float64), {}
+            expected = pb.TIME_F32_SECONDS if encoding == "f32" else pb.TIME_F64_SECONDS
+        inline = unix_client.deskew(source, times.copy(), start, end, t0, t1, **kwargs)
+        spy_ = unix_client._stub = RequestSpy(unix_client._stub)
+        by_reference = unix_client.deskew(source, times, start, end, t0, t1, **kwargs)
+        request = spy_.last["Deskew"]
+        assert request.WhichOneof("times") == "shared_times"
+        assert (request.shared_times.region_id, request.shared_times.offset) == (region.id, 64)
+        assert request.shared_times.encoding == expected
+        np.testing.assert_array_equal(by_reference, inline)
+        assert_points(by_reference, deskew_reference(source, s, DESKEW_START, DESKEW_END, t0, t1), source,
+                      **DESKEW_TOL)
+        # Past the region's end (a count the region cannot hold): OUT_OF_RANGE from the server.
+        request.shared_times.offset = 64 + 8
+        if encoding != "f64":
+            request.shared_times.encoding = pb.TIME_F64_SECONDS
+        with pytest.raises(vkrot.ServiceError) as e:
+            unix_client._call("Deskew", request)
+        assert e.value.code == grpc.StatusCode.OUT_OF_RANGE, e.value
+        assert "shared_times" in e.value.message
 
 
 def test_no_point_bytes_and_per_point_chunks(make_client):
