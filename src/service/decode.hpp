@@ -47,6 +47,9 @@ struct PointBuffer {
   // them mapped.
   std::byte* shared = nullptr;
   std::shared_ptr<void> keepAlive;
+  // Inline float32 bytes used in place (`input` points into them) that the request gives up:
+  // the result is written over them and moved into the response (PointOutput).
+  std::string* reusable = nullptr;
 
   bool isDouble() const { return layout == v1::POINT_LAYOUT_XYZ_F64; }
   ConstPointSpan span() const;
@@ -55,6 +58,9 @@ struct PointBuffer {
 
 // Checks the layout and byte length of `points` (`field` names it in messages, e.g. "points").
 PointBuffer decodePoints(const v1::Points& points, std::string_view field);
+// The same for a request that gives up its bytes: float32 results are written over them and
+// moved into the response, with no buffer of their own (PointBuffer::reusable).
+PointBuffer decodePoints(v1::Points* points, std::string_view field);
 
 // `count` points of `layout` at `data` (a shared-memory view, count * layoutBytes bytes).
 PointBuffer decodeSharedPoints(std::byte* data, std::uint64_t count, v1::PointLayout layout,
@@ -63,7 +69,8 @@ PointBuffer decodeSharedPoints(std::byte* data, std::uint64_t count, v1::PointLa
 // Where the engine writes its float results, and how they become the response's bytes.
 class PointOutput {
  public:
-  // Sizes response->points() for `in`: float32 layouts are written in place.
+  // Sizes response->points() for `in`: float32 layouts are written in place (over the
+  // request's own bytes when `in` is reusable, then moved into the response by finish()).
   PointOutput(const PointBuffer& in, v1::PointsResponse* response);
   PointSpan span();
   // float64: result_i = float result + correction(i, offset of point i), written as float64.
@@ -134,8 +141,8 @@ std::size_t timeBytes(v1::TimeEncoding encoding);
 // The inline times of `request` (times_f32, times_f64 or times_u32_ns); InvalidArgument when
 // none is set (shared_times is resolved by the caller, which holds the regions).
 TimeBytes inlineDeskewTimes(const v1::DeskewRequest& request);
-// Deskew's tau per point: (s_i - start_time) / (end_time - start_time), in double, as float,
-// each time read once. Checks the times, and that there is one per point of `count`.
+// Deskew's tau per point: (s_i - start_time) / (end_time - start_time), in double (as a
+// product with the reciprocal: see decode.cpp), as float, each time read once. Checks the times, and that there is one per point of `count`.
 std::vector<float> deskewTau(const v1::DeskewRequest& request, const TimeBytes& times, std::size_t count);
 // deskewTau of the inline times.
 std::vector<float> decodeDeskewTimes(const v1::DeskewRequest& request, std::size_t count);

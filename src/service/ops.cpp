@@ -14,9 +14,9 @@ namespace {
 }
 
 template <class Request>
-PointBuffer inputOf(const Request& request, const SharedAccess& access) {
+PointBuffer inputOf(Request& request, const SharedAccess& access) {
   switch (request.input_case()) {
-    case Request::kPoints: return decodePoints(request.points(), "points");
+    case Request::kPoints: return decodePoints(request.mutable_points(), "points");
     case Request::kShared: {
       const v1::SharedPoints& s = request.shared();
       if (!access.regions || !access.peer) {
@@ -83,7 +83,7 @@ int regionStatusCode(const RegionError& e) {
   return grpc::StatusCode::INVALID_ARGUMENT;
 }
 
-void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response,
+void runRotate(Engine& engine, v1::RotateRequest& request, v1::PointsResponse* response,
                const SharedAccess& shared) {
   const PointBuffer in = inputOf(request, shared);
   const RotateSpec spec = decodeRotation(request, in.count);
@@ -107,7 +107,7 @@ void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsRespo
   }
 }
 
-void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response,
+void runTransform(Engine& engine, v1::TransformRequest& request, v1::PointsResponse* response,
                const SharedAccess& shared) {
   const PointBuffer in = inputOf(request, shared);
   if (!request.has_pose()) invalid("pose: not set");
@@ -125,7 +125,7 @@ void runTransform(Engine& engine, const v1::TransformRequest& request, v1::Point
   }
 }
 
-void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response,
+void runDeskew(Engine& engine, v1::DeskewRequest& request, v1::PointsResponse* response,
                const SharedAccess& shared) {
   const PointBuffer in = inputOf(request, shared);
   if (!request.has_start()) invalid("start: not set");

@@ -27,11 +27,13 @@ struct SharedAccess {
   std::optional<PeerIdentity> peer;
 };
 
-void runRotate(Engine& engine, const v1::RotateRequest& request, v1::PointsResponse* response,
+// The point calls. The request gives up its inline float32 point bytes: the result is written
+// over them and moved into the response (no zero-filled buffer of the response's own).
+void runRotate(Engine& engine, v1::RotateRequest& request, v1::PointsResponse* response,
                const SharedAccess& shared = {});
-void runTransform(Engine& engine, const v1::TransformRequest& request, v1::PointsResponse* response,
+void runTransform(Engine& engine, v1::TransformRequest& request, v1::PointsResponse* response,
                   const SharedAccess& shared = {});
-void runDeskew(Engine& engine, const v1::DeskewRequest& request, v1::PointsResponse* response,
+void runDeskew(Engine& engine, v1::DeskewRequest& request, v1::PointsResponse* response,
                const SharedAccess& shared = {});
 // The gRPC status code of a RegionError.
 int regionStatusCode(const RegionError& e);

@@ -205,7 +205,9 @@ void admitAndQueue(ServiceCore& core, grpc::CallbackServerContext* ctx,
         std::shared_ptr<Engine> engine = core.engine();
         grpc::Status status;
         try {
-          work(*engine, *request, response, access);
+          // gRPC gives the handler its request as const, but owns it (not const) and only frees
+          // it after the call ends: the point calls take its point bytes for the response.
+          work(*engine, *const_cast<Request*>(request), response, access);
           core.metrics().pointsProcessed(response->count());
         } catch (...) {
           status = statusOfCurrentException(core, engine);
@@ -239,31 +241,31 @@ grpc::ServerUnaryReactor* RotationServiceImpl::unary(grpc::CallbackServerContext
 grpc::ServerUnaryReactor* RotationServiceImpl::Rotate(grpc::CallbackServerContext* ctx,
                                                       const v1::RotateRequest* request,
                                                       v1::PointsResponse* response) {
-  return unary(ctx, "Rotate", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runRotate(e, r, out, a); });
+  return unary(ctx, "Rotate", request, response, [](Engine& e, auto& r, auto* out, const SharedAccess& a) { runRotate(e, r, out, a); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Slerp(grpc::CallbackServerContext* ctx,
                                                      const v1::SlerpRequest* request,
                                                      v1::QuaternionsResponse* response) {
-  return unary(ctx, "Slerp", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runSlerp(e, r, out); });
+  return unary(ctx, "Slerp", request, response, [](Engine& e, auto& r, auto* out, const SharedAccess&) { runSlerp(e, r, out); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Compose(grpc::CallbackServerContext* ctx,
                                                        const v1::ComposeRequest* request,
                                                        v1::QuaternionsResponse* response) {
-  return unary(ctx, "Compose", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runCompose(e, r, out); });
+  return unary(ctx, "Compose", request, response, [](Engine& e, auto& r, auto* out, const SharedAccess&) { runCompose(e, r, out); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Transform(grpc::CallbackServerContext* ctx,
                                                          const v1::TransformRequest* request,
                                                          v1::PointsResponse* response) {
-  return unary(ctx, "Transform", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runTransform(e, r, out, a); });
+  return unary(ctx, "Transform", request, response, [](Engine& e, auto& r, auto* out, const SharedAccess& a) { runTransform(e, r, out, a); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Deskew(grpc::CallbackServerContext* ctx,
                                                       const v1::DeskewRequest* request,
                                                       v1::PointsResponse* response) {
-  return unary(ctx, "Deskew", request, response, [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runDeskew(e, r, out, a); });
+  return unary(ctx, "Deskew", request, response, [](Engine& e, auto& r, auto* out, const SharedAccess& a) { runDeskew(e, r, out, a); });
 }
 
 grpc::ServerUnaryReactor* RotationServiceImpl::Empty(grpc::CallbackServerContext* ctx,
@@ -398,23 +400,23 @@ grpc::ServerGenericBidiReactor* GatedUnaryService::CreateReactor(grpc::GenericCa
     name.remove_prefix(kPrefix.size());
     if (name == "Rotate") {
       return startGated<v1::RotateRequest, v1::PointsResponse>(
-          core_, gate_, ctx, "Rotate", [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runRotate(e, r, out, a); });
+          core_, gate_, ctx, "Rotate", [](Engine& e, auto& r, auto* out, const SharedAccess& a) { runRotate(e, r, out, a); });
     }
     if (name == "Slerp") {
       return startGated<v1::SlerpRequest, v1::QuaternionsResponse>(
-          core_, gate_, ctx, "Slerp", [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runSlerp(e, r, out); });
+          core_, gate_, ctx, "Slerp", [](Engine& e, auto& r, auto* out, const SharedAccess&) { runSlerp(e, r, out); });
     }
     if (name == "Compose") {
       return startGated<v1::ComposeRequest, v1::QuaternionsResponse>(
-          core_, gate_, ctx, "Compose", [](Engine& e, const auto& r, auto* out, const SharedAccess&) { runCompose(e, r, out); });
+          core_, gate_, ctx, "Compose", [](Engine& e, auto& r, auto* out, const SharedAccess&) { runCompose(e, r, out); });
     }
     if (name == "Transform") {
       return startGated<v1::TransformRequest, v1::PointsResponse>(
-          core_, gate_, ctx, "Transform", [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runTransform(e, r, out, a); });
+          core_, gate_, ctx, "Transform", [](Engine& e, auto& r, auto* out, const SharedAccess& a) { runTransform(e, r, out, a); });
     }
     if (name == "Deskew") {
       return startGated<v1::DeskewRequest, v1::PointsResponse>(
-          core_, gate_, ctx, "Deskew", [](Engine& e, const auto& r, auto* out, const SharedAccess& a) { runDeskew(e, r, out, a); });
+          core_, gate_, ctx, "Deskew", [](Engine& e, auto& r, auto* out, const SharedAccess& a) { runDeskew(e, r, out, a); });
     }
   }
   return grpc::CallbackGenericService::CreateReactor(ctx);

@@ -15,7 +15,7 @@ namespace vkrot::service {
 namespace {
 
 template <class Request>
-using RunFn = void (*)(Engine&, const Request&, v1::PointsResponse*, const SharedAccess&);
+using RunFn = void (*)(Engine&, Request&, v1::PointsResponse*, const SharedAccess&);
 
 template <class Request>
 class StreamCall final : public grpc::ServerBidiReactor<Request, v1::PointsResponse> {

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <thread>
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "admission.hpp"
@@ -82,6 +84,55 @@ TEST(Decode, DeskewTimesAllEncodingsGiveTheSameTau) {
     EXPECT_NEAR(a[i], b[i], 1e-6f);
   }
   EXPECT_EQ(messageOf([&] { decodeDeskewTimes(r, 5); }), "times_u32_ns: 4 times for 5 points");
+}
+
+// tau is computed with the reciprocal of the span (decode.cpp): each float tau must be the
+// exact quotient of the stored time (long double) rounded to float, or its neighbour (float32
+// times / 0.1 often sit on a float tie, which rounding through double can break either way).
+// Printed: how many are the neighbour, and how many differ from the division in double.
+TEST(Decode, DeskewTauIsTheQuotientWithinOneFloatUlp) {
+  std::mt19937_64 rng(31);
+  const std::size_t n = 1 << 20;
+  std::uniform_real_distribution<double> u(-0.05, 0.15);
+  std::vector<float> f32(n);
+  std::vector<double> f64(n);
+  std::vector<std::uint32_t> ns(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    f32[i] = static_cast<float>(u(rng));
+    f64[i] = 1700000000.0 + u(rng);
+    ns[i] = static_cast<std::uint32_t>(rng() % 150000000u);
+  }
+  for (int e = 0; e < 3; ++e) {
+    SCOPED_TRACE(e);
+    v1::DeskewRequest r;
+    r.set_start_time(e == 0 ? 0.0 : 1700000000.0);
+    r.set_end_time(e == 0 ? 0.1 : 1700000000.1);
+    r.set_base_time(1700000000.0 - 0.01);
+    if (e == 0) r.set_times_f32(std::string(reinterpret_cast<const char*>(f32.data()), n * 4));
+    if (e == 1) r.set_times_f64(std::string(reinterpret_cast<const char*>(f64.data()), n * 8));
+    if (e == 2) r.set_times_u32_ns(std::string(reinterpret_cast<const char*>(ns.data()), n * 4));
+    const std::vector<float> tau = decodeDeskewTimes(r, n);
+    const long double span = (long double)r.end_time() - (long double)r.start_time();
+    std::size_t neighbours = 0, notQuotient = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      // The division in double (what tau was before the reciprocal), for the count printed.
+      const double sd = e == 0 ? double(f32[i]) - r.start_time()
+                        : e == 1 ? f64[i] - r.start_time()
+                                 : (r.base_time() - r.start_time()) + double(ns[i]) * 1e-9;
+      notQuotient += tau[i] != static_cast<float>(sd / (r.end_time() - r.start_time()));
+      const long double s = e == 0   ? (long double)f32[i] - (long double)r.start_time()
+                            : e == 1 ? (long double)f64[i] - (long double)r.start_time()
+                                     : ((long double)r.base_time() - (long double)r.start_time()) +
+                                           (long double)ns[i] * 1e-9L;
+      const float exact = static_cast<float>(s / span);
+      if (tau[i] == exact) continue;
+      ++neighbours;
+      ASSERT_TRUE(tau[i] == std::nextafter(exact, 1e30f) || tau[i] == std::nextafter(exact, -1e30f))
+          << i << ": tau " << tau[i] << ", quotient " << exact;
+    }
+    std::printf("[ tau      ] encoding %d: %zu of %zu a float ulp from the rounded quotient, %zu "
+                "from the division in double\n", e, neighbours, n, notQuotient);
+  }
 }
 
 TEST(Admission, BudgetRefusesWhatDoesNotFitAndTicketsGiveBack) {
