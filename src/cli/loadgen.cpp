@@ -202,18 +202,24 @@ class Worker {
       const auto path = pick(2) == 0 ? SlerpPath::Shortest : SlerpPath::Direct;
       // Angle error <= 4e-7 rad: a chord of about that on the unit sphere, plus the norm error.
       constexpr double kBound = 2 * (4e-7 + 4 * kEps);
+      // The reference slerp; on the shortest path with the inputs within 1e-6 of perpendicular,
+      // the float and double flip decisions may differ and both arcs are shortest: the one
+      // nearer `got` is the reference then (as the kernel tests do).
+      const auto expect = [path](const glm::quat& a, const glm::quat& b, float ti, const glm::quat& got) {
+        const glm::dquat qa = ref::normalize(wide(a)), qb = ref::normalize(wide(b));
+        const glm::dquat e = ref::slerp(qa, qb, double(ti), path);
+        if (path != SlerpPath::Shortest || std::abs(glm::dot(qa, qb)) > 1e-6) return e;
+        const glm::dquat other = ref::slerp(qa, glm::dot(qa, qb) < 0 ? qb : -qb, double(ti), SlerpPath::Direct);
+        return dist(wide(got), other) < dist(wide(got), e) ? other : e;
+      };
       if (op == "slerp") {
         const auto q0 = quats(n), q1 = quats(n);
         timed([&] { c.slerp(q0, q1, t, out, path); });
-        return checkQuats(out, [&](std::size_t i) {
-          return ref::slerp(ref::normalize(wide(q0[i])), ref::normalize(wide(q1[i])), double(t[i]), path);
-        }, kBound, false);
+        return checkQuats(out, [&](std::size_t i) { return expect(q0[i], q1[i], t[i], out[i]); }, kBound, false);
       }
       const glm::quat q0 = quat(), q1 = quat();
       timed([&] { c.slerp(q0, q1, t, out, path); });
-      return checkQuats(out, [&](std::size_t i) {
-        return ref::slerp(ref::normalize(wide(q0)), ref::normalize(wide(q1)), double(t[i]), path);
-      }, kBound, false);
+      return checkQuats(out, [&](std::size_t i) { return expect(q0, q1, t[i], out[i]); }, kBound, false);
     }
     if (op == "compose") {
       const auto a = quats(n), b = quats(n);

@@ -69,6 +69,14 @@ void keepFreedMemory() {
   mallopt(M_TRIM_THRESHOLD, 256 << 20);  // trim only beyond 256 MiB free at an arena's top
 }
 
+// What keepFreedMemory keeps grows slowly under a long mixed load: each of gRPC's and the
+// pool's threads has its own arena, and each arena's free memory reaches a new high now and
+// then (a 20-minute soak: heap in use flat at 26 MB, the arenas' total rising 2.5 MB in 4
+// minutes, RSS +8.5%). Once a minute the server hands the arenas' free pages back
+// (malloc_trim): RSS returns to the working set, and a frame's buffers fault in again at most
+// once a minute.
+constexpr int kTrimIntervalMs = 60 * 1000;
+
 }  // namespace
 
 std::uint64_t grpcMessageLimit(std::uint64_t maxMessageBytes) {
@@ -245,9 +253,14 @@ int runServer(const ServeOptions& options) {
   std::string reason;
   for (;;) {
     pollfd fds[2] = {{signalFd, POLLIN, 0}, {fatalFd, POLLIN, 0}};
-    if (::poll(fds, 2, -1) < 0) {
+    const int ready = ::poll(fds, 2, kTrimIntervalMs);
+    if (ready < 0) {
       if (errno == EINTR) continue;
       break;
+    }
+    if (ready == 0) {
+      malloc_trim(0);
+      continue;
     }
     if (fds[0].revents & POLLIN) {
       signalfd_siginfo info{};
