@@ -1,10 +1,10 @@
 // The CPU fast path's SIMD conversion loops (src/cpufast/convert_simd.cpp): quaternion -> matrix,
-// matrix -> quaternion and quaternion -> Euler angles (and gimbal-lock flags) give the scalar
-// reference's bits (Backend::Cpu) for every element, in all 24 Euler conventions, in radians and
-// degrees, in both quaternion orders; the edge cases at every position of a SIMD vector, partial
-// vectors, outputs large enough for the non-temporal stores at every alignment, every thread
-// count and every SIMD target this CPU runs. Euler -> quaternion (vkrot's sines, not the C
-// library's) is compared with the reference and the long-double oracle. The oracle bounds over
+// matrix -> quaternion, quaternion -> Euler angles (and gimbal-lock flags) and Euler angles ->
+// quaternion are within convert_ops_test's bounds of the long-double oracle and near the scalar
+// reference's results (Backend::Cpu), with the reference's gimbal-lock flags, for every element,
+// in all 24 Euler conventions, in radians and degrees, in both quaternion orders; the edge cases
+// at every position of a SIMD vector. Their bits do not depend on partial vectors, the output's
+// alignment (non-temporal stores), the thread count or the SIMD target. The oracle bounds over
 // 1 M cases are convert_ops_test's.
 #include <cmath>
 #include <cstdio>
@@ -143,46 +143,117 @@ Result run(Engine& e, const RotationLayout& from, std::span<const float> in, con
   return r;
 }
 
-bool exact(const RotationLayout& from) { return from.format != RotationFormat::Euler; }
+bool anyNan(const float* p, std::size_t k) {
+  for (std::size_t c = 0; c < k; ++c)
+    if (std::isnan(p[c])) return true;
+  return false;
+}
 
-TEST(ConvertFast, SameBitsAsTheReference) {
-  std::size_t pairs = 0;
+// The input quaternion of element i (xyzw or wxyz floats) for the oracle.
+oracle::Q quatIn(const RotationLayout& layout, const float* p) {
+  return layout.format == RotationFormat::QuatWxyz ? oracle::Q{p[1], p[2], p[3], p[0]} : oracle::of(p);
+}
+
+// The fast path's conversions take the reference's methods with fewer operations (one
+// normalisation, reciprocals, an atan2 with one division), so their bits are not the reference's:
+// every element is checked against the long-double oracle with convert_ops_test's bounds
+// (vkrot/convert.hpp), its distance from the reference's result is bounded, a NaN from the
+// reference (the zero quaternion) is a NaN here, and the gimbal-lock flags are the reference's.
+// EveryTargetGivesTheSameBits carries these results to every SIMD target.
+TEST(ConvertFast, WithinTheBoundsOfTheOracleAndNearTheReference) {
+  constexpr double kEps = std::numeric_limits<float>::epsilon();
+  struct Worst {
+    double oracle = 0, ref = 0;
+  };
+  Worst qm, mq, qe, eq;
+  double normDev = 0;
+  std::size_t pairs = 0, flagDiffs = 0;
   forEachPair(70001, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
-    if (!exact(from)) return;
     const Result want = run(cpuEngine(), from, in, to);
     const Result got = run(cpuFastEngine(), from, in, to);
     const std::string what = toString(from) + " -> " + toString(to);
-    EXPECT_EQ(differing(got.out, want.out, floatsPerRotation(to.format)), 0u) << what;
-    EXPECT_EQ(differing(got.flags, want.flags, 1), 0u) << what << " (gimbal flags)";
+    const std::size_t fi = floatsPerRotation(from.format), fo = floatsPerRotation(to.format);
+    const std::size_t n = in.size() / fi;
+    const bool wxyzOut = to.format == RotationFormat::QuatWxyz;
+    const auto quatOut = [&](const float* p) { return wxyzOut ? oracle::Q{p[1], p[2], p[3], p[0]} : oracle::of(p); };
+    const auto unitDev = [&](const oracle::Q& g) {
+      normDev = std::max(normDev, double(std::abs(std::sqrt(oracle::dot(g, g)) - 1)));
+    };
     ++pairs;
-  });
-  EXPECT_EQ(pairs, 4u + 24u);
-}
-
-// Euler -> quaternion: the sines and cosines are float polynomials (within 7e-8 absolute, about
-// 1 ULP) rather than the C library's, so the bits may differ from the reference; three half
-// angles' worth of that keeps the rotations within 5e-7 rad of the reference's (4.3e-7 measured)
-// and within convert_ops_test's bound of the oracle, in degrees and beyond +-pi too.
-TEST(ConvertFast, EulerToQuatMatchesTheReference) {
-  double worstRef = 0, worstOracle = 0;
-  forEachPair(70001, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
-    if (exact(from)) return;
-    const Result want = run(cpuEngine(), from, in, to);
-    const Result got = run(cpuFastEngine(), from, in, to);
-    const bool wxyz = to.format == RotationFormat::QuatWxyz;
-    const double f = from.degrees ? kPi / 180.0 : 1.0;
-    for (std::size_t i = 0; i < in.size() / 3; ++i) {
-      const auto quat = [&](const float* p) { return wxyz ? oracle::Q{p[1], p[2], p[3], p[0]} : oracle::of(p); };
-      const oracle::Q g = quat(&got.out[4 * i]);
-      worstRef = std::max(worstRef, double(oracle::rotationError(g, quat(&want.out[4 * i]))));
-      const oracle::Q o = oracle::fromEuler(from.sequence, in[3 * i] * f, in[3 * i + 1] * f, in[3 * i + 2] * f);
-      worstOracle = std::max(worstOracle, double(oracle::rotationError(g, o)));
-      ASSERT_LE(std::abs(std::sqrt(double(oracle::dot(g, g))) - 1), 3e-7) << i;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float* x = &in[fi * i];
+      const float* g = &got.out[fo * i];
+      const float* w = &want.out[fo * i];
+      if (anyNan(w, fo)) {
+        ASSERT_TRUE(anyNan(g, fo)) << what << " element " << i << ": the reference gives NaN";
+        continue;
+      }
+      if (to.format == RotationFormat::Matrix) {
+        const oracle::Q q = quatIn(from, x);
+        const oracle::M o = oracle::matrix(q);
+        const bool unit = std::abs(oracle::dot(q, q) - 1) < 1e-6;
+        double e = 0, r = 0;
+        for (int k = 0; k < 9; ++k) {
+          e = std::max(e, double(std::abs(g[k] - o[k])));
+          r = std::max(r, double(std::abs(g[k] - w[k])));
+        }
+        ASSERT_LE(e, (unit ? 5 : 6) * kEps) << what << " element " << i;
+        qm.oracle = std::max(qm.oracle, e), qm.ref = std::max(qm.ref, r);
+      } else if (from.format == RotationFormat::Matrix) {
+        const oracle::Q q = quatOut(g);
+        const double e = double(oracle::rotationError(q, oracle::quatOfMatrix(x)));
+        const double r = double(oracle::rotationError(q, quatOut(w)));
+        ASSERT_LE(e, 1.2e-6) << what << " element " << i;
+        ASSERT_GE(q.w, 0) << what << " element " << i;
+        unitDev(q);
+        mq.oracle = std::max(mq.oracle, e), mq.ref = std::max(mq.ref, r);
+      } else if (to.format == RotationFormat::Euler) {
+        const double f = to.degrees ? kPi / 180.0 : 1.0;
+        const oracle::Q q = quatIn(from, x);
+        const oracle::Q back = oracle::fromEuler(to.sequence, g[0] * f, g[1] * f, g[2] * f);
+        const double e = double(oracle::rotationError(back, q));
+        const double r = double(oracle::rotationError(back, oracle::fromEuler(to.sequence, w[0] * f, w[1] * f, w[2] * f)));
+        ASSERT_LE(e, 1.5e-6) << what << " element " << i;
+        const bool proper = to.sequence.axes[0] == to.sequence.axes[2];
+        const double lo = proper ? 0.0 : -kPi / 2, hi = proper ? kPi : kPi / 2, tol = 1e-6;
+        ASSERT_TRUE(g[1] * f >= lo - tol && g[1] * f <= hi + tol && std::abs(g[0] * f) <= kPi + tol &&
+                    std::abs(g[2] * f) <= kPi + tol)
+            << what << " element " << i << ": angles out of range";
+        if (std::memcmp(&got.flags[i], &want.flags[i], sizeof(float)) != 0) {
+          if (flagDiffs < 3) std::printf("  %s element %zu: gimbal flag differs\n", what.c_str(), i);
+          ++flagDiffs;
+        }
+        std::uint32_t flag;
+        std::memcpy(&flag, &got.flags[i], sizeof flag);
+        if (flag) {
+          ASSERT_EQ(g[2], 0.0f) << what << " element " << i << ": locked, third angle not 0";
+        }
+        qe.oracle = std::max(qe.oracle, e), qe.ref = std::max(qe.ref, r);
+      } else {
+        const double f = from.degrees ? kPi / 180.0 : 1.0;
+        const oracle::Q q = quatOut(g);
+        const double e = double(oracle::rotationError(q, oracle::fromEuler(from.sequence, x[0] * f, x[1] * f, x[2] * f)));
+        const double r = double(oracle::rotationError(q, quatOut(w)));
+        ASSERT_LE(e, 6e-7) << what << " element " << i;
+        unitDev(q);
+        eq.oracle = std::max(eq.oracle, e), eq.ref = std::max(eq.ref, r);
+      }
     }
   });
-  std::printf("[ measured ] CpuFast Euler -> quat: vs reference %.3g rad, vs oracle %.3g rad\n", worstRef, worstOracle);
-  EXPECT_LE(worstRef, 5e-7);
-  EXPECT_LE(worstOracle, 6e-7);
+  EXPECT_EQ(pairs, 4u + 48u);
+  std::printf("[ measured ] CpuFast quat -> matrix: per entry vs oracle %.3g, vs reference %.3g\n", qm.oracle, qm.ref);
+  std::printf("[ measured ] CpuFast matrix -> quat: rotation vs oracle %.3g rad, vs reference %.3g rad\n", mq.oracle, mq.ref);
+  std::printf("[ measured ] CpuFast quat -> Euler: rotation vs oracle %.3g rad, vs reference %.3g rad\n", qe.oracle, qe.ref);
+  std::printf("[ measured ] CpuFast Euler -> quat: rotation vs oracle %.3g rad, vs reference %.3g rad\n", eq.oracle, eq.ref);
+  std::printf("[ measured ] CpuFast quaternion outputs: | |q| - 1 | max %.3g\n", normDev);
+  // distance from the reference: at most the two bounds from the oracle together, and in
+  // practice well inside (both round the same formulas)
+  EXPECT_LE(qm.ref, 5 * kEps);
+  EXPECT_LE(mq.ref, 1.2e-6);
+  EXPECT_LE(qe.ref, 1.5e-6);
+  EXPECT_LE(eq.ref, 5e-7);
+  EXPECT_LE(normDev, 3e-7);
+  EXPECT_EQ(flagDiffs, 0u) << "gimbal-lock flags that are not the reference's";
 }
 
 // Partial vectors: each element alone, and runs of 1 .. 40 at every offset, give the bits of one
@@ -204,11 +275,16 @@ TEST(ConvertFast, PartialVectorsGiveTheBitsOfOneCall) {
 }
 
 // Outputs of >= 16 MiB go out through non-temporal stores after a peel to the first 64-byte
-// boundary: the same bits at every alignment of the output, on 1 and 3 threads, as the reference.
+// boundary: the same bits at every alignment of the output and on 1 and 3 threads as one
+// call on the default pool with the output aligned, for all four conversions.
 TEST(ConvertFast, LargeOutputsAtEveryAlignmentAndThreadCount) {
   const std::size_t n = (std::size_t(1) << 20) + 37;  // 16 MiB of quaternions, 36 of matrices
   const auto q = quaternions(n, 51);
   const auto m = matrices(std::vector<float>(q.begin(), q.begin() + std::ptrdiff_t(4 * n)));
+  std::vector<float> e(3 * n);
+  std::mt19937_64 rng(61);
+  std::uniform_real_distribution<float> ang(-3.5f, 3.5f);
+  for (float& a : e) a = ang(rng);
   static Engine one = makeEngine(Backend::CpuFast, 1);
   static Engine three = makeEngine(Backend::CpuFast, 3);
   ref::EulerSequence zyx;
@@ -218,29 +294,21 @@ TEST(ConvertFast, LargeOutputsAtEveryAlignmentAndThreadCount) {
     RotationLayout to;
   } cases[] = {{{RotationFormat::QuatXyzw}, &q, {RotationFormat::Matrix}},
                {{RotationFormat::Matrix}, &m, {RotationFormat::QuatXyzw}},
-               {{RotationFormat::QuatXyzw}, &q, {RotationFormat::Euler, zyx, false}}};
+               {{RotationFormat::QuatXyzw}, &q, {RotationFormat::Euler, zyx, false}},
+               {{RotationFormat::Euler, zyx, false}, &e, {RotationFormat::QuatXyzw}}};
   for (const auto& c : cases) {
     const std::string what = toString(c.from) + " -> " + toString(c.to);
     const std::size_t fo = floatsPerRotation(c.to.format);
-    const Result want = run(cpuEngine(), c.from, *c.in, c.to);
-    for (std::size_t offset : {0, 1, 2, 3, 5}) {
-      EXPECT_EQ(differing(run(cpuFastEngine(), c.from, *c.in, c.to, offset).out, want.out, fo), 0u)
+    const Result base = run(cpuFastEngine(), c.from, *c.in, c.to);
+    for (std::size_t offset : {1, 2, 3, 5}) {
+      EXPECT_EQ(differing(run(cpuFastEngine(), c.from, *c.in, c.to, offset).out, base.out, fo), 0u)
           << what << ", output offset " << offset << " floats";
     }
-    EXPECT_EQ(differing(run(one, c.from, *c.in, c.to, 1).out, want.out, fo), 0u) << what << ", 1 thread";
+    EXPECT_EQ(differing(run(one, c.from, *c.in, c.to, 1).out, base.out, fo), 0u) << what << ", 1 thread";
     const Result r3 = run(three, c.from, *c.in, c.to, 3);
-    EXPECT_EQ(differing(r3.out, want.out, fo), 0u) << what << ", 3 threads";
-    EXPECT_EQ(differing(r3.flags, want.flags, 1), 0u) << what << ", 3 threads (flags)";
+    EXPECT_EQ(differing(r3.out, base.out, fo), 0u) << what << ", 3 threads";
+    EXPECT_EQ(differing(r3.flags, base.flags, 1), 0u) << what << ", 3 threads (flags)";
   }
-  // Euler -> quaternion: bits do not depend on threads or alignment
-  std::vector<float> e(3 * n);
-  std::mt19937_64 rng(61);
-  std::uniform_real_distribution<float> ang(-3.5f, 3.5f);
-  for (float& a : e) a = ang(rng);
-  const RotationLayout from{RotationFormat::Euler, zyx, false}, to{RotationFormat::QuatXyzw};
-  const Result base = run(one, from, e, to);
-  EXPECT_EQ(differing(run(three, from, e, to, 1).out, base.out, 4), 0u);
-  EXPECT_EQ(differing(run(cpuFastEngine(), from, e, to, 2).out, base.out, 4), 0u);
 }
 
 // Restores the real CPU's targets when the test ends.
@@ -255,7 +323,7 @@ TEST(ConvertFast, EveryTargetGivesTheSameBits) {
     hwy::SetSupportedTargetsForTest(t);
     ASSERT_STREQ(cpufast::targetName(), hwy::TargetName(t));
     std::size_t c = 0, diff = 0;
-    forEachPair(2000, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
+    forEachPair(20000, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
       const Result r = run(cpuFastEngine(), from, in, to);
       if (c == first.size()) {
         first.push_back(r.out);

@@ -1,7 +1,10 @@
 // Per-target vector building blocks of the CPU fast path's conversions (cpufast/convert_simd.cpp;
-// Highway, included once per target, hence the toggling include guard). Each function repeats
-// the float operations of the scalar reference (vkrot/reference_convert.hpp, src/cpu/reference.cpp)
-// in the same order, so that with -ffp-contract=off every lane gets the reference's bits.
+// Highway, included once per target, hence the toggling include guard). The *Ref functions
+// repeat the float operations of the scalar reference (vkrot/reference_convert.hpp,
+// src/cpu/reference.cpp) in the same order, so that with -ffp-contract=off every lane gets the
+// reference's bits; the others are cheaper forms with their own error stated. All use only
+// IEEE-rounded operations (no FMA, no approximate reciprocals), so every SIMD target gives the
+// same bits.
 
 #if defined(VKROT_CPUFAST_CONVERT_INL_H_) == defined(HWY_TARGET_TOGGLE)
 #ifdef VKROT_CPUFAST_CONVERT_INL_H_
@@ -110,17 +113,7 @@ HWY_INLINE void Load9(DF d, const float* HWY_RESTRICT p, VF (&m)[9]) {
 
 #endif
 
-// ---------------------------------------------------------------- the reference's expressions
-
-// convert_detail::normalized: each component divided by sqrt(x x + y y + z z + w w), summed
-// left to right (no safe scaling: a zero quaternion gives NaN, as in the reference).
-HWY_INLINE void NormalizeDivide(VF& x, VF& y, VF& z, VF& w) {
-  const VF n = hn::Sqrt(((x * x + y * y) + z * z) + w * w);
-  x = x / n;
-  y = y / n;
-  z = z / n;
-  w = w / n;
-}
+// ---------------------------------------------------------------- scalar formulas on vectors
 
 // atanCore (src/cpu/reference.cpp): z + z z^2 p(z^2), Cephes' atanf polynomial.
 HWY_INLINE VF AtanCoreRef(DF d, VF z) {
@@ -131,28 +124,48 @@ HWY_INLINE VF AtanCoreRef(DF d, VF z) {
   return z + (z * z2) * p;
 }
 
-// atan01 for z in [0, 1]: pi/4 + atanCore((z - 1)/(z + 1)) above tan(pi/8), else atanCore(z).
-HWY_INLINE VF Atan01Ref(DF d, VF z) {
-  const MF mid = z > hn::Set(d, 0.41421356237f);
-  const VF one = hn::Set(d, 1.0f);
-  const VF r = AtanCoreRef(d, hn::IfThenElse(mid, (z - one) / (z + one), z));
-  return hn::IfThenElse(mid, hn::Set(d, 0.785398163397448309616f) + r, r);
-}
-
-// ref::atan2NonNegative<float> (y, x >= 0): y <= x ? (x == 0 ? 0 : atan01(y/x))
-// : pi/2 - atan01(x/y). NaN in -> NaN out.
-HWY_INLINE VF Atan2NonNegativeRef(DF d, VF y, VF x) {
+// atan2(y, x) for y, x >= 0 with one division: the reference's reduction (atan01 above
+// tan(pi/8) takes pi/4 + atan((z - 1)/(z + 1))) done on the pair, (lo - hi)/(lo + hi) instead
+// of (lo/hi - 1)/(lo/hi + 1) (one rounding instead of four), then the same polynomial: within
+// the reference's error (2 ULP of pi/2 in [0, pi/2]). atan2(0, 0) = 0; NaN in -> NaN out.
+HWY_INLINE VF Atan2NonNegativeFast(DF d, VF y, VF x) {
   const MF below = y <= x;
-  const VF r = Atan01Ref(d, hn::IfThenElse(below, y, x) / hn::IfThenElse(below, x, y));
+  const VF lo = hn::IfThenElse(below, y, x), hi = hn::IfThenElse(below, x, y);
+  const MF mid = lo > hn::Set(d, 0.41421356237f) * hi;
+  const VF num = hn::IfThenElse(mid, lo - hi, lo), den = hn::IfThenElse(mid, lo + hi, hi);
+  VF r = AtanCoreRef(d, num / den);
+  r = hn::IfThenElse(mid, hn::Set(d, 0.785398163397448309616f) + r, r);
   const VF lowHalf = hn::IfThenElse(x == hn::Zero(d), hn::Zero(d), r);
   return hn::IfThenElse(below, lowHalf, hn::Set(d, 1.57079632679489661923f) - r);
 }
 
-// convert_detail::atan2Full: in (-pi, pi], atan2(+-0, x < 0) = pi.
-HWY_INLINE VF Atan2FullRef(DF d, VF y, VF x) {
-  VF r = Atan2NonNegativeRef(d, hn::Abs(y), hn::Abs(x));
+// atan2Full's quadrants on Atan2NonNegativeFast.
+HWY_INLINE VF Atan2FullFast(DF d, VF y, VF x) {
+  VF r = Atan2NonNegativeFast(d, hn::Abs(y), hn::Abs(x));
   r = hn::IfThenElse(x < hn::Zero(d), hn::Set(d, 3.14159265358979323846f) - r, r);
   return hn::IfThenElse(y < hn::Zero(d), hn::Neg(r), r);
+}
+
+// q / |q| with one square root and one division (1/|q|, then four products): within 2 ULP per
+// component (the reference divides each: 1 ULP).
+HWY_INLINE void NormalizeReciprocal(DF d, VF& x, VF& y, VF& z, VF& w) {
+  const VF r = hn::Set(d, 1.0f) / hn::Sqrt(((x * x + y * y) + z * z) + w * w);
+  x = x * r;
+  y = y * r;
+  z = z * r;
+  w = w * r;
+}
+
+// q / |q| for q already unit to within 1e-3 (|q|^2 = 1 + e): one Newton step for 1/sqrt from 1,
+// q (1.5 - 0.5 |q|^2), relative error 3/8 e^2 plus the roundings (below 1 ULP for |e| < 1e-6,
+// which products of float sines and cosines stay within). No square root, no division.
+HWY_INLINE void NormalizeNearUnit(DF d, VF& x, VF& y, VF& z, VF& w) {
+  const VF n2 = ((x * x + y * y) + z * z) + w * w;
+  const VF r = hn::Set(d, 1.5f) - hn::Set(d, 0.5f) * n2;
+  x = x * r;
+  y = y * r;
+  z = z * r;
+  w = w * r;
 }
 
 // eulerFromQuat's wrap of (-3 pi, 3 pi) into (-pi, pi].
@@ -162,16 +175,16 @@ HWY_INLINE VF WrapRef(DF d, VF x) {
   return hn::IfThenElse(x > pi, x - twoPi, hn::IfThenElse(x <= hn::Neg(pi), x + twoPi, x));
 }
 
-// ref::multiply(a, b) (Hamilton): c = a.xyz x b.xyz; (a.w b.xyz + b.w a.xyz + c,
-// a.w b.w - dot3(a.xyz, b.xyz)).
 struct Quat4 {
   VF x, y, z, w;
 };
-HWY_INLINE Quat4 MultiplyRef(const Quat4& a, const Quat4& b) {
-  VF cx, cy, cz;
-  Cross(a.x, a.y, a.z, b.x, b.y, b.z, cx, cy, cz);
-  return {(a.w * b.x + b.w * a.x) + cx, (a.w * b.y + b.w * a.y) + cy, (a.w * b.z + b.w * a.z) + cz,
-          a.w * b.w - Dot3(a.x, a.y, a.z, b.x, b.y, b.z)};
+
+// p (c + s e_k): the Hamilton product by a rotation about axis k (0, 1, 2 = x, y, z) written
+// without its zero components (8 products and 4 sums instead of ref::multiply's 16 and 12).
+HWY_INLINE Quat4 MultiplyAxis(const Quat4& p, int k, VF s, VF c) {
+  if (k == 0) return {c * p.x + s * p.w, c * p.y + s * p.z, c * p.z - s * p.y, c * p.w - s * p.x};
+  if (k == 1) return {c * p.x - s * p.z, c * p.y + s * p.w, c * p.z + s * p.x, c * p.w - s * p.y};
+  return {c * p.x + s * p.y, c * p.y - s * p.x, c * p.z + s * p.w, c * p.w - s * p.z};
 }
 
 // sin x and cos x of float lanes for the half angles of Euler -> quaternion: lanes with

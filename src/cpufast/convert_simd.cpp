@@ -1,7 +1,11 @@
 // The CPU fast path's conversion loops (cpufast/convert_simd.hpp), compiled once per SIMD target
 // by Highway's foreach_target and dispatched at run time. Every loop works on one vector per
-// component (the interleaved layouts come apart with math-inl.h's and convert-inl.h's shuffles)
-// and repeats the scalar element's float operations in the same order.
+// component (the interleaved layouts come apart with math-inl.h's and convert-inl.h's shuffles).
+// The loops take the reference's method (vkrot/reference_convert.hpp) with fewer operations:
+// one normalisation where it has two, a reciprocal and products where it divides several
+// components by the same value, an atan2 with one division; so the results are within the
+// bounds vkrot/convert.hpp states (tests/convert_fast_test.cpp, convert_ops_test.cpp) rather
+// than the reference's bits. Only IEEE-rounded operations, so every target gives the same bits.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -111,27 +115,29 @@ HWY_INLINE void StoreQuat(DF d, bool wxyz, const Quat4& q, float* HWY_RESTRICT p
 
 }  // namespace
 
-// ref::matrixRowMajor.
+// ref::matrixRowMajor's matrix of q/|q| as the matrix of q with the factor s = 2/|q|^2 (one
+// division; the reference normalises q first: a square root and four divisions).
 void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   const VF one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
   RunRange<4, 9>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
-    Quat4 q = LoadQuat(d, a.wxyzIn, in);
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    const Quat4 q = LoadQuat(d, a.wxyzIn, in);
     const VF x = q.x, y = q.y, z = q.z, w = q.w;
-    const VF m[9] = {one - two * (y * y + z * z), two * (x * y - w * z),       two * (x * z + w * y),
-                     two * (x * y + w * z),       one - two * (x * x + z * z), two * (y * z - w * x),
-                     two * (x * z - w * y),       two * (y * z + w * x),       one - two * (x * x + y * y)};
+    const VF xx = x * x, yy = y * y, zz = z * z;
+    const VF s = two / (((xx + yy) + zz) + w * w);
+    const VF m[9] = {one - s * (yy + zz),  s * (x * y - w * z), s * (x * z + w * y),
+                     s * (x * y + w * z),  one - s * (xx + zz), s * (y * z - w * x),
+                     s * (x * z - w * y),  s * (y * z + w * x), one - s * (xx + yy)};
     conv::Store9(d, m, out);
   });
 }
 
 namespace {
 
-// ref::quatFromMatrixProjected on one vector of matrices: scaled by the largest entry and the RMS
-// column length, three Newton–Schulz steps (for the lanes not already orthonormal), Shepperd's
-// case of the largest component chosen by masks (one square root, the cases' numerators
-// selected), w >= 0, normalised.
+// ref::quatFromMatrixProjected's method on one vector of matrices: scaled by the largest entry
+// and the RMS column length, three Newton–Schulz steps (for the lanes not already orthonormal),
+// Shepperd's case of the largest component chosen by masks (one square root and one division,
+// the cases' numerators selected), w >= 0, normalised once.
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   VF x[3][3];
   VF big = hn::Zero(d);
@@ -148,7 +154,7 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
       x[r][c] = m[3 * r + c] * invBig;
       sum = sum + x[r][c] * x[r][c];
     }
-  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum / hn::Set(d, 3.0f));
+  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum * hn::Set(d, 1.0f / 3.0f));
   VKROT_UNROLL
   for (auto& row : x)
     VKROT_UNROLL
@@ -218,47 +224,51 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   const VF arg2 = ((one + x[1][1]) - x[0][0]) - x[2][2];
   const VF arg3 = ((one + x[2][2]) - x[0][0]) - x[1][1];
   const VF arg = hn::IfThenElse(c0, arg0, hn::IfThenElse(c1, arg1, hn::IfThenElse(c2, arg2, arg3)));
-  const VF s = hn::Set(d, 2.0f) * hn::Sqrt(arg);
-  const VF quarter = hn::Set(d, 0.25f) * s;
+  // s = 2 sqrt(arg): the case's component s/4, the others numerator/s, as products
+  const VF root = hn::Sqrt(arg);
+  const VF quarter = hn::Set(d, 0.5f) * root;
+  const VF invS = hn::Set(d, 0.5f) / root;
   const VF d21 = x[2][1] - x[1][2], d02 = x[0][2] - x[2][0], d10 = x[1][0] - x[0][1];
   const VF s01 = x[0][1] + x[1][0], s02 = x[0][2] + x[2][0], s12 = x[1][2] + x[2][1];
   // numerators of x, y, z, w per case (the case's own component is 0.25 s instead)
   const auto pick = [&](VF v0, VF v1, VF v2, VF v3) VKROT_LAMBDA_INLINE {
     return hn::IfThenElse(c0, v0, hn::IfThenElse(c1, v1, hn::IfThenElse(c2, v2, v3)));
   };
-  Quat4 q{pick(d21, one, s01, s02) / s, pick(d02, s01, one, s12) / s, pick(d10, s02, s12, one) / s,
-          pick(one, d21, d02, d10) / s};
+  Quat4 q{pick(d21, one, s01, s02) * invS, pick(d02, s01, one, s12) * invS, pick(d10, s02, s12, one) * invS,
+          pick(one, d21, d02, d10) * invS};
   q.x = hn::IfThenElse(c1, quarter, q.x);
   q.y = hn::IfThenElse(c2, quarter, q.y);
   q.z = hn::IfThenElse(c3, quarter, q.z);
   q.w = hn::IfThenElse(c0, quarter, q.w);
   const VF flip = hn::IfThenElseZero(q.w < zero, hn::Set(d, -0.0f));
   q = {hn::Xor(q.x, flip), hn::Xor(q.y, flip), hn::Xor(q.z, flip), hn::Xor(q.w, flip)};
-  conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+  // one normalisation (the reference has this one and the quaternion output's)
+  conv::NormalizeReciprocal(d, q.x, q.y, q.z, q.w);
   return q;
 }
 
 }  // namespace
 
-// quatFromMatrixProjected, then the quaternion output's normalisation.
+// quatFromMatrixProjected (whose normalisation stands for the quaternion output's too).
 void MatrixToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   RunRange<9, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     VF m[9];
     conv::Load9(d, in, m);
-    Quat4 q = QuatOfMatrix(d, m);
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
-    StoreQuat(d, a.wxyzOut, q, out);
+    StoreQuat(d, a.wxyzOut, QuatOfMatrix(d, m), out);
   });
 }
 
 namespace {
 
-// ref::eulerFromQuat on one vector: the angles in the sequence's order (times outScale) and the
-// gimbal-lock mask (kFlagsOnly: the mask alone).
+// ref::eulerFromQuat's method on one vector: the angles in the sequence's order (times outScale)
+// and the gimbal-lock mask (kFlagsOnly: the mask alone). q is not normalised: the angles and the
+// lock test (hcd <= eps hab) depend on its direction only, up to rounding, so a lane's flag is
+// the reference's except where hcd/hab is within a few ULP of eps. For |q| within the range the
+// reference's own normalisation needs (|q|^2 a normal float) the results are those of q/|q|;
+// a zero quaternion gives NaN angles and flag 0, as in the reference.
 template <bool kFlagsOnly>
 HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF& e1, VF& e2, MF& locked) {
-  conv::NormalizeDivide(q.x, q.y, q.z, q.w);
   const VF v[3] = {q.x, q.y, q.z};
   const VF sign = hn::Set(d, a.sign);
   VF qa, qb, qc, qd;
@@ -267,20 +277,24 @@ HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF&
   } else {
     qa = q.w - v[a.j], qb = v[a.i] + sign * v[a.k], qc = v[a.j] + q.w, qd = sign * v[a.k] - v[a.i];
   }
-  const VF hab = hn::Sqrt(qa * qa + qb * qb);
-  const VF hcd = hn::Sqrt(qc * qc + qd * qd);
+  VF hab = hn::Sqrt(qa * qa + qb * qb);
+  VF hcd = hn::Sqrt(qc * qc + qd * qd);
+  // the zero quaternion: NaN, as the reference's q/|q| gives
+  const MF zeroQ = hn::Eq(hab + hcd, hn::Zero(d));
+  hab = hn::IfThenElse(zeroQ, hn::NaN(d), hab);
+  hcd = hn::IfThenElse(zeroQ, hn::NaN(d), hcd);
   const VF eps = hn::Set(d, 1.1920928955078125e-7f);
   const MF atZero = hcd <= eps * hab;
   const MF atPi = hn::AndNot(atZero, hab <= eps * hcd);
   locked = hn::Or(atZero, atPi);
   if constexpr (kFlagsOnly) return;
-  const VF halfSum = conv::Atan2FullRef(d, qb, qa);
-  const VF halfDiff = conv::Atan2FullRef(d, qd, qc);
+  const VF halfSum = conv::Atan2FullFast(d, qb, qa);
+  const VF halfDiff = conv::Atan2FullFast(d, qd, qc);
   const VF zero = hn::Zero(d), two = hn::Set(d, 2.0f), pi = hn::Set(d, 3.14159265358979323846f);
   const VF sum2 = two * halfSum;
   const VF diff2 = a.intrinsic ? two * halfDiff : hn::Set(d, -2.0f) * halfDiff;
   VF middle = hn::IfThenElse(atZero, zero,
-                             hn::IfThenElse(atPi, pi, two * conv::Atan2NonNegativeRef(d, hcd, hab)));
+                             hn::IfThenElse(atPi, pi, two * conv::Atan2NonNegativeFast(d, hcd, hab)));
   const VF lockedAngle = hn::IfThenElse(atZero, sum2, diff2);
   VF first = hn::IfThenElse(locked, a.intrinsic ? zero : lockedAngle, halfSum - halfDiff);
   VF last = hn::IfThenElse(locked, a.intrinsic ? lockedAngle : zero, halfSum + halfDiff);
@@ -288,8 +302,8 @@ HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF&
     last = last * sign;
     middle = middle - hn::Set(d, 3.14159265358979323846f / 2.0f);
   }
-  first = conv::WrapRef(d, first);
-  last = conv::WrapRef(d, last);
+  first = hn::IfThenElse(zeroQ, hn::NaN(d), conv::WrapRef(d, first));
+  last = hn::IfThenElse(zeroQ, hn::NaN(d), conv::WrapRef(d, last));
   const VF scale = hn::Set(d, a.outScale);
   e0 = (a.intrinsic ? last : first) * scale;
   e1 = middle * scale;
@@ -319,25 +333,28 @@ void QuatToEulerRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
   });
 }
 
-// quatFromEuler (ref::fromEuler, normalised), then the quaternion output's normalisation.
+// quatFromEuler's method (ref::fromEuler, normalised): the products by the axis rotations
+// without their zero components, one normalisation by a Newton step (the product of three unit
+// quaternions of float sines and cosines is unit to within a few ULP) where the reference
+// normalises twice with square roots and divisions.
 void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   RunRange<3, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     VF e[3];
     LoadXyz(d, in, e[0], e[1], e[2]);
-    Quat4 el[3];
+    VF s[3], c[3];
     VKROT_UNROLL
     for (int t = 0; t < 3; ++t) {
-      VF s, c;
-      conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c);
-      const VF zero = hn::Zero(d);
-      el[t] = {a.axes[t] == 0 ? s : zero, a.axes[t] == 1 ? s : zero, a.axes[t] == 2 ? s : zero, c};
+      conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s[t], c[t]);
     }
-    Quat4 q = a.intrinsic ? conv::MultiplyRef(conv::MultiplyRef(el[0], el[1]), el[2])
-                          : conv::MultiplyRef(conv::MultiplyRef(el[2], el[1]), el[0]);
-    // one normalisation where the reference has two (quatFromEuler's and the output's): the
-    // second moves a unit quaternion by rounding only, and these bits are not the reference's
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    // intrinsic: e0 e1 e2, extrinsic: e2 e1 e0
+    const int t0 = a.intrinsic ? 0 : 2, t2 = 2 - t0;
+    const VF zero = hn::Zero(d);
+    const int k0 = a.axes[t0];
+    Quat4 q{k0 == 0 ? s[t0] : zero, k0 == 1 ? s[t0] : zero, k0 == 2 ? s[t0] : zero, c[t0]};
+    q = conv::MultiplyAxis(q, a.axes[1], s[1], c[1]);
+    q = conv::MultiplyAxis(q, a.axes[t2], s[t2], c[t2]);
+    conv::NormalizeNearUnit(d, q.x, q.y, q.z, q.w);
     StoreQuat(d, a.wxyzOut, q, out);
   });
 }

@@ -1,9 +1,11 @@
 // The SIMD loops of the CPU fast path's conversions (cpufast/convert_simd.cpp, Highway per target):
 // quaternion -> matrix, matrix -> quaternion, quaternion -> Euler angles (and the gimbal-lock
-// flags) and Euler angles -> quaternion. Each repeats the float operations of the scalar element
-// (cpufast::convertElement) lane by lane, so the results are the reference's bits, except
-// Euler -> quaternion, whose sines and cosines are float polynomials (convert-inl.h's
-// SinCosHalfTurn, about 1 ULP) rather than the C library's.
+// flags) and Euler angles -> quaternion. Each takes the scalar reference's method
+// (vkrot/reference_convert.hpp) with fewer operations (one normalisation, reciprocals for
+// repeated divisions, an atan2 with one division, float sines and cosines), so the results are
+// not the reference's bits but within the bounds vkrot/convert.hpp states of the exact values,
+// with the reference's gimbal-lock decisions except within a rounding of the threshold; the bits
+// do not depend on the thread count, the split, the output's alignment or the SIMD target.
 #pragma once
 
 #include <cstddef>
