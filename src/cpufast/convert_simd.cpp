@@ -135,38 +135,17 @@ void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t 
 namespace {
 
 // ref::quatFromMatrixProjected's method on one vector of matrices: scaled by the largest entry
-// and the RMS column length, three Newton–Schulz steps (for the lanes not already orthonormal),
+// and the RMS column length (for the lanes not orthonormal as given), three Newton–Schulz steps
+// (for the lanes not orthonormal after that),
 // Shepperd's case of the largest component chosen by masks (one square root and one division,
 // the cases' numerators selected), w >= 0, normalised once.
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
-  VF x[3][3];
-  VF big = hn::Zero(d);
-  VKROT_UNROLL
-  for (int r = 0; r < 3; ++r) {
-    big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
-  }
-  const VF invBig = hn::Set(d, 1.0f) / big;
-  VF sum = hn::Zero(d);
-  VKROT_UNROLL
-  for (int r = 0; r < 3; ++r)
-    VKROT_UNROLL
-    for (int c = 0; c < 3; ++c) {
-      x[r][c] = m[3 * r + c] * invBig;
-      sum = sum + x[r][c] * x[r][c];
-    }
-  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum * hn::Set(d, 1.0f / 3.0f));
-  VKROT_UNROLL
-  for (auto& row : x)
-    VKROT_UNROLL
-    for (VF& e : row) e = e * inv;
   const VF half = hn::Set(d, 0.5f), threeHalves = hn::Set(d, 1.5f), zero = hn::Zero(d);
-  // X^T X (symmetric: the products commute, so p[c][r] == p[r][c]), and the lanes already
-  // orthonormal (ref::kOrthonormalEps): they keep X, and a vector of them skips the steps.
-  VF p[3][3];
-  MF orthonormal = hn::Ne(zero, zero);
-  {
-    const VF tol = hn::Set(d, float(ref::kOrthonormalEps) * 1.1920928955078125e-7f);
-    MF off = orthonormal;
+  const VF tol = hn::Set(d, float(ref::kOrthonormalEps) * 1.1920928955078125e-7f);
+  // X^T X into p (symmetric: the products commute, so p[c][r] == p[r][c]) and the lanes
+  // orthonormal to float precision (every entry of X^T X - I within ref::kOrthonormalEps eps)
+  const auto gram = [&](const VF (&x)[3][3], VF (&p)[3][3]) VKROT_LAMBDA_INLINE {
+    MF off = hn::Ne(zero, zero);
     VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
       VKROT_UNROLL
@@ -176,7 +155,49 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
         const VF dev = hn::Abs(r == c ? p[r][c] - hn::Set(d, 1.0f) : p[r][c] - zero);
         off = hn::Or(off, hn::Not(dev <= tol));
       }
-    orthonormal = hn::Not(off);
+    return hn::Not(off);
+  };
+  // Lanes orthonormal as given (rounded rotation matrices are) are read as they are: the
+  // reference's rescaling and projection would move them by rounding only. A vector with other
+  // lanes rescales those (by the largest entry, then the RMS column length) and checks again;
+  // the lanes orthonormal then keep X, and the rest take the steps.
+  VF x[3][3], p[3][3];
+  VKROT_UNROLL
+  for (int r = 0; r < 3; ++r)
+    VKROT_UNROLL
+    for (int c = 0; c < 3; ++c) x[r][c] = m[3 * r + c];
+  MF orthonormal = gram(x, p);
+  if (!hn::AllTrue(d, orthonormal)) {
+    VF big = zero;
+    VKROT_UNROLL
+    for (int r = 0; r < 3; ++r) {
+      big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
+    }
+    const VF invBig = hn::Set(d, 1.0f) / big;
+    VF y[3][3];
+    VF sum = zero;
+    VKROT_UNROLL
+    for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
+      for (int c = 0; c < 3; ++c) {
+        y[r][c] = m[3 * r + c] * invBig;
+        sum = sum + y[r][c] * y[r][c];
+      }
+    const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum * hn::Set(d, 1.0f / 3.0f));
+    VKROT_UNROLL
+    for (auto& row : y)
+      VKROT_UNROLL
+      for (VF& e : row) e = e * inv;
+    VF py[3][3];
+    const MF scaled = gram(y, py);
+    VKROT_UNROLL
+    for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
+      for (int c = 0; c < 3; ++c) {
+        x[r][c] = hn::IfThenElse(orthonormal, x[r][c], y[r][c]);
+        p[r][c] = hn::IfThenElse(orthonormal, p[r][c], py[r][c]);
+      }
+    orthonormal = hn::Or(orthonormal, scaled);
   }
   if (!hn::AllTrue(d, orthonormal)) {
     VF x0[3][3];
@@ -269,13 +290,16 @@ namespace {
 // a zero quaternion gives NaN angles and flag 0, as in the reference.
 template <bool kFlagsOnly>
 HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF& e1, VF& e2, MF& locked) {
-  const VF v[3] = {q.x, q.y, q.z};
+  // q's component i, picked by branches on the call's constant (an array indexed at run time
+  // would go through the stack)
+  const auto comp = [&](int i) VKROT_LAMBDA_INLINE { return i == 0 ? q.x : (i == 1 ? q.y : q.z); };
+  const VF vi = comp(a.i), vj = comp(a.j), vk = comp(a.k);
   const VF sign = hn::Set(d, a.sign);
   VF qa, qb, qc, qd;
   if (a.proper) {
-    qa = q.w, qb = v[a.i], qc = v[a.j], qd = sign * v[a.k];
+    qa = q.w, qb = vi, qc = vj, qd = sign * vk;
   } else {
-    qa = q.w - v[a.j], qb = v[a.i] + sign * v[a.k], qc = v[a.j] + q.w, qd = sign * v[a.k] - v[a.i];
+    qa = q.w - vj, qb = vi + sign * vk, qc = vj + q.w, qd = sign * vk - vi;
   }
   VF hab = hn::Sqrt(qa * qa + qb * qb);
   VF hcd = hn::Sqrt(qc * qc + qd * qd);
@@ -347,13 +371,15 @@ void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
     for (int t = 0; t < 3; ++t) {
       conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s[t], c[t]);
     }
-    // intrinsic: e0 e1 e2, extrinsic: e2 e1 e0
-    const int t0 = a.intrinsic ? 0 : 2, t2 = 2 - t0;
+    // intrinsic: e0 e1 e2, extrinsic: e2 e1 e0 (the vectors picked by constant indices: an index
+    // known only at run time would put s and c on the stack)
+    const bool intr = a.intrinsic;
+    const VF s0 = intr ? s[0] : s[2], c0 = intr ? c[0] : c[2], s2 = intr ? s[2] : s[0], c2 = intr ? c[2] : c[0];
+    const int k0 = intr ? a.axes[0] : a.axes[2], k2 = intr ? a.axes[2] : a.axes[0];
     const VF zero = hn::Zero(d);
-    const int k0 = a.axes[t0];
-    Quat4 q{k0 == 0 ? s[t0] : zero, k0 == 1 ? s[t0] : zero, k0 == 2 ? s[t0] : zero, c[t0]};
+    Quat4 q{k0 == 0 ? s0 : zero, k0 == 1 ? s0 : zero, k0 == 2 ? s0 : zero, c0};
     q = conv::MultiplyAxis(q, a.axes[1], s[1], c[1]);
-    q = conv::MultiplyAxis(q, a.axes[t2], s[t2], c[t2]);
+    q = conv::MultiplyAxis(q, k2, s2, c2);
     conv::NormalizeNearUnit(d, q.x, q.y, q.z, q.w);
     StoreQuat(d, a.wxyzOut, q, out);
   });
