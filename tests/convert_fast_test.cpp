@@ -274,9 +274,9 @@ TEST(ConvertFast, PartialVectorsGiveTheBitsOfOneCall) {
   });
 }
 
-// Outputs of >= 16 MiB go out through non-temporal stores after a peel to the first 64-byte
-// boundary: the same bits at every alignment of the output and on 1 and 3 threads as one
-// call on the default pool with the output aligned, for all four conversions.
+// Outputs of >= 16 MiB of quaternion <-> matrix go out through non-temporal stores after a peel
+// to the first 64-byte boundary: the same bits at every alignment of the output and on 1 and 3
+// threads as one call on the default pool, for all four conversions.
 TEST(ConvertFast, LargeOutputsAtEveryAlignmentAndThreadCount) {
   const std::size_t n = (std::size_t(1) << 20) + 37;  // 16 MiB of quaternions, 36 of matrices
   const auto q = quaternions(n, 51);

@@ -397,7 +397,10 @@ HWY_EXPORT(QuatToEulerRange);
 HWY_EXPORT(EulerToQuatRange);
 
 namespace {
-// Outputs from this size on bypass the caches (they would only evict the input).
+// Matrix outputs and matrix inputs' quaternions from this size on bypass the caches (they would
+// only evict the input, and their read-for-ownership costs bandwidth). The Euler pair's loops
+// are bound by their arithmetic, not by memory: for them the streaming path's copy through a
+// buffer cost more CPU time than the read-for-ownership (Euler -> quat 25% more by perf).
 constexpr std::size_t kStreamBytes = std::size_t(16) << 20;
 }  // namespace
 
@@ -426,19 +429,20 @@ bool convertRotationsSimd(ThreadPool& pool, const iface::ConvertParams& p, const
     if (ax < 0 || ax > 2) return false;
   std::size_t outFloats = 0;
   RangeFn fn = nullptr;
+  bool streamable = true;
   if (quatIn && p.to == iface::kRotMatrix) {
     fn = HWY_DYNAMIC_DISPATCH(QuatToMatrixRange), outFloats = 9;
   } else if (p.from == iface::kRotMatrix && quatOut) {
     fn = HWY_DYNAMIC_DISPATCH(MatrixToQuatRange), outFloats = 4;
   } else if (quatIn && (p.to == iface::kRotEuler || p.to == iface::kRotGimbalFlag)) {
     a.flagsOnly = p.to == iface::kRotGimbalFlag;
-    fn = HWY_DYNAMIC_DISPATCH(QuatToEulerRange), outFloats = a.flagsOnly ? 1 : 3;
+    fn = HWY_DYNAMIC_DISPATCH(QuatToEulerRange), outFloats = a.flagsOnly ? 1 : 3, streamable = false;
   } else if (p.from == iface::kRotEuler && quatOut) {
-    fn = HWY_DYNAMIC_DISPATCH(EulerToQuatRange), outFloats = 4;
+    fn = HWY_DYNAMIC_DISPATCH(EulerToQuatRange), outFloats = 4, streamable = false;
   } else {
     return false;
   }
-  a.stream = n * outFloats * sizeof(float) >= kStreamBytes;
+  a.stream = streamable && n * outFloats * sizeof(float) >= kStreamBytes;
   forRange(pool, n, [&](std::size_t b, std::size_t e) { fn(a, b, e); });
   return true;
 }
