@@ -1,7 +1,7 @@
 // The batched conversions and element-wise operations (vkrot/convert.hpp) on every backend
 // (Vulkan on lavapipe, CpuFast, Cpu) against the long-double oracle (support/convert_oracle.hpp):
-// 2^20 seeded random cases per function (2^16 on Cpu, whose float formulas are the CpuFast
-// path's), plus edge cases (angles at 0 and pi, traces of every sign, scaled and perturbed
+// 2^20 seeded random cases per function (2^16 on Cpu, the scalar reference, which the CpuFast
+// path follows or, for the four SIMD conversions, takes the methods of), plus edge cases (angles at 0 and pi, traces of every sign, scaled and perturbed
 // matrices, gimbal lock in all 24 Euler conventions, opposite vectors). Each check prints its
 // measured maximum ("[ measured ]") and asserts the bound vkrot/convert.hpp states.
 #include <algorithm>

@@ -126,8 +126,9 @@ HWY_INLINE VF AtanCoreRef(DF d, VF z) {
 
 // atan2(y, x) for y, x >= 0 with one division: the reference's reduction (atan01 above
 // tan(pi/8) takes pi/4 + atan((z - 1)/(z + 1))) done on the pair, (lo - hi)/(lo + hi) instead
-// of (lo/hi - 1)/(lo/hi + 1) (one rounding instead of four), then the same polynomial: within
-// the reference's error (2 ULP of pi/2 in [0, pi/2]). atan2(0, 0) = 0; NaN in -> NaN out.
+// of (lo/hi - 1)/(lo/hi + 1) (three roundings instead of four), then the same polynomial, so no
+// less accurate than the reference's (the Euler bounds hold: convert_fast_test, convert_ops_test).
+// atan2(0, 0) = 0; NaN in -> NaN out.
 HWY_INLINE VF Atan2NonNegativeFast(DF d, VF y, VF x) {
   const MF below = y <= x;
   const VF lo = hn::IfThenElse(below, y, x), hi = hn::IfThenElse(below, x, y);
@@ -156,9 +157,9 @@ HWY_INLINE void NormalizeReciprocal(DF d, VF& x, VF& y, VF& z, VF& w) {
   w = w * r;
 }
 
-// q / |q| for q already unit to within 1e-3 (|q|^2 = 1 + e): one Newton step for 1/sqrt from 1,
-// q (1.5 - 0.5 |q|^2), relative error 3/8 e^2 plus the roundings (below 1 ULP for |e| < 1e-6,
-// which products of float sines and cosines stay within). No square root, no division.
+// q / |q| for q already unit to within a few ULP (|q|^2 = 1 + e): one Newton step for 1/sqrt
+// from 1, q (1.5 - 0.5 |q|^2), relative error 3/8 e^2 (4e-13 for |e| <= 1e-6, which products of
+// float sines and cosines stay within) plus the roundings. No square root, no division.
 HWY_INLINE void NormalizeNearUnit(DF d, VF& x, VF& y, VF& z, VF& w) {
   const VF n2 = ((x * x + y * y) + z * z) + w * w;
   const VF r = hn::Set(d, 1.5f) - hn::Set(d, 0.5f) * n2;
