@@ -323,7 +323,7 @@ TEST(ConvertFast, EveryTargetGivesTheSameBits) {
     hwy::SetSupportedTargetsForTest(t);
     ASSERT_STREQ(cpufast::targetName(), hwy::TargetName(t));
     std::size_t c = 0, diff = 0;
-    forEachPair(20000, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
+    forEachPair(70001, [&](const RotationLayout& from, const std::vector<float>& in, const RotationLayout& to) {
       const Result r = run(cpuFastEngine(), from, in, to);
       if (c == first.size()) {
         first.push_back(r.out);
