@@ -1,7 +1,11 @@
 // The CPU fast path's conversion loops (cpufast/convert_simd.hpp), compiled once per SIMD target
 // by Highway's foreach_target and dispatched at run time. Every loop works on one vector per
-// component (the interleaved layouts come apart with math-inl.h's and convert-inl.h's shuffles)
-// and repeats the scalar element's float operations in the same order.
+// component (the interleaved layouts come apart with math-inl.h's and convert-inl.h's shuffles).
+// The loops take the reference's method (vkrot/reference_convert.hpp) with fewer operations:
+// one normalisation where it has two, a reciprocal and products where it divides several
+// components by the same value, an atan2 with one division; so the results are within the
+// bounds vkrot/convert.hpp states (tests/convert_fast_test.cpp, convert_ops_test.cpp) rather
+// than the reference's bits. Only IEEE-rounded operations, so every target gives the same bits.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -111,56 +115,37 @@ HWY_INLINE void StoreQuat(DF d, bool wxyz, const Quat4& q, float* HWY_RESTRICT p
 
 }  // namespace
 
-// ref::matrixRowMajor.
+// ref::matrixRowMajor's matrix of q/|q| as the matrix of q with the factor s = 2/|q|^2 (one
+// division; the reference normalises q first: a square root and four divisions).
 void QuatToMatrixRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   const VF one = hn::Set(d, 1.0f), two = hn::Set(d, 2.0f);
   RunRange<4, 9>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
-    Quat4 q = LoadQuat(d, a.wxyzIn, in);
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    const Quat4 q = LoadQuat(d, a.wxyzIn, in);
     const VF x = q.x, y = q.y, z = q.z, w = q.w;
-    const VF m[9] = {one - two * (y * y + z * z), two * (x * y - w * z),       two * (x * z + w * y),
-                     two * (x * y + w * z),       one - two * (x * x + z * z), two * (y * z - w * x),
-                     two * (x * z - w * y),       two * (y * z + w * x),       one - two * (x * x + y * y)};
+    const VF xx = x * x, yy = y * y, zz = z * z;
+    const VF s = two / (((xx + yy) + zz) + w * w);
+    const VF m[9] = {one - s * (yy + zz),  s * (x * y - w * z), s * (x * z + w * y),
+                     s * (x * y + w * z),  one - s * (xx + zz), s * (y * z - w * x),
+                     s * (x * z - w * y),  s * (y * z + w * x), one - s * (xx + yy)};
     conv::Store9(d, m, out);
   });
 }
 
 namespace {
 
-// ref::quatFromMatrixProjected on one vector of matrices: scaled by the largest entry and the RMS
-// column length, three Newton–Schulz steps (for the lanes not already orthonormal), Shepperd's
-// case of the largest component chosen by masks (one square root, the cases' numerators
-// selected), w >= 0, normalised.
+// ref::quatFromMatrixProjected's method on one vector of matrices: scaled by the largest entry
+// and the RMS column length (for the lanes not orthonormal as given), three Newton–Schulz steps
+// (for the lanes not orthonormal after that),
+// Shepperd's case of the largest component chosen by masks (one square root and one division,
+// the cases' numerators selected), w >= 0, normalised once.
 HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
-  VF x[3][3];
-  VF big = hn::Zero(d);
-  VKROT_UNROLL
-  for (int r = 0; r < 3; ++r) {
-    big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
-  }
-  const VF invBig = hn::Set(d, 1.0f) / big;
-  VF sum = hn::Zero(d);
-  VKROT_UNROLL
-  for (int r = 0; r < 3; ++r)
-    VKROT_UNROLL
-    for (int c = 0; c < 3; ++c) {
-      x[r][c] = m[3 * r + c] * invBig;
-      sum = sum + x[r][c] * x[r][c];
-    }
-  const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum / hn::Set(d, 3.0f));
-  VKROT_UNROLL
-  for (auto& row : x)
-    VKROT_UNROLL
-    for (VF& e : row) e = e * inv;
   const VF half = hn::Set(d, 0.5f), threeHalves = hn::Set(d, 1.5f), zero = hn::Zero(d);
-  // X^T X (symmetric: the products commute, so p[c][r] == p[r][c]), and the lanes already
-  // orthonormal (ref::kOrthonormalEps): they keep X, and a vector of them skips the steps.
-  VF p[3][3];
-  MF orthonormal = hn::Ne(zero, zero);
-  {
-    const VF tol = hn::Set(d, float(ref::kOrthonormalEps) * 1.1920928955078125e-7f);
-    MF off = orthonormal;
+  const VF tol = hn::Set(d, float(ref::kOrthonormalEps) * 1.1920928955078125e-7f);
+  // X^T X into p (symmetric: the products commute, so p[c][r] == p[r][c]) and the lanes
+  // orthonormal to float precision (every entry of X^T X - I within ref::kOrthonormalEps eps)
+  const auto gram = [&](const VF (&x)[3][3], VF (&p)[3][3]) VKROT_LAMBDA_INLINE {
+    MF off = hn::Ne(zero, zero);
     VKROT_UNROLL
     for (int r = 0; r < 3; ++r)
       VKROT_UNROLL
@@ -170,7 +155,49 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
         const VF dev = hn::Abs(r == c ? p[r][c] - hn::Set(d, 1.0f) : p[r][c] - zero);
         off = hn::Or(off, hn::Not(dev <= tol));
       }
-    orthonormal = hn::Not(off);
+    return hn::Not(off);
+  };
+  // Lanes orthonormal as given (rounded rotation matrices are) are read as they are: the
+  // reference's rescaling and projection would move them by rounding only. A vector with other
+  // lanes rescales those (by the largest entry, then the RMS column length) and checks again;
+  // the lanes orthonormal then keep X, and the rest take the steps.
+  VF x[3][3], p[3][3];
+  VKROT_UNROLL
+  for (int r = 0; r < 3; ++r)
+    VKROT_UNROLL
+    for (int c = 0; c < 3; ++c) x[r][c] = m[3 * r + c];
+  MF orthonormal = gram(x, p);
+  if (!hn::AllTrue(d, orthonormal)) {
+    VF big = zero;
+    VKROT_UNROLL
+    for (int r = 0; r < 3; ++r) {
+      big = hn::Max(big, hn::Max(hn::Abs(m[3 * r]), hn::Max(hn::Abs(m[3 * r + 1]), hn::Abs(m[3 * r + 2]))));
+    }
+    const VF invBig = hn::Set(d, 1.0f) / big;
+    VF y[3][3];
+    VF sum = zero;
+    VKROT_UNROLL
+    for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
+      for (int c = 0; c < 3; ++c) {
+        y[r][c] = m[3 * r + c] * invBig;
+        sum = sum + y[r][c] * y[r][c];
+      }
+    const VF inv = hn::Set(d, 1.0f) / hn::Sqrt(sum * hn::Set(d, 1.0f / 3.0f));
+    VKROT_UNROLL
+    for (auto& row : y)
+      VKROT_UNROLL
+      for (VF& e : row) e = e * inv;
+    VF py[3][3];
+    const MF scaled = gram(y, py);
+    VKROT_UNROLL
+    for (int r = 0; r < 3; ++r)
+      VKROT_UNROLL
+      for (int c = 0; c < 3; ++c) {
+        x[r][c] = hn::IfThenElse(orthonormal, x[r][c], y[r][c]);
+        p[r][c] = hn::IfThenElse(orthonormal, p[r][c], py[r][c]);
+      }
+    orthonormal = hn::Or(orthonormal, scaled);
   }
   if (!hn::AllTrue(d, orthonormal)) {
     VF x0[3][3];
@@ -218,69 +245,80 @@ HWY_INLINE Quat4 QuatOfMatrix(DF d, const VF (&m)[9]) {
   const VF arg2 = ((one + x[1][1]) - x[0][0]) - x[2][2];
   const VF arg3 = ((one + x[2][2]) - x[0][0]) - x[1][1];
   const VF arg = hn::IfThenElse(c0, arg0, hn::IfThenElse(c1, arg1, hn::IfThenElse(c2, arg2, arg3)));
-  const VF s = hn::Set(d, 2.0f) * hn::Sqrt(arg);
-  const VF quarter = hn::Set(d, 0.25f) * s;
+  // s = 2 sqrt(arg): the case's component s/4, the others numerator/s, as products
+  const VF root = hn::Sqrt(arg);
+  const VF quarter = hn::Set(d, 0.5f) * root;
+  const VF invS = hn::Set(d, 0.5f) / root;
   const VF d21 = x[2][1] - x[1][2], d02 = x[0][2] - x[2][0], d10 = x[1][0] - x[0][1];
   const VF s01 = x[0][1] + x[1][0], s02 = x[0][2] + x[2][0], s12 = x[1][2] + x[2][1];
   // numerators of x, y, z, w per case (the case's own component is 0.25 s instead)
   const auto pick = [&](VF v0, VF v1, VF v2, VF v3) VKROT_LAMBDA_INLINE {
     return hn::IfThenElse(c0, v0, hn::IfThenElse(c1, v1, hn::IfThenElse(c2, v2, v3)));
   };
-  Quat4 q{pick(d21, one, s01, s02) / s, pick(d02, s01, one, s12) / s, pick(d10, s02, s12, one) / s,
-          pick(one, d21, d02, d10) / s};
+  Quat4 q{pick(d21, one, s01, s02) * invS, pick(d02, s01, one, s12) * invS, pick(d10, s02, s12, one) * invS,
+          pick(one, d21, d02, d10) * invS};
   q.x = hn::IfThenElse(c1, quarter, q.x);
   q.y = hn::IfThenElse(c2, quarter, q.y);
   q.z = hn::IfThenElse(c3, quarter, q.z);
   q.w = hn::IfThenElse(c0, quarter, q.w);
   const VF flip = hn::IfThenElseZero(q.w < zero, hn::Set(d, -0.0f));
   q = {hn::Xor(q.x, flip), hn::Xor(q.y, flip), hn::Xor(q.z, flip), hn::Xor(q.w, flip)};
-  conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+  // one normalisation (the reference has this one and the quaternion output's)
+  conv::NormalizeReciprocal(d, q.x, q.y, q.z, q.w);
   return q;
 }
 
 }  // namespace
 
-// quatFromMatrixProjected, then the quaternion output's normalisation.
+// quatFromMatrixProjected (whose normalisation stands for the quaternion output's too).
 void MatrixToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   RunRange<9, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     VF m[9];
     conv::Load9(d, in, m);
-    Quat4 q = QuatOfMatrix(d, m);
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
-    StoreQuat(d, a.wxyzOut, q, out);
+    StoreQuat(d, a.wxyzOut, QuatOfMatrix(d, m), out);
   });
 }
 
 namespace {
 
-// ref::eulerFromQuat on one vector: the angles in the sequence's order (times outScale) and the
-// gimbal-lock mask (kFlagsOnly: the mask alone).
+// ref::eulerFromQuat's method on one vector: the angles in the sequence's order (times outScale)
+// and the gimbal-lock mask (kFlagsOnly: the mask alone). q is not normalised: the angles and the
+// lock test (hcd <= eps hab) depend on its direction only, up to rounding, so a lane's flag is
+// the reference's except where hcd/hab is within a few ULP of eps. For |q| within the range the
+// reference's own normalisation needs (|q|^2 a normal float) the results are those of q/|q|;
+// a zero quaternion gives NaN angles and flag 0, as in the reference.
 template <bool kFlagsOnly>
 HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF& e1, VF& e2, MF& locked) {
-  conv::NormalizeDivide(q.x, q.y, q.z, q.w);
-  const VF v[3] = {q.x, q.y, q.z};
+  // q's component i, picked by branches on the call's constant (an array indexed at run time
+  // would go through the stack)
+  const auto comp = [&](int i) VKROT_LAMBDA_INLINE { return i == 0 ? q.x : (i == 1 ? q.y : q.z); };
+  const VF vi = comp(a.i), vj = comp(a.j), vk = comp(a.k);
   const VF sign = hn::Set(d, a.sign);
   VF qa, qb, qc, qd;
   if (a.proper) {
-    qa = q.w, qb = v[a.i], qc = v[a.j], qd = sign * v[a.k];
+    qa = q.w, qb = vi, qc = vj, qd = sign * vk;
   } else {
-    qa = q.w - v[a.j], qb = v[a.i] + sign * v[a.k], qc = v[a.j] + q.w, qd = sign * v[a.k] - v[a.i];
+    qa = q.w - vj, qb = vi + sign * vk, qc = vj + q.w, qd = sign * vk - vi;
   }
-  const VF hab = hn::Sqrt(qa * qa + qb * qb);
-  const VF hcd = hn::Sqrt(qc * qc + qd * qd);
+  VF hab = hn::Sqrt(qa * qa + qb * qb);
+  VF hcd = hn::Sqrt(qc * qc + qd * qd);
+  // the zero quaternion: NaN, as the reference's q/|q| gives
+  const MF zeroQ = hn::Eq(hab + hcd, hn::Zero(d));
+  hab = hn::IfThenElse(zeroQ, hn::NaN(d), hab);
+  hcd = hn::IfThenElse(zeroQ, hn::NaN(d), hcd);
   const VF eps = hn::Set(d, 1.1920928955078125e-7f);
   const MF atZero = hcd <= eps * hab;
   const MF atPi = hn::AndNot(atZero, hab <= eps * hcd);
   locked = hn::Or(atZero, atPi);
   if constexpr (kFlagsOnly) return;
-  const VF halfSum = conv::Atan2FullRef(d, qb, qa);
-  const VF halfDiff = conv::Atan2FullRef(d, qd, qc);
+  const VF halfSum = conv::Atan2FullFast(d, qb, qa);
+  const VF halfDiff = conv::Atan2FullFast(d, qd, qc);
   const VF zero = hn::Zero(d), two = hn::Set(d, 2.0f), pi = hn::Set(d, 3.14159265358979323846f);
   const VF sum2 = two * halfSum;
   const VF diff2 = a.intrinsic ? two * halfDiff : hn::Set(d, -2.0f) * halfDiff;
   VF middle = hn::IfThenElse(atZero, zero,
-                             hn::IfThenElse(atPi, pi, two * conv::Atan2NonNegativeRef(d, hcd, hab)));
+                             hn::IfThenElse(atPi, pi, two * conv::Atan2NonNegativeFast(d, hcd, hab)));
   const VF lockedAngle = hn::IfThenElse(atZero, sum2, diff2);
   VF first = hn::IfThenElse(locked, a.intrinsic ? zero : lockedAngle, halfSum - halfDiff);
   VF last = hn::IfThenElse(locked, a.intrinsic ? lockedAngle : zero, halfSum + halfDiff);
@@ -288,8 +326,8 @@ HWY_INLINE void EulerOfQuat(DF d, const ConvertSimdArgs& a, Quat4 q, VF& e0, VF&
     last = last * sign;
     middle = middle - hn::Set(d, 3.14159265358979323846f / 2.0f);
   }
-  first = conv::WrapRef(d, first);
-  last = conv::WrapRef(d, last);
+  first = hn::IfThenElse(zeroQ, hn::NaN(d), conv::WrapRef(d, first));
+  last = hn::IfThenElse(zeroQ, hn::NaN(d), conv::WrapRef(d, last));
   const VF scale = hn::Set(d, a.outScale);
   e0 = (a.intrinsic ? last : first) * scale;
   e1 = middle * scale;
@@ -319,25 +357,30 @@ void QuatToEulerRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t e
   });
 }
 
-// quatFromEuler (ref::fromEuler, normalised), then the quaternion output's normalisation.
+// quatFromEuler's method (ref::fromEuler, normalised): the products by the axis rotations
+// without their zero components, one normalisation by a Newton step (the product of three unit
+// quaternions of float sines and cosines is unit to within a few ULP) where the reference
+// normalises twice with square roots and divisions.
 void EulerToQuatRange(const ConvertSimdArgs& a, std::size_t begin, std::size_t end) {
   const DF d;
   RunRange<3, 4>(d, a, begin, end, [&](const float* HWY_RESTRICT in, float* HWY_RESTRICT out) VKROT_LAMBDA_INLINE {
     VF e[3];
     LoadXyz(d, in, e[0], e[1], e[2]);
-    Quat4 el[3];
+    VF s[3], c[3];
     VKROT_UNROLL
     for (int t = 0; t < 3; ++t) {
-      VF s, c;
-      conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s, c);
-      const VF zero = hn::Zero(d);
-      el[t] = {a.axes[t] == 0 ? s : zero, a.axes[t] == 1 ? s : zero, a.axes[t] == 2 ? s : zero, c};
+      conv::SinCosHalfTurn(d, hn::Set(d, 0.5f) * (e[t] * hn::Set(d, a.inScale)), s[t], c[t]);
     }
-    Quat4 q = a.intrinsic ? conv::MultiplyRef(conv::MultiplyRef(el[0], el[1]), el[2])
-                          : conv::MultiplyRef(conv::MultiplyRef(el[2], el[1]), el[0]);
-    // one normalisation where the reference has two (quatFromEuler's and the output's): the
-    // second moves a unit quaternion by rounding only, and these bits are not the reference's
-    conv::NormalizeDivide(q.x, q.y, q.z, q.w);
+    // intrinsic: e0 e1 e2, extrinsic: e2 e1 e0 (the vectors picked by constant indices: an index
+    // known only at run time would put s and c on the stack)
+    const bool intr = a.intrinsic;
+    const VF s0 = intr ? s[0] : s[2], c0 = intr ? c[0] : c[2], s2 = intr ? s[2] : s[0], c2 = intr ? c[2] : c[0];
+    const int k0 = intr ? a.axes[0] : a.axes[2], k2 = intr ? a.axes[2] : a.axes[0];
+    const VF zero = hn::Zero(d);
+    Quat4 q{k0 == 0 ? s0 : zero, k0 == 1 ? s0 : zero, k0 == 2 ? s0 : zero, c0};
+    q = conv::MultiplyAxis(q, a.axes[1], s[1], c[1]);
+    q = conv::MultiplyAxis(q, k2, s2, c2);
+    conv::NormalizeNearUnit(d, q.x, q.y, q.z, q.w);
     StoreQuat(d, a.wxyzOut, q, out);
   });
 }
@@ -354,7 +397,10 @@ HWY_EXPORT(QuatToEulerRange);
 HWY_EXPORT(EulerToQuatRange);
 
 namespace {
-// Outputs from this size on bypass the caches (they would only evict the input).
+// Matrix outputs and matrix inputs' quaternions from this size on bypass the caches (they would
+// only evict the input, and their read-for-ownership costs bandwidth). The Euler pair's loops
+// are bound by their arithmetic, not by memory: for them the streaming path's copy through a
+// buffer cost more CPU time than the read-for-ownership (Euler -> quat 25% more by perf).
 constexpr std::size_t kStreamBytes = std::size_t(16) << 20;
 }  // namespace
 
@@ -383,19 +429,20 @@ bool convertRotationsSimd(ThreadPool& pool, const iface::ConvertParams& p, const
     if (ax < 0 || ax > 2) return false;
   std::size_t outFloats = 0;
   RangeFn fn = nullptr;
+  bool streamable = true;
   if (quatIn && p.to == iface::kRotMatrix) {
     fn = HWY_DYNAMIC_DISPATCH(QuatToMatrixRange), outFloats = 9;
   } else if (p.from == iface::kRotMatrix && quatOut) {
     fn = HWY_DYNAMIC_DISPATCH(MatrixToQuatRange), outFloats = 4;
   } else if (quatIn && (p.to == iface::kRotEuler || p.to == iface::kRotGimbalFlag)) {
     a.flagsOnly = p.to == iface::kRotGimbalFlag;
-    fn = HWY_DYNAMIC_DISPATCH(QuatToEulerRange), outFloats = a.flagsOnly ? 1 : 3;
+    fn = HWY_DYNAMIC_DISPATCH(QuatToEulerRange), outFloats = a.flagsOnly ? 1 : 3, streamable = false;
   } else if (p.from == iface::kRotEuler && quatOut) {
-    fn = HWY_DYNAMIC_DISPATCH(EulerToQuatRange), outFloats = 4;
+    fn = HWY_DYNAMIC_DISPATCH(EulerToQuatRange), outFloats = 4, streamable = false;
   } else {
     return false;
   }
-  a.stream = n * outFloats * sizeof(float) >= kStreamBytes;
+  a.stream = streamable && n * outFloats * sizeof(float) >= kStreamBytes;
   forRange(pool, n, [&](std::size_t b, std::size_t e) { fn(a, b, e); });
   return true;
 }
