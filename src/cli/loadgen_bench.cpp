@@ -310,7 +310,9 @@ int runServiceBench(const LoadgenOptions& o) {
   if (o.remote.starts_with("unix:")) guarded("3.", [&] {
     Client c(o.remote);
     // The points and their times in the region, as a sensor driver would leave them: no
-    // bytes on the socket. Both are copied in inside the timed call.
+    // bytes on the socket. As in the in-process call above, the timed call copies the points
+    // in (the frame landing in the output buffer) and reads the times where they lie (written
+    // there once, as the in-process call reads frame.times).
     const std::uint64_t timesAt = kFramePoints * sizeof(glm::vec3);
     auto region = c.createRegion(timesAt + kFramePoints * sizeof(float));
     auto p = region.as<glm::vec3>(kFramePoints);
@@ -318,9 +320,9 @@ int runServiceBench(const LoadgenOptions& o) {
     const RegionPoints rp = region.points(PointLayout::XyzF32, kFramePoints);
     DeskewSpec spec = frame.spec;
     spec.times.values = region.times(TimeEncoding::F32Seconds, kFramePoints, timesAt);
+    std::copy(frame.times.begin(), frame.times.end(), t.begin());
     const double shm = repeatMedian(d, [&] {
       std::copy(frame.points.begin(), frame.points.end(), p.begin());
-      std::copy(frame.times.begin(), frame.times.end(), t.begin());
       c.deskew(spec, rp);
     });
     const double r3 = local / shm;
