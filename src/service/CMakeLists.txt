@@ -8,6 +8,7 @@ add_library(vkrot_service STATIC
   call_tracker.cpp
   cloud_call.cpp
   decode.cpp
+  decode_times.cpp
   inline_calls.cpp
   log.cpp
   ops.cpp

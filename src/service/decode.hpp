@@ -35,6 +35,11 @@ inline constexpr std::size_t kOffsetRun = 256;
 // Bytes per element of a point layout (0 for UNSPECIFIED or unknown values).
 std::size_t layoutBytes(v1::PointLayout layout);
 
+// Element count of `bytes` of `elementBytes` each, or InvalidArgument naming `field` and `what`
+// an element is.
+std::size_t elementCount(std::size_t bytes, std::size_t elementBytes, std::string_view field,
+                         std::string_view what);
+
 // Points ready for the Engine.
 struct PointBuffer {
   v1::PointLayout layout = v1::POINT_LAYOUT_UNSPECIFIED;

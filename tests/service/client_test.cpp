@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "service/cli_child.hpp"
+#include "service/client_suite.hpp"
 #include "service/server_process.hpp"
 #include "support/double_reference.hpp"
 #include "vkrot/bounds.hpp"
@@ -49,20 +50,11 @@ std::vector<glm::quat> randomQuats(std::size_t n, unsigned seed) {
 glm::dquat wide(const glm::quat& q) { return glm::dquat(q); }  // glm's component-wise conversion
 
 // One server for the suite: the Vulkan backend (lavapipe in CI).
-class ClientTest : public ::testing::Test {
+class ClientTest : public ClientServerSuite<ClientTest> {
+ public:
+  static constexpr const char* kBackend = "vulkan";
+
  protected:
-  static void SetUpTestSuite() {
-    ServerOptions o;
-    o.flags = {"--backend", "vulkan"};
-    startSuiteServer(server_, o);
-  }
-  static void TearDownTestSuite() { stopSuiteServer(server_); }
-  static ClientOptions options(const std::string& address) {
-    ClientOptions o;
-    o.address = address;
-    o.timeout = 20s;
-    return o;
-  }
   static Client unixClient() { return Client(options(server_->unixAddress())); }
   static Client tcpClient() { return Client(options(server_->tcpAddress())); }
   // Every point call streamed (Rotate/Transform/Deskew) or split (Slerp/Compose) in 4 KiB.
@@ -72,9 +64,7 @@ class ClientTest : public ::testing::Test {
     o.chunkBytes = 4096;
     return Client(o);
   }
-  static ServerProcess* server_;
 };
-ServerProcess* ClientTest::server_ = nullptr;
 
 const glm::quat kQ = glm::normalize(ref::quatFromWxyz(0.8f, 0.3f, -0.4f, 0.33f));
 

@@ -8,20 +8,17 @@
 #include <string>
 
 #include "service/cli_child.hpp"
-#include "service/server_process.hpp"
+#include "service/client_suite.hpp"
 #include "support/temp_dir.hpp"
 
 namespace vkrot::test {
 namespace {
 
-class LoadgenFrames : public ::testing::Test {
+class LoadgenFrames : public ClientServerSuite<LoadgenFrames> {
+ public:
+  static constexpr const char* kBackend = "cpu-fast";
+
  protected:
-  static void SetUpTestSuite() {
-    ServerOptions o;
-    o.flags = {"--backend", "cpu-fast"};
-    startSuiteServer(server_, o);
-  }
-  static void TearDownTestSuite() { stopSuiteServer(server_); }
 
   // Runs one stream for half a second (after its untimed frames) over `remote`.
   static void expectOneStreamReported(const std::string& remote, bool shared, const char* path) {
@@ -37,7 +34,6 @@ class LoadgenFrames : public ::testing::Test {
               std::string::npos)
         << r.out;
   }
-  static inline ServerProcess* server_ = nullptr;
 };
 
 TEST_F(LoadgenFrames, OverTcp) { expectOneStreamReported(server_->tcpAddress(), false, "TCP: "); }

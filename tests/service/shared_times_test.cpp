@@ -12,7 +12,7 @@
 #include <cstring>
 #include <random>
 
-#include "service/server_process.hpp"
+#include "service/client_suite.hpp"
 #include "service/service_client.hpp"
 #include "support/double_reference.hpp"
 #include "vkrot/bounds.hpp"
@@ -29,21 +29,11 @@ constexpr std::size_t kN = 5000;
 
 double len(const glm::dvec3& v) { return std::sqrt(glm::dot(v, v)); }
 
-class SharedTimes : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    ServerOptions o;
-    o.flags = {"--backend", "cpu-fast"};
-    startSuiteServer(server_, o);
-  }
-  static void TearDownTestSuite() { stopSuiteServer(server_); }
-  static ClientOptions options(const std::string& address) {
-    ClientOptions o;
-    o.address = address;
-    o.timeout = 20s;
-    return o;
-  }
+class SharedTimes : public ClientServerSuite<SharedTimes> {
+ public:
+  static constexpr const char* kBackend = "cpu-fast";
 
+ protected:
   void SetUp() override {
     std::mt19937 rng(21);
     std::uniform_real_distribution<float> u(-30.0f, 30.0f);
@@ -88,7 +78,6 @@ class SharedTimes : public ::testing::Test {
   }
 
   static constexpr double kT0 = 1700000000.25;  // a Unix time, as sensors stamp sweeps
-  static inline ServerProcess* server_ = nullptr;
   std::vector<glm::vec3> points_;
   std::vector<float> f32_;
   std::vector<double> f64_;
