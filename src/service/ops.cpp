@@ -13,16 +13,34 @@ namespace {
   throw Error(Error::Kind::InvalidArgument, message);
 }
 
+// Shared memory is only for the server's own Unix-socket peers: PERMISSION_DENIED naming
+// `field` otherwise.
+void requireSharedAccess(const SharedAccess& access, const char* field) {
+  if (!access.regions || !access.peer) {
+    throw StatusError{grpc::StatusCode::PERMISSION_DENIED,
+                      std::string(field) + ": shared memory is only for clients on the server's Unix socket"};
+  }
+}
+
+// `bytes` bytes at `offset` of the peer's region `id` (RegionRegistry::view), its refusals as
+// their status codes naming `field`.
+RegionRegistry::View regionView(const SharedAccess& access, const char* field, std::uint64_t id,
+                                std::uint64_t offset, std::uint64_t bytes) {
+  requireSharedAccess(access, field);
+  try {
+    return access.regions->view(id, offset, bytes, *access.peer);
+  } catch (const RegionError& e) {
+    throw StatusError{regionStatusCode(e), std::string(field) + ": " + e.what()};
+  }
+}
+
 template <class Request>
 PointBuffer inputOf(Request& request, const SharedAccess& access) {
   switch (request.input_case()) {
     case Request::kPoints: return decodePoints(request.mutable_points(), "points");
     case Request::kShared: {
       const v1::SharedPoints& s = request.shared();
-      if (!access.regions || !access.peer) {
-        throw StatusError{grpc::StatusCode::PERMISSION_DENIED,
-                          "shared: shared memory is only for clients on the server's Unix socket"};
-      }
+      requireSharedAccess(access, "shared");
       const std::size_t element = layoutBytes(s.layout());
       if (element == 0) {
         invalid(s.layout() == v1::POINT_LAYOUT_UNSPECIFIED
@@ -30,12 +48,8 @@ PointBuffer inputOf(Request& request, const SharedAccess& access) {
                     : "shared.layout: unknown value " + std::to_string(static_cast<int>(s.layout())));
       }
       if (s.count() > (std::uint64_t(1) << 40) / element) invalid("shared.count: too large");
-      try {
-        RegionRegistry::View view = access.regions->view(s.region_id(), s.offset(), s.count() * element, *access.peer);
-        return decodeSharedPoints(view.data, s.count(), s.layout(), view.keepAlive);
-      } catch (const RegionError& e) {
-        throw StatusError{regionStatusCode(e), std::string("shared: ") + e.what()};
-      }
+      RegionRegistry::View view = regionView(access, "shared", s.region_id(), s.offset(), s.count() * element);
+      return decodeSharedPoints(view.data, s.count(), s.layout(), view.keepAlive);
     }
     default: invalid("input: none set (points or shared)");
   }
@@ -46,10 +60,7 @@ PointBuffer inputOf(Request& request, const SharedAccess& access) {
 std::vector<float> deskewTauOf(const v1::DeskewRequest& request, std::size_t count, const SharedAccess& access) {
   if (request.times_case() != v1::DeskewRequest::kSharedTimes) return decodeDeskewTimes(request, count);
   const v1::SharedTimes& s = request.shared_times();
-  if (!access.regions || !access.peer) {
-    throw StatusError{grpc::StatusCode::PERMISSION_DENIED,
-                      "shared_times: shared memory is only for clients on the server's Unix socket"};
-  }
+  requireSharedAccess(access, "shared_times");
   const std::size_t element = timeBytes(s.encoding());
   if (element == 0) {
     invalid(s.encoding() == v1::TIME_ENCODING_UNSPECIFIED
@@ -57,12 +68,8 @@ std::vector<float> deskewTauOf(const v1::DeskewRequest& request, std::size_t cou
                   "TIME_F64_SECONDS or TIME_U32_NANOSECONDS"
                 : "shared_times.encoding: unknown value " + std::to_string(static_cast<int>(s.encoding())));
   }
-  RegionRegistry::View view;
-  try {
-    view = access.regions->view(s.region_id(), s.offset(), std::uint64_t(count) * element, *access.peer);
-  } catch (const RegionError& e) {
-    throw StatusError{regionStatusCode(e), std::string("shared_times: ") + e.what()};
-  }
+  const RegionRegistry::View view =
+      regionView(access, "shared_times", s.region_id(), s.offset(), std::uint64_t(count) * element);
   const TimeBytes times{std::string_view(reinterpret_cast<const char*>(view.data), count * element),
                         s.encoding(), "shared_times"};
   return deskewTau(request, times, count);
