@@ -147,7 +147,8 @@ std::size_t timeBytes(v1::TimeEncoding encoding);
 // none is set (shared_times is resolved by the caller, which holds the regions).
 TimeBytes inlineDeskewTimes(const v1::DeskewRequest& request);
 // Deskew's tau per point: (s_i - start_time) / (end_time - start_time), in double (as a
-// product with the reciprocal: see decode.cpp), as float, each time read once. Checks the times, and that there is one per point of `count`.
+// product with the reciprocal: see decode_times.cpp), as float, each time read once. Checks
+// the times, and that there is one per point of `count`.
 std::vector<float> deskewTau(const v1::DeskewRequest& request, const TimeBytes& times, std::size_t count);
 // deskewTau of the inline times.
 std::vector<float> decodeDeskewTimes(const v1::DeskewRequest& request, std::size_t count);

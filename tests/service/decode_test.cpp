@@ -86,7 +86,7 @@ TEST(Decode, DeskewTimesAllEncodingsGiveTheSameTau) {
   EXPECT_EQ(messageOf([&] { decodeDeskewTimes(r, 5); }), "times_u32_ns: 4 times for 5 points");
 }
 
-// tau is computed with the reciprocal of the span (decode.cpp): each float tau must be the
+// tau is computed with the reciprocal of the span (decode_times.cpp): each float tau must be the
 // exact quotient of the stored time (long double) rounded to float, or its neighbour (float32
 // times / 0.1 often sit on a float tie, which rounding through double can break either way).
 // Printed: how many are the neighbour, and how many differ from the division in double.
