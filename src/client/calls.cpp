@@ -1,18 +1,38 @@
 // vkrot::Client's point and quaternion calls: one unary RPC when the request fits the unary
 // limit, else the streaming RPC in chunks (Rotate, Transform, Deskew) or several unary calls
-// (Slerp, Compose, which have no stream).
+// (Slerp, Compose, which have no stream). A large unary point call goes at the wire level
+// (wire.hpp), with one copy of its arrays each way instead of two.
+#include <grpcpp/generic/generic_stub.h>
+
 #include <atomic>
 #include <cstring>
 #include <thread>
 #include <type_traits>
 
 #include "client_impl.hpp"
+#include "wire.hpp"
 
 namespace vkrot {
 namespace {
 
+using client::BytesField;
+using client::BytesFields;
 using client::check;
 using client::invalid;
+
+// Unary point calls with at least this many bytes of arrays go at the wire level.
+constexpr std::size_t kWireBytes = 64 << 10;
+
+// Puts `f`'s bytes into the request: into `fields`, for the wire-level path, else into the
+// message with `set(data, size)`.
+template <class Set>
+void putBytes(BytesFields* fields, const BytesField& f, const Set& set) {
+  if (fields) {
+    fields->push_back(f);
+  } else {
+    set(f.data, f.size);
+  }
+}
 
 constexpr std::uint64_t kSurelyUnary = (std::uint64_t(4) << 20) - (64 << 10);
 
@@ -66,12 +86,16 @@ struct PointIo {
   std::size_t count() const { return in ? in->count : region->count; }
   std::size_t bytesPerPoint() const { return in ? in->stride : 0; }
 
+  // Puts points [begin, end) into `r`; inline bytes go to `fields` when it is given.
   template <class Req>
-  void fill(Req& r, std::size_t begin, std::size_t end) const {
+  void fill(Req& r, std::size_t begin, std::size_t end, BytesFields* fields) const {
     if (in) {
       v1::Points* p = r.mutable_points();
       p->set_layout(in->layout);
-      p->set_data(in->data + begin * in->stride, (end - begin) * in->stride);
+      putBytes(fields,
+               {Req::kPointsFieldNumber, v1::Points::kDataFieldNumber, in->data + begin * in->stride,
+                (end - begin) * in->stride},
+               [&](const char* d, std::size_t n) { p->set_data(d, n); });
     } else {
       static constexpr std::size_t kStride[] = {12, 16, 24};
       v1::SharedPoints* s = r.mutable_shared();
@@ -84,6 +108,14 @@ struct PointIo {
 
   // Checks one response for points [begin, end) and copies its points out.
   void take(const v1::PointsResponse& r, std::size_t begin, std::size_t end, const char* rpc) const {
+    const std::string& data = r.points().data();
+    checkResponse(r, data.size(), begin, end, rpc);
+    if (in) std::memcpy(out.data + begin * out.stride, data.data(), data.size());
+  }
+
+  // Checks one response for points [begin, end), with `dataBytes` bytes of points.
+  void checkResponse(const v1::PointsResponse& r, std::size_t dataBytes, std::size_t begin,
+                     std::size_t end, const char* rpc) const {
     const std::size_t n = end - begin;
     if (r.count() != n) {
       throw ServiceError(Error::Kind::Io,
@@ -92,16 +124,13 @@ struct PointIo {
                              std::to_string(n),
                          13);
     }
-    if (!in) return;
-    const std::string& data = r.points().data();
-    if (data.size() != n * out.stride) {
+    if (in && dataBytes != n * out.stride) {
       throw ServiceError(Error::Kind::Io,
                          std::string("vkrot service ") + rpc + ": the response has " +
-                             std::to_string(data.size()) + " bytes of points for " +
+                             std::to_string(dataBytes) + " bytes of points for " +
                              std::to_string(n) + " points",
                          13);
     }
-    std::memcpy(out.data + begin * out.stride, data.data(), data.size());
   }
 };
 
@@ -114,8 +143,42 @@ PointIo regionIo(const RegionPoints& region) {
   return PointIo{std::nullopt, {}, region};
 }
 
-// One point call: `prototype` holds everything but the points; `extra(r, begin, end)` adds the
-// per-point arrays other than the points (bytesPerPoint bytes each).
+// One unary point call at the wire level (wire.hpp), for inline points: `head` holds the
+// request but its large bytes `fields`.
+void wireCall(Client::Impl& impl, const char* rpc, const google::protobuf::MessageLite& head,
+              const BytesFields& fields, const PointIo& io) {
+  auto ctx = impl.context();
+  const grpc::ByteBuffer request = client::encodeRequest(head, fields);
+  grpc::CompletionQueue cq;
+  const std::string method =
+      std::string("/") + v1::RotationService::service_full_name() + "/" + rpc;
+  const auto call = impl.generic->PrepareUnaryCall(ctx.get(), method, request, &cq);
+  call->StartCall();
+  grpc::ByteBuffer response;
+  grpc::Status status;
+  int finished = 0;
+  call->Finish(&response, &status, &finished);
+  void* tag = nullptr;
+  bool ok = false;
+  cq.Next(&tag, &ok);  // the one event: the call's end
+  cq.Shutdown();
+  while (cq.Next(&tag, &ok)) {
+  }
+  check(status, rpc);
+  const auto scanned = client::scanPointsResponse(response);
+  if (!scanned) {
+    throw ServiceError(Error::Kind::Io,
+                       std::string("vkrot service ") + rpc +
+                           ": the response is not a valid PointsResponse message",
+                       13);
+  }
+  io.checkResponse(scanned->head, scanned->dataBytes, 0, io.count(), rpc);
+  client::copyPointsData(response, *scanned, io.out.data);
+}
+
+// One point call: `prototype` holds everything but the points; `extra(r, begin, end, fields)`
+// adds the per-point arrays other than the points (bytesPerPoint bytes each), into `fields`
+// when it is given.
 template <class Req, class Unary, class Stream, class Extra>
 void pointCall(Client::Impl& impl, const char* rpc, const char* streamRpc, const Req& prototype,
                const PointIo& io,
@@ -124,11 +187,20 @@ void pointCall(Client::Impl& impl, const char* rpc, const char* streamRpc, const
   const std::size_t perPoint = io.bytesPerPoint() + extraBytesPerPoint;
   const auto make = [&](std::size_t begin, std::size_t end) {
     Req r = prototype;
-    io.fill(r, begin, end);
-    extra(r, begin, end);
+    io.fill(r, begin, end, nullptr);
+    extra(r, begin, end, nullptr);
     return r;
   };
-  if (perPoint == 0 || fitsUnary(impl, std::uint64_t(n) * perPoint)) {
+  const std::uint64_t bytes = std::uint64_t(n) * perPoint;
+  if (io.in && bytes >= kWireBytes && fitsUnary(impl, bytes)) {
+    Req head = prototype;
+    BytesFields fields;
+    io.fill(head, 0, n, &fields);
+    extra(head, 0, n, &fields);
+    wireCall(impl, rpc, head, fields, io);
+    return;
+  }
+  if (perPoint == 0 || fitsUnary(impl, bytes)) {
     auto ctx = impl.context();
     v1::PointsResponse response;
     check(unary(ctx.get(), make(0, n), &response), rpc);
@@ -174,12 +246,12 @@ void pointCall(Client::Impl& impl, const char* rpc, const char* streamRpc, const
   }
 }
 
-const auto kNoExtra = [](auto&, std::size_t, std::size_t) {};
+const auto kNoExtra = [](auto&, std::size_t, std::size_t, BytesFields*) {};
 
 void rotateCall(Client::Impl& impl, const v1::RotateRequest& prototype, const PointIo& io,
                 std::size_t extraBytes = 0,
-                const std::function<void(v1::RotateRequest&, std::size_t, std::size_t)>& extra =
-                    kNoExtra) {
+                const std::function<void(v1::RotateRequest&, std::size_t, std::size_t,
+                                         BytesFields*)>& extra = kNoExtra) {
   v1::RotationService::Stub& stub = *impl.stub;
   pointCall(
       impl, "Rotate", "RotateStream", prototype, io, extraBytes, extra,
@@ -245,7 +317,8 @@ void deskewCall(Client::Impl& impl, const DeskewSpec& spec, const PointIo& io) {
     invalid("deskew: " + std::to_string(times) + " times for " + std::to_string(io.count()) +
             " points");
   }
-  const auto extra = [&](v1::DeskewRequest& r, std::size_t begin, std::size_t end) {
+  const auto extra = [&](v1::DeskewRequest& r, std::size_t begin, std::size_t end,
+                         BytesFields* fields) {
     std::visit(
         [&](const auto& s) {
           using S = std::decay_t<decltype(s)>;
@@ -260,11 +333,14 @@ void deskewCall(Client::Impl& impl, const DeskewSpec& spec, const PointIo& io) {
             const std::size_t bytes = (end - begin) * sizeof(s[0]);
             using T = std::decay_t<decltype(s[0])>;
             if constexpr (std::is_same_v<T, float>) {
-              r.set_times_f32(p, bytes);
+              putBytes(fields, {v1::DeskewRequest::kTimesF32FieldNumber, 0, p, bytes},
+                       [&](const char* d, std::size_t b) { r.set_times_f32(d, b); });
             } else if constexpr (std::is_same_v<T, double>) {
-              r.set_times_f64(p, bytes);
+              putBytes(fields, {v1::DeskewRequest::kTimesF64FieldNumber, 0, p, bytes},
+                       [&](const char* d, std::size_t b) { r.set_times_f64(d, b); });
             } else {
-              r.set_times_u32_ns(p, bytes);
+              putBytes(fields, {v1::DeskewRequest::kTimesU32NsFieldNumber, 0, p, bytes},
+                       [&](const char* d, std::size_t b) { r.set_times_u32_ns(d, b); });
             }
           }
         },
@@ -310,6 +386,11 @@ void quatCall(Client::Impl& impl, const char* rpc, std::size_t n, std::size_t by
 }
 
 template <class T>
+const char* bytesAt(std::span<const T> s, std::size_t begin) {
+  return reinterpret_cast<const char*>(s.data() + begin);
+}
+
+template <class T>
 std::string bytes(std::span<const T> s, std::size_t begin, std::size_t end) {
   return std::string(reinterpret_cast<const char*>(s.data() + begin), (end - begin) * sizeof(T));
 }
@@ -348,8 +429,13 @@ void Client::rotate(std::span<const glm::quat> q, ConstPointSpan in, PointSpan o
   v1::RotateRequest req;
   req.mutable_per_point_quaternions()->set_order(v1::QUAT_ORDER_XYZW);
   rotateCall(*impl_, req, inlineIo(bytesOf(in), bytesOf(out)), sizeof(glm::quat),
-             [&](v1::RotateRequest& r, std::size_t begin, std::size_t end) {
-               r.mutable_per_point_quaternions()->set_data(bytes(q, begin, end));
+             [&](v1::RotateRequest& r, std::size_t begin, std::size_t end, BytesFields* fields) {
+               v1::PerPointQuaternions* pq = r.mutable_per_point_quaternions();
+               putBytes(fields,
+                        {v1::RotateRequest::kPerPointQuaternionsFieldNumber,
+                         v1::PerPointQuaternions::kDataFieldNumber, bytesAt(q, begin),
+                         (end - begin) * sizeof(glm::quat)},
+                        [&](const char* d, std::size_t b) { pq->set_data(d, b); });
              });
 }
 
@@ -367,8 +453,13 @@ void Client::rotateAxisAngle(std::span<const glm::vec4> axisAngle, ConstPointSpa
   v1::RotateRequest req;
   req.mutable_per_point_axis_angles();
   rotateCall(*impl_, req, inlineIo(bytesOf(in), bytesOf(out)), sizeof(glm::vec4),
-             [&](v1::RotateRequest& r, std::size_t begin, std::size_t end) {
-               r.mutable_per_point_axis_angles()->set_data(bytes(axisAngle, begin, end));
+             [&](v1::RotateRequest& r, std::size_t begin, std::size_t end, BytesFields* fields) {
+               v1::PerPointAxisAngles* pa = r.mutable_per_point_axis_angles();
+               putBytes(fields,
+                        {v1::RotateRequest::kPerPointAxisAnglesFieldNumber,
+                         v1::PerPointAxisAngles::kDataFieldNumber, bytesAt(axisAngle, begin),
+                         (end - begin) * sizeof(glm::vec4)},
+                        [&](const char* d, std::size_t b) { pa->set_data(d, b); });
              });
 }
 

@@ -132,7 +132,10 @@ std::shared_ptr<grpc::Channel> makeChannel(const ClientOptions& o) {
 }  // namespace
 
 Client::Impl::Impl(const ClientOptions& o)
-    : options(o), channel(makeChannel(o)), stub(v1::RotationService::NewStub(channel)) {
+    : options(o),
+      channel(makeChannel(o)),
+      stub(v1::RotationService::NewStub(channel)),
+      generic(std::make_unique<grpc::GenericStub>(channel)) {
   if (o.chunkBytes == 0) client::invalid("chunkBytes must be at least 1");
   maxUnaryBytes = o.maxUnaryBytes;
 }

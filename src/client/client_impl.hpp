@@ -2,6 +2,7 @@
 // conversions shared by the call files (calls.cpp, cloud.cpp, shared_region.cpp).
 #pragma once
 
+#include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 
 #include <cstdint>
@@ -18,6 +19,7 @@ struct Client::Impl {
   ClientOptions options;
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::RotationService::Stub> stub;
+  std::unique_ptr<grpc::GenericStub> generic;  // for the wire-level calls (wire.hpp)
   std::mutex limitMutex;
   std::uint64_t maxUnaryBytes = 0;  // 0: not known yet
 

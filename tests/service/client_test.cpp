@@ -290,6 +290,86 @@ TEST_F(ClientTest, StreamedRotateTransformDeskewGiveTheUnaryBits) {
   EXPECT_EQ(0, std::memcmp(a.data(), b.data(), p.size() * sizeof(glm::vec3)));
 }
 
+// Unary point calls of 64 KiB or more go at the wire level (src/client/wire.hpp), smaller ones
+// and streamed chunks as messages: every kind of large call must give the streamed bits.
+TEST_F(ClientTest, LargeUnaryCallsOfEveryKindGiveTheStreamedBits) {
+  Client unary = tcpClient(), stream = chunkedClient();
+  const std::size_t n = 9000;  // 108 KB of xyz points
+  const auto p = randomPoints(n, 21);
+  const auto same = [](const auto& a, const auto& b, const char* call) {
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0]))) << call;
+  };
+  std::vector<glm::vec4> p4, a4(n), b4(n);
+  for (const auto& v : p) p4.emplace_back(v, -3.5f);
+  unary.rotate(kQ, p4, a4);
+  stream.rotate(kQ, p4, b4);
+  same(a4, b4, "rotate xyzw");
+  EXPECT_EQ(a4[17].w, -3.5f);
+  std::vector<glm::dvec3> pd, ad(n), bd(n);
+  for (const auto& v : p) pd.emplace_back(glm::dvec3(v) + glm::dvec3(4e6, -2e6, 1e3));
+  // (Float64 points are not the same bits in other chunks: each run of nearby points is
+  // rotated about an offset of its own. Both are within the float error of |p - o|.)
+  unary.rotate(Client::Rotation(wide(kQ)), pd, ad);
+  stream.rotate(Client::Rotation(wide(kQ)), pd, bd);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 exact = ref::rotate(wide(kQ), pd[i]);
+    ASSERT_LE(len(ad[i] - exact), 1e-3) << i;
+    ASSERT_LE(len(bd[i] - exact), 1e-3) << i;
+  }
+  // Per-point quaternions and axis-angles: the second array travels beside the points.
+  const auto q = randomQuats(n, 22);
+  std::vector<glm::vec3> a(n), b(n);
+  unary.rotate(q, p, a);
+  stream.rotate(q, p, b);
+  same(a, b, "per-point quaternions");
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_LE(len(glm::dvec3(a[i]) - rotateExact(q[i], p[i])),
+              bounds::kRotateEps * kEps * len(glm::dvec3(p[i])))
+        << i;
+  }
+  std::vector<glm::vec4> aa(n);
+  for (std::size_t i = 0; i < n; ++i) aa[i] = glm::vec4(q[i].x, q[i].y, q[i].z, 0.001f * float(i));
+  unary.rotateAxisAngle(aa, p, a);
+  stream.rotateAxisAngle(aa, p, b);
+  same(a, b, "per-point axis-angles");
+  const Pose pose = Pose::fromRotation(wide(kQ), glm::dvec3(1, 2, 3));
+  unary.transform(pose, p, a, glm::dvec3(5, 6, 7));
+  stream.transform(pose, p, b, glm::dvec3(5, 6, 7));
+  same(a, b, "transform about a centre");
+  // Deskew with float64 seconds and uint32 nanoseconds after a base.
+  DeskewSpec spec;
+  spec.end = pose;
+  spec.startTime = 100.0;
+  spec.endTime = 100.1;
+  std::vector<double> seconds(n);
+  std::vector<std::uint32_t> ns(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ns[i] = std::uint32_t(100000000.0 * double(i) / double(n));
+    seconds[i] = 100.0 + 1e-9 * double(ns[i]);
+  }
+  spec.times.values = std::span<const double>(seconds);
+  unary.deskew(spec, p, a);
+  stream.deskew(spec, p, b);
+  same(a, b, "deskew float64 seconds");
+  spec.times.values = std::span<const std::uint32_t>(ns);
+  spec.times.baseTime = 100.0;
+  unary.deskew(spec, p, a);
+  stream.deskew(spec, p, b);
+  same(a, b, "deskew uint32 nanoseconds");
+  // A wire-level call the server refuses carries the server's message, and writes nothing.
+  spec.endTime = spec.startTime;
+  std::fill(a.begin(), a.end(), glm::vec3(0.5f));
+  try {
+    unary.deskew(spec, p, a);
+    ADD_FAILURE() << "a zero time span was accepted";
+  } catch (const ServiceError& e) {
+    EXPECT_EQ(e.grpcCode(), 3) << e.what();
+    EXPECT_NE(std::string(e.what()).find("Deskew: INVALID_ARGUMENT"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(a[n - 1], glm::vec3(0.5f));
+}
+
 TEST_F(ClientTest, SharedRegionRotatesInPlace) {
   Client c = unixClient();
   const auto p = randomPoints(4096, 13);
