@@ -19,6 +19,7 @@ add_library(vkrot_service STATIC
   stream_calls.cpp)
 target_include_directories(vkrot_service PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(vkrot_service PRIVATE VKROT_VERSION="${PROJECT_VERSION}")
+find_package(absl CONFIG REQUIRED)  # absl::SetMutexDeadlockDetectionMode (server.cpp)
 target_link_libraries(vkrot_service PUBLIC vkrot vkrot_proto vkrot_service_transport vkrot_pointcloud gRPC::grpc++ gRPC::grpc++_reflection
-  PRIVATE vkrot_warnings
+  PRIVATE vkrot_warnings absl::synchronization
   vkrot_gpu)  # gpu::Runtime (EngineAccess): the small-call batches observed for vkrot_batch_size

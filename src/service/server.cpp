@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include <absl/synchronization/mutex.h>
 #include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
@@ -98,6 +99,10 @@ int runServer(const ServeOptions& options) {
   // grpc_shutdown, which joins an executor thread that may sit in a poll of up to 10 s while a
   // client connection is still open: the process then exited up to 10 s after its stop line.
   static const bool grpcHeld = (grpc_init(), true);
+  // Debian builds Abseil without NDEBUG, which leaves absl::Mutex's deadlock detection on: every
+  // lock of gRPC's mutexes also updated a process-wide lock graph under one spin lock (about 4%
+  // of a busy server's samples, GraphCycles and its spin loop). The server has no use for it.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   (void)grpcHeld;
   ::signal(SIGPIPE, SIG_IGN);  // a client gone mid-stream is an error return, not the end
   const int signalFd = ::signalfd(-1, &signals, SFD_CLOEXEC);
