@@ -2,8 +2,6 @@
 // limit, else the streaming RPC in chunks (Rotate, Transform, Deskew) or several unary calls
 // (Slerp, Compose, which have no stream). A large unary point call goes at the wire level
 // (wire.hpp), with one copy of its arrays each way instead of two.
-#include <grpcpp/generic/generic_stub.h>
-
 #include <atomic>
 #include <cstring>
 #include <thread>

@@ -74,7 +74,7 @@ bool walk(grpc::ByteBuffer& buffer, PointsResponseHead& r, const OnData& onData)
           return false;
         }
       }
-      // The inner message ends at its length, not at the end of the bytes before it.
+      // The inner message must end exactly at its length (not at the end of the buffer).
       if (!in.ConsumedEntireMessage() || in.BytesUntilLimit() != 0) return false;
       in.PopLimit(limit);
     } else if (fieldOf(tag) == kResponseCount && isVarint(tag)) {
