@@ -100,8 +100,9 @@ int runServer(const ServeOptions& options) {
   // client connection is still open: the process then exited up to 10 s after its stop line.
   static const bool grpcHeld = (grpc_init(), true);
   // Debian builds Abseil without NDEBUG, which leaves absl::Mutex's deadlock detection on: every
-  // lock of gRPC's mutexes also updated a process-wide lock graph under one spin lock (about 4%
-  // of a busy server's samples, GraphCycles and its spin loop). The server has no use for it.
+  // lock of gRPC's mutexes also updated a process-wide lock graph under one spin lock (about 5%
+  // of a busy server's samples: GraphCycles, its spin loop, the mutex code around them). The
+  // server has no use for it.
   absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   (void)grpcHeld;
   ::signal(SIGPIPE, SIG_IGN);  // a client gone mid-stream is an error return, not the end
