@@ -383,9 +383,18 @@ void quatCall(Client::Impl& impl, const char* rpc, std::size_t n, std::size_t by
   } while (begin < n);
 }
 
-template <class T>
-const char* bytesAt(std::span<const T> s, std::size_t begin) {
-  return reinterpret_cast<const char*>(s.data() + begin);
+// The extra of a Rotate with one element of `s` per point: elements [begin, end) into the
+// `data` field of the message `mutableMessage(r)` returns, request field `field`.
+template <class T, class Mutable>
+auto perPointArray(std::span<const T> s, std::uint32_t field, Mutable mutableMessage) {
+  return [s, field, mutableMessage](v1::RotateRequest& r, std::size_t begin, std::size_t end,
+                                     BytesFields* fields) {
+    auto* m = mutableMessage(r);
+    putBytes(fields,
+             {field, std::decay_t<decltype(*m)>::kDataFieldNumber,
+              reinterpret_cast<const char*>(s.data() + begin), (end - begin) * sizeof(T)},
+             [&](const char* d, std::size_t b) { m->set_data(d, b); });
+  };
 }
 
 template <class T>
@@ -427,14 +436,8 @@ void Client::rotate(std::span<const glm::quat> q, ConstPointSpan in, PointSpan o
   v1::RotateRequest req;
   req.mutable_per_point_quaternions()->set_order(v1::QUAT_ORDER_XYZW);
   rotateCall(*impl_, req, inlineIo(bytesOf(in), bytesOf(out)), sizeof(glm::quat),
-             [&](v1::RotateRequest& r, std::size_t begin, std::size_t end, BytesFields* fields) {
-               v1::PerPointQuaternions* pq = r.mutable_per_point_quaternions();
-               putBytes(fields,
-                        {v1::RotateRequest::kPerPointQuaternionsFieldNumber,
-                         v1::PerPointQuaternions::kDataFieldNumber, bytesAt(q, begin),
-                         (end - begin) * sizeof(glm::quat)},
-                        [&](const char* d, std::size_t b) { pq->set_data(d, b); });
-             });
+             perPointArray(q, v1::RotateRequest::kPerPointQuaternionsFieldNumber,
+                           [](v1::RotateRequest& r) { return r.mutable_per_point_quaternions(); }));
 }
 
 void Client::rotateAxisAngle(const glm::dvec3& axis, double angle, ConstPointSpan in,
@@ -451,14 +454,8 @@ void Client::rotateAxisAngle(std::span<const glm::vec4> axisAngle, ConstPointSpa
   v1::RotateRequest req;
   req.mutable_per_point_axis_angles();
   rotateCall(*impl_, req, inlineIo(bytesOf(in), bytesOf(out)), sizeof(glm::vec4),
-             [&](v1::RotateRequest& r, std::size_t begin, std::size_t end, BytesFields* fields) {
-               v1::PerPointAxisAngles* pa = r.mutable_per_point_axis_angles();
-               putBytes(fields,
-                        {v1::RotateRequest::kPerPointAxisAnglesFieldNumber,
-                         v1::PerPointAxisAngles::kDataFieldNumber, bytesAt(axisAngle, begin),
-                         (end - begin) * sizeof(glm::vec4)},
-                        [&](const char* d, std::size_t b) { pa->set_data(d, b); });
-             });
+             perPointArray(axisAngle, v1::RotateRequest::kPerPointAxisAnglesFieldNumber,
+                           [](v1::RotateRequest& r) { return r.mutable_per_point_axis_angles(); }));
 }
 
 // ---- Transform, Deskew

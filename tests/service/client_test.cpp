@@ -13,6 +13,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "service/cli_child.hpp"
 #include "service/client_suite.hpp"
@@ -368,6 +369,34 @@ TEST_F(ClientTest, LargeUnaryCallsOfEveryKindGiveTheStreamedBits) {
     EXPECT_NE(std::string(e.what()).find("Deskew: INVALID_ARGUMENT"), std::string::npos) << e.what();
   }
   EXPECT_EQ(a[n - 1], glm::vec3(0.5f));
+}
+
+// Several threads making large (wire-level) calls on one Client at once: each gets its own
+// call's bits, the same as made alone.
+TEST_F(ClientTest, ConcurrentLargeUnaryCallsOnOneClientGiveTheirOwnBits) {
+  Client c = tcpClient();
+  constexpr int kThreads = 4;
+  const std::size_t n = 20000;
+  std::vector<std::vector<glm::vec3>> in, alone(kThreads), together(kThreads);
+  std::vector<glm::quat> q;
+  for (int k = 0; k < kThreads; ++k) {
+    in.push_back(randomPoints(n, 30 + unsigned(k)));
+    q.push_back(randomQuats(1, 40 + unsigned(k))[0]);
+    alone[k].resize(n);
+    together[k].resize(n);
+    c.rotate(q[k], in[k], alone[k]);
+  }
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kThreads; ++k) {
+    threads.emplace_back([&, k] {
+      for (int round = 0; round < 5; ++round) c.rotate(q[k], in[k], together[k]);
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int k = 0; k < kThreads; ++k) {
+    EXPECT_EQ(0, std::memcmp(alone[k].data(), together[k].data(), n * sizeof(glm::vec3))) << k;
+    expectRotated(wide(q[k]), in[k], together[k]);
+  }
 }
 
 TEST_F(ClientTest, SharedRegionRotatesInPlace) {
